@@ -1,7 +1,12 @@
 # host/: the tg8a tool. Links the host build of the library and libserialport (LGPL-3, dynamically).
+#
+# host/ is in layers, one folder each (docs/DESIGN.md section 2): a file includes only headers of
+# its own folder, of a lower layer or of lib/, always by folder ("record/stream.h").
+# host/check_layers.sh enforces it (a suite of make test); HOST_LAYERS is its table.
 
-HOST_SRCS := $(sort $(wildcard host/*.c))
-HOST_HDRS := $(sort $(wildcard host/*.h))
+HOST_LAYERS := base io record sim stats analyze selftest report cli
+HOST_SRCS := $(sort $(wildcard $(foreach l,$(HOST_LAYERS),host/$(l)/*.c)))
+HOST_HDRS := $(sort $(wildcard $(foreach l,$(HOST_LAYERS),host/$(l)/*.h)))
 HOST_DIR  := $(BUILD)/host
 HOST_OBJS := $(patsubst host/%.c,$(HOST_DIR)/obj/%.o,$(HOST_SRCS))
 TG8A      := $(HOST_DIR)/tg8a
@@ -15,14 +20,15 @@ HOST_LIBS     := $(SERIAL_LIBS) -lutil -lm
 
 host: $(TG8A)
 
-$(HOST_DIR)/obj/%.o: host/%.c $(HOST_HDRS) $(LIB_HDRS) | $(HOST_DIR)/obj
-	$(CC) $(HOST_CFLAGS) $(CFLAGS) $(CPPFLAGS) -c $< -o $@
+# Header dependencies per object (-MMD -MP): editing one header rebuilds only its includers.
+$(HOST_DIR)/obj/%.o: host/%.c
+	@mkdir -p $(@D)
+	$(Q)$(CC) $(HOST_CFLAGS) $(DEPFLAGS) $(CFLAGS) $(CPPFLAGS) -c $< -o $@
 
 $(TG8A): $(HOST_OBJS) $(BUILD)/host/libtg8a.a
-	$(CC) $(CFLAGS) $(LDFLAGS) $(HOST_OBJS) $(BUILD)/host/libtg8a.a $(HOST_LIBS) -o $@
+	$(Q)$(CC) $(CFLAGS) $(LDFLAGS) $(HOST_OBJS) $(BUILD)/host/libtg8a.a $(HOST_LIBS) -o $@
 
-$(HOST_DIR)/obj:
-	mkdir -p $@
+-include $(HOST_OBJS:.o=.d)
 
 # `make demo`: the Debian packages the demo needs (installed as root, else the apt-get line),
 # the build, then host/demo.sh (sim on a pty -> log -> analyze --noise -> truth comparison).

@@ -31,32 +31,12 @@ LIB_A    := $(LIB_DIR)/libtg8a.a
 
 lib: $(LIB_A)
 
-$(LIB_DIR)/lib/%.o: lib/%.c $(LIB_HDRS) | $(LIB_DIR)/lib
-	$(CC) $(WARN) $(LIB_ARCH) $(LIB_FREESTANDING) $(LIB_OPT) $(CPPFLAGS) -Ilib -c $< -o $@
+$(LIB_DIR)/lib/%.o: lib/%.c
+	@mkdir -p $(@D)
+	$(Q)$(CC) $(WARN) $(LIB_ARCH) $(LIB_FREESTANDING) $(LIB_OPT) $(CPPFLAGS) $(DEPFLAGS) -Ilib -c $< -o $@
 
 $(LIB_A): $(LIB_OBJS)
-	rm -f $@
-	$(AR) rcs $@ $^
+	$(Q)rm -f $@
+	$(Q)$(AR) rcs $@ $^
 
-$(LIB_DIR)/lib:
-	mkdir -p $@
-
-# make install: headers, the static library (host build), a pkg-config file and the tool.
-# PREFIX and DESTDIR as usual: make install PREFIX=/usr DESTDIR=/tmp/stage
-INCLUDEDIR ?= $(PREFIX)/include
-LIBDIR     ?= $(PREFIX)/lib
-BINDIR     ?= $(PREFIX)/bin
-PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
-
-$(BUILD)/host/tg8a.pc: lib/lib.mk
-	@mkdir -p $(@D)
-	printf '%s\n' 'prefix=$(PREFIX)' 'includedir=$(INCLUDEDIR)' 'libdir=$(LIBDIR)' '' \
-	    'Name: tg8a' 'Description: fixed-memory gyro noise statistics (octave Allan/Hadamard, bias, noise terms, self-test)' \
-	    'Version: 1.0.0' 'Cflags: -I$${includedir}/tg8a' 'Libs: -L$${libdir} -ltg8a' >$@
-
-install: $(BUILD)/host/libtg8a.a $(TG8A) $(BUILD)/host/tg8a.pc
-	install -d $(DESTDIR)$(INCLUDEDIR)/tg8a $(DESTDIR)$(LIBDIR) $(DESTDIR)$(BINDIR) $(DESTDIR)$(PKGCONFIGDIR)
-	install -m 644 $(LIB_HDRS) $(DESTDIR)$(INCLUDEDIR)/tg8a/
-	install -m 644 $(BUILD)/host/libtg8a.a $(DESTDIR)$(LIBDIR)/
-	install -m 644 $(BUILD)/host/tg8a.pc $(DESTDIR)$(PKGCONFIGDIR)/
-	install -m 755 $(TG8A) $(DESTDIR)$(BINDIR)/
+-include $(LIB_OBJS:.o=.d)

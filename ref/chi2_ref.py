@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference values of the chi-squared distribution from SciPy, for host/chi2.c's tests.
+"""Reference values of the chi-squared distribution from SciPy, for host/stats/chi2.c's tests.
 
     python3 ref/chi2_ref.py --out tests/vectors/chi2        (what `make ref` runs)
 

@@ -263,7 +263,7 @@ def selftest():
     for stat in ("adev", "oadev", "mdev", "tdev", "hdev", "ohdev", "totdev"):
         rows = read_s32(f"{s32}/ocxo/{stat}_octave.txt")
         got = [noise_alpha(ocxo, m, stat, n) for m, n, *_ in rows]
-        # all rows but the two documented in host/noiseid.h (adev, hdev at m = 2048)
+        # all rows but the two documented in host/stats/noiseid.h (adev, hdev at m = 2048)
         ok = all(g == r[2] for g, r in zip(got, rows)
                  if not (stat in ("adev", "hdev") and r[0] == 2048))
         print(f"OCXO {stat}: alpha {got} vs Stable32 {[r[2] for r in rows]}")

@@ -244,7 +244,7 @@ check "OCXO totdev octave table (Stable32)" cmp stable32 "$S32/ocxo/totdev_octav
 # chi-squared quantiles: 1e-3 everywhere (measured worst 4.2e-4, PHASE.DAT tdev m = 8; Stable32
 # prints 5 digits, 1e-4 of a ratio). The limits themselves: PHASE.DAT and pink 1e-3 [4.2e-4];
 # the OCXO's inherit its deviations' 2e-3 (see above): 5e-3 [1.8e-3], totdev from m = 256 1.5e-2.
-# Alpha: every row, but for two documented in host/noiseid.h (OCXO adev and hdev at m = 2048,
+# Alpha: every row, but for two documented in host/stats/noiseid.h (OCXO adev and hdev at m = 2048,
 # where Stable32's short-series rule says random walk FM and ours flicker FM; their limits then
 # differ by the edf of another noise type and are not compared).
 "$T" analyze "$S32/phasedat/PHASE.DAT" --rate 1 --quantity angle --stat $ALL --json >"$work/pd_ci.json"

@@ -1,4 +1,4 @@
-/* The analysis pipeline (host/analysis.c): grids of m, the count model (exact, automatic and
+/* The analysis pipeline (host/analyze/analysis.c): grids of m, the count model (exact, automatic and
  * given resolutions, rate and angle), the segment logic, and that adev/hdev at octave m come from
  * the library with the engine's numbers. */
 #include "tg8a_test.h"
@@ -9,8 +9,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "analysis.h"
-#include "spool.h"
+#include "analyze/analysis.h"
+#include "record/spool.h"
 
 static char tmp_path[512];
 

@@ -1,4 +1,4 @@
-/* host/chi2.c against SciPy (tests/vectors/chi2/chi2.vec, written by ref/chi2_ref.py, every
+/* host/stats/chi2.c against SciPy (tests/vectors/chi2/chi2.vec, written by ref/chi2_ref.py, every
  * value checked there by a 50-digit evaluation), its domain, and the interval formula. */
 #include "tg8a_test.h"
 
@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "chi2.h"
+#include "stats/chi2.h"
 
 /* Tolerance: the reference values are correctly rounded doubles of the exact quantiles and
  * probabilities (SciPy where it agrees with the 50-digit value to 1e-13, else that value); our

@@ -1,4 +1,4 @@
-/* host/edf.c: Greenhall & Riley's edf against ref/ci_ref.py's direct sums (tests/vectors/ci/
+/* host/stats/edf.c: Greenhall & Riley's edf against ref/ci_ref.py's direct sums (tests/vectors/ci/
  * edf.vec), the large-J quadrature against the direct sum, SP 1065's totdev forms, segments. */
 #include "tg8a_test.h"
 
@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "edf.h"
+#include "stats/edf.h"
 
 static void reference_vectors(void **state)
 {

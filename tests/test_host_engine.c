@@ -1,4 +1,4 @@
-/* The host engine (host/engine.c) against a direct evaluation of the textbook formulas on an
+/* The host engine (host/stats/engine.c) against a direct evaluation of the textbook formulas on an
  * in-memory record, and against the library's octave cascade (the MCU code) for adev and hdev. */
 #include "tg8a_test.h"
 
@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine.h"
+#include "stats/engine.h"
 #include "tg8a_octave.h"
 
 /* ---- a direct reference: whole segments in memory, every sum exact in 128 bits ---- */

@@ -13,8 +13,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "logfile.h"
-#include "stream.h"
+#include "record/logfile.h"
+#include "record/stream.h"
 
 static char dir[256];
 
@@ -42,13 +42,13 @@ static const char *path_of(const char *name)
     return out;
 }
 
-static void info_i32(tg8a_log_info_t *info, double rate)
+static void info_i32(logfile_info_t *info, double rate)
 {
-    tg8a_log_info_defaults(info);
+    logfile_info_defaults(info);
     strcpy(info->source, "lmp");
     strcpy(info->layout, "raw");
     info->lmp_type = 0x0A;
-    info->value_kind = TG8A_VK_I32;
+    info->value_kind = SAMPLE_VK_I32;
     info->rate_axis = 'z';
     info->rate_hz = rate;
     info->rate_scale = 0x1p-14;
@@ -58,15 +58,15 @@ static void info_i32(tg8a_log_info_t *info, double rate)
     info->baud = 921600;
 }
 
-static tg8a_sample_t sample_i32(uint64_t index)
+static sample_t sample_i32(uint64_t index)
 {
-    tg8a_sample_t s;
+    sample_t s;
     memset(&s, 0, sizeof s);
     s.index = index;
     s.rate_counts = (int32_t)(index * 7919u % 20001u) - 10000;
     s.temp_counts = 25 * 256 + (int32_t)(index % 5u);
     s.status = (uint16_t)(index % 3u == 0 ? 0x0100 : 0);
-    s.flags = (uint8_t)(index % 11u == 0 ? TG8A_SF_RATE_INVALID : 0);
+    s.flags = (uint8_t)(index % 11u == 0 ? SAMPLE_F_RATE_INVALID : 0);
     return s;
 }
 
@@ -101,7 +101,7 @@ typedef struct {
     uint64_t n_rec;
     uint64_t rec_seq[16];
     uint8_t rec_type[16];
-    tg8a_logr_stats_t st;
+    logfile_r_stats_t st;
     int bad_sample;
 } found_t;
 
@@ -110,25 +110,25 @@ static void read_all(const char *p, found_t *out)
     memset(out, 0, sizeof *out);
     int fd = open(p, O_RDONLY);
     assert_true(fd >= 0);
-    tg8a_logr_t r;
-    if (tg8a_logr_open(&r, fd, 1, NULL, 0) != 0) {
-        tg8a_logr_close(&r);
+    logfile_r_t r;
+    if (logfile_r_open(&r, fd, 1, NULL, 0) != 0) {
+        logfile_r_close(&r);
         return;
     }
     out->open_ok = 1;
-    tg8a_log_rec_t rec;
+    logfile_rec_t rec;
     int k;
-    while ((k = tg8a_logr_next(&r, &rec)) > 0) {
+    while ((k = logfile_r_next(&r, &rec)) > 0) {
         if (out->n_rec < 16) {
             out->rec_seq[out->n_rec] = rec.seq;
             out->rec_type[out->n_rec] = rec.type;
             out->first_idx[out->n_rec] = rec.first_index;
         }
         out->n_rec++;
-        if (rec.type == TG8A_REC_SAMPLES) {
+        if (rec.type == LOGFILE_REC_SAMPLES) {
             for (uint32_t i = 0; i < rec.count; i++) {
-                tg8a_sample_t s, want;
-                tg8a_logr_sample(&r, &rec, i, &s);
+                sample_t s, want;
+                logfile_r_sample(&r, &rec, i, &s);
                 want = sample_i32(rec.first_index + i);
                 if (s.index != want.index || s.rate_counts != want.rate_counts ||
                     s.temp_counts != want.temp_counts || s.status != want.status ||
@@ -138,15 +138,15 @@ static void read_all(const char *p, found_t *out)
                 }
                 out->n_samples++;
             }
-        } else if (rec.type == TG8A_REC_GAP) {
+        } else if (rec.type == LOGFILE_REC_GAP) {
             out->n_gaps++;
-        } else if (rec.type == TG8A_REC_NOTE) {
+        } else if (rec.type == LOGFILE_REC_NOTE) {
             out->n_notes++;
         }
     }
     assert_int_equal(k, 0);
     out->st = r.st;
-    tg8a_logr_close(&r);
+    logfile_r_close(&r);
 }
 
 /* A log of: header, samples 0..9, gap (10, 5), samples 15..24, end. Offsets of the records. */
@@ -156,25 +156,25 @@ typedef struct {
 
 static void make_log(const char *p, layout_t *lay)
 {
-    tg8a_log_info_t info;
+    logfile_info_t info;
     info_i32(&info, 100.0); /* 100 Hz: 10 samples per record */
-    tg8a_logw_t w;
-    assert_int_equal(tg8a_logw_open(&w, p, &info, 1, 0), 0);
+    logfile_w_t w;
+    assert_int_equal(logfile_w_open(&w, p, &info, 1, 0), 0);
     lay->s1 = (uint64_t)w.size;
     for (uint64_t i = 0; i < 10; i++) {
-        tg8a_sample_t s = sample_i32(i);
-        assert_int_equal(tg8a_logw_sample(&w, &s, 0), 0);
+        sample_t s = sample_i32(i);
+        assert_int_equal(logfile_w_sample(&w, &s, 0), 0);
     }
     assert_int_equal(w.pending, 0); /* the 10th sample closed the record */
     lay->gap = (uint64_t)w.size;
-    assert_int_equal(tg8a_logw_gap(&w, 10, 5, TG8A_GAP_COUNTER, 0, "5 lost", 0), 0);
+    assert_int_equal(logfile_w_gap(&w, 10, 5, LOGFILE_GAP_COUNTER, 0, "5 lost", 0), 0);
     lay->s2 = (uint64_t)w.size;
     for (uint64_t i = 15; i < 25; i++) {
-        tg8a_sample_t s = sample_i32(i);
-        assert_int_equal(tg8a_logw_sample(&w, &s, 0), 0);
+        sample_t s = sample_i32(i);
+        assert_int_equal(logfile_w_sample(&w, &s, 0), 0);
     }
     lay->end = (uint64_t)w.size;
-    assert_int_equal(tg8a_logw_close(&w, "done", 0), 0);
+    assert_int_equal(logfile_w_close(&w, "done", 0), 0);
     struct stat st;
     assert_int_equal(stat(p, &st), 0);
     lay->eof = (uint64_t)st.st_size;
@@ -196,7 +196,7 @@ static void round_trip_i32(void **state)
     assert_int_equal(f.n_samples, 20);
     assert_int_equal(f.n_gaps, 1);
     assert_int_equal(f.n_rec, 4);
-    const uint8_t types[4] = {TG8A_REC_SAMPLES, TG8A_REC_GAP, TG8A_REC_SAMPLES, TG8A_REC_END};
+    const uint8_t types[4] = {LOGFILE_REC_SAMPLES, LOGFILE_REC_GAP, LOGFILE_REC_SAMPLES, LOGFILE_REC_END};
     for (int i = 0; i < 4; i++) {
         assert_int_equal(f.rec_type[i], types[i]);
         assert_int_equal(f.rec_seq[i], i + 1); /* the header is 0 */
@@ -211,11 +211,11 @@ static void round_trip_i32(void **state)
 
     /* the header as written */
     int fd = open(path_of("rt.log"), O_RDONLY);
-    tg8a_logr_t r;
-    assert_int_equal(tg8a_logr_open(&r, fd, 1, NULL, 0), 0);
-    assert_int_equal(r.info.version, TG8A_LOG_VERSION);
+    logfile_r_t r;
+    assert_int_equal(logfile_r_open(&r, fd, 1, NULL, 0), 0);
+    assert_int_equal(r.info.version, LOGFILE_VERSION);
     assert_string_equal(r.info.source, "lmp");
-    assert_int_equal(r.info.value_kind, TG8A_VK_I32);
+    assert_int_equal(r.info.value_kind, SAMPLE_VK_I32);
     assert_int_equal(r.info.lmp_type, 0x0A);
     assert_int_equal(r.info.rate_axis, 'z');
     assert_true(r.info.rate_hz == 100.0);
@@ -223,50 +223,50 @@ static void round_trip_i32(void **state)
     assert_true(r.info.temp_scale == 0x1p-8);
     assert_string_equal(r.info.port, "/dev/ttyTEST?with newline");
     assert_int_equal(r.info.baud, 921600);
-    tg8a_logr_close(&r);
+    logfile_r_close(&r);
 }
 
 static void round_trip_floats(void **state)
 {
     (void)state;
-    const int kinds[2] = {TG8A_VK_F32, TG8A_VK_F64};
+    const int kinds[2] = {SAMPLE_VK_F32, SAMPLE_VK_F64};
     for (int kk = 0; kk < 2; kk++) {
-        tg8a_log_info_t info;
-        tg8a_log_info_defaults(&info);
-        strcpy(info.source, kinds[kk] == TG8A_VK_F32 ? "lmp-cal" : "text");
+        logfile_info_t info;
+        logfile_info_defaults(&info);
+        strcpy(info.source, kinds[kk] == SAMPLE_VK_F32 ? "lmp-cal" : "text");
         info.value_kind = kinds[kk];
         info.rate_hz = 1000.0;
         const char *p = path_of("f.log");
-        tg8a_logw_t w;
-        assert_int_equal(tg8a_logw_open(&w, p, &info, 1, 0), 0);
+        logfile_w_t w;
+        assert_int_equal(logfile_w_open(&w, p, &info, 1, 0), 0);
         const double vals[5] = {0.1, -1e-300, 123.456789, NAN, -0.0};
         for (int i = 0; i < 5; i++) {
-            tg8a_sample_t s;
+            sample_t s;
             memset(&s, 0, sizeof s);
             s.index = 1000u + (uint64_t)i;
             s.rate = vals[i];
             s.temp = 20.0 + i;
             s.rate_f = (float)vals[i];
             s.temp_f = (float)(20.0 + i);
-            s.flags = (uint8_t)(isnan(vals[i]) ? TG8A_SF_RATE_INVALID : 0);
-            assert_int_equal(tg8a_logw_sample(&w, &s, 0), 0);
+            s.flags = (uint8_t)(isnan(vals[i]) ? SAMPLE_F_RATE_INVALID : 0);
+            assert_int_equal(logfile_w_sample(&w, &s, 0), 0);
         }
-        assert_int_equal(tg8a_logw_close(&w, NULL, 0), 0);
+        assert_int_equal(logfile_w_close(&w, NULL, 0), 0);
         char err[256];
-        tg8a_stream_t *st = tg8a_stream_open(p, NULL, err, sizeof err);
+        stream_t *st = stream_open(p, NULL, err, sizeof err);
         assert_non_null(st);
-        assert_int_equal(tg8a_stream_info(st)->format, TG8A_FMT_LOG);
-        tg8a_event_t ev;
+        assert_int_equal(stream_info(st)->format, STREAM_FMT_LOG);
+        stream_event_t ev;
         for (int i = 0; i < 5; i++) {
-            assert_int_equal(tg8a_stream_next(st, &ev), 1);
-            assert_int_equal(ev.type, TG8A_EV_SAMPLE);
+            assert_int_equal(stream_next(st, &ev), 1);
+            assert_int_equal(ev.type, STREAM_EV_SAMPLE);
             assert_int_equal(ev.sample.index, 1000 + i);
-            double want = kinds[kk] == TG8A_VK_F32 ? (double)(float)vals[i] : vals[i];
+            double want = kinds[kk] == SAMPLE_VK_F32 ? (double)(float)vals[i] : vals[i];
             /* bit for bit, NaN and the sign of zero included */
             assert_memory_equal(&ev.sample.rate, &want, sizeof want);
         }
-        assert_int_equal(tg8a_stream_next(st, &ev), 0);
-        tg8a_stream_close(st);
+        assert_int_equal(stream_next(st, &ev), 0);
+        stream_close(st);
     }
 }
 
@@ -337,7 +337,7 @@ static void damage_in_the_middle(void **state)
         assert_false(f.bad_sample);
         assert_int_equal(f.n_samples, 10);
         assert_int_equal(f.n_gaps, 1);
-        assert_int_equal(f.rec_type[0], TG8A_REC_GAP);
+        assert_int_equal(f.rec_type[0], LOGFILE_REC_GAP);
         assert_int_equal(f.st.corrupt_regions, 1);
         assert_int_equal(f.st.bytes_skipped, lay.gap - lay.s1);
         assert_int_equal(f.st.records_missing, 1);
@@ -357,23 +357,23 @@ static void damage_in_the_middle(void **state)
 
     /* the stream view turns the damage into a gap before the samples that follow it */
     char err[256];
-    tg8a_stream_opts_t o;
+    stream_opts_t o;
     memset(&o, 0, sizeof o);
-    o.format = TG8A_FMT_LOG;
-    tg8a_stream_t *st = tg8a_stream_open(bad, &o, err, sizeof err);
+    o.format = STREAM_FMT_LOG;
+    stream_t *st = stream_open(bad, &o, err, sizeof err);
     assert_non_null(st);
-    tg8a_event_t ev;
-    assert_int_equal(tg8a_stream_next(st, &ev), 1);
-    assert_int_equal(ev.type, TG8A_EV_GAP); /* the gap record 10..14 */
+    stream_event_t ev;
+    assert_int_equal(stream_next(st, &ev), 1);
+    assert_int_equal(ev.type, STREAM_EV_GAP); /* the gap record 10..14 */
     assert_int_equal(ev.gap_first, 10);
     assert_int_equal(ev.gap_count, 5);
-    assert_int_equal(tg8a_stream_next(st, &ev), 1);
-    assert_int_equal(ev.type, TG8A_EV_SAMPLE);
+    assert_int_equal(stream_next(st, &ev), 1);
+    assert_int_equal(ev.type, STREAM_EV_SAMPLE);
     assert_int_equal(ev.sample.index, 15);
-    tg8a_stream_stats_t ss;
-    tg8a_stream_stats(st, &ss);
+    stream_stats_t ss;
+    stream_stats(st, &ss);
     assert_int_equal(ss.log.corrupt_regions, 1);
-    tg8a_stream_close(st);
+    stream_close(st);
     free(b);
 }
 
@@ -381,38 +381,38 @@ static void damage_in_the_middle(void **state)
 static void damaged_record_becomes_gap(void **state)
 {
     (void)state;
-    tg8a_log_info_t info;
+    logfile_info_t info;
     info_i32(&info, 100.0);
     const char *p = path_of("three.log");
-    tg8a_logw_t w;
-    assert_int_equal(tg8a_logw_open(&w, p, &info, 1, 0), 0);
+    logfile_w_t w;
+    assert_int_equal(logfile_w_open(&w, p, &info, 1, 0), 0);
     off_t at[4];
     for (int r = 0; r < 3; r++) {
         at[r] = w.size;
         for (uint64_t i = 0; i < 10; i++) {
-            tg8a_sample_t s = sample_i32((uint64_t)r * 10u + i);
-            assert_int_equal(tg8a_logw_sample(&w, &s, 0), 0);
+            sample_t s = sample_i32((uint64_t)r * 10u + i);
+            assert_int_equal(logfile_w_sample(&w, &s, 0), 0);
         }
     }
     at[3] = w.size;
-    assert_int_equal(tg8a_logw_close(&w, NULL, 0), 0);
+    assert_int_equal(logfile_w_close(&w, NULL, 0), 0);
     size_t n = 0;
     uint8_t *b = slurp(p, &n);
     b[at[1] + 30] ^= 1;
     spit(p, b, n);
     free(b);
     char err[256];
-    tg8a_stream_t *st = tg8a_stream_open(p, NULL, err, sizeof err);
+    stream_t *st = stream_open(p, NULL, err, sizeof err);
     assert_non_null(st);
-    tg8a_event_t ev;
+    stream_event_t ev;
     uint64_t next = 0, samples = 0;
     int gaps = 0;
-    while (tg8a_stream_next(st, &ev) > 0) {
-        if (ev.type == TG8A_EV_GAP) {
+    while (stream_next(st, &ev) > 0) {
+        if (ev.type == STREAM_EV_GAP) {
             gaps++;
             assert_int_equal(ev.gap_first, 10);
             assert_int_equal(ev.gap_count, 10);
-            assert_int_equal(ev.gap_reason, TG8A_GAP_DAMAGED);
+            assert_int_equal(ev.gap_reason, LOGFILE_GAP_DAMAGED);
             next = ev.gap_first + ev.gap_count;
         } else {
             assert_int_equal(ev.sample.index, next);
@@ -422,7 +422,7 @@ static void damaged_record_becomes_gap(void **state)
     }
     assert_int_equal(gaps, 1);
     assert_int_equal(samples, 20);
-    tg8a_stream_close(st);
+    stream_close(st);
 }
 
 /* The writer hits the file size limit (RLIMIT_FSIZE: EFBIG, the same path as ENOSPC) in the
@@ -431,22 +431,22 @@ static void damaged_record_becomes_gap(void **state)
 static void write_failure_keeps_whole_records(void **state)
 {
     (void)state;
-    tg8a_log_info_t info;
+    logfile_info_t info;
     info_i32(&info, 100.0);
     const char *p = path_of("limit.log");
     struct rlimit old, lim;
     assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
     void (*prev)(int) = signal(SIGXFSZ, SIG_IGN);
-    tg8a_logw_t w;
-    assert_int_equal(tg8a_logw_open(&w, p, &info, 1, 0), 0);
+    logfile_w_t w;
+    assert_int_equal(logfile_w_open(&w, p, &info, 1, 0), 0);
     /* leave room for 3 whole records of 148 bytes and part of a fourth */
     lim = old;
     lim.rlim_cur = (rlim_t)w.size + 3u * 148u + 70u;
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
     int failed_at = -1;
     for (uint64_t i = 0; i < 100; i++) {
-        tg8a_sample_t s = sample_i32(i);
-        if (tg8a_logw_sample(&w, &s, 0) != 0) {
+        sample_t s = sample_i32(i);
+        if (logfile_w_sample(&w, &s, 0) != 0) {
             failed_at = (int)i;
             break;
         }
@@ -455,8 +455,8 @@ static void write_failure_keeps_whole_records(void **state)
     signal(SIGXFSZ, prev);
     assert_int_equal(failed_at, 39); /* the 4th record is completed by sample 39 */
     assert_non_null(strstr(w.err, "cannot write"));
-    assert_int_equal(tg8a_logw_sample(&w, &(tg8a_sample_t){.index = 40}, 0), -1);
-    assert_int_equal(tg8a_logw_close(&w, NULL, 0), -1);
+    assert_int_equal(logfile_w_sample(&w, &(sample_t){.index = 40}, 0), -1);
+    assert_int_equal(logfile_w_close(&w, NULL, 0), -1);
     found_t f;
     read_all(p, &f);
     assert_true(f.open_ok);
@@ -469,31 +469,31 @@ static void write_failure_keeps_whole_records(void **state)
 static void writer_refuses_and_reports(void **state)
 {
     (void)state;
-    tg8a_log_info_t info;
+    logfile_info_t info;
     info_i32(&info, 1000.0);
-    tg8a_logw_t w;
+    logfile_w_t w;
     const char *p = path_of("exists.log");
     spit(p, (const uint8_t *)"precious", 8);
-    assert_int_equal(tg8a_logw_open(&w, p, &info, 0, 0), -1);
+    assert_int_equal(logfile_w_open(&w, p, &info, 0, 0), -1);
     assert_non_null(strstr(w.err, "--force"));
-    tg8a_logw_close(&w, NULL, 0);
+    logfile_w_close(&w, NULL, 0);
     size_t n = 0;
     uint8_t *b = slurp(p, &n);
     assert_int_equal(n, 8); /* untouched */
     free(b);
-    assert_int_equal(tg8a_logw_open(&w, p, &info, 1, 0), 0);
-    assert_int_equal(tg8a_logw_close(&w, NULL, 0), 0);
+    assert_int_equal(logfile_w_open(&w, p, &info, 1, 0), 0);
+    assert_int_equal(logfile_w_close(&w, NULL, 0), 0);
 
-    assert_int_equal(tg8a_logw_open(&w, path_of("no/such/dir.log"), &info, 0, 0), -1);
+    assert_int_equal(logfile_w_open(&w, path_of("no/such/dir.log"), &info, 0, 0), -1);
     assert_non_null(strstr(w.err, "No such file"));
-    tg8a_logw_close(&w, NULL, 0);
-    assert_int_equal(tg8a_logw_open(&w, dir, &info, 0, 0), -1);
+    logfile_w_close(&w, NULL, 0);
+    assert_int_equal(logfile_w_open(&w, dir, &info, 0, 0), -1);
     assert_non_null(strstr(w.err, "directory"));
-    tg8a_logw_close(&w, NULL, 0);
+    logfile_w_close(&w, NULL, 0);
     if (access("/dev/full", W_OK) == 0) {
-        assert_int_equal(tg8a_logw_open(&w, "/dev/full", &info, 0, 0), -1);
+        assert_int_equal(logfile_w_open(&w, "/dev/full", &info, 0, 0), -1);
         assert_non_null(strstr(w.err, strerror(ENOSPC)));
-        tg8a_logw_close(&w, NULL, 0);
+        logfile_w_close(&w, NULL, 0);
     }
 }
 
@@ -501,32 +501,32 @@ static void writer_refuses_and_reports(void **state)
 static void record_policy(void **state)
 {
     (void)state;
-    tg8a_log_info_t info;
+    logfile_info_t info;
     info_i32(&info, 200.0); /* 20 samples per record */
     const char *p = path_of("policy.log");
-    tg8a_logw_t w;
-    assert_int_equal(tg8a_logw_open(&w, p, &info, 1, 1000), 0);
+    logfile_w_t w;
+    assert_int_equal(logfile_w_open(&w, p, &info, 1, 1000), 0);
     assert_int_equal(w.record_samples, 20);
     uint64_t rec0 = w.records;
     for (uint64_t i = 0; i < 45; i++) {
-        tg8a_sample_t s = sample_i32(i);
-        assert_int_equal(tg8a_logw_sample(&w, &s, 1000), 0);
+        sample_t s = sample_i32(i);
+        assert_int_equal(logfile_w_sample(&w, &s, 1000), 0);
     }
     assert_int_equal(w.records - rec0, 2);
     assert_int_equal(w.pending, 5);
-    assert_int_equal(tg8a_logw_poll(&w, 1000 + TG8A_LOG_FLUSH_MS - 1), 0);
+    assert_int_equal(logfile_w_poll(&w, 1000 + LOGFILE_FLUSH_MS - 1), 0);
     assert_int_equal(w.pending, 5);
-    assert_int_equal(tg8a_logw_poll(&w, 1000 + TG8A_LOG_FLUSH_MS), 0);
+    assert_int_equal(logfile_w_poll(&w, 1000 + LOGFILE_FLUSH_MS), 0);
     assert_int_equal(w.pending, 0);
     assert_int_equal(w.records - rec0, 3);
-    tg8a_sample_t s = sample_i32(100); /* not 45: a new record */
-    assert_int_equal(tg8a_logw_sample(&w, &s, 2000), 0);
+    sample_t s = sample_i32(100); /* not 45: a new record */
+    assert_int_equal(logfile_w_sample(&w, &s, 2000), 0);
     s = sample_i32(101);
-    assert_int_equal(tg8a_logw_sample(&w, &s, 2000), 0);
+    assert_int_equal(logfile_w_sample(&w, &s, 2000), 0);
     s = sample_i32(50);
-    assert_int_equal(tg8a_logw_sample(&w, &s, 2000), 0);
+    assert_int_equal(logfile_w_sample(&w, &s, 2000), 0);
     assert_int_equal(w.records - rec0, 4);
-    assert_int_equal(tg8a_logw_close(&w, NULL, 3000), 0);
+    assert_int_equal(logfile_w_close(&w, NULL, 3000), 0);
     found_t f;
     read_all(p, &f);
     assert_int_equal(f.n_samples, 48);
@@ -549,26 +549,26 @@ static void reader_on_a_pipe(void **state)
     assert_int_equal(pipe(fds), 0);
     assert_int_equal(write(fds[1], b + 5, n - 5), (ssize_t)(n - 5));
     close(fds[1]);
-    tg8a_logr_t r;
-    assert_int_equal(tg8a_logr_open(&r, fds[0], 1, b, 5), 0);
-    tg8a_log_rec_t rec;
+    logfile_r_t r;
+    assert_int_equal(logfile_r_open(&r, fds[0], 1, b, 5), 0);
+    logfile_rec_t rec;
     int k, recs = 0;
-    while ((k = tg8a_logr_next(&r, &rec)) > 0) {
+    while ((k = logfile_r_next(&r, &rec)) > 0) {
         recs++;
     }
     assert_int_equal(k, 0);
     assert_int_equal(recs, 4);
     assert_true(r.st.clean_end);
-    tg8a_logr_close(&r);
+    logfile_r_close(&r);
     free(b);
 
     /* not a log at all */
     assert_int_equal(pipe(fds), 0);
     assert_int_equal(write(fds[1], "0.5,25\n", 7), 7);
     close(fds[1]);
-    assert_int_equal(tg8a_logr_open(&r, fds[0], 1, NULL, 0), -1);
+    assert_int_equal(logfile_r_open(&r, fds[0], 1, NULL, 0), -1);
     assert_non_null(strstr(r.err, "magic"));
-    tg8a_logr_close(&r);
+    logfile_r_close(&r);
 }
 
 int main(void)

@@ -1,4 +1,4 @@
-/* host/noiseid.c: the streaming sums against a direct computation on arrays (detrended by the
+/* host/stats/noiseid.c: the streaming sums against a direct computation on arrays (detrended by the
  * normal equations, differenced, lag-1 autocorrelation), for rate and angle records with
  * segments and several odd bases; the identification of synthetic power-law noises; the B1 and
  * R(n) rules at their boundaries. */
@@ -9,9 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine.h"
-#include "noiseid.h"
-#include "spool.h"
+#include "stats/engine.h"
+#include "stats/noiseid.h"
+#include "record/spool.h"
 
 /* ---- a deterministic noise source: xorshift64*, Irwin-Hall normal deviates ---- */
 
@@ -217,7 +217,7 @@ static void streaming_matches_direct(void **state)
     for (int phase = 0; phase <= 1; phase++) {
         nid_series_t out[sizeof ms / sizeof ms[0]];
         char msg[256];
-        assert_int_equal(nid_run(&e, phase, 3, ms, n_m, out, NULL, msg, sizeof msg), 0);
+        assert_int_equal(nid_run(&e, phase, 3, ms, n_m, out, msg, sizeof msg), 0);
         for (size_t i = 0; i < n_m; i++) {
             direct_t ref;
             direct(seg, L, 3, ms[i], phase, 0.5, &ref);
@@ -283,7 +283,7 @@ static void synthetic_noises(void **state)
         for (int phase = 0; phase <= 1; phase++) {
             nid_series_t out[6];
             char msg[256];
-            assert_int_equal(nid_run(&e, phase, 2, ms, 6, out, NULL, msg, sizeof msg), 0);
+            assert_int_equal(nid_run(&e, phase, 2, ms, 6, out, msg, sizeof msg), 0);
             for (int i = 0; i < 6; i++) {
                 nid_method_t how;
                 int a = nid_alpha(&out[i], ENG_OADEV, 1000, n, phase, &how);

@@ -1,5 +1,5 @@
-/* tg8a selftest's host side: the limits file parser (host/st_limits.c) and the run that drives the
- * library's self-test (host/st_run.c): counts, gaps that end the cascade's segment, errors
+/* tg8a selftest's host side: the limits file parser (host/selftest/st_limits.c) and the run that drives the
+ * library's self-test (host/selftest/st_run.c): counts, gaps that end the cascade's segment, errors
  * counted only while measuring, and the same verdict and numbers as the library driven
  * directly. */
 #include "tg8a_test.h"
@@ -8,8 +8,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "st_limits.h"
-#include "st_run.h"
+#include "selftest/st_limits.h"
+#include "selftest/st_run.h"
 
 static int parse(const char *text, lim_t *l, char *msg, size_t len)
 {

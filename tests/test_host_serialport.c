@@ -1,4 +1,4 @@
-/* The libserialport backend (host/transport_sp.c) against CMocka mocks of libserialport, linked
+/* The libserialport backend (host/io/transport_sp.c) against CMocka mocks of libserialport, linked
  * in with -Wl,--wrap (tests/test_host_serialport.ldflags): configuration, open failures, finite
  * timeouts, read errors and unplugs, the reconnection that follows, and the port list. */
 #include "tg8a_test.h"
@@ -13,7 +13,7 @@
 
 #include <libserialport.h>
 
-#include "transport.h"
+#include "io/transport.h"
 
 /* A fake port: the backend only passes the pointer around. */
 static char fake_port_storage[16];
@@ -227,16 +227,16 @@ static void expect_good_open(int baud)
     will_return(__wrap_sp_set_flowcontrol, SP_OK);
 }
 
-static tg8a_tr_t *open_ok(void)
+static transport_t *open_ok(void)
 {
     expect_good_open(921600);
-    tg8a_tr_t *t = NULL;
+    transport_t *t = NULL;
     char err[512];
     int transient = -1;
-    assert_int_equal(tg8a_tr_open(&t, devpath, 921600, TG8A_TR_SERIALPORT, err, sizeof err,
+    assert_int_equal(transport_open(&t, devpath, 921600, TRANSPORT_SERIALPORT, err, sizeof err,
                                   &transient),
                      0);
-    assert_string_equal(tg8a_tr_backend_name(t), "libserialport");
+    assert_string_equal(transport_backend_name(t), "libserialport");
     return t;
 }
 
@@ -254,9 +254,9 @@ static void expect_read(unsigned timeout, int result, int err)
 static void open_configures_8n1(void **state)
 {
     (void)state;
-    tg8a_tr_t *t = open_ok();
+    transport_t *t = open_ok();
     assert_int_equal(n_open, 1);
-    tg8a_tr_close(t);
+    transport_close(t);
     assert_int_equal(n_close, 1);
     assert_int_equal(n_free, 1);
 }
@@ -266,13 +266,13 @@ static void open_failures(void **state)
     (void)state;
     char err[512];
     int transient = -1;
-    tg8a_tr_t *t = NULL;
+    transport_t *t = NULL;
     /* permission denied: a clear hint, and worth retrying after a replug (udev) */
     expect_string(__wrap_sp_get_port_by_name, portname, devpath);
     will_return(__wrap_sp_get_port_by_name, SP_OK);
     will_return(__wrap_sp_open, EACCES);
     will_return(__wrap_sp_open, SP_ERR_FAIL);
-    assert_int_equal(tg8a_tr_open(&t, devpath, 115200, TG8A_TR_SERIALPORT, err, sizeof err,
+    assert_int_equal(transport_open(&t, devpath, 115200, TRANSPORT_SERIALPORT, err, sizeof err,
                                   &transient),
                      -1);
     assert_null(t);
@@ -286,7 +286,7 @@ static void open_failures(void **state)
     will_return(__wrap_sp_get_port_by_name, SP_OK);
     will_return(__wrap_sp_open, EBUSY);
     will_return(__wrap_sp_open, SP_ERR_FAIL);
-    assert_int_equal(tg8a_tr_open(&t, devpath, 115200, TG8A_TR_SERIALPORT, err, sizeof err,
+    assert_int_equal(transport_open(&t, devpath, 115200, TRANSPORT_SERIALPORT, err, sizeof err,
                                   &transient),
                      -1);
     assert_non_null(strstr(err, strerror(EBUSY)));
@@ -295,7 +295,7 @@ static void open_failures(void **state)
     /* unknown to libserialport */
     expect_string(__wrap_sp_get_port_by_name, portname, devpath);
     will_return(__wrap_sp_get_port_by_name, SP_ERR_ARG);
-    assert_int_equal(tg8a_tr_open(&t, devpath, 115200, TG8A_TR_SERIALPORT, err, sizeof err,
+    assert_int_equal(transport_open(&t, devpath, 115200, TRANSPORT_SERIALPORT, err, sizeof err,
                                   &transient),
                      -1);
     /* the stand-in node has no tty driver in sysfs: the message says what to use instead */
@@ -311,7 +311,7 @@ static void open_failures(void **state)
     will_return(__wrap_sp_open, SP_OK);
     expect_value(__wrap_sp_set_baudrate, v, 123);
     will_return(__wrap_sp_set_baudrate, SP_ERR_ARG);
-    assert_int_equal(tg8a_tr_open(&t, devpath, 123, TG8A_TR_SERIALPORT, err, sizeof err,
+    assert_int_equal(transport_open(&t, devpath, 123, TRANSPORT_SERIALPORT, err, sizeof err,
                                   &transient),
                      -1);
     assert_non_null(strstr(err, "baud rate"));
@@ -321,7 +321,7 @@ static void open_failures(void **state)
     assert_int_equal(n_free, 1);
 
     /* the device node does not exist (realpath fails before libserialport is asked) */
-    assert_int_equal(tg8a_tr_open(&t, "/dev/tg8a-no-such-tty", 115200, TG8A_TR_SERIALPORT, err,
+    assert_int_equal(transport_open(&t, "/dev/tg8a-no-such-tty", 115200, TRANSPORT_SERIALPORT, err,
                                   sizeof err, &transient),
                      -1);
     assert_non_null(strstr(err, "No such file"));
@@ -342,8 +342,8 @@ static void pty_given_to_libserialport(void **state)
     will_return(__wrap_sp_open, SP_ERR_FAIL);
     char err[512];
     int transient = -1;
-    tg8a_tr_t *t = NULL;
-    assert_int_equal(tg8a_tr_open(&t, name, 115200, TG8A_TR_SERIALPORT, err, sizeof err,
+    transport_t *t = NULL;
+    assert_int_equal(transport_open(&t, name, 115200, TRANSPORT_SERIALPORT, err, sizeof err,
                                   &transient),
                      -1);
     assert_non_null(strstr(err, "pseudo-terminals"));
@@ -356,46 +356,46 @@ static void pty_given_to_libserialport(void **state)
 static void reads_timeouts_and_unplug(void **state)
 {
     (void)state;
-    tg8a_tr_t *t = open_ok();
+    transport_t *t = open_ok();
     uint8_t buf[256];
     /* data */
     expect_read(100, 17, 0);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), 17);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), 17);
     assert_int_equal(buf[16], 0xA5);
     /* a timeout: the driver still answers and the node exists */
     expect_read(250, 0, 0);
     will_return(__wrap_sp_input_waiting, 0);
     will_return(__wrap_sp_input_waiting, 0);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 250), TG8A_TR_TIMEOUT);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 250), TRANSPORT_TIMEOUT);
     /* a caller asking for no timeout still gets a finite one */
     expect_read(1, 0, 0);
     will_return(__wrap_sp_input_waiting, 0);
     will_return(__wrap_sp_input_waiting, 0);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 0), TG8A_TR_TIMEOUT);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 0), TRANSPORT_TIMEOUT);
     /* interrupted */
     expect_read(100, SP_ERR_FAIL, EINTR);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_TIMEOUT);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_TIMEOUT);
     /* unplug as a read error */
     expect_read(100, SP_ERR_FAIL, EIO);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_LOST);
-    assert_non_null(strstr(tg8a_tr_error(t), strerror(EIO)));
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_LOST);
+    assert_non_null(strstr(transport_error(t), strerror(EIO)));
     /* unplug that looks like a timeout: the driver fails the input query */
     expect_read(100, 0, 0);
     will_return(__wrap_sp_input_waiting, SP_ERR_FAIL);
     will_return(__wrap_sp_input_waiting, ENODEV);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_LOST);
-    assert_non_null(strstr(tg8a_tr_error(t), "lost"));
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_LOST);
+    assert_non_null(strstr(transport_error(t), "lost"));
     /* an invalid-argument result is not an unplug */
     expect_read(100, SP_ERR_ARG, 0);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_ERROR);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_ERROR);
     /* unplug that looks like a timeout and leaves the driver quiet: the node is gone */
     unlink(devpath);
     expect_read(100, 0, 0);
     will_return(__wrap_sp_input_waiting, 0);
     will_return(__wrap_sp_input_waiting, 0);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_LOST);
-    assert_non_null(strstr(tg8a_tr_error(t), "disappeared"));
-    tg8a_tr_close(t);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_LOST);
+    assert_non_null(strstr(transport_error(t), "disappeared"));
+    transport_close(t);
     assert_int_equal(n_close, 1);
     int fd = open(devpath, O_WRONLY | O_CREAT, 0600); /* for teardown */
     close(fd);
@@ -416,16 +416,16 @@ static void record_sleep(int ms, volatile sig_atomic_t *stop)
 static void unplug_then_reconnect(void **state)
 {
     (void)state;
-    tg8a_link_t l;
+    transport_link_t l;
     expect_good_open(460800);
-    assert_int_equal(tg8a_link_open(&l, devpath, 460800, TG8A_TR_SERIALPORT), 0);
+    assert_int_equal(transport_link_open(&l, devpath, 460800, TRANSPORT_SERIALPORT), 0);
     l.sleep_ms = record_sleep;
     l.backoff_min_ms = 100;
     l.backoff_max_ms = 400;
     n_waits = 0;
     uint8_t buf[64];
     expect_read(100, SP_ERR_FAIL, EIO);
-    assert_int_equal(tg8a_link_read(&l, buf, sizeof buf, 100), TG8A_TR_LOST);
+    assert_int_equal(transport_link_read(&l, buf, sizeof buf, 100), TRANSPORT_LOST);
     assert_non_null(strstr(l.err, strerror(EIO)));
     /* four failed attempts (not there, not there, busy, not there), then success */
     for (int i = 0; i < 2; i++) {
@@ -440,7 +440,7 @@ static void unplug_then_reconnect(void **state)
     will_return(__wrap_sp_get_port_by_name, SP_ERR_FAIL);
     expect_good_open(460800);
     volatile sig_atomic_t stop = 0;
-    assert_int_equal(tg8a_link_reconnect(&l, &stop), 0);
+    assert_int_equal(transport_link_reconnect(&l, &stop), 0);
     const int want[5] = {100, 200, 400, 400, 400};
     assert_int_equal(n_waits, 5);
     for (int i = 0; i < 5; i++) {
@@ -449,7 +449,7 @@ static void unplug_then_reconnect(void **state)
     assert_int_equal(l.reconnects, 1);
     assert_int_equal(l.open_failures, 4);
     expect_read(100, 9, 0);
-    assert_int_equal(tg8a_link_read(&l, buf, sizeof buf, 100), 9);
+    assert_int_equal(transport_link_read(&l, buf, sizeof buf, 100), 9);
 
     /* a permanent failure while reopening (the driver now refuses the baud rate) ends it */
     n_waits = 0;
@@ -459,10 +459,10 @@ static void unplug_then_reconnect(void **state)
     will_return(__wrap_sp_open, SP_OK);
     expect_value(__wrap_sp_set_baudrate, v, 460800);
     will_return(__wrap_sp_set_baudrate, SP_ERR_SUPP);
-    assert_int_equal(tg8a_link_reconnect(&l, &stop), -1);
+    assert_int_equal(transport_link_reconnect(&l, &stop), -1);
     assert_int_equal(n_waits, 1);
     assert_non_null(strstr(l.err, "baud"));
-    tg8a_link_close(&l);
+    transport_link_close(&l);
 }
 
 static void list_ports(void **state)
@@ -476,20 +476,20 @@ static void list_ports(void **state)
     list_n = 2;
     list_result = SP_OK;
     FILE *f = open_memstream(&out, &len);
-    assert_int_equal(tg8a_tr_sp_list(f, err, sizeof err), 2);
+    assert_int_equal(transport_sp_list(f, err, sizeof err), 2);
     fclose(f);
     assert_string_equal(out, "/dev/ttyUSB0\tUSB serial\tusb 0403:6015 serial TG8A0042\n"
                              "/dev/ttyS0\tUSB serial\n");
     free(out);
     list_n = 0;
     f = open_memstream(&out, &len);
-    assert_int_equal(tg8a_tr_sp_list(f, err, sizeof err), 0);
+    assert_int_equal(transport_sp_list(f, err, sizeof err), 0);
     fclose(f);
     assert_string_equal(out, "");
     free(out);
     list_result = SP_ERR_FAIL;
     f = open_memstream(&out, &len);
-    assert_int_equal(tg8a_tr_sp_list(f, err, sizeof err), -1);
+    assert_int_equal(transport_sp_list(f, err, sizeof err), -1);
     fclose(f);
     free(out);
     assert_non_null(strstr(err, strerror(EACCES)));

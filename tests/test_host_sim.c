@@ -1,5 +1,5 @@
 /* The simulator's random numbers, its libm-free log/exp, and its noise model against the
- * closed forms it promises (host/sim.c). */
+ * closed forms it promises (host/sim/sim.c). */
 #include "tg8a_test.h"
 
 #include <math.h>
@@ -8,7 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "sim.h"
+#include "sim/sim.h"
 
 /* Published answers: SplitMix64 from state 0, and xoshiro256** from the state {1, 2, 3, 4}
  * (the reference implementation's outputs, as listed by rand_xoshiro and others). */
@@ -19,9 +19,9 @@ static void known_answers(void **state)
     const uint64_t want_sm[4] = {0xE220A8397B1DCDAFu, 0x6E789E6AA1B965F4u, 0x06C45D188009454Fu,
                                  0xF88BB8A8724C81ECu};
     for (int i = 0; i < 4; i++) {
-        assert_int_equal(tg8a_splitmix64(&sm), want_sm[i]);
+        assert_int_equal(rng_splitmix64(&sm), want_sm[i]);
     }
-    tg8a_rng_t r;
+    rng_t r;
     memset(&r, 0, sizeof r);
     r.s[0] = 1;
     r.s[1] = 2;
@@ -38,10 +38,10 @@ static void known_answers(void **state)
                                10595114339597558777u,
                                2904607092377533576u};
     for (int i = 0; i < 10; i++) {
-        assert_int_equal(tg8a_rng_next(&r), want[i]);
+        assert_int_equal(rng_next(&r), want[i]);
     }
     /* seeding is SplitMix64 of the seed, four times */
-    tg8a_rng_seed(&r, 0);
+    rng_seed(&r, 0);
     for (int i = 0; i < 4; i++) {
         assert_int_equal(r.s[i], want_sm[i]);
     }
@@ -57,25 +57,25 @@ static void log_exp_against_libm(void **state)
                          1.5, 2.0, 3.0, 10.0, 1e5, 1e20, 1e300, 1.7976931348623157e308};
     for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
         double want = log(xs[i]);
-        assert_close(tg8a_det_log(xs[i]), want, 2.5e-16, 9e-16);
+        assert_close(sim_det_log(xs[i]), want, 2.5e-16, 9e-16);
     }
-    tg8a_rng_t r;
-    tg8a_rng_seed(&r, 7);
+    rng_t r;
+    rng_seed(&r, 7);
     for (int i = 0; i < 20000; i++) {
-        double x = tg8a_rng_uniform(&r);
+        double x = rng_uniform(&r);
         if (x > 0.0) {
-            assert_close(tg8a_det_log(x), log(x), 2.5e-16, 9e-16);
+            assert_close(sim_det_log(x), log(x), 2.5e-16, 9e-16);
         }
-        double y = (tg8a_rng_uniform(&r) - 0.5) * 1400.0;
-        assert_close(tg8a_det_exp(y), exp(y), 0.0, 9e-16);
-        double z = (tg8a_rng_uniform(&r) - 0.5) * 2.0;
-        assert_close(tg8a_det_exp(z), exp(z), 0.0, 9e-16);
+        double y = (rng_uniform(&r) - 0.5) * 1400.0;
+        assert_close(sim_det_exp(y), exp(y), 0.0, 9e-16);
+        double z = (rng_uniform(&r) - 0.5) * 2.0;
+        assert_close(sim_det_exp(z), exp(z), 0.0, 9e-16);
     }
-    assert_true(tg8a_det_log(0.0) < -1e308);
-    assert_true(isnan(tg8a_det_log(-1.0)));
-    assert_true(tg8a_det_exp(800.0) > 1e308);
-    assert_true(tg8a_det_exp(-800.0) == 0.0);
-    assert_close(tg8a_det_exp(-740.0), exp(-740.0), 1e-323, 1e-6); /* subnormal result */
+    assert_true(sim_det_log(0.0) < -1e308);
+    assert_true(isnan(sim_det_log(-1.0)));
+    assert_true(sim_det_exp(800.0) > 1e308);
+    assert_true(sim_det_exp(-800.0) == 0.0);
+    assert_close(sim_det_exp(-740.0), exp(-740.0), 1e-323, 1e-6); /* subnormal result */
 }
 
 /* Moments of the Gaussians. With n = 2^18: the mean's standard error is 1/512, the variance's
@@ -83,13 +83,13 @@ static void log_exp_against_libm(void **state)
 static void gaussian_moments(void **state)
 {
     (void)state;
-    tg8a_rng_t r;
-    tg8a_rng_seed(&r, 12345);
+    rng_t r;
+    rng_seed(&r, 12345);
     const int n = 1 << 18;
     double s1 = 0, s2 = 0, s4 = 0;
     int beyond3 = 0;
     for (int i = 0; i < n; i++) {
-        double g = tg8a_rng_gauss(&r);
+        double g = rng_gauss(&r);
         s1 += g;
         s2 += g * g;
         s4 += g * g * g * g;
@@ -102,13 +102,13 @@ static void gaussian_moments(void **state)
     assert_close((double)beyond3, 708.0, 5.0 * 27.0, 0.0);
 
     /* the same seed gives the same stream; another seed another one */
-    tg8a_rng_t a, b, c;
-    tg8a_rng_seed(&a, 99);
-    tg8a_rng_seed(&b, 99);
-    tg8a_rng_seed(&c, 100);
+    rng_t a, b, c;
+    rng_seed(&a, 99);
+    rng_seed(&b, 99);
+    rng_seed(&c, 100);
     int differ = 0;
     for (int i = 0; i < 1000; i++) {
-        double x = tg8a_rng_gauss(&a), y = tg8a_rng_gauss(&b), z = tg8a_rng_gauss(&c);
+        double x = rng_gauss(&a), y = rng_gauss(&b), z = rng_gauss(&c);
         assert_memory_equal(&x, &y, sizeof x);
         differ += x != z;
     }
@@ -135,10 +135,10 @@ static double oadev(const double *y, size_t n, size_t m)
     return sqrt(s / (2.0 * (double)k));
 }
 
-static tg8a_sim_params_t quiet_params(double rate)
+static sim_params_t quiet_params(double rate)
 {
-    tg8a_sim_params_t p;
-    tg8a_sim_params_default(&p);
+    sim_params_t p;
+    sim_params_default(&p);
     p.rate_hz = rate;
     p.bias = 0.0;
     p.arw = 0.0;
@@ -159,18 +159,18 @@ static void model_terms(void **state)
     const size_t n = 1u << 16;
     double *y = malloc(n * sizeof *y);
     assert_non_null(y);
-    tg8a_sim_t *s = malloc(sizeof *s);
+    sim_t *s = malloc(sizeof *s);
     assert_non_null(s);
-    tg8a_sim_out_t o;
+    sim_out_t o;
 
     /* ARW: white rate noise, ADEV(tau) = N / sqrt(tau), N = arw / 60 deg/sqrt(s). At m = 1 the
      * overlapped estimate of 65536 samples has a relative standard error of about 0.3 %, at
      * m = 16 about 1.3 %: 5 % covers both with margin. */
-    tg8a_sim_params_t p = quiet_params(1000.0);
+    sim_params_t p = quiet_params(1000.0);
     p.arw = 0.2;
-    assert_int_equal(tg8a_sim_init(s, &p, 1, err, sizeof err), 0);
+    assert_int_equal(sim_init(s, &p, 1, err, sizeof err), 0);
     for (size_t i = 0; i < n; i++) {
-        tg8a_sim_step(s, &o);
+        sim_step(s, &o);
         y[i] = o.rate[2];
     }
     double N = 0.2 / 60.0;
@@ -182,9 +182,9 @@ static void model_terms(void **state)
      * estimate of flicker noise has a relative standard error of a few percent, so 15 %. */
     p = quiet_params(10.0);
     p.bias_instability = 2.0;
-    assert_int_equal(tg8a_sim_init(s, &p, 3, err, sizeof err), 0);
+    assert_int_equal(sim_init(s, &p, 3, err, sizeof err), 0);
     for (size_t i = 0; i < n; i++) {
-        tg8a_sim_step(s, &o);
+        sim_step(s, &o);
         y[i] = o.rate[2];
     }
     double flat = 0.6643 * 2.0 / 3600.0;
@@ -194,9 +194,9 @@ static void model_terms(void **state)
     /* rate ramp: a straight line, ADEV(tau) = R tau / sqrt(2) exactly (no noise on) */
     p = quiet_params(100.0);
     p.ramp = 3600.0; /* deg/h/h: R = 1/3600 deg/s^2 */
-    assert_int_equal(tg8a_sim_init(s, &p, 1, err, sizeof err), 0);
+    assert_int_equal(sim_init(s, &p, 1, err, sizeof err), 0);
     for (size_t i = 0; i < 4096; i++) {
-        tg8a_sim_step(s, &o);
+        sim_step(s, &o);
         y[i] = o.rate[2];
     }
     assert_close(oadev(y, 4096, 100), (1.0 / 3600.0) * 1.0 / sqrt(2.0), 0.0, 1e-9);
@@ -209,9 +209,9 @@ static void model_terms(void **state)
     p.temp_end = 30.0;
     p.temp_ref = 25.0;
     p.temp_tau = 10.0;
-    assert_int_equal(tg8a_sim_init(s, &p, 1, err, sizeof err), 0);
+    assert_int_equal(sim_init(s, &p, 1, err, sizeof err), 0);
     for (int i = 0; i < 101; i++) {
-        tg8a_sim_step(s, &o);
+        sim_step(s, &o);
         double t = (double)i * 0.1;
         double temp = 30.0 - 10.0 * exp(-t / 10.0);
         /* the per-sample decay accumulates rounding: 1e-12 covers 100 products */
@@ -226,14 +226,14 @@ static void model_terms(void **state)
 static void params_parse_and_check(void **state)
 {
     (void)state;
-    tg8a_sim_params_t p;
-    tg8a_sim_params_default(&p);
+    sim_params_t p;
+    sim_params_default(&p);
     char err[256];
-    assert_int_equal(tg8a_sim_param_set(&p, "arw", "0.5", err, sizeof err), 0);
+    assert_int_equal(sim_param_set(&p, "arw", "0.5", err, sizeof err), 0);
     assert_true(p.arw == 0.5);
-    assert_int_equal(tg8a_sim_param_set(&p, "arw", "fast", err, sizeof err), -1);
+    assert_int_equal(sim_param_set(&p, "arw", "fast", err, sizeof err), -1);
     assert_non_null(strstr(err, "not a number"));
-    assert_int_equal(tg8a_sim_param_set(&p, "colour", "1", err, sizeof err), -1);
+    assert_int_equal(sim_param_set(&p, "colour", "1", err, sizeof err), -1);
     assert_non_null(strstr(err, "unknown parameter"));
     char path[] = "/tmp/tg8a-simcfg-XXXXXX";
     int fd = mkstemp(path);
@@ -241,24 +241,24 @@ static void params_parse_and_check(void **state)
     const char *cfg = "# a config\n  rrw = 3.5   # deg/h/sqrt(h)\n\nbi_terms=3\n";
     assert_int_equal(write(fd, cfg, strlen(cfg)), (ssize_t)strlen(cfg));
     close(fd);
-    assert_int_equal(tg8a_sim_params_load(&p, path, err, sizeof err), 0);
+    assert_int_equal(sim_params_load(&p, path, err, sizeof err), 0);
     assert_true(p.rrw == 3.5 && p.bi_terms == 3.0);
     FILE *f = fopen(path, "w");
     fputs("rrw 3\n", f);
     fclose(f);
-    assert_int_equal(tg8a_sim_params_load(&p, path, err, sizeof err), -1);
+    assert_int_equal(sim_params_load(&p, path, err, sizeof err), -1);
     assert_non_null(strstr(err, ":1:"));
     unlink(path);
     p.bi_terms = 2.5;
-    assert_int_equal(tg8a_sim_params_check(&p, err, sizeof err), -1);
+    assert_int_equal(sim_params_check(&p, err, sizeof err), -1);
     p.bi_terms = 3;
     p.rate_hz = 0;
-    assert_int_equal(tg8a_sim_params_check(&p, err, sizeof err), -1);
+    assert_int_equal(sim_params_check(&p, err, sizeof err), -1);
     p.rate_hz = 100;
     p.arw = -1;
-    assert_int_equal(tg8a_sim_params_check(&p, err, sizeof err), -1);
+    assert_int_equal(sim_params_check(&p, err, sizeof err), -1);
     p.arw = 0.1;
-    assert_int_equal(tg8a_sim_params_check(&p, err, sizeof err), 0);
+    assert_int_equal(sim_params_check(&p, err, sizeof err), 0);
 }
 
 int main(void)

@@ -1,5 +1,5 @@
-/* Input sources (host/source.c): the text tokenizer and the binary frame reader; and the spool
- * files' error paths (host/spool.c). */
+/* Input sources (host/record/source.c): the text tokenizer and the binary frame reader; and the spool
+ * files' error paths (host/record/spool.c). */
 #include "tg8a_test.h"
 
 #include <errno.h>
@@ -10,8 +10,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "source.h"
-#include "spool.h"
+#include "record/source.h"
+#include "record/spool.h"
 
 static char tmp_path[512];
 

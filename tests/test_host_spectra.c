@@ -1,5 +1,5 @@
-/* host/fft.c against a direct DFT; host/psd.c's Welch estimate against a direct periodogram,
- * its log bins and the IEEE 952 fit on exact model spectra; host/acf.c's exact autocorrelation
+/* host/stats/fft.c against a direct DFT; host/stats/psd.c's Welch estimate against a direct periodogram,
+ * its log bins and the IEEE 952 fit on exact model spectra; host/stats/acf.c's exact autocorrelation
  * against the direct sum, and its Gauss-Markov fits on exact model correlations. */
 #include "tg8a_test.h"
 
@@ -8,12 +8,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "acf.h"
-#include "engine.h"
-#include "fft.h"
-#include "plot.h"
-#include "psd.h"
-#include "spool.h"
+#include "stats/acf.h"
+#include "stats/engine.h"
+#include "stats/fft.h"
+#include "report/plot.h"
+#include "stats/psd.h"
+#include "record/spool.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 

@@ -12,8 +12,8 @@
 #include <termios.h>
 #include <unistd.h>
 
-#include "transport.h"
-#include "util.h"
+#include "io/transport.h"
+#include "base/util.h"
 
 static int open_pty(int *master, char *name, size_t n)
 {
@@ -35,13 +35,13 @@ static void fd_backend_on_a_pty(void **state)
     char name[256];
     assert_int_equal(open_pty(&m, name, sizeof name), 0);
     char why[512];
-    assert_int_equal(tg8a_tr_pick(name, why, sizeof why), TG8A_TR_FD);
+    assert_int_equal(transport_pick(name, why, sizeof why), TRANSPORT_FD);
     assert_non_null(strstr(why, "pseudo-terminal"));
-    tg8a_tr_t *t = NULL;
+    transport_t *t = NULL;
     char err[512];
     int transient = -1;
-    assert_int_equal(tg8a_tr_open(&t, name, 921600, TG8A_TR_AUTO, err, sizeof err, &transient), 0);
-    assert_string_equal(tg8a_tr_backend_name(t), "fd");
+    assert_int_equal(transport_open(&t, name, 921600, TRANSPORT_AUTO, err, sizeof err, &transient), 0);
+    assert_string_equal(transport_backend_name(t), "fd");
     struct termios tio;
     int s2 = open(name, O_RDONLY | O_NOCTTY | O_NONBLOCK);
     assert_true(s2 >= 0);
@@ -55,21 +55,21 @@ static void fd_backend_on_a_pty(void **state)
     uint8_t buf[64];
     size_t got = 0;
     for (int i = 0; i < 50 && got < sizeof msg; i++) {
-        long r = tg8a_tr_read(t, buf + got, sizeof buf - got, 100);
+        long r = transport_read(t, buf + got, sizeof buf - got, 100);
         assert_true(r >= 0);
         got += (size_t)r;
     }
     assert_int_equal(got, sizeof msg);
     assert_memory_equal(buf, msg, sizeof msg);
     /* nothing arrives: a timeout of about the requested length */
-    double t0 = tg8a_now_s();
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 50), TG8A_TR_TIMEOUT);
-    double dt = tg8a_now_s() - t0;
+    double t0 = util_now_s();
+    assert_int_equal(transport_read(t, buf, sizeof buf, 50), TRANSPORT_TIMEOUT);
+    double dt = util_now_s() - t0;
     assert_true(dt >= 0.045 && dt < 2.0); /* poll()'s timeout, a loaded CI machine on the upper side */
     close(m);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_LOST);
-    assert_true(strlen(tg8a_tr_error(t)) > 0);
-    tg8a_tr_close(t);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_LOST);
+    assert_true(strlen(transport_error(t)) > 0);
+    transport_close(t);
 }
 
 static void fd_backend_file_and_pipe(void **state)
@@ -81,23 +81,23 @@ static void fd_backend_file_and_pipe(void **state)
     assert_int_equal(write(fd, "hello", 5), 5);
     close(fd);
     char why[512], err[512];
-    assert_int_equal(tg8a_tr_pick(path, why, sizeof why), TG8A_TR_FD);
-    tg8a_tr_t *t = NULL;
-    assert_int_equal(tg8a_tr_open(&t, path, 9600, TG8A_TR_AUTO, err, sizeof err, NULL), 0);
+    assert_int_equal(transport_pick(path, why, sizeof why), TRANSPORT_FD);
+    transport_t *t = NULL;
+    assert_int_equal(transport_open(&t, path, 9600, TRANSPORT_AUTO, err, sizeof err, NULL), 0);
     uint8_t buf[16];
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), 5);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), 5);
     assert_memory_equal(buf, "hello", 5);
-    assert_int_equal(tg8a_tr_read(t, buf, sizeof buf, 100), TG8A_TR_EOF);
-    tg8a_tr_close(t);
+    assert_int_equal(transport_read(t, buf, sizeof buf, 100), TRANSPORT_EOF);
+    transport_close(t);
     unlink(path);
 
     int transient = 0;
-    assert_int_equal(tg8a_tr_open(&t, path, 9600, TG8A_TR_FD, err, sizeof err, &transient), -1);
+    assert_int_equal(transport_open(&t, path, 9600, TRANSPORT_FD, err, sizeof err, &transient), -1);
     assert_non_null(strstr(err, "No such file"));
     assert_int_equal(transient, 1); /* a device that is not there yet may appear */
 
-    assert_int_equal(tg8a_tr_pick("-", why, sizeof why), TG8A_TR_FD);
-    assert_int_equal(tg8a_tr_pick("/dev/null", why, sizeof why), TG8A_TR_FD); /* no tty driver */
+    assert_int_equal(transport_pick("-", why, sizeof why), TRANSPORT_FD);
+    assert_int_equal(transport_pick("/dev/null", why, sizeof why), TRANSPORT_FD); /* no tty driver */
 }
 
 /* Reconnection: the device appears after some attempts; the waits double up to the cap. */
@@ -146,11 +146,11 @@ static void link_reconnects_with_backoff(void **state)
     close(fd);
     assert_int_equal(symlink(first, lnk), 0);
 
-    tg8a_link_t l;
-    assert_int_equal(tg8a_link_open(&l, lnk, 115200, TG8A_TR_AUTO), 0);
-    assert_int_equal(l.backend, TG8A_TR_FD);
+    transport_link_t l;
+    assert_int_equal(transport_link_open(&l, lnk, 115200, TRANSPORT_AUTO), 0);
+    assert_int_equal(l.backend, TRANSPORT_FD);
     uint8_t buf[8];
-    assert_int_equal(tg8a_link_read(&l, buf, sizeof buf, 10), TG8A_TR_EOF);
+    assert_int_equal(transport_link_read(&l, buf, sizeof buf, 10), TRANSPORT_EOF);
     /* "unplug": the node and the link go away */
     unlink(first);
     unlink(lnk);
@@ -162,7 +162,7 @@ static void link_reconnects_with_backoff(void **state)
     l.backoff_min_ms = 100;
     l.backoff_max_ms = 2000;
     volatile sig_atomic_t stop = 0;
-    assert_int_equal(tg8a_link_reconnect(&l, &stop), 0);
+    assert_int_equal(transport_link_reconnect(&l, &stop), 0);
     const int want[6] = {100, 200, 400, 800, 1600, 2000};
     assert_int_equal(sl.calls, 6);
     for (int i = 0; i < 6; i++) {
@@ -171,7 +171,7 @@ static void link_reconnects_with_backoff(void **state)
     assert_int_equal(l.reconnects, 1);
     assert_int_equal(l.open_failures, 5);
     assert_non_null(strstr(l.tr->path, "dev1")); /* the link was resolved again */
-    assert_int_equal(tg8a_link_read(&l, buf, sizeof buf, 10), 1);
+    assert_int_equal(transport_link_read(&l, buf, sizeof buf, 10), 1);
 
     /* a stop request ends the waiting */
     unlink(target);
@@ -180,10 +180,10 @@ static void link_reconnects_with_backoff(void **state)
     sl.stop_after = 3;
     sl.appear_after = -1;
     stop = 0;
-    assert_int_equal(tg8a_link_reconnect(&l, &stop), 1);
+    assert_int_equal(transport_link_reconnect(&l, &stop), 1);
     assert_int_equal(sl.calls, 3);
     assert_null(l.tr);
-    tg8a_link_close(&l);
+    transport_link_close(&l);
     rmdir(d);
 }
 
@@ -191,13 +191,13 @@ static void default_sleep_is_interruptible(void **state)
 {
     (void)state;
     volatile sig_atomic_t stop = 1;
-    double t0 = tg8a_now_s();
-    tg8a_sleep_ms(5000, &stop);
-    assert_true(tg8a_now_s() - t0 < 1.0); /* returns at once when stop is set */
+    double t0 = util_now_s();
+    transport_sleep_ms(5000, &stop);
+    assert_true(util_now_s() - t0 < 1.0); /* returns at once when stop is set */
     stop = 0;
-    t0 = tg8a_now_s();
-    tg8a_sleep_ms(30, &stop);
-    assert_true(tg8a_now_s() - t0 >= 0.029);
+    t0 = util_now_s();
+    transport_sleep_ms(30, &stop);
+    assert_true(util_now_s() - t0 >= 0.029);
 }
 
 int main(void)

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine.h"
+#include "stats/engine.h"
 #include "vectors.h"
 
 static const char *vector_dir(void)

@@ -311,7 +311,7 @@ static void no_fake_flat_region(void **state)
 
 typedef struct {
     const char *name;
-    sim_model_t m;
+    tsim_model_t m;
     unsigned fit_req; /* bit t: the fit must observe term t */
     unsigned ro_req;  /* bit t: the read-off must observe term t */
 } scenario_t;
@@ -357,17 +357,17 @@ static void round_trips(void **state)
     cover_t pooled[2] = {{0, 0, 0}, {0, 0, 0}};
     for (size_t s = 0; s < sizeof sc / sizeof sc[0]; s++) {
         double truth[5];
-        sim_truth(&sc[s].m, truth);
+        tsim_truth(&sc[s].m, truth);
         cover_t cov[2][5];
         memset(cov, 0, sizeof cov);
         for (int seed = 0; seed < seeds; seed++) {
-            sim_t g;
-            sim_init(&g, &sc[s].m, 1000u + (uint64_t)seed);
-            tg8a_oct_cfg_t oc = {sim_scale(&g), tau0, 0, 0};
+            tsim_t g;
+            tsim_init(&g, &sc[s].m, 1000u + (uint64_t)seed);
+            tg8a_oct_cfg_t oc = {tsim_scale(&g), tau0, 0, 0};
             tg8a_oct_t o;
             assert_int_equal(tg8a_oct_init(&o, &oc), TG8A_OK);
             for (long i = 0; i < (1L << 18); i++) {
-                assert_int_equal(tg8a_oct_add(&o, sim_next(&g)), TG8A_OK);
+                assert_int_equal(tg8a_oct_add(&o, tsim_next(&g)), TG8A_OK);
             }
             tg8a_oct_point_t op[TG8A_OCT_LEVELS];
             size_t no, nn;

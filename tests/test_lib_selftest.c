@@ -80,7 +80,7 @@ typedef struct {
 static void run_unit(bench_t *b, const unit_t *u, const tg8a_selftest_cfg_t *cfg)
 {
     assert_int_equal(tg8a_selftest_init(&b->st, cfg, &b->oct, &b->rs), TG8A_OK);
-    sim_model_t m;
+    tsim_model_t m;
     memset(&m, 0, sizeof m);
     m.tau0 = TAU0;
     m.delta = SCALE * TAU0;
@@ -92,15 +92,15 @@ static void run_unit(bench_t *b, const unit_t *u, const tg8a_selftest_cfg_t *cfg
         m.gm_hi = 1e4;
         m.rho = 4.0;
     }
-    sim_t g;
-    sim_init(&g, &m, u->seed);
+    tsim_t g;
+    tsim_init(&g, &m, u->seed);
     const long warm = 500, meas = 6000, total = warm + meas;
     long measured = 0;
     for (long i = 0; i < total + 10; i++) {
         double frac = (double)i / (double)total;
         double temp_c = u->temp_lo + (u->temp_hi - u->temp_lo) * frac;
         int32_t temp = (int32_t)lround((temp_c - TOFFSET) / TSCALE);
-        int32_t rate = sim_next(&g);
+        int32_t rate = tsim_next(&g);
         tg8a_selftest_state_t s;
         assert_int_equal(tg8a_selftest_state(&b->st, &s), TG8A_OK);
         if (s == TG8A_ST_DONE) {
@@ -582,14 +582,14 @@ static void record_corruption(void **state)
     memcpy(buf, good, len);
     buf[len] = 0;
     assert_int_equal(tg8a_selftest_deserialize(buf, len + 1, &out), TG8A_E_SIZE); /* padded */
-    sim_rng_t g;
-    sim_rng_seed(&g, 99);
+    tsim_rng_t g;
+    tsim_rng_seed(&g, 99);
     for (int k = 0; k < 20000; k++) {
         memcpy(buf, good, len);
-        int nbytes = 1 + (int)(sim_rng_u64(&g) % 6u);
+        int nbytes = 1 + (int)(tsim_rng_u64(&g) % 6u);
         for (int j = 0; j < nbytes; j++) {
-            size_t at = 8u + (size_t)(sim_rng_u64(&g) % (len - 8u));
-            buf[at] ^= (uint8_t)(1u + sim_rng_u64(&g) % 255u);
+            size_t at = 8u + (size_t)(tsim_rng_u64(&g) % (len - 8u));
+            buf[at] ^= (uint8_t)(1u + tsim_rng_u64(&g) % 255u);
         }
         assert_int_equal(tg8a_selftest_deserialize(buf, len, &out), TG8A_E_CRC);
     }

@@ -29,7 +29,7 @@ TEST_HOST_SRCS  := $(sort $(wildcard tests/test_host_*.c))
 TEST_SH         := $(sort $(wildcard tests/test_*.sh))
 TEST_SUPPORT    := $(sort $(wildcard tests/support/*.c))
 TEST_HDRS       := $(sort $(wildcard tests/support/*.h))
-HOST_LIB_SRCS   := $(filter-out host/main.c,$(HOST_SRCS))
+HOST_LIB_SRCS   := $(filter-out host/cli/main.c,$(HOST_SRCS))
 
 # Extra link flags of one suite (tests/$(1).ldflags, comments stripped), and the file itself as a
 # prerequisite so that editing it relinks the suite.
@@ -46,27 +46,27 @@ TEST_COMMON_SRCS := $(LIB_SRCS) $(TEST_SUPPORT)
 test_objs = $(patsubst %.c,$(TEST_DIR)/$(1)/$(2)/%.o,$(3))
 
 define variant_objects
-$(TEST_DIR)/$(1)/$(2)/%.o: %.c $(LIB_HDRS) $(TEST_HDRS)
+$(TEST_DIR)/$(1)/$(2)/%.o: %.c
 	@mkdir -p $$(@D)
-	$(CC) $(WARN) $(HOST_DEFS) $(TEST_MODE_$(1)) $(VARIANT_$(2)) -Ilib -Itests/support $(CMOCKA_CFLAGS) -c $$< -o $$@
+	$(Q)$(CC) $(WARN) $(DEPFLAGS) $(HOST_DEFS) $(TEST_MODE_$(1)) $(VARIANT_$(2)) -Ilib -Itests/support $(CMOCKA_CFLAGS) -c $$< -o $$@
 endef
 
 define host_objects
-$(TEST_DIR)/$(1)/host/%.o: %.c $(HOST_HDRS) $(LIB_HDRS) $(TEST_HDRS)
+$(TEST_DIR)/$(1)/host/%.o: %.c
 	@mkdir -p $$(@D)
-	$(CC) $(HOST_CFLAGS) $(TEST_MODE_$(1)) -Itests/support $(CMOCKA_CFLAGS) -c $$< -o $$@
+	$(Q)$(CC) $(HOST_CFLAGS) $(DEPFLAGS) $(TEST_MODE_$(1)) -Itests/support $(CMOCKA_CFLAGS) -c $$< -o $$@
 endef
 
 define lib_suite
 $(TEST_DIR)/$(1)/$(2)_$(3): $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS)) $(call suite_ldflags_file,$(2))
-	$(CC) $(TEST_MODE_$(1)) $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS)) \
+	$(Q)$(CC) $(TEST_MODE_$(1)) $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS)) \
 	    $(CMOCKA_LIBS) -lm $(call suite_ldflags,$(2)) -o $$@
 TEST_BINS_$(1) += $(TEST_DIR)/$(1)/$(2)_$(3)
 endef
 
 define host_suite
 $(TEST_DIR)/$(1)/$(2): $(call test_objs,$(1),host,tests/$(2).c $(HOST_LIB_SRCS)) $(call test_objs,$(1),p4,$(TEST_COMMON_SRCS)) $(call suite_ldflags_file,$(2))
-	$(CC) $(TEST_MODE_$(1)) $(call test_objs,$(1),host,tests/$(2).c $(HOST_LIB_SRCS)) \
+	$(Q)$(CC) $(TEST_MODE_$(1)) $(call test_objs,$(1),host,tests/$(2).c $(HOST_LIB_SRCS)) \
 	    $(call test_objs,$(1),p4,$(TEST_COMMON_SRCS)) $(CMOCKA_LIBS) $(HOST_LIBS) \
 	    $(call suite_ldflags,$(2)) -o $$@
 TEST_BINS_$(1) += $(TEST_DIR)/$(1)/$(2)
@@ -82,7 +82,10 @@ $(foreach m,san vg,$(foreach s,$(TEST_HOST_SRCS:tests/%.c=%),$(eval $(call host_
 # The tool itself, built with the sanitizers for the shell suites.
 TG8A_SAN := $(TEST_DIR)/san/tg8a
 $(TG8A_SAN): $(call test_objs,san,host,$(HOST_SRCS)) $(call test_objs,san,p4,$(LIB_SRCS))
-	$(CC) $(TEST_MODE_san) $^ $(HOST_LIBS) -o $@
+	$(Q)$(CC) $(TEST_MODE_san) $^ $(HOST_LIBS) -o $@
+
+# Header dependencies of every test object (written by -MMD beside each object).
+-include $(shell find $(TEST_DIR) -name '*.d' 2>/dev/null)
 
 TEST_ENV := TG8A=$(abspath $(TG8A_SAN)) TESTS=$(abspath tests) BUILD_DIR=$(abspath $(BUILD)) \
             PYTHON=$(PYTHON) ROOT=$(abspath .)

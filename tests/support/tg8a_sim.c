@@ -11,7 +11,7 @@ static uint64_t splitmix64(uint64_t *x)
     return z ^ (z >> 31);
 }
 
-void sim_rng_seed(sim_rng_t *r, uint64_t seed)
+void tsim_rng_seed(tsim_rng_t *r, uint64_t seed)
 {
     for (int i = 0; i < 4; i++) {
         r->s[i] = splitmix64(&seed);
@@ -25,7 +25,7 @@ static uint64_t rotl(uint64_t x, int k)
     return (x << k) | (x >> (64 - k));
 }
 
-uint64_t sim_rng_u64(sim_rng_t *r)
+uint64_t tsim_rng_u64(tsim_rng_t *r)
 {
     uint64_t *s = r->s;
     uint64_t result = rotl(s[1] * 5u, 7) * 9u;
@@ -39,12 +39,12 @@ uint64_t sim_rng_u64(sim_rng_t *r)
     return result;
 }
 
-double sim_rng_uniform(sim_rng_t *r)
+double tsim_rng_uniform(tsim_rng_t *r)
 {
-    return (double)(sim_rng_u64(r) >> 11) * 0x1.0p-53;
+    return (double)(tsim_rng_u64(r) >> 11) * 0x1.0p-53;
 }
 
-double sim_rng_gauss(sim_rng_t *r)
+double tsim_rng_gauss(tsim_rng_t *r)
 {
     if (r->have_spare) {
         r->have_spare = 0;
@@ -52,8 +52,8 @@ double sim_rng_gauss(sim_rng_t *r)
     }
     double u, v, s;
     do {
-        u = 2.0 * sim_rng_uniform(r) - 1.0;
-        v = 2.0 * sim_rng_uniform(r) - 1.0;
+        u = 2.0 * tsim_rng_uniform(r) - 1.0;
+        v = 2.0 * tsim_rng_uniform(r) - 1.0;
         s = u * u + v * v;
     } while (s >= 1.0 || s == 0.0);
     double f = sqrt(-2.0 * log(s) / s);
@@ -62,13 +62,13 @@ double sim_rng_gauss(sim_rng_t *r)
     return u * f;
 }
 
-void sim_init(sim_t *g, const sim_model_t *m, uint64_t seed)
+void tsim_init(tsim_t *g, const tsim_model_t *m, uint64_t seed)
 {
     g->m = *m;
     if (g->m.rho <= 1.0) {
         g->m.rho = 4.0;
     }
-    sim_rng_seed(&g->rng, seed);
+    tsim_rng_seed(&g->rng, seed);
     g->angle = 0.0;
     g->prev_floor = 0.0;
     g->rrw = 0.0;
@@ -87,33 +87,33 @@ void sim_init(sim_t *g, const sim_model_t *m, uint64_t seed)
             g->gm_hold[j] = hold;
             g->gm_a[j] = a;
             g->gm_w[j] = sqrt(var * (1.0 - a * a));
-            g->gm_x[j] = sqrt(var) * sim_rng_gauss(&g->rng); /* stationary start */
+            g->gm_x[j] = sqrt(var) * tsim_rng_gauss(&g->rng); /* stationary start */
         }
     }
     /* the first sample's reference: floor of the initial angle (plus its white error) */
-    double e0 = m->q_white > 0.0 ? m->q_white * sim_rng_gauss(&g->rng) : 0.0;
+    double e0 = m->q_white > 0.0 ? m->q_white * tsim_rng_gauss(&g->rng) : 0.0;
     g->prev_floor = floor(e0 / m->delta);
 }
 
-int32_t sim_next(sim_t *g)
+int32_t tsim_next(tsim_t *g)
 {
-    const sim_model_t *m = &g->m;
+    const tsim_model_t *m = &g->m;
     double rate = m->bias + m->R * m->tau0 * (double)g->n;
     if (m->N > 0.0) {
-        rate += m->N / sqrt(m->tau0) * sim_rng_gauss(&g->rng);
+        rate += m->N / sqrt(m->tau0) * tsim_rng_gauss(&g->rng);
     }
     if (m->K > 0.0) {
-        g->rrw += m->K * sqrt(m->tau0) * sim_rng_gauss(&g->rng);
+        g->rrw += m->K * sqrt(m->tau0) * tsim_rng_gauss(&g->rng);
         rate += g->rrw;
     }
     for (int j = 0; j < g->n_gm; j++) {
         if ((g->n & (g->gm_hold[j] - 1)) == 0 && g->n > 0) {
-            g->gm_x[j] = g->gm_a[j] * g->gm_x[j] + g->gm_w[j] * sim_rng_gauss(&g->rng);
+            g->gm_x[j] = g->gm_a[j] * g->gm_x[j] + g->gm_w[j] * tsim_rng_gauss(&g->rng);
         }
         rate += g->gm_x[j];
     }
     g->angle += rate * m->tau0;
-    double e = m->q_white > 0.0 ? m->q_white * sim_rng_gauss(&g->rng) : 0.0;
+    double e = m->q_white > 0.0 ? m->q_white * tsim_rng_gauss(&g->rng) : 0.0;
     double fl = floor((g->angle + e) / m->delta);
     double c = fl - g->prev_floor;
     g->prev_floor = fl;
@@ -121,12 +121,12 @@ int32_t sim_next(sim_t *g)
     return (int32_t)c;
 }
 
-double sim_scale(const sim_t *g)
+double tsim_scale(const tsim_t *g)
 {
     return g->m.delta / g->m.tau0;
 }
 
-void sim_truth(const sim_model_t *m, double truth[5])
+void tsim_truth(const tsim_model_t *m, double truth[5])
 {
     truth[0] = sqrt(m->q_white * m->q_white + m->delta * m->delta / 12.0);
     truth[1] = m->N;

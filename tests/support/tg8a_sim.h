@@ -4,7 +4,7 @@
  * The model integrates the rate into an angle and outputs, per sample, the change of
  * floor(angle / delta): the count stream of a gyro whose angle is quantized to delta (the rate
  * unit per count is delta / tau0). So the counts are exact integers and the quantization is part
- * of the model: it adds delta^2 / 12 to Q^2 (sim_truth() reports the total).
+ * of the model: it adds delta^2 / 12 to Q^2 (tsim_truth() reports the total).
  *   - quantization/white angle noise Q: a white angle error of standard deviation q_white is added
  *     to the angle before quantizing (sigma^2 = 3 Q^2 / tau^2 exactly for discrete data);
  *   - angle random walk N: white rate samples of standard deviation N / sqrt(tau0);
@@ -26,15 +26,15 @@ typedef struct {
     uint64_t s[4];
     int have_spare;
     double spare;
-} sim_rng_t;
+} tsim_rng_t;
 
 /** Seeds the xoshiro256** generator through splitmix64 (any seed, including 0, is fine). */
-void sim_rng_seed(sim_rng_t *r, uint64_t seed);
-uint64_t sim_rng_u64(sim_rng_t *r);
+void tsim_rng_seed(tsim_rng_t *r, uint64_t seed);
+uint64_t tsim_rng_u64(tsim_rng_t *r);
 /** Uniform in [0, 1) with 53 random bits. */
-double sim_rng_uniform(sim_rng_t *r);
+double tsim_rng_uniform(tsim_rng_t *r);
 /** Standard normal (Marsaglia's polar method). */
-double sim_rng_gauss(sim_rng_t *r);
+double tsim_rng_gauss(tsim_rng_t *r);
 
 #define SIM_MAX_GM 16
 
@@ -48,11 +48,11 @@ typedef struct {
     double K;       /* units / sqrt(s) */
     double R;       /* units / s */
     double bias;    /* units */
-} sim_model_t;
+} tsim_model_t;
 
 typedef struct {
-    sim_model_t m;
-    sim_rng_t rng;
+    tsim_model_t m;
+    tsim_rng_t rng;
     double angle;      /* integrated rate, units * s */
     double prev_floor; /* floor((angle + e) / delta) of the previous sample */
     double rrw;        /* rate random walk state */
@@ -60,14 +60,14 @@ typedef struct {
     int n_gm;
     double gm_x[SIM_MAX_GM], gm_a[SIM_MAX_GM], gm_w[SIM_MAX_GM];
     uint64_t gm_hold[SIM_MAX_GM]; /* update period in samples (a power of two) */
-} sim_t;
+} tsim_t;
 
-void sim_init(sim_t *g, const sim_model_t *m, uint64_t seed);
+void tsim_init(tsim_t *g, const tsim_model_t *m, uint64_t seed);
 /** Next sample in counts. */
-int32_t sim_next(sim_t *g);
+int32_t tsim_next(tsim_t *g);
 /** Rate units per count. */
-double sim_scale(const sim_t *g);
+double tsim_scale(const tsim_t *g);
 /** The true coefficients Q, N, B, K, R (Q including the quantization's delta / sqrt 12). */
-void sim_truth(const sim_model_t *m, double truth[5]);
+void tsim_truth(const tsim_model_t *m, double truth[5]);
 
 #endif

@@ -1,0 +1,830 @@
+/* The two-pass analysis pipeline and the grids of m; see analysis.h. */
+#include "analyze/analysis.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/progress.h"
+#include "record/spool.h"
+#include "tg8a_quant.h"
+
+/* Pass 1's view of a segment: how many valid values, and what ended the previous one. */
+typedef struct {
+    uint64_t n_values;
+    uint64_t invalid_before;
+    uint64_t gaps_before;
+} p1seg_t;
+
+typedef struct {
+    p1seg_t *seg;
+    size_t n, cap;
+    uint64_t invalid_after, gaps_after; /* after the last segment */
+} p1segs_t;
+
+static int p1_push(p1segs_t *s, uint64_t inv, uint64_t gaps)
+{
+    if (s->n == s->cap) {
+        size_t cap = s->cap ? 2 * s->cap : 64;
+        p1seg_t *p = realloc(s->seg, cap * sizeof *p);
+        if (p == NULL) {
+            return -1;
+        }
+        s->seg = p;
+        s->cap = cap;
+    }
+    s->seg[s->n].n_values = 0;
+    s->seg[s->n].invalid_before = inv;
+    s->seg[s->n].gaps_before = gaps;
+    s->n++;
+    return 0;
+}
+
+/* log2 of the smallest power of two r with maxv / r <= 2^30. */
+static int pow2_exponent(double maxv)
+{
+    int e;
+    double f = frexp(maxv, &e); /* maxv = f 2^e, f in [0.5, 1) */
+    return f == 0.5 ? e - 31 : e - 30;
+}
+
+static void add_warning(an_data_t *d, const char *w)
+{
+    size_t len = strlen(d->warn);
+    if (w[0] != '\0' && len + 1 < sizeof d->warn) {
+        snprintf(d->warn + len, sizeof d->warn - len, "%s\n", w);
+    }
+}
+
+/* Round half away from zero into int64; -1 when |t| >= 2^62 (or NaN). */
+static int round_i64(double t, int64_t *out)
+{
+    if (!(fabs(t) < 4611686018427387904.0)) {
+        return -1;
+    }
+    *out = (int64_t)round(t);
+    return 0;
+}
+
+static int feed(an_data_t *d, int32_t c, char *msg, size_t msglen)
+{
+    if (eng_add(&d->eng, c, msg, msglen) != 0) {
+        return -1;
+    }
+    (void)tg8a_oct_add(&d->oct, c); /* no saturation limits are configured: never rejected */
+    return 0;
+}
+
+static void feed_breaks(an_data_t *d, uint64_t invalid, uint64_t gaps)
+{
+    for (uint64_t i = 0; i < invalid; i++) {
+        eng_invalid(&d->eng);
+        (void)tg8a_oct_add_invalid(&d->oct);
+        (void)tg8a_rs_add_invalid(&d->rs);
+    }
+    if (gaps > 0) {
+        eng_gap(&d->eng);
+        (void)tg8a_oct_gap(&d->oct);
+    }
+}
+
+/* A "nice" temperature bin width (1, 2 or 5 times a power of ten) of at least w. */
+static double nice_width(double w)
+{
+    if (!(w > 0.0) || !isfinite(w)) {
+        return 1.0;
+    }
+    double p = pow(10.0, floor(log10(w)));
+    static const double steps[4] = {1.0, 2.0, 5.0, 10.0};
+    for (int i = 0; i < 4; i++) {
+        if (steps[i] * p >= w) {
+            return steps[i] * p;
+        }
+    }
+    return 10.0 * p;
+}
+
+/* The rate, scale and unit from the options and what the input records (see analysis.h). */
+static int take_input_info(const an_opts_t *o, const src_info_t *si, an_data_t *d, char *msg,
+                           size_t msglen)
+{
+    const char *name = (o->path == NULL || strcmp(o->path, "-") == 0) ? "stdin" : o->path;
+    d->format = si->format;
+    d->rate_hz = o->rate_hz;
+    d->tau0 = o->tau0;
+    if (si->rate_hz > 0.0) {
+        if (o->rate_hz > 0.0) {
+            /* the logger writes the rate it was told (frames do not carry one), so a different
+             * --rate corrects a log made with the wrong one: it wins, with a warning */
+            if (fabs(o->rate_hz - si->rate_hz) > 1e-12 * si->rate_hz) {
+                char w[256];
+                snprintf(w, sizeof w,
+                         "--rate %.10g Hz overrides the rate %.10g Hz recorded in the log", o->rate_hz,
+                         si->rate_hz);
+                add_warning(d, w);
+            }
+        } else {
+            d->rate_hz = si->rate_hz;
+            d->tau0 = 1.0 / si->rate_hz;
+            d->rate_from_input = 1;
+        }
+    }
+    if (!(d->rate_hz > 0.0) || !(d->tau0 > 0.0)) {
+        snprintf(msg, msglen,
+                 "--rate HZ is required (the sampling rate; tau0 = 1/rate): %s does not record "
+                 "its rate (tg8a logs do)",
+                 name);
+        return -1;
+    }
+    d->scale = o->scale > 0.0 ? o->scale : (si->scale > 0.0 ? si->scale : 1.0);
+    d->scale_from_input = !(o->scale > 0.0) && si->scale > 0.0;
+    d->temp_scale = o->temp_scale > 0.0 ? o->temp_scale : (si->temp_scale > 0.0 ? si->temp_scale : 1.0);
+    const char *unit = o->unit != NULL ? o->unit : (si->unit != NULL ? si->unit : "deg/s");
+    snprintf(d->unit, sizeof d->unit, "%s", unit);
+    d->have_temp = si->temps || (o->src.format == SRC_TEXT || o->src.format == SRC_AUTO
+                                     ? o->src.temp_column >= 0
+                                     : o->src.temp_channel >= 0);
+    return 0;
+}
+
+int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
+{
+    memset(d, 0, sizeof *d);
+    const char *tmpdir = spool_tmpdir(o->tmpdir);
+    src_t *src = src_open(o->path, &o->src, msg, msglen);
+    if (src == NULL) {
+        return -1;
+    }
+    if (take_input_info(o, src_info(src), d, msg, msglen) != 0) {
+        src_close(src);
+        return -1;
+    }
+    const double scale = d->scale, tau0 = d->tau0;
+    const int temps = d->have_temp;
+    const size_t rec_size = temps ? 2 * sizeof(double) : sizeof(double);
+    spool_t vals;
+    if (spool_create(&vals, tmpdir, msg, msglen) != 0) {
+        src_close(src);
+        return -1;
+    }
+    p1segs_t segs;
+    memset(&segs, 0, sizeof segs);
+    int rc = -1;
+    spool_reader_t rd;
+    rd.buf = NULL;
+
+    /* ---- pass 1: read, spool, learn the range ---- */
+    const int angle = o->quantity == AN_ANGLE;
+    int seg_open = 0;
+    uint64_t pend_inv = 0, pend_gap = 0;
+    int all_int = 1;    /* rate: integers within int32 */
+    int angle_int = 1;  /* angle: integers below 2^53 whose steps fit int32 */
+    int have_ref = 0;
+    double ref = 0.0, maxdev = 0.0, maxstep = 0.0, prev = 0.0;
+    int have_tref = 0, temp_int = 1; /* temperatures: all integers within int32 */
+    double tref = 0.0, tmaxdev = 0.0, tmin = 0.0, tmax = 0.0;
+    for (;;) {
+        src_sample_t smp;
+        src_event_t ev = src_next(src, &smp);
+        if (ev == SRC_END) {
+            break;
+        }
+        if (ev == SRC_ERROR) {
+            snprintf(msg, msglen, "%s", src_error(src));
+            goto out;
+        }
+        if (ev == SRC_INVALID) {
+            d->n_invalid++;
+            pend_inv++;
+            seg_open = 0;
+            continue;
+        }
+        if (ev == SRC_GAP) {
+            d->n_gaps++;
+            d->n_missing += smp.missing;
+            pend_gap++;
+            seg_open = 0;
+            continue;
+        }
+        double v = smp.value;
+        int first_in_seg = !seg_open;
+        if (!seg_open) {
+            if (p1_push(&segs, pend_inv, pend_gap) != 0) {
+                snprintf(msg, msglen, "out of memory (segment list)");
+                goto out;
+            }
+            pend_inv = pend_gap = 0;
+            seg_open = 1;
+        }
+        double rec[2] = {v, NAN};
+        if (temps && (smp.flags & SRC_F_TEMP)) {
+            double t = smp.temp;
+            rec[1] = t;
+            d->n_temp++;
+            if (!have_tref) {
+                tref = tmin = tmax = t;
+                have_tref = 1;
+            }
+            tmaxdev = fmax(tmaxdev, fabs(t - tref));
+            tmin = fmin(tmin, t);
+            tmax = fmax(tmax, t);
+            if (t != floor(t) || t < -2147483648.0 || t > 2147483647.0) {
+                temp_int = 0;
+            }
+        }
+        if (spool_write(&vals, rec, rec_size, msg, msglen) != 0) {
+            goto out;
+        }
+        segs.seg[segs.n - 1].n_values++;
+        d->n_values++;
+        if ((d->n_values & 0xffffu) == 0) {
+            progress_report(&o->progress, "pass 1, reading samples", d->n_values, 0);
+        }
+        if (!have_ref) {
+            ref = v;
+            have_ref = 1;
+        }
+        double dv = fabs(v - ref);
+        if (dv > maxdev) {
+            maxdev = dv;
+        }
+        int integral = v == floor(v);
+        if (!integral || v < -2147483648.0 || v > 2147483647.0) {
+            all_int = 0;
+        }
+        if (!integral || fabs(v) >= 9007199254740992.0) {
+            angle_int = 0;
+        }
+        if (!first_in_seg) {
+            double st = fabs(v - prev);
+            if (st > maxstep) {
+                maxstep = st;
+            }
+            if (st > 2147483647.0) {
+                angle_int = 0;
+            }
+        }
+        prev = v;
+    }
+    progress_end(&o->progress);
+    segs.invalid_after = pend_inv;
+    segs.gaps_after = pend_gap;
+    add_warning(d, src_warning(src));
+    d->have_stream_stats = src_stream_stats(src, &d->stream_stats) == 0;
+    src_close(src);
+    src = NULL;
+    if (spool_flush(&vals, msg, msglen) != 0) {
+        goto out;
+    }
+
+    /* every statistic needs two rate samples in a row: at least one segment must have them */
+    uint64_t n_rate = 0, longest = 0;
+    for (size_t i = 0; i < segs.n; i++) {
+        uint64_t L = angle ? segs.seg[i].n_values - 1 : segs.seg[i].n_values;
+        n_rate += L;
+        if (L > longest) {
+            longest = L;
+        }
+    }
+    if (longest < 2) {
+        const char *why = n_rate >= 2 ? " (invalid samples split them into segments of one)" : "";
+        if (n_rate == 0 && o->src.format == SRC_AUTO &&
+            (d->format == SRC_LMP || d->format == SRC_LMP_CAL)) {
+            /* binary bytes made it an LMP capture: raw samples need their format named */
+            why = " (the input was read as an LMP frame capture because its first bytes are "
+                  "binary; raw binary samples need --format i16le, i32le, f32le or f64le)";
+        }
+        if (angle) {
+            snprintf(msg, msglen,
+                     "too few samples: %llu valid angle value%s give%s %llu rate sample%s; at "
+                     "least 2 in a row are needed%s",
+                     (unsigned long long)d->n_values, d->n_values == 1 ? "" : "s",
+                     d->n_values == 1 ? "s" : "", (unsigned long long)n_rate,
+                     n_rate == 1 ? "" : "s", why);
+        } else {
+            snprintf(msg, msglen,
+                     "too few samples: %llu valid rate sample%s; at least 2 in a row are "
+                     "needed%s",
+                     (unsigned long long)n_rate, n_rate == 1 ? "" : "s", why);
+        }
+        goto out;
+    }
+
+    /* ---- the count model ---- */
+    int exact = 0, k = 0;
+    double inv = 1.0; /* counts per input unit (before --scale), for --resolution */
+    if (o->resolution > 0.0) {
+        d->res_mode = AN_RES_GIVEN;
+        d->resolution = o->resolution;
+        inv = scale / o->resolution;
+        if (!(inv > 0.0) || !isfinite(inv)) {
+            snprintf(msg, msglen, "--resolution %g is out of range for --scale %g",
+                     o->resolution, scale);
+            goto out;
+        }
+    } else if (angle ? angle_int : all_int) {
+        d->res_mode = AN_RES_EXACT;
+        d->resolution = scale;
+        exact = 1;
+    } else {
+        d->res_mode = AN_RES_AUTO;
+        double span = angle ? maxstep : maxdev;
+        if (!(span > 0.0)) {
+            span = fabs(ref); /* a constant record: any step gives counts of 0 */
+        }
+        k = pow2_exponent(span);
+        d->resolution = ldexp(1.0, k) * scale;
+    }
+    d->rate_scale = angle ? d->resolution / tau0 : d->resolution;
+    d->offset = (!angle && !exact) ? ref * scale : 0.0;
+    if (!(d->rate_scale > 0.0) || !isfinite(d->rate_scale)) {
+        snprintf(msg, msglen, "the resolution %g is out of range", d->resolution);
+        goto out;
+    }
+
+    /* ---- pass 2: quantize, feed the library and the engine ---- */
+    /* the temperature count model: integer values as they are, otherwise a power of two
+     * that keeps every |t - t_first| within 2^24 counts (rounding below 3e-8 of the span; the
+     * products with the rate differences stay far from the 96-bit limit) */
+    int texact = temp_int;
+    int tk = 0;
+    if (temps && have_tref && !texact) {
+        tk = tmaxdev > 0.0 ? pow2_exponent(tmaxdev) + 6 : 0; /* 2^30 -> 2^24 */
+    }
+    d->temp_res_mode = texact ? AN_RES_EXACT : AN_RES_AUTO;
+    d->temp_resolution = ldexp(1.0, tk) * d->temp_scale;
+    tg8a_rs_cfg_t rcfg;
+    memset(&rcfg, 0, sizeof rcfg);
+    rcfg.scale = d->rate_scale;
+    rcfg.offset = d->offset;
+    rcfg.temp_scale = d->temp_resolution;
+    rcfg.temp_offset = texact ? 0.0 : tref * d->temp_scale;
+    if (temps && have_tref) {
+        /* bins over the temperatures seen: a nice width of at least span / (bins - 1), so the
+         * whole range fits after the lower edge is rounded down to a multiple of it */
+        double lo = fmin(tmin, tmax) * d->temp_scale, hi = fmax(tmin, tmax) * d->temp_scale;
+        double w = nice_width((hi - lo) / (TG8A_RS_TEMP_BINS > 1 ? TG8A_RS_TEMP_BINS - 1 : 1));
+        if (!(hi - lo > 0.0)) {
+            w = 1.0;
+        }
+        rcfg.bin_width = w;
+        rcfg.bin_lo = floor(lo / w) * w;
+    }
+    if (tg8a_rs_init(&d->rs, &rcfg) != TG8A_OK) {
+        snprintf(msg, msglen, "the library rejected the running-statistics scales (%g, %g)",
+                 d->rate_scale, d->temp_resolution);
+        goto out;
+    }
+
+    if (eng_open(&d->eng, tmpdir, d->rate_scale, tau0, msg, msglen) != 0) {
+        goto out;
+    }
+    d->eng.progress = o->progress;
+    d->have_eng = 1;
+    tg8a_oct_cfg_t cfg = {d->rate_scale, tau0, 0, 0};
+    if (tg8a_oct_init(&d->oct, &cfg) != TG8A_OK) {
+        snprintf(msg, msglen, "the library rejected scale %g / tau0 %g", d->rate_scale, tau0);
+        goto out;
+    }
+    if (spool_reader_open(&rd, &vals, msg, msglen) != 0) {
+        goto out;
+    }
+    uint64_t idx = 0; /* valid value number, for messages */
+    for (size_t i = 0; i < segs.n; i++) {
+        const p1seg_t *g = &segs.seg[i];
+        feed_breaks(d, g->invalid_before, g->gaps_before);
+        int64_t q_prev = 0;
+        for (uint64_t j = 0; j < g->n_values; j++) {
+            double rec[2];
+            if (spool_reader_get(&rd, rec, rec_size, msg, msglen) != 1) {
+                if (msg[0] == '\0') {
+                    snprintf(msg, msglen, "the value spool ended early");
+                }
+                goto out;
+            }
+            const double v = rec[0];
+            idx++;
+            if ((idx & 0xffffu) == 0) {
+                progress_report(&o->progress, "pass 2, counts", idx, d->n_values);
+            }
+            /* the temperature in counts (values of the temperature were checked in pass 1) */
+            int have_tc = 0;
+            int32_t tc = 0;
+            if (temps && !isnan(rec[1])) {
+                if (texact) {
+                    tc = (int32_t)rec[1];
+                    have_tc = 1;
+                } else {
+                    have_tc = tg8a_quantize_f64(ldexp(rec[1] - tref, -tk), 1.0, &tc) == TG8A_OK;
+                }
+            }
+            int32_t c;
+            if (!angle) {
+                if (exact) {
+                    c = (int32_t)v;
+                } else {
+                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k) : (v - ref) * inv;
+                    if (tg8a_quantize_f64(t, 1.0, &c) != TG8A_OK) {
+                        snprintf(msg, msglen,
+                                 "valid sample %llu (%.17g) is more than 2^31 counts of "
+                                 "--resolution %g away from the first one (%.17g); use a coarser "
+                                 "--resolution",
+                                 (unsigned long long)idx, v, d->resolution, ref);
+                        goto out;
+                    }
+                }
+            } else {
+                int64_t q;
+                if (exact) {
+                    q = (int64_t)v;
+                } else {
+                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k) : (v - ref) * inv;
+                    if (round_i64(t, &q) != 0) {
+                        snprintf(msg, msglen,
+                                 "angle value %llu (%.17g) is beyond 2^62 counts of resolution "
+                                 "%g from the first one; use a coarser --resolution",
+                                 (unsigned long long)idx, v, d->resolution);
+                        goto out;
+                    }
+                }
+                if (j == 0) {
+                    q_prev = q;
+                    continue;
+                }
+                int64_t dq = q - q_prev;
+                q_prev = q;
+                if (dq < INT32_MIN || dq > INT32_MAX) {
+                    snprintf(msg, msglen,
+                             "the angle step before value %llu is more than 2^31 counts of "
+                             "--resolution %g; use a coarser --resolution",
+                             (unsigned long long)idx, d->resolution);
+                    goto out;
+                }
+                c = (int32_t)dq;
+            }
+            if (feed(d, c, msg, msglen) != 0) {
+                goto out;
+            }
+            (void)(have_tc ? tg8a_rs_add(&d->rs, c, tc) : tg8a_rs_add_rate(&d->rs, c));
+        }
+    }
+    progress_end(&o->progress);
+    feed_breaks(d, segs.invalid_after, segs.gaps_after);
+    if (eng_finish(&d->eng, msg, msglen) != 0) {
+        goto out;
+    }
+    d->n_rate = eng_n_samples(&d->eng);
+    d->n_segments = eng_n_segments(&d->eng);
+    rc = 0;
+out:
+    if (rd.buf != NULL) {
+        spool_reader_close(&rd);
+    }
+    src_close(src);
+    spool_close(&vals);
+    free(segs.seg);
+    if (rc != 0) {
+        an_free(d);
+    }
+    return rc;
+}
+
+void an_free(an_data_t *d)
+{
+    if (d->have_eng) {
+        eng_close(&d->eng);
+        d->have_eng = 0;
+    }
+}
+
+/* ---- grids ---------------------------------------------------------------------------------- */
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+int an_grid_parse(const char *s, an_grid_t *g, char *msg, size_t msglen)
+{
+    memset(g, 0, sizeof *g);
+    if (strcmp(s, "octave") == 0) {
+        g->kind = AN_GRID_OCTAVE;
+        return 0;
+    }
+    if (strcmp(s, "decade") == 0) {
+        g->kind = AN_GRID_DECADE;
+        return 0;
+    }
+    if (strcmp(s, "all") == 0) {
+        g->kind = AN_GRID_ALL;
+        return 0;
+    }
+    g->kind = AN_GRID_LIST;
+    size_t cap = 1;
+    for (const char *p = s; *p; p++) {
+        cap += *p == ',';
+    }
+    g->list = malloc(cap * sizeof *g->list);
+    if (g->list == NULL) {
+        snprintf(msg, msglen, "out of memory");
+        return -1;
+    }
+    const char *p = s;
+    for (;;) {
+        const char *q = p;
+        while (*q >= '0' && *q <= '9') {
+            q++;
+        }
+        if (q == p || (*q != ',' && *q != '\0') || q - p > 15) {
+            const char *e = q;
+            while (*e && *e != ',') {
+                e++;
+            }
+            snprintf(msg, msglen,
+                     "bad --m value '%.*s' (octave, decade, all, or a comma-separated list of "
+                     "positive integers)",
+                     (int)(e - p), p);
+            an_grid_free(g);
+            return -1;
+        }
+        uint64_t m = strtoull(p, NULL, 10);
+        if (m == 0) {
+            snprintf(msg, msglen, "--m: m must be 1 or more (got 0)");
+            an_grid_free(g);
+            return -1;
+        }
+        if (m > AN_M_MAX) {
+            snprintf(msg, msglen, "--m: %llu is too large (at most 2^40)", (unsigned long long)m);
+            an_grid_free(g);
+            return -1;
+        }
+        g->list[g->n++] = m;
+        if (*q == '\0') {
+            break;
+        }
+        p = q + 1;
+    }
+    qsort(g->list, g->n, sizeof *g->list, cmp_u64);
+    size_t u = 0;
+    for (size_t i = 0; i < g->n; i++) {
+        if (u == 0 || g->list[u - 1] != g->list[i]) {
+            g->list[u++] = g->list[i];
+        }
+    }
+    g->n = u;
+    return 0;
+}
+
+void an_grid_free(an_grid_t *g)
+{
+    free(g->list);
+    g->list = NULL;
+    g->n = 0;
+}
+
+/* Largest m with at least two terms (terms never grow with m); 0 if even m = 1 has fewer. */
+static uint64_t max_m(const eng_t *e, eng_stat_t s)
+{
+    if (eng_terms(e, s, 1) < 2) {
+        return 0;
+    }
+    uint64_t lo = 1, hi = eng_n_samples(e) + 1; /* terms(lo) >= 2, terms(hi) < 2 */
+    while (hi - lo > 1) {
+        uint64_t mid = lo + (hi - lo) / 2;
+        if (eng_terms(e, s, mid) >= 2) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+size_t an_grid_values(const an_grid_t *g, const eng_t *e, eng_stat_t s, uint64_t **out)
+{
+    *out = NULL;
+    if (g->kind == AN_GRID_LIST) {
+        if (g->n == 0) {
+            return 0;
+        }
+        *out = malloc(g->n * sizeof **out);
+        if (*out == NULL) {
+            return (size_t)-1;
+        }
+        memcpy(*out, g->list, g->n * sizeof **out);
+        return g->n;
+    }
+    uint64_t top = max_m(e, s);
+    if (top == 0) {
+        return 0;
+    }
+    size_t n = 0, cap = 64;
+    if (g->kind == AN_GRID_ALL) {
+        cap = (size_t)top;
+    }
+    uint64_t *v = malloc(cap * sizeof *v);
+    if (v == NULL) {
+        return (size_t)-1;
+    }
+    if (g->kind == AN_GRID_ALL) {
+        for (uint64_t m = 1; m <= top; m++) {
+            v[n++] = m;
+        }
+    } else if (g->kind == AN_GRID_OCTAVE) {
+        for (uint64_t m = 1; m <= top; m *= 2) {
+            v[n++] = m;
+        }
+    } else {
+        static const unsigned steps[3] = {1, 2, 5};
+        for (uint64_t dec = 1; dec <= top; dec *= 10) {
+            for (unsigned i = 0; i < 3 && steps[i] * dec <= top; i++) {
+                v[n++] = steps[i] * dec;
+            }
+        }
+    }
+    *out = v;
+    return n;
+}
+
+/* ---- computing ------------------------------------------------------------------------------ */
+
+typedef struct {
+    uint64_t m;
+    unsigned stat;
+} job_t;
+
+static int cmp_job(const void *a, const void *b)
+{
+    const job_t *x = a, *y = b;
+    if (x->m != y->m) {
+        return x->m < y->m ? -1 : 1;
+    }
+    return (x->stat > y->stat) - (x->stat < y->stat);
+}
+
+/* adev/hdev at m = 2^k from the library; returns 1 if it gave the row. */
+static int from_library(const an_data_t *d, eng_stat_t s, uint64_t m, eng_point_t *p)
+{
+    if ((m & (m - 1)) != 0) {
+        return 0;
+    }
+    uint32_t k = 0;
+    while (((uint64_t)1 << k) < m) {
+        k++;
+    }
+    if (k >= TG8A_OCT_LEVELS) {
+        return 0;
+    }
+    tg8a_oct_estimator_t est = s == ENG_ADEV ? TG8A_EST_AVAR : TG8A_EST_HVAR;
+    tg8a_oct_point_t pt;
+    tg8a_status_t st = tg8a_oct_get(&d->oct, k, est, &pt);
+    uint64_t terms = eng_terms(&d->eng, s, m);
+    if (st == TG8A_E_NODATA && terms == 0) {
+        memset(p, 0, sizeof *p);
+        p->stat = s;
+        p->m = m;
+        p->tau = pt.tau;
+        p->status = ENG_NODATA;
+        p->from_library = 1;
+        p->edf = p->ci_lo = p->ci_hi = NAN;
+        return 1;
+    }
+    if (st != TG8A_OK || (uint64_t)pt.n_terms != terms) {
+        return 0; /* overflowed (or not compiled in): the engine computes it exactly */
+    }
+    tg8a_u96_t raw;
+    uint32_t n;
+    memset(p, 0, sizeof *p);
+    if (tg8a_oct_raw(&d->oct, k, est, &raw, &n) == TG8A_OK) {
+        p->sum.lo = (u128_t)raw.w[0] | (u128_t)raw.w[1] << 32 | (u128_t)raw.w[2] << 64;
+        p->sum.hi = 0;
+    }
+    p->stat = s;
+    p->m = m;
+    p->tau = pt.tau;
+    p->var = pt.var;
+    p->dev = pt.dev;
+    p->n_terms = pt.n_terms;
+    p->status = ENG_OK;
+    p->from_library = 1;
+    p->edf = p->ci_lo = p->ci_hi = NAN;
+    return 1;
+}
+
+int an_compute(an_data_t *d, const eng_stat_t *stats, size_t n_stats, const an_grid_t *g,
+               an_result_t *r, char *msg, size_t msglen)
+{
+    memset(r, 0, sizeof *r);
+    unsigned wanted = 0;
+    size_t n_jobs = 0;
+    uint64_t *ms[ENG_NSTATS] = {0};
+    size_t nm[ENG_NSTATS] = {0};
+    int rc = -1;
+    job_t *jobs = NULL;
+    for (size_t i = 0; i < n_stats; i++) {
+        eng_stat_t s = stats[i];
+        if (wanted & ENG_BIT(s)) {
+            continue;
+        }
+        wanted |= ENG_BIT(s);
+        r->stats[r->n_stats++] = s;
+        nm[s] = an_grid_values(g, &d->eng, s, &ms[s]);
+        if (nm[s] == (size_t)-1) {
+            nm[s] = 0;
+            snprintf(msg, msglen, "out of memory (grid)");
+            goto out;
+        }
+        n_jobs += nm[s];
+        r->rows[s] = calloc(nm[s] ? nm[s] : 1, sizeof *r->rows[s]);
+        if (r->rows[s] == NULL) {
+            snprintf(msg, msglen, "out of memory (results)");
+            goto out;
+        }
+    }
+    jobs = malloc((n_jobs ? n_jobs : 1) * sizeof *jobs);
+    if (jobs == NULL) {
+        snprintf(msg, msglen, "out of memory (grid)");
+        goto out;
+    }
+    size_t nj = 0;
+    for (unsigned s = 0; s < ENG_NSTATS; s++) {
+        for (size_t i = 0; i < nm[s]; i++) {
+            jobs[nj].m = ms[s][i];
+            jobs[nj].stat = s;
+            nj++;
+        }
+    }
+    qsort(jobs, nj, sizeof *jobs, cmp_job);
+    for (size_t i = 0; i < nj;) {
+        uint64_t m = jobs[i].m;
+        progress_report(&d->eng.progress, "statistics, one pass per m", i, nj);
+        unsigned mask = 0;
+        size_t j = i;
+        for (; j < nj && jobs[j].m == m; j++) {
+            mask |= ENG_BIT(jobs[j].stat);
+        }
+        eng_point_t pts[ENG_NSTATS];
+        unsigned eng_mask = mask;
+        static const eng_stat_t lib_stats[2] = {ENG_ADEV, ENG_HDEV};
+        for (unsigned t = 0; t < 2; t++) {
+            eng_stat_t s = lib_stats[t];
+            if ((mask & ENG_BIT(s)) && from_library(d, s, m, &pts[s])) {
+                eng_mask &= ~ENG_BIT(s);
+            }
+        }
+        if (eng_mask != 0 && eng_compute(&d->eng, m, eng_mask, pts, msg, msglen) != 0) {
+            goto out;
+        }
+        for (unsigned s = 0; s < ENG_NSTATS; s++) {
+            if (mask & ENG_BIT(s)) {
+                r->rows[s][r->n_rows[s]++] = pts[s];
+            }
+        }
+        i = j;
+    }
+    rc = 0;
+out:
+    progress_end(&d->eng.progress);
+    for (unsigned s = 0; s < ENG_NSTATS; s++) {
+        free(ms[s]);
+    }
+    free(jobs);
+    if (rc != 0) {
+        an_result_free(r);
+    }
+    return rc;
+}
+
+void an_result_free(an_result_t *r)
+{
+    for (unsigned s = 0; s < ENG_NSTATS; s++) {
+        free(r->rows[s]);
+        r->rows[s] = NULL;
+        r->n_rows[s] = 0;
+    }
+    r->n_stats = 0;
+}
+
+int an_quant_warning(const an_data_t *d, char *buf, size_t len)
+{
+    if (d->res_mode == AN_RES_EXACT) {
+        return 0; /* the input was counts already: the tool did not round anything */
+    }
+    tg8a_oct_point_t p;
+    if (tg8a_oct_get(&d->oct, 0, TG8A_EST_AVAR, &p) != TG8A_OK || !(p.dev > 0.0)) {
+        return 0;
+    }
+    double q = d->rate_scale / sqrt(12.0);
+    if (q <= 1e-4 * p.dev) {
+        return 0;
+    }
+    snprintf(buf, len,
+             "warning: the quantization step %.6g (rounding noise %.3g in rate units) exceeds "
+             "1e-4 of the tau0 deviation %.6g, so rounding to counts biases the result; use a "
+             "finer --resolution",
+             d->resolution, q, p.dev);
+    return 1;
+}

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The layer rule of host/ (docs/DESIGN.md section 2), as a TAP suite: a file in host/<layer>/
+# includes only headers of its own folder, of the layers below it, or of lib/, and names the
+# folder of every host header ("record/stream.h"). One test per layer.
+# Usage: check_layers.sh [ROOT]
+set -u
+root=${1:-${ROOT:-.}}
+cd "$root" || exit 2
+
+# layer: the folders it may include besides its own (the lower layers it uses).
+declare -A below=(
+    [base]=""
+    [io]="base"
+    [record]="base io"
+    [sim]="base record"
+    [stats]="base record"
+    [analyze]="base record stats"
+    [selftest]="base record stats"
+    [report]="base record stats analyze selftest"
+    [cli]="base io record sim stats analyze selftest report"
+)
+order="base io record sim stats analyze selftest report cli"
+
+# every folder of host/ with sources must be a known layer
+n=0 fail=0
+echo "1..$(( $(echo $order | wc -w) + 1 ))"
+unknown=""
+for d in host/*/; do
+    d=${d%/}; d=${d#host/}
+    [ -n "${below[$d]+x}" ] || unknown="$unknown $d"
+done
+n=$((n + 1))
+if [ -z "$unknown" ] && [ -z "$(ls host/*.c host/*.h 2>/dev/null)" ]; then
+    echo "ok $n - every source of host/ is in a layer folder"
+else
+    echo "not ok $n - folders without a layer:${unknown:- none}; loose files: $(ls host/*.[ch] 2>/dev/null | tr '\n' ' ')"
+    fail=1
+fi
+for layer in $order; do
+    n=$((n + 1))
+    bad=""
+    for f in host/"$layer"/*.[ch]; do
+        [ -e "$f" ] || continue
+        while IFS= read -r inc; do
+            case "$inc" in
+            */*)
+                dir=${inc%%/*}
+                ok=0
+                [ "$dir" = "$layer" ] && ok=1
+                for b in ${below[$layer]}; do [ "$dir" = "$b" ] && ok=1; done
+                [ -f "host/$inc" ] || ok=0
+                [ $ok -eq 1 ] || bad="$bad $f:$inc"
+                ;;
+            *)
+                [ -f "lib/$inc" ] || bad="$bad $f:$inc"
+                ;;
+            esac
+        done < <(sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\)".*/\1/p' "$f")
+    done
+    if [ -z "$bad" ]; then
+        echo "ok $n - $layer includes only ${below[$layer]:-nothing} below it and lib/"
+    else
+        echo "not ok $n - $layer breaks the layer rule:"
+        for b in $bad; do echo "#   $b"; done
+        fail=1
+    fi
+done
+exit $fail

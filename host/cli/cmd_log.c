@@ -1,0 +1,752 @@
+/* tg8a log: reads a TG-8A (LMP frames or text lines) from a serial port, a pty, a file or stdin,
+ * and writes a crash-safe log (logfile.h) with gap markers, live status and reconnection. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli/commands.h"
+#include "record/logfile.h"
+#include "record/samples.h"
+#include "record/stream.h"
+#include "tg8a_lmp.h"
+#include "tg8a_octave.h"
+#include "tg8a_quant.h"
+#include "io/transport.h"
+#include "base/util.h"
+
+static volatile sig_atomic_t log_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    log_stop = 1;
+}
+
+typedef enum { LF_LMP, LF_LMP_CAL, LF_TEXT } log_fmt_t;
+
+/* Status statistics use a float resolution of 2^-20 units for the octave cascade when the input
+ * has no integer codes (calibrated floats, text). */
+#define FLOAT_RES 0x1p-20
+#define STATUS_TAU_S 0.1
+
+typedef struct {
+    /* options */
+    const char *port;
+    const char *out;
+    long baud;
+    log_fmt_t fmt;
+    double duration;
+    double rate_hz;
+    uint8_t axis;
+    int temp_index;
+    transport_backend_t backend;
+    int no_reconnect;
+    int quiet;
+    double status_s;
+    int force;
+    /* state */
+    transport_link_t link;
+    logfile_w_t w;
+    int w_open;
+    tg8a_lmp_dec_t dec;
+    uint8_t want_type;
+    tg8a_oct_t oct;
+    double oct_scale;
+    uint32_t oct_level;
+    int value_kind;
+    double rate_scale, temp_scale;
+    /* text input */
+    char line[4096];
+    size_t line_len;
+    int line_long;
+    uint64_t text_index;
+    uint64_t bad_lines;
+    /* progress */
+    int have_first;
+    uint64_t first_index;
+    uint64_t last_index;
+    uint64_t end_index; /* first index beyond --duration (if duration > 0) */
+    uint64_t samples;
+    uint64_t invalid;
+    uint64_t lost;
+    uint64_t other_frames;
+    uint64_t index_offset; /* whole counter wraps added after reconnects */
+    int pending_reconnect;
+    double lost_at;
+    int64_t bias_sum_counts;
+    double bias_sum;
+    uint64_t bias_n;
+    double last_temp;
+    int have_temp;
+    int done;
+    const char *why_done;
+    int failed;
+    /* status display */
+    int tty;
+    double t_start;
+    double last_status;
+    uint64_t status_samples;
+    double status_rate;
+} log_ctx_t;
+
+static void usage(FILE *f)
+{
+    fputs("usage: tg8a log --port DEV --out FILE [options]\n"
+          "       tg8a log --list\n"
+          "Reads a TG-8A and writes a log that survives crashes and power loss: whole records\n"
+          "with CRCs, fsync at least every second, gap markers for lost frames and reconnects.\n"
+          "Stops cleanly on SIGINT/SIGTERM (exit 0).\n"
+          "\n"
+          "  -p, --port DEV         serial device, pty, capture file, or - for stdin\n"
+          "  -o, --out FILE         log file to create (an existing non-empty file is refused)\n"
+          "  -b, --baud B           baud rate, 8N1, no flow control (default 921600)\n"
+          "  -f, --format F         lmp (raw frames, default), lmp-cal (calibrated frames),\n"
+          "                         text (lines \"rate[,temperature]\")\n"
+          "  -d, --duration S       stop after S seconds of sample time (samples / rate, counted\n"
+          "                         from the first sample's index, lost ones included)\n"
+          "  -r, --rate HZ          the sensor's sample rate (default 1000; frames do not carry\n"
+          "                         it): written to the log, used for --duration and status\n"
+          "      --axis x|y|z       rate axis to log from LMP frames (default z)\n"
+          "      --temp N           temperature channel 0..3 to log (default 0)\n"
+          "      --backend B        auto (default), fd or serialport: auto uses libserialport\n"
+          "                         for real serial devices and the POSIX fd backend for ptys,\n"
+          "                         files and stdin\n"
+          "      --no-reconnect     end (exit 0) when the port is lost instead of reopening it\n"
+          "      --status S         status line every S s when stderr is not a terminal\n"
+          "                         (default 10; 0: none); a terminal gets a live line\n"
+          "  -q, --quiet            no start and status lines (the summary line stays)\n"
+          "      --force            overwrite an existing log file\n"
+          "  -l, --list             list the serial ports libserialport finds and exit\n",
+          f);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Samples into the log
+ */
+
+static int fail_write(log_ctx_t *c)
+{
+    fprintf(stderr, "%stg8a log: %s (%" PRIu64 " samples in %" PRIu64
+                    " records kept whole in the log)\n",
+            c->tty && !c->quiet ? "\n" : "", c->w.err, c->w.samples, c->w.records);
+    c->failed = 1;
+    c->done = 1;
+    c->why_done = "write error";
+    return -1;
+}
+
+static void stats_add(log_ctx_t *c, const sample_t *s)
+{
+    c->samples++;
+    if ((s->flags & SAMPLE_F_RATE_INVALID) != 0u) {
+        c->invalid++;
+        tg8a_oct_add_invalid(&c->oct);
+    } else if (c->value_kind == SAMPLE_VK_I32) {
+        tg8a_oct_add(&c->oct, s->rate_counts);
+        c->bias_sum_counts += s->rate_counts;
+        c->bias_n++;
+    } else {
+        int32_t q = 0;
+        if (tg8a_quantize_f64(s->rate, 1.0 / FLOAT_RES, &q) == TG8A_OK) {
+            tg8a_oct_add(&c->oct, q);
+        } else {
+            tg8a_oct_add_invalid(&c->oct);
+        }
+        c->bias_sum += s->rate;
+        c->bias_n++;
+    }
+    if ((s->flags & (SAMPLE_F_TEMP_INVALID | SAMPLE_F_NO_TEMP)) == 0u) {
+        c->last_temp = s->temp;
+        c->have_temp = 1;
+    }
+}
+
+/* One sample in index order; lost = samples missing just before it by the sensor counter. */
+static int take_sample(log_ctx_t *c, sample_t *s, uint64_t lost)
+{
+    int64_t now = util_now_ms();
+    if (!c->have_first) {
+        c->have_first = 1;
+        c->first_index = s->index;
+        if (c->duration > 0.0) {
+            c->end_index = s->index + (uint64_t)floor(c->duration * c->rate_hz + 0.5);
+        }
+        c->pending_reconnect = 0;
+    } else if (c->pending_reconnect) {
+        /* the counter tells the loss modulo 65536; the host clock tells how many whole wraps
+         * (only the wrap count, never the timing of a sample) */
+        double est = (util_now_s() - c->lost_at) * c->rate_hz;
+        uint64_t wraps = 0;
+        if (c->fmt != LF_TEXT && est > (double)lost + 32768.0) {
+            wraps = (uint64_t)floor((est - (double)lost) / 65536.0 + 0.5);
+        }
+        c->index_offset += wraps * 65536u;
+        s->index += wraps * 65536u;
+        lost += wraps * 65536u;
+        char text[160];
+        util_errf(text, sizeof text, "port reopened after %.2f s%s", util_now_s() - c->lost_at,
+                  c->fmt == LF_TEXT ? "; text carries no counter, loss unknown" : "");
+        if (c->end_index == 0 || c->last_index + 1u < c->end_index) {
+            if (logfile_w_gap(&c->w, c->last_index + 1u, lost, LOGFILE_GAP_RECONNECT,
+                              wraps > 0 ? LOGFILE_GAP_F_ESTIMATED : 0, text, now) != 0) {
+                return fail_write(c);
+            }
+        }
+        tg8a_oct_gap(&c->oct);
+        c->lost += lost;
+        c->pending_reconnect = 0;
+    } else if (lost > 0) {
+        if (c->end_index == 0 || s->index - lost < c->end_index) {
+            char text[80];
+            util_errf(text, sizeof text, "%" PRIu64 " samples lost (sample counter)", lost);
+            if (logfile_w_gap(&c->w, s->index - lost, lost, LOGFILE_GAP_COUNTER, 0, text, now) != 0) {
+                return fail_write(c);
+            }
+            c->lost += lost;
+        }
+        tg8a_oct_gap(&c->oct);
+    }
+    if (c->end_index != 0 && s->index >= c->end_index) {
+        c->done = 1;
+        c->why_done = "duration reached";
+        return 0;
+    }
+    if (logfile_w_sample(&c->w, s, now) != 0) {
+        return fail_write(c);
+    }
+    c->last_index = s->index;
+    stats_add(c, s);
+    if (c->end_index != 0 && s->index + 1u >= c->end_index) {
+        c->done = 1;
+        c->why_done = "duration reached";
+    }
+    return 0;
+}
+
+static int lmp_frames(log_ctx_t *c, const uint8_t *p, size_t n)
+{
+    for (;;) {
+        size_t used = 0;
+        tg8a_lmp_frame_t f;
+        tg8a_status_t r = tg8a_lmp_decode(&c->dec, p, n, &used, &f);
+        p += used;
+        n -= used;
+        if (r != TG8A_OK) {
+            return 0;
+        }
+        if (c->done) {
+            continue; /* keep draining the decoder; nothing more is logged */
+        }
+        if (f.layout == NULL) {
+            continue;
+        }
+        if (f.type != c->want_type) {
+            c->other_frames++;
+            continue;
+        }
+        tg8a_lmp_select_t sel = {c->axis, (uint8_t)(c->temp_index + 1)};
+        tg8a_lmp_sample_t ls;
+        if (tg8a_lmp_sample(&f, &sel, &ls) != TG8A_OK) {
+            continue;
+        }
+        sample_t s;
+        stream_sample_from_lmp(&f, &ls, &s);
+        s.index += c->index_offset;
+        if (take_sample(c, &s, f.lost) != 0) {
+            return -1;
+        }
+    }
+}
+
+/* Frames buffered behind a false header when the input ends or the link is lost. */
+static int lmp_finish(log_ctx_t *c)
+{
+    do {
+        if (lmp_frames(c, NULL, 0) != 0) {
+            return -1;
+        }
+    } while (tg8a_lmp_dec_abandon(&c->dec) == TG8A_OK);
+    return 0;
+}
+
+static int text_line(log_ctx_t *c)
+{
+    if (c->line_long) {
+        c->line_long = 0;
+        c->bad_lines++;
+        return 0;
+    }
+    c->line[c->line_len] = '\0';
+    double rate = 0.0, temp = 0.0;
+    int has_temp = 0;
+    int k = sample_parse_text_line(c->line, c->text_index == 0 && c->bad_lines == 0, &rate, &temp,
+                                 &has_temp);
+    if (k < 0) {
+        c->bad_lines++;
+        return 0;
+    }
+    if (k == 0 || c->done) {
+        return 0;
+    }
+    sample_t s;
+    memset(&s, 0, sizeof s);
+    s.index = c->text_index++;
+    s.rate = rate;
+    s.temp = temp;
+    if (!isfinite(rate)) {
+        s.flags |= SAMPLE_F_RATE_INVALID;
+    }
+    if (!has_temp) {
+        s.flags |= SAMPLE_F_NO_TEMP;
+    } else if (!isfinite(temp)) {
+        s.flags |= SAMPLE_F_TEMP_INVALID;
+    }
+    return take_sample(c, &s, 0);
+}
+
+static int text_bytes(log_ctx_t *c, const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        char ch = (char)p[i];
+        if (ch == '\n') {
+            int r = text_line(c);
+            c->line_len = 0;
+            if (r != 0) {
+                return -1;
+            }
+        } else if (c->line_len < sizeof c->line - 1u) {
+            c->line[c->line_len++] = ch;
+        } else {
+            c->line_long = 1;
+        }
+    }
+    return 0;
+}
+
+static int bytes_in(log_ctx_t *c, const uint8_t *p, size_t n)
+{
+    return c->fmt == LF_TEXT ? text_bytes(c, p, n) : lmp_frames(c, p, n);
+}
+
+/* The end of a connection: finish what is buffered (a partial text line is dropped). */
+static int input_break(log_ctx_t *c, int eof)
+{
+    if (c->fmt == LF_TEXT) {
+        if (c->line_len > 0 || c->line_long) {
+            if (eof) {
+                int r = text_line(c); /* a last line without newline */
+                c->line_len = 0;
+                return r;
+            }
+            c->bad_lines++;
+            c->line_len = 0;
+            c->line_long = 0;
+        }
+        return 0;
+    }
+    return lmp_finish(c);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Status
+ */
+
+static void status_text(log_ctx_t *c, char *out, size_t n)
+{
+    tg8a_lmp_counters_t k;
+    tg8a_lmp_dec_counters(&c->dec, &k);
+    double elapsed = util_now_s() - c->t_start;
+    char bias[32] = "-";
+    if (c->bias_n > 0) {
+        util_errf(bias, sizeof bias, "%.6g",
+                  c->value_kind == SAMPLE_VK_I32
+                      ? (double)c->bias_sum_counts / (double)c->bias_n * c->rate_scale
+                      : c->bias_sum / (double)c->bias_n);
+    }
+    char adev[64] = "-";
+    tg8a_oct_point_t pt;
+    if (tg8a_oct_get(&c->oct, c->oct_level, TG8A_EST_AVAR_P, &pt) == TG8A_OK) {
+        util_errf(adev, sizeof adev, "%.3g", pt.dev);
+    }
+    char temp[32] = "-";
+    if (c->have_temp) {
+        util_errf(temp, sizeof temp, "%.2f", c->last_temp);
+    }
+    char bad[48] = "";
+    if (c->fmt == LF_TEXT) {
+        util_errf(bad, sizeof bad, " | bad lines %" PRIu64, c->bad_lines);
+    }
+    util_errf(out, n,
+              "%" PRIu64 " samples (%.0f/s) | lost %" PRIu64 " | crc errors %" PRIu64
+              "%s | bias %s deg/s | T %s degC | adev(%.3g s) %s deg/s | %.1f s",
+              c->samples, c->status_rate, c->lost, k.crc_errors, bad, bias, temp,
+              (double)(1u << c->oct_level) / c->rate_hz, adev, elapsed);
+}
+
+static void status_tick(log_ctx_t *c, int force)
+{
+    double now = util_now_s();
+    double every = c->tty ? 0.25 : c->status_s;
+    if (c->quiet || every <= 0.0 || (!force && now - c->last_status < every)) {
+        return;
+    }
+    double dt = now - c->last_status;
+    if (dt > 0.0) {
+        c->status_rate = (double)(c->samples - c->status_samples) / dt;
+    }
+    c->status_samples = c->samples;
+    c->last_status = now;
+    char line[512];
+    status_text(c, line, sizeof line);
+    if (c->tty) {
+        fprintf(stderr, "\r\033[K%s", line);
+    } else {
+        fprintf(stderr, "tg8a log: %s\n", line);
+    }
+    fflush(stderr);
+}
+
+static void summary(log_ctx_t *c, char *out, size_t n)
+{
+    tg8a_lmp_counters_t k;
+    tg8a_lmp_dec_counters(&c->dec, &k);
+    util_errf(out, n,
+              "samples=%" PRIu64 " logged=%" PRIu64 " invalid=%" PRIu64 " lost=%" PRIu64
+              " gaps=%" PRIu64
+              " frames=%" PRIu64 " crc_errors=%" PRIu64 " resyncs=%" PRIu64
+              " skipped_bytes=%" PRIu64 " other_frames=%" PRIu64 " bad_lines=%" PRIu64
+              " reconnects=%lu",
+              c->samples, c->w.samples, c->invalid, c->lost, c->w.gaps, k.frames_ok, k.crc_errors, k.resyncs,
+              k.bytes_skipped, c->other_frames, c->bad_lines, c->link.reconnects);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Command
+ */
+
+static int list_ports(void)
+{
+    char err[512];
+    int n = transport_sp_list(stdout, err, sizeof err);
+    if (n < 0) {
+        fprintf(stderr, "tg8a log: %s\n", err);
+        return CLI_EXIT_ERROR;
+    }
+    if (n == 0) {
+        printf("no serial ports found\n");
+    }
+    return 0;
+}
+
+static int run(log_ctx_t *c)
+{
+    char why[TRANSPORT_ERR_MAX] = "";
+    transport_backend_t be = c->backend;
+    if (be == TRANSPORT_AUTO) {
+        be = transport_pick(c->port, why, sizeof why);
+    } else {
+        util_errf(why, sizeof why, "forced with --backend");
+    }
+    if (transport_link_open(&c->link, c->port, (int)c->baud, be) != 0) {
+        fprintf(stderr, "tg8a log: %s\n", c->link.err);
+        return CLI_EXIT_ERROR;
+    }
+    const tg8a_lmp_layout_t *lay = NULL;
+    logfile_info_t info;
+    logfile_info_defaults(&info);
+    if (c->fmt == LF_TEXT) {
+        strcpy(info.source, "text");
+        strcpy(info.layout, "text");
+        info.value_kind = SAMPLE_VK_F64;
+        c->rate_scale = c->temp_scale = 1.0;
+    } else {
+        c->want_type = c->fmt == LF_LMP_CAL ? TG8A_LMP_TYPE_CAL : TG8A_LMP_TYPE_RAW;
+        lay = tg8a_lmp_layout(c->want_type);
+        strcpy(info.source, c->fmt == LF_LMP_CAL ? "lmp-cal" : "lmp");
+        util_errf(info.layout, sizeof info.layout, "%s", lay->name);
+        info.lmp_type = c->want_type;
+        info.value_kind = lay->kind == TG8A_LMP_KIND_I24 ? SAMPLE_VK_I32 : SAMPLE_VK_F32;
+        info.rate_axis = (char)("zxyz"[c->axis]);
+        info.temp_index = c->temp_index;
+        c->rate_scale = lay->kind == TG8A_LMP_KIND_I24 ? lay->rate_scale : 1.0;
+        c->temp_scale = lay->kind == TG8A_LMP_KIND_I24 ? lay->temp_scale : 1.0;
+    }
+    c->value_kind = info.value_kind;
+    info.rate_scale = c->rate_scale;
+    info.temp_scale = c->temp_scale;
+    info.rate_hz = c->rate_hz;
+    util_errf(info.port, sizeof info.port, "%s", c->port);
+    util_errf(info.backend, sizeof info.backend, "%s", transport_backend_name(c->link.tr));
+    info.baud = (int)c->baud;
+    if (logfile_w_open(&c->w, c->out, &info, c->force, util_now_ms()) != 0) {
+        fprintf(stderr, "tg8a log: %s\n", c->w.err);
+        logfile_w_close(&c->w, NULL, util_now_ms());
+        transport_link_close(&c->link);
+        return CLI_EXIT_ERROR;
+    }
+    c->w_open = 1;
+    if (!c->quiet) {
+        fprintf(stderr, "tg8a log: %s via the %s backend (%s), %ld baud, %s -> %s\n", c->port,
+                transport_backend_name(c->link.tr), why, c->baud,
+                c->fmt == LF_TEXT ? "text lines" : c->fmt == LF_LMP_CAL ? "calibrated frames"
+                                                                         : "raw frames",
+                c->out);
+    }
+    tg8a_lmp_dec_init(&c->dec, NULL);
+    tg8a_oct_cfg_t ocfg;
+    memset(&ocfg, 0, sizeof ocfg);
+    ocfg.scale = c->value_kind == SAMPLE_VK_I32 ? c->rate_scale : FLOAT_RES;
+    ocfg.tau0 = 1.0 / c->rate_hz;
+    tg8a_oct_init(&c->oct, &ocfg);
+    double lv = floor(log2(STATUS_TAU_S * c->rate_hz) + 0.5);
+    c->oct_level = lv < 0.0 ? 0u : lv > TG8A_OCT_LEVELS - 1 ? TG8A_OCT_LEVELS - 1 : (uint32_t)lv;
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    log_stop = 0;
+    c->tty = isatty(STDERR_FILENO);
+    c->t_start = c->last_status = util_now_s();
+
+    int rc = 0;
+    static uint8_t buf[1 << 16];
+    while (!c->done) {
+        if (log_stop) {
+            c->why_done = "stopped by a signal";
+            break;
+        }
+        long r = transport_link_read(&c->link, buf, sizeof buf, 100);
+        if (r > 0) {
+            if (bytes_in(c, buf, (size_t)r) != 0) {
+                break;
+            }
+        } else if (r == TRANSPORT_EOF) {
+            if (input_break(c, 1) != 0) {
+                break;
+            }
+            if (!c->done) {
+                c->why_done = "end of input";
+            }
+            break;
+        } else if (r == TRANSPORT_LOST) {
+            if (input_break(c, 0) != 0 || c->done) {
+                break;
+            }
+            char note[TRANSPORT_ERR_MAX + 32];
+            util_errf(note, sizeof note, "port lost: %s", c->link.err);
+            if (c->tty && !c->quiet) {
+                fputc('\n', stderr);
+            }
+            fprintf(stderr, "tg8a log: %s%s\n", note,
+                    c->no_reconnect ? "" : "; reopening with back-off");
+            if (logfile_w_note(&c->w, note, util_now_ms()) != 0 ||
+                logfile_w_sync(&c->w, util_now_ms()) != 0) {
+                fail_write(c);
+                break;
+            }
+            if (c->no_reconnect) {
+                c->why_done = "port lost";
+                break;
+            }
+            c->lost_at = util_now_s();
+            int k = transport_link_reconnect(&c->link, &log_stop);
+            if (k == 1) {
+                c->why_done = "stopped by a signal";
+                break;
+            }
+            if (k < 0) {
+                fprintf(stderr, "tg8a log: cannot reopen %s: %s\n", c->port, c->link.err);
+                rc = CLI_EXIT_ERROR;
+                c->why_done = "port lost for good";
+                break;
+            }
+            util_errf(note, sizeof note, "port reopened (%s backend)",
+                      transport_backend_name(c->link.tr));
+            if (!c->quiet) {
+                fprintf(stderr, "tg8a log: %s\n", note);
+            }
+            if (logfile_w_note(&c->w, note, util_now_ms()) != 0) {
+                fail_write(c);
+                break;
+            }
+            if (c->have_first) {
+                c->pending_reconnect = 1;
+            }
+        } else if (r == TRANSPORT_ERROR) {
+            fprintf(stderr, "%stg8a log: %s\n", c->tty && !c->quiet ? "\n" : "", c->link.err);
+            rc = CLI_EXIT_ERROR;
+            c->why_done = "read error";
+            break;
+        }
+        if (!c->failed && logfile_w_poll(&c->w, util_now_ms()) != 0) {
+            fail_write(c);
+            break;
+        }
+        status_tick(c, 0);
+    }
+    if (c->why_done == NULL) {
+        c->why_done = "stopped";
+    }
+    status_tick(c, 1);
+    if (c->tty && !c->quiet) {
+        fputc('\n', stderr);
+    }
+    if (!c->failed && logfile_w_flush(&c->w) != 0) {
+        fail_write(c);
+    }
+    char sum[600];
+    summary(c, sum, sizeof sum);
+    char end[700];
+    util_errf(end, sizeof end, "%s: %s", c->why_done, sum);
+    if (logfile_w_close(&c->w, end, util_now_ms()) != 0) {
+        if (!c->failed) {
+            fprintf(stderr, "tg8a log: %s\n", c->w.err);
+        }
+        c->failed = 1;
+    }
+    c->w_open = 0;
+    transport_link_close(&c->link);
+    fprintf(stderr, "tg8a log: %s: %s -> %s\n", c->why_done, sum, c->out);
+    return c->failed ? CLI_EXIT_ERROR : rc;
+}
+
+int cmd_log(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"port", required_argument, NULL, 'p'},     {"out", required_argument, NULL, 'o'},
+        {"baud", required_argument, NULL, 'b'},     {"format", required_argument, NULL, 'f'},
+        {"duration", required_argument, NULL, 'd'}, {"rate", required_argument, NULL, 'r'},
+        {"axis", required_argument, NULL, 'A'},     {"temp", required_argument, NULL, 'T'},
+        {"backend", required_argument, NULL, 'B'},  {"no-reconnect", no_argument, NULL, 'N'},
+        {"status", required_argument, NULL, 'S'},   {"quiet", no_argument, NULL, 'q'},
+        {"force", no_argument, NULL, 'F'},          {"list", no_argument, NULL, 'l'},
+        {"help", no_argument, NULL, 'h'},           {NULL, 0, NULL, 0}};
+    log_ctx_t *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fputs("tg8a log: out of memory\n", stderr);
+        return CLI_EXIT_ERROR;
+    }
+    c->baud = 921600;
+    c->fmt = LF_LMP;
+    c->rate_hz = 1000.0;
+    c->status_s = 10.0;
+    int list = 0, rc = CLI_EXIT_ERROR;
+    optind = 1;
+    int o;
+    while ((o = getopt_long(argc, argv, "p:o:b:f:d:r:qlh", longopts, NULL)) != -1) {
+        uint64_t u = 0;
+        switch (o) {
+        case 'p': c->port = optarg; break;
+        case 'o': c->out = optarg; break;
+        case 'b':
+            if (util_parse_u64(optarg, 100000000, &u) != 0 || u < 50) {
+                fprintf(stderr, "tg8a log: --baud: '%s' is not a baud rate\n", optarg);
+                goto done;
+            }
+            c->baud = (long)u;
+            break;
+        case 'f':
+            if (strcmp(optarg, "lmp") == 0) {
+                c->fmt = LF_LMP;
+            } else if (strcmp(optarg, "lmp-cal") == 0) {
+                c->fmt = LF_LMP_CAL;
+            } else if (strcmp(optarg, "text") == 0) {
+                c->fmt = LF_TEXT;
+            } else {
+                fprintf(stderr, "tg8a log: --format: '%s' is not lmp, lmp-cal or text\n", optarg);
+                goto done;
+            }
+            break;
+        case 'd':
+            if (util_parse_double(optarg, &c->duration) != 0 || !(c->duration > 0.0)) {
+                fprintf(stderr, "tg8a log: --duration: '%s' is not a positive duration\n", optarg);
+                goto done;
+            }
+            break;
+        case 'r':
+            if (util_parse_double(optarg, &c->rate_hz) != 0 || !(c->rate_hz > 0.0 && c->rate_hz <= 1e7)) {
+                fprintf(stderr, "tg8a log: --rate: '%s' is not a sample rate\n", optarg);
+                goto done;
+            }
+            break;
+        case 'A':
+            if (strcmp(optarg, "x") == 0) {
+                c->axis = TG8A_LMP_AXIS_X;
+            } else if (strcmp(optarg, "y") == 0) {
+                c->axis = TG8A_LMP_AXIS_Y;
+            } else if (strcmp(optarg, "z") == 0) {
+                c->axis = TG8A_LMP_AXIS_Z;
+            } else {
+                fprintf(stderr, "tg8a log: --axis: '%s' is not x, y or z\n", optarg);
+                goto done;
+            }
+            break;
+        case 'T':
+            if (util_parse_u64(optarg, 3, &u) != 0) {
+                fprintf(stderr, "tg8a log: --temp: '%s' is not 0..3\n", optarg);
+                goto done;
+            }
+            c->temp_index = (int)u;
+            break;
+        case 'B':
+            if (strcmp(optarg, "auto") == 0) {
+                c->backend = TRANSPORT_AUTO;
+            } else if (strcmp(optarg, "fd") == 0) {
+                c->backend = TRANSPORT_FD;
+            } else if (strcmp(optarg, "serialport") == 0) {
+                c->backend = TRANSPORT_SERIALPORT;
+            } else {
+                fprintf(stderr, "tg8a log: --backend: '%s' is not auto, fd or serialport\n", optarg);
+                goto done;
+            }
+            break;
+        case 'N': c->no_reconnect = 1; break;
+        case 'S':
+            if (util_parse_double(optarg, &c->status_s) != 0 || c->status_s < 0.0) {
+                fprintf(stderr, "tg8a log: --status: '%s' is not an interval\n", optarg);
+                goto done;
+            }
+            break;
+        case 'q': c->quiet = 1; break;
+        case 'F': c->force = 1; break;
+        case 'l': list = 1; break;
+        case 'h':
+            usage(stdout);
+            rc = 0;
+            goto done;
+        default:
+            usage(stderr);
+            goto done;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "tg8a log: unexpected argument '%s'\n", argv[optind]);
+        goto done;
+    }
+    if (list) {
+        rc = list_ports();
+        goto done;
+    }
+    if (c->port == NULL || c->out == NULL) {
+        fputs("tg8a log: --port and --out are required (tg8a log --help)\n", stderr);
+        goto done;
+    }
+    if (c->fmt == LF_TEXT && c->axis != 0) {
+        fputs("tg8a log: --axis applies to LMP frames only\n", stderr);
+        goto done;
+    }
+    rc = run(c);
+done:
+    free(c);
+    return rc;
+}

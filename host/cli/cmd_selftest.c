@@ -1,0 +1,913 @@
+/* tg8a selftest: the production self-test of the library (tg8a_selftest), evaluated on the host
+ * from a record (a log, an LMP capture, text or binary samples) or live from a port. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/units.h"
+#include "cli/commands.h"
+#include "report/report.h"
+#include "record/samples.h"
+#include "record/source.h"
+#include "selftest/st_limits.h"
+#include "selftest/st_run.h"
+#include "record/stream.h"
+#include "tg8a_crc32.h"
+#include "tg8a_lmp.h"
+#include "io/transport.h"
+#include "base/util.h"
+
+static volatile sig_atomic_t st_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    st_stop = 1;
+}
+
+static const char usage_text[] =
+    "usage: tg8a selftest FILE|- --limits LIMITS [--rate HZ] [input options] [--json]\n"
+    "       tg8a selftest --port DEV --limits LIMITS --rate HZ [--duration S] [live options]\n"
+    "                     [--json]\n"
+    "\n"
+    "The production self-test of the tg8a library (the code the sensor's MCU runs), evaluated\n"
+    "on a record or live: a warm-up, then a run at rest checked against the limits. Prints the\n"
+    "verdict and every check with its measured value, its limit and PASS or FAIL.\n"
+    "Exit status: 0 the unit passed, 1 it failed, 2 an error (bad option, limits or input).\n"
+    "\n"
+    "  --limits FILE    key = value lines ('#' comments): duration_min_s, warmup_s,\n"
+    "                   bias_abs_max, arw_max, bias_instability_max, temp_min, temp_max,\n"
+    "                   invalid_fraction_max, frame_errors_max. Rates in the input's rate unit\n"
+    "                   and s, temperatures in degC. An absent key disables its check, but\n"
+    "                   frame_errors_max absent allows none (\"off\" disables it).\n"
+    "  --rate HZ        the sample rate (a tg8a log records it; a different --rate wins)\n"
+    "  --json           a JSON object: verdict, checks, and every field of the serialised\n"
+    "                   self-test record (read back from its bytes) with the bytes in hex\n"
+    "  -q, --quiet      no warnings\n"
+    "\n"
+    "Input options (as tg8a analyze): --format auto|text|log|lmp|lmp-cal|i16le|i32le|f32le|\n"
+    "  f64le (default auto), --column I, --temp-column I, --channels N, --channel I,\n"
+    "  --temp-channel I, --scale S, --temp-scale S, --axis x|y|z, --temp N, --unit U,\n"
+    "  --resolution R: float inputs are rounded to R units per count (default 2^-20).\n"
+    "\n"
+    "Live options: --port DEV (a serial device, pty, file or - for stdin), --baud B (default\n"
+    "  921600), --format lmp|lmp-cal|text (default lmp), --backend auto|fd|serialport,\n"
+    "  --duration S: stop after S s of sample time, warm-up included (default: when the\n"
+    "  run is complete, warmup_s + duration_min_s); --timeout S: give up after S s without\n"
+    "  data (default 5).\n"
+    "\n"
+    "The run: the first warmup_s of samples are discarded; the next duration_min_s are\n"
+    "measured (samples after that are not used); a record that ends earlier fails the\n"
+    "duration check. Invalid samples (flagged by the sensor) count as measured time and toward\n"
+    "invalid_fraction_max. Lost frames (the sample counter, log gap markers) and CRC errors\n"
+    "count toward frame_errors_max while measuring (a corrupted frame is both a CRC error and\n"
+    "a lost frame); a gap ends the segment of the Allan cascade. arw_max is compared with the\n"
+    "upper end of N's 68 % interval at tau = 1 s, bias_instability_max with B's read-off plus\n"
+    "its uncertainty, or its upper bound when the flat region is not observed.\n";
+
+enum {
+    O_LIMITS = 256,
+    O_RATE,
+    O_JSON,
+    O_FORMAT,
+    O_COLUMN,
+    O_TEMP_COLUMN,
+    O_CHANNELS,
+    O_CHANNEL,
+    O_TEMP_CHANNEL,
+    O_SCALE,
+    O_TEMP_SCALE,
+    O_AXIS,
+    O_TEMP,
+    O_UNIT,
+    O_RESOLUTION,
+    O_PORT,
+    O_BAUD,
+    O_BACKEND,
+    O_DURATION,
+    O_TIMEOUT,
+    O_HELP
+};
+
+typedef struct {
+    const char *path;
+    const char *port;
+    const char *limits;
+    double rate_hz;
+    int json, quiet;
+    src_opts_t src;
+    int have_format;
+    double scale, temp_scale, resolution;
+    const char *unit;
+    long baud;
+    transport_backend_t backend;
+    double duration, timeout;
+} st_opts_t;
+
+/* What the input was, for the report. */
+typedef struct {
+    const char *name;
+    const char *format;
+    double rate_hz;
+    char unit[32];
+} st_input_t;
+
+static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+static int fail(const char *fmt, ...)
+{
+    char m[1200];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(m, sizeof m, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "tg8a selftest: %s\n", m);
+    return CLI_EXIT_ERROR;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Output
+ */
+
+static const char *const check_name[TG8A_ST_N_CHECKS] = {
+    "duration", "bias", "arw", "bias_instability", "temperature", "invalid", "saturation",
+    "frame_errors"};
+
+static const char *reason_key(unsigned r)
+{
+    switch (r) {
+    case TG8A_ST_REASON_NONE: return "none";
+    case TG8A_ST_REASON_ABOVE_MAX: return "above_max";
+    case TG8A_ST_REASON_BELOW_MIN: return "below_min";
+    case TG8A_ST_REASON_OUTSIDE: return "outside";
+    case TG8A_ST_REASON_NO_DATA: return "no_data";
+    case TG8A_ST_REASON_OVERFLOW: return "overflow";
+    case TG8A_ST_REASON_NOT_FINISHED: return "not_finished";
+    default: return "unknown";
+    }
+}
+
+static const char *state_key(tg8a_selftest_state_t s)
+{
+    return s == TG8A_ST_WARMUP ? "warmup" : s == TG8A_ST_MEASURING ? "measuring" : "done";
+}
+
+/* The measured value of a check (the number compared with its limit), NaN if none. */
+static double check_value(const tg8a_selftest_result_t *r, int c)
+{
+    switch (c) {
+    case TG8A_ST_CHECK_DURATION: return r->duration_s;
+    case TG8A_ST_CHECK_BIAS: return r->bias;
+    case TG8A_ST_CHECK_ARW: return r->arw_hi;
+    case TG8A_ST_CHECK_BIAS_INSTABILITY:
+        return r->bi_kind == TG8A_ST_BI_NONE ? (double)NAN
+                                             : r->bias_instability + r->bias_instability_unc;
+    case TG8A_ST_CHECK_TEMPERATURE: return r->n_temp > 0 ? r->temp_mean : (double)NAN;
+    case TG8A_ST_CHECK_INVALID: return r->invalid_fraction;
+    case TG8A_ST_CHECK_SATURATION: return (double)r->n_saturated;
+    default: return (double)r->frame_errors + (double)r->counter_errors;
+    }
+}
+
+static void measured_text(const tg8a_selftest_result_t *r, int c, const char *u, char *b, size_t n)
+{
+    switch (c) {
+    case TG8A_ST_CHECK_DURATION:
+        snprintf(b, n, "%.6g s (%" PRIu64 " samples)", r->duration_s, r->n_samples);
+        break;
+    case TG8A_ST_CHECK_BIAS:
+        snprintf(b, n, "%.6g %s (std %.4g)", r->bias, u, r->bias_std);
+        break;
+    case TG8A_ST_CHECK_ARW:
+        if (r->arw_hi > 0.0) {
+            snprintf(b, n, "%.5g [%.5g, %.5g] at %.4g s", r->arw, r->arw_lo, r->arw_hi,
+                     r->arw_tau);
+        } else {
+            snprintf(b, n, "-");
+        }
+        break;
+    case TG8A_ST_CHECK_BIAS_INSTABILITY:
+        if (r->bi_kind == TG8A_ST_BI_OBSERVED) {
+            snprintf(b, n, "%.5g +- %.3g", r->bias_instability, r->bias_instability_unc);
+        } else if (r->bi_kind == TG8A_ST_BI_BOUND) {
+            snprintf(b, n, "<= %.5g (bound, not observed)", r->bias_instability);
+        } else {
+            snprintf(b, n, "-");
+        }
+        break;
+    case TG8A_ST_CHECK_TEMPERATURE:
+        if (r->n_temp > 0) {
+            snprintf(b, n, "%.5g .. %.5g degC", r->temp_min, r->temp_max);
+        } else {
+            snprintf(b, n, "no temperature");
+        }
+        break;
+    case TG8A_ST_CHECK_INVALID:
+        snprintf(b, n, "%" PRIu64 " of %" PRIu64 " (%.3g)", r->n_invalid, r->n_samples,
+                 r->invalid_fraction);
+        break;
+    case TG8A_ST_CHECK_SATURATION:
+        snprintf(b, n, "%" PRIu64, r->n_saturated);
+        break;
+    default:
+        snprintf(b, n, "%" PRIu64 " (%" PRIu32 " CRC, %" PRIu32 " lost)",
+                 (uint64_t)r->frame_errors + r->counter_errors, r->frame_errors,
+                 r->counter_errors);
+    }
+}
+
+static void limit_text(const tg8a_selftest_result_t *r, int c, char *b, size_t n)
+{
+    if (!(r->checked & (1u << c))) {
+        snprintf(b, n, "-");
+        return;
+    }
+    switch (c) {
+    case TG8A_ST_CHECK_DURATION: snprintf(b, n, ">= %.6g s", r->limit_lo[c]); break;
+    case TG8A_ST_CHECK_BIAS: snprintf(b, n, "|bias| <= %.6g", r->limit_hi[c]); break;
+    case TG8A_ST_CHECK_ARW: snprintf(b, n, "upper <= %.6g", r->limit_hi[c]); break;
+    case TG8A_ST_CHECK_TEMPERATURE:
+        snprintf(b, n, "[%.6g, %.6g] degC", r->limit_lo[c], r->limit_hi[c]);
+        break;
+    case TG8A_ST_CHECK_INVALID:
+        if (r->limit_hi[c] < 1e-200) {
+            snprintf(b, n, "none");
+        } else {
+            snprintf(b, n, "<= %.6g", r->limit_hi[c]);
+        }
+        break;
+    default: snprintf(b, n, "<= %.6g", r->limit_hi[c]); break;
+    }
+}
+
+static void print_table(FILE *f, const st_input_t *in, const char *limits,
+                        const tg8a_selftest_result_t *r)
+{
+    fprintf(f, "input       %s (%s, %.10g Hz, %s)\n", in->name, in->format, in->rate_hz, in->unit);
+    fprintf(f, "limits      %s\n", limits);
+    fprintf(f, "run         %s: %" PRIu64 " samples measured (%" PRIu64 " valid) after %" PRIu64
+               " warm-up samples\n",
+            state_key(r->state), r->n_samples, r->n_valid, r->n_warmup);
+    fprintf(f, "\n%-17s %-40s %-24s %s\n", "check", "measured", "limit", "result");
+    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
+        char m[96], l[64], res[48];
+        measured_text(r, c, in->unit, m, sizeof m);
+        limit_text(r, c, l, sizeof l);
+        if (!(r->checked & (1u << c))) {
+            snprintf(res, sizeof res, "off");
+        } else if (r->failed & (1u << c)) {
+            snprintf(res, sizeof res, "FAIL (%s)", reason_key(r->reason[c]));
+        } else {
+            snprintf(res, sizeof res, "PASS");
+        }
+        fprintf(f, "%-17s %-40s %-24s %s\n", check_name[c], m, l, res);
+    }
+    fprintf(f, "\nverdict     %s", r->passed ? "PASS" : "FAIL");
+    if (!r->passed) {
+        int first = 1;
+        for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
+            if (r->failed & (1u << c)) {
+                fprintf(f, "%s%s", first ? ": " : ", ", check_name[c]);
+                first = 0;
+            }
+        }
+        if (first && r->state != TG8A_ST_DONE) {
+            fputs(": the run did not finish", f);
+        }
+    }
+    fputc('\n', f);
+}
+
+static void jnum(FILE *f, double v)
+{
+    if (isfinite(v)) {
+        fprintf(f, "%.17g", v);
+    } else {
+        fputs("null", f);
+    }
+}
+
+static void print_json(FILE *f, const st_input_t *in, const char *limits,
+                       const tg8a_selftest_result_t *r0)
+{
+    uint8_t rec[TG8A_ST_RECORD_BYTES];
+    size_t len = 0;
+    tg8a_selftest_result_t r;
+    /* the record's fields as a station reads them: serialised, then parsed back */
+    if (tg8a_selftest_serialize(r0, rec, sizeof rec, &len) != TG8A_OK ||
+        tg8a_selftest_deserialize(rec, len, &r) != TG8A_OK) {
+        r = *r0;
+        len = 0;
+    }
+    fputs("{\n  \"input\": ", f);
+    report_json_string(f, in->name);
+    fprintf(f, ",\n  \"format\": \"%s\",\n  \"rate_hz\": ", in->format);
+    jnum(f, in->rate_hz);
+    fputs(",\n  \"unit\": ", f);
+    report_json_string(f, in->unit);
+    fputs(",\n  \"limits\": ", f);
+    report_json_string(f, limits);
+    fprintf(f, ",\n  \"verdict\": \"%s\",\n  \"passed\": %s", r.passed ? "pass" : "fail",
+            r.passed ? "true" : "false");
+    fputs(",\n  \"checks\": [", f);
+    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
+        int on = (r.checked >> c) & 1u, bad = (r.failed >> c) & 1u;
+        fprintf(f, "%s\n    {\"name\": \"%s\", \"enabled\": %s, \"result\": \"%s\", \"reason\": \"%s\", "
+                   "\"value\": ",
+                c ? "," : "", check_name[c], on ? "true" : "false",
+                !on ? "off" : bad ? "fail" : "pass", reason_key(r.reason[c]));
+        jnum(f, check_value(&r, c));
+        fputs(", \"limit_lo\": ", f);
+        jnum(f, r.limit_lo[c]);
+        fputs(", \"limit_hi\": ", f);
+        jnum(f, r.limit_hi[c]);
+        fputc('}', f);
+    }
+    fputs("\n  ],\n  \"record\": {", f);
+    fprintf(f, "\"state\": \"%s\", \"passed\": %s, \"checked\": %" PRIu32 ", \"failed\": %" PRIu32,
+            state_key(r.state), r.passed ? "true" : "false", r.checked, r.failed);
+    fputs(", \"reason\": [", f);
+    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
+        fprintf(f, "%s%u", c ? ", " : "", (unsigned)r.reason[c]);
+    }
+    fprintf(f,
+            "], \"n_samples\": %" PRIu64 ", \"n_valid\": %" PRIu64 ", \"n_invalid\": %" PRIu64
+            ", \"n_saturated\": %" PRIu64 ", \"n_warmup\": %" PRIu64 ", \"n_temp\": %" PRIu64
+            ", \"frame_errors\": %" PRIu32 ", \"counter_errors\": %" PRIu32,
+            r.n_samples, r.n_valid, r.n_invalid, r.n_saturated, r.n_warmup, r.n_temp,
+            r.frame_errors, r.counter_errors);
+    static const char *const dn[] = {"duration_s", "invalid_fraction", "bias", "bias_std",
+                                     "arw", "arw_lo", "arw_hi", "arw_tau"};
+    const double dv[] = {r.duration_s, r.invalid_fraction, r.bias, r.bias_std,
+                         r.arw, r.arw_lo, r.arw_hi, r.arw_tau};
+    for (size_t i = 0; i < sizeof dn / sizeof dn[0]; i++) {
+        fprintf(f, ", \"%s\": ", dn[i]);
+        jnum(f, dv[i]);
+    }
+    fprintf(f, ", \"bi_kind\": \"%s\"",
+            r.bi_kind == TG8A_ST_BI_OBSERVED ? "observed"
+            : r.bi_kind == TG8A_ST_BI_BOUND  ? "bound"
+                                             : "none");
+    static const char *const dn2[] = {"bias_instability", "bias_instability_unc", "temp_min",
+                                      "temp_max", "temp_mean"};
+    const double dv2[] = {r.bias_instability, r.bias_instability_unc, r.temp_min, r.temp_max,
+                          r.temp_mean};
+    for (size_t i = 0; i < sizeof dn2 / sizeof dn2[0]; i++) {
+        fprintf(f, ", \"%s\": ", dn2[i]);
+        jnum(f, dv2[i]);
+    }
+    for (int k = 0; k < 2; k++) {
+        fprintf(f, ", \"%s\": [", k ? "limit_hi" : "limit_lo");
+        for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
+            fputs(c ? ", " : "", f);
+            jnum(f, k ? r.limit_hi[c] : r.limit_lo[c]);
+        }
+        fputc(']', f);
+    }
+    fputs("},\n  \"record_hex\": \"", f);
+    for (size_t i = 0; i < len; i++) {
+        fprintf(f, "%02x", rec[i]);
+    }
+    fprintf(f, "\",\n  \"record_bytes\": %zu", len);
+    if (len >= 4) {
+        uint32_t crc = (uint32_t)rec[len - 4] | (uint32_t)rec[len - 3] << 8 |
+                       (uint32_t)rec[len - 2] << 16 | (uint32_t)rec[len - 1] << 24;
+        fprintf(f, ",\n  \"record_crc32\": \"0x%08" PRIx32 "\"", crc);
+    }
+    fputs("\n}\n", f);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * From a record
+ */
+
+static int run_file(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_input_t *in)
+{
+    char msg[1024];
+    src_t *s = src_open(o->path, &o->src, msg, sizeof msg);
+    if (s == NULL) {
+        return fail("%s", msg);
+    }
+    const src_info_t *si = src_info(s);
+    in->name = (o->path == NULL || strcmp(o->path, "-") == 0) ? "stdin" : o->path;
+    in->format = src_format_name(si->format);
+    in->rate_hz = o->rate_hz;
+    if (si->rate_hz > 0.0) {
+        if (o->rate_hz > 0.0 && fabs(o->rate_hz - si->rate_hz) > 1e-12 * si->rate_hz &&
+            !o->quiet) {
+            fprintf(stderr,
+                    "tg8a selftest: warning: --rate %.10g Hz overrides the rate %.10g Hz recorded "
+                    "in the log\n",
+                    o->rate_hz, si->rate_hz);
+        } else if (!(o->rate_hz > 0.0)) {
+            in->rate_hz = si->rate_hz;
+        }
+    }
+    if (!(in->rate_hz > 0.0)) {
+        src_close(s);
+        return fail("--rate HZ is required: %s does not record its rate (tg8a logs do)",
+                    in->name);
+    }
+    snprintf(in->unit, sizeof in->unit, "%s",
+             o->unit != NULL ? o->unit : si->unit != NULL ? si->unit : "deg/s");
+    double scale = o->scale > 0.0 ? o->scale : si->scale > 0.0 ? si->scale : 1.0;
+    double tscale = o->temp_scale > 0.0 ? o->temp_scale : si->temp_scale > 0.0 ? si->temp_scale
+                                                                                : 1.0;
+    if (st_run_init(run, lim, 1.0 / in->rate_hz, si->integer, scale, si->integer, tscale,
+                    o->resolution, msg, sizeof msg) != 0) {
+        src_close(s);
+        return fail("%s", msg);
+    }
+    uint64_t crc_seen = 0;
+    int rc = 0;
+    for (;;) {
+        src_sample_t smp;
+        src_event_t ev = src_next(s, &smp);
+        if (ev == SRC_END) {
+            break;
+        }
+        if (ev == SRC_ERROR) {
+            rc = fail("%s", src_error(s));
+            break;
+        }
+        stream_stats_t ss;
+        if (src_stream_stats(s, &ss) == 0 && ss.lmp.crc_errors > crc_seen) {
+            st_run_frame_errors(run, ss.lmp.crc_errors - crc_seen);
+            crc_seen = ss.lmp.crc_errors;
+        }
+        int done = 0;
+        if (ev == SRC_GAP) {
+            st_run_gap(run, smp.missing);
+        } else if (ev == SRC_INVALID) {
+            done = st_run_invalid(run);
+        } else {
+            done = st_run_sample(run, smp.value, (smp.flags & SRC_F_TEMP) != 0u, smp.temp);
+        }
+        if (done) {
+            break; /* the run is complete: later samples are not part of it */
+        }
+    }
+    if (rc == 0 && !o->quiet && src_warning(s)[0] != '\0') {
+        fprintf(stderr, "tg8a selftest: warning: %s\n", src_warning(s));
+    }
+    src_close(s);
+    return rc;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Live
+ */
+
+typedef struct {
+    const st_opts_t *o;
+    st_run_t *run;
+    tg8a_lmp_dec_t dec;
+    uint8_t want_type;
+    int text;
+    char line[4096];
+    size_t line_len;
+    int line_long;
+    uint64_t text_index;
+    int have_first;
+    uint64_t end_index; /* first index beyond --duration (0: none) */
+    uint64_t crc_seen;
+    int done;
+} live_t;
+
+/* One decoded sample in index order; lost = missing just before it. */
+static void live_sample(live_t *lv, const sample_t *s, uint64_t lost)
+{
+    if (lv->done) {
+        return;
+    }
+    if (!lv->have_first) {
+        lv->have_first = 1;
+        if (lv->o->duration > 0.0) {
+            lv->end_index =
+                s->index + (uint64_t)floor(lv->o->duration * lv->o->rate_hz + 0.5);
+        }
+    } else if (lost > 0) {
+        st_run_gap(lv->run, lost);
+    }
+    if (lv->end_index != 0 && s->index >= lv->end_index) {
+        lv->done = 1;
+        return;
+    }
+    int d;
+    if ((s->flags & SAMPLE_F_RATE_INVALID) != 0u) {
+        d = st_run_invalid(lv->run);
+    } else {
+        int ht = (s->flags & (SAMPLE_F_TEMP_INVALID | SAMPLE_F_NO_TEMP)) == 0u;
+        if (lv->run->integer) {
+            d = st_run_sample(lv->run, (double)s->rate_counts, ht, (double)s->temp_counts);
+        } else {
+            d = st_run_sample(lv->run, s->rate, ht, s->temp);
+        }
+    }
+    if (d || (lv->end_index != 0 && s->index + 1u >= lv->end_index)) {
+        lv->done = 1;
+    }
+}
+
+static void live_frames(live_t *lv, const uint8_t *p, size_t n)
+{
+    for (;;) {
+        size_t used = 0;
+        tg8a_lmp_frame_t f;
+        tg8a_status_t r = tg8a_lmp_decode(&lv->dec, p, n, &used, &f);
+        p += used;
+        n -= used;
+        tg8a_lmp_counters_t k;
+        tg8a_lmp_dec_counters(&lv->dec, &k);
+        if (k.crc_errors > lv->crc_seen && !lv->done) {
+            st_run_frame_errors(lv->run, k.crc_errors - lv->crc_seen);
+        }
+        lv->crc_seen = k.crc_errors;
+        if (r != TG8A_OK) {
+            return;
+        }
+        if (f.layout == NULL || f.type != lv->want_type) {
+            continue;
+        }
+        tg8a_lmp_select_t sel = {lv->o->src.axis, (uint8_t)(lv->o->src.temp_index + 1u)};
+        tg8a_lmp_sample_t ls;
+        if (tg8a_lmp_sample(&f, &sel, &ls) != TG8A_OK) {
+            continue;
+        }
+        sample_t s;
+        stream_sample_from_lmp(&f, &ls, &s);
+        live_sample(lv, &s, f.lost);
+    }
+}
+
+static void live_line(live_t *lv)
+{
+    if (lv->line_long) {
+        lv->line_long = 0;
+        return;
+    }
+    lv->line[lv->line_len] = '\0';
+    double rate = 0.0, temp = 0.0;
+    int has_temp = 0;
+    int k = sample_parse_text_line(lv->line, lv->text_index == 0, &rate, &temp, &has_temp);
+    if (k <= 0) {
+        return;
+    }
+    sample_t s;
+    memset(&s, 0, sizeof s);
+    s.index = lv->text_index++;
+    s.rate = rate;
+    s.temp = temp;
+    if (!isfinite(rate)) {
+        s.flags |= SAMPLE_F_RATE_INVALID;
+    }
+    if (!has_temp || !isfinite(temp)) {
+        s.flags |= SAMPLE_F_NO_TEMP;
+    }
+    live_sample(lv, &s, 0);
+}
+
+static void live_bytes(live_t *lv, const uint8_t *p, size_t n)
+{
+    if (!lv->text) {
+        live_frames(lv, p, n);
+        return;
+    }
+    for (size_t i = 0; i < n && !lv->done; i++) {
+        if (p[i] == '\n') {
+            live_line(lv);
+            lv->line_len = 0;
+        } else if (lv->line_len < sizeof lv->line - 1u) {
+            lv->line[lv->line_len++] = (char)p[i];
+        } else {
+            lv->line_long = 1;
+        }
+    }
+}
+
+static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_input_t *in)
+{
+    char msg[1024];
+    live_t *lv = calloc(1, sizeof *lv);
+    if (lv == NULL) {
+        return fail("out of memory");
+    }
+    lv->o = o;
+    lv->run = run;
+    src_format_t f = o->have_format ? o->src.format : SRC_LMP;
+    lv->text = f == SRC_TEXT;
+    lv->want_type = f == SRC_LMP_CAL ? TG8A_LMP_TYPE_CAL : TG8A_LMP_TYPE_RAW;
+    const tg8a_lmp_layout_t *lay = tg8a_lmp_layout(lv->want_type);
+    int integer = !lv->text && lay->kind == TG8A_LMP_KIND_I24;
+    double scale = o->scale > 0.0 ? o->scale : integer ? lay->rate_scale : 1.0;
+    double tscale = o->temp_scale > 0.0 ? o->temp_scale : integer ? lay->temp_scale : 1.0;
+    in->name = o->port;
+    in->format = src_format_name(f);
+    in->rate_hz = o->rate_hz;
+    snprintf(in->unit, sizeof in->unit, "%s", o->unit != NULL ? o->unit : "deg/s");
+    if (st_run_init(run, lim, 1.0 / o->rate_hz, integer, scale, integer, tscale, o->resolution,
+                    msg, sizeof msg) != 0) {
+        free(lv);
+        return fail("%s", msg);
+    }
+    if (lim->cfg.duration_s <= 0.0 && o->duration <= 0.0) {
+        free(lv);
+        return fail("a live run needs an end: duration_min_s in the limits or --duration S");
+    }
+    tg8a_lmp_dec_init(&lv->dec, NULL);
+    transport_link_t link;
+    memset(&link, 0, sizeof link);
+    if (transport_link_open(&link, o->port, (int)o->baud, o->backend) != 0) {
+        free(lv);
+        return fail("%s", link.err);
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    st_stop = 0;
+    static uint8_t buf[1 << 16];
+    double last_data = util_now_s();
+    int rc = 0;
+    const char *why = NULL;
+    while (!lv->done) {
+        if (st_stop) {
+            why = "stopped by a signal";
+            break;
+        }
+        long r = transport_link_read(&link, buf, sizeof buf, 100);
+        if (r > 0) {
+            last_data = util_now_s();
+            live_bytes(lv, buf, (size_t)r);
+        } else if (r == TRANSPORT_TIMEOUT) {
+            if (o->timeout > 0.0 && util_now_s() - last_data > o->timeout) {
+                rc = fail("no data from %s for %g s", o->port, o->timeout);
+                break;
+            }
+        } else if (r == TRANSPORT_EOF) {
+            why = "end of input";
+            break;
+        } else {
+            /* a lost port ends the run here: the duration check tells whether it was enough */
+            why = r == TRANSPORT_LOST ? "port lost" : "read error";
+            if (!o->quiet) {
+                fprintf(stderr, "tg8a selftest: %s: %s\n", o->port, link.err);
+            }
+            break;
+        }
+    }
+    if (rc == 0 && !lv->text && !lv->done) {
+        do {
+            live_frames(lv, NULL, 0);
+        } while (!lv->done && tg8a_lmp_dec_abandon(&lv->dec) == TG8A_OK);
+    }
+    if (rc == 0 && why != NULL && !lv->done && !o->quiet) {
+        fprintf(stderr, "tg8a selftest: %s before the run was complete\n", why);
+    }
+    transport_link_close(&link);
+    free(lv);
+    return rc;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Command
+ */
+
+static int parse_index(const char *s, long *out)
+{
+    uint64_t u;
+    if (s[0] < '0' || s[0] > '9' || util_parse_u64(s, 1000000, &u) != 0) {
+        return -1;
+    }
+    *out = (long)u;
+    return 0;
+}
+
+int cmd_selftest(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"limits", required_argument, NULL, O_LIMITS},
+        {"rate", required_argument, NULL, O_RATE},
+        {"json", no_argument, NULL, O_JSON},
+        {"quiet", no_argument, NULL, 'q'},
+        {"format", required_argument, NULL, O_FORMAT},
+        {"column", required_argument, NULL, O_COLUMN},
+        {"temp-column", required_argument, NULL, O_TEMP_COLUMN},
+        {"channels", required_argument, NULL, O_CHANNELS},
+        {"channel", required_argument, NULL, O_CHANNEL},
+        {"temp-channel", required_argument, NULL, O_TEMP_CHANNEL},
+        {"scale", required_argument, NULL, O_SCALE},
+        {"temp-scale", required_argument, NULL, O_TEMP_SCALE},
+        {"axis", required_argument, NULL, O_AXIS},
+        {"temp", required_argument, NULL, O_TEMP},
+        {"unit", required_argument, NULL, O_UNIT},
+        {"resolution", required_argument, NULL, O_RESOLUTION},
+        {"port", required_argument, NULL, O_PORT},
+        {"baud", required_argument, NULL, O_BAUD},
+        {"backend", required_argument, NULL, O_BACKEND},
+        {"duration", required_argument, NULL, O_DURATION},
+        {"timeout", required_argument, NULL, O_TIMEOUT},
+        {"help", no_argument, NULL, O_HELP},
+        {NULL, 0, NULL, 0}};
+    st_opts_t o;
+    memset(&o, 0, sizeof o);
+    o.src.format = SRC_AUTO;
+    o.src.temp_column = -1;
+    o.src.channels = 1;
+    o.src.temp_channel = -1;
+    o.baud = 921600;
+    o.timeout = 5.0;
+    opterr = 0;
+    optind = 1;
+    int c;
+    while ((c = getopt_long(argc, argv, ":qh", longopts, NULL)) != -1) {
+        const char *a = optarg;
+        uint64_t u;
+        double dv;
+        switch (c) {
+        case O_LIMITS: o.limits = a; break;
+        case O_RATE:
+            if (util_parse_double(a, &o.rate_hz) != 0 || !(o.rate_hz > 0.0 && o.rate_hz <= 1e7)) {
+                return fail("--rate must be a sample rate in Hz, not '%s'", a);
+            }
+            break;
+        case O_JSON: o.json = 1; break;
+        case 'q': o.quiet = 1; break;
+        case O_FORMAT:
+            if (src_format_parse(a, &o.src.format) != 0) {
+                return fail("--format: unknown format '%s' (auto, text, log, lmp, lmp-cal, i16le, "
+                            "i32le, f32le, f64le)",
+                            a);
+            }
+            o.have_format = 1;
+            break;
+        case O_COLUMN:
+            if (parse_index(a, &o.src.column) != 0) {
+                return fail("--column must be a 0-based column number, not '%s'", a);
+            }
+            break;
+        case O_TEMP_COLUMN:
+            if (parse_index(a, &o.src.temp_column) != 0) {
+                return fail("--temp-column must be a 0-based column number, not '%s'", a);
+            }
+            break;
+        case O_CHANNELS:
+            if (parse_index(a, &o.src.channels) != 0 || o.src.channels < 1 ||
+                o.src.channels > 1024) {
+                return fail("--channels must be 1..1024, not '%s'", a);
+            }
+            break;
+        case O_CHANNEL:
+            if (parse_index(a, &o.src.channel) != 0) {
+                return fail("--channel must be a 0-based channel number, not '%s'", a);
+            }
+            break;
+        case O_TEMP_CHANNEL:
+            if (parse_index(a, &o.src.temp_channel) != 0) {
+                return fail("--temp-channel must be a 0-based channel number, not '%s'", a);
+            }
+            break;
+        case O_SCALE:
+        case O_TEMP_SCALE:
+        case O_RESOLUTION:
+            if (util_parse_double(a, &dv) != 0 || !(dv > 0.0)) {
+                return fail("--%s must be a positive number, not '%s'",
+                            c == O_SCALE ? "scale" : c == O_TEMP_SCALE ? "temp-scale" : "resolution",
+                            a);
+            }
+            *(c == O_SCALE ? &o.scale : c == O_TEMP_SCALE ? &o.temp_scale : &o.resolution) = dv;
+            break;
+        case O_AXIS:
+            if (strlen(a) != 1 || strchr("xyz", a[0]) == NULL) {
+                return fail("--axis must be x, y or z, not '%s'", a);
+            }
+            o.src.axis = (uint8_t)(a[0] - 'x' + 1);
+            break;
+        case O_TEMP:
+            if (util_parse_u64(a, 3, &u) != 0) {
+                return fail("--temp must be a temperature channel 0..3, not '%s'", a);
+            }
+            o.src.temp_index = (uint8_t)u;
+            break;
+        case O_UNIT:
+            if (units_parse(a, &dv) != 0) {
+                return fail("--unit: unknown unit '%s' (%s)", a, UNITS_LIST);
+            }
+            o.unit = a;
+            break;
+        case O_PORT: o.port = a; break;
+        case O_BAUD:
+            if (util_parse_u64(a, 100000000, &u) != 0 || u < 50) {
+                return fail("--baud: '%s' is not a baud rate", a);
+            }
+            o.baud = (long)u;
+            break;
+        case O_BACKEND:
+            if (strcmp(a, "auto") == 0) {
+                o.backend = TRANSPORT_AUTO;
+            } else if (strcmp(a, "fd") == 0) {
+                o.backend = TRANSPORT_FD;
+            } else if (strcmp(a, "serialport") == 0) {
+                o.backend = TRANSPORT_SERIALPORT;
+            } else {
+                return fail("--backend: '%s' is not auto, fd or serialport", a);
+            }
+            break;
+        case O_DURATION:
+            if (util_parse_double(a, &o.duration) != 0 || !(o.duration > 0.0)) {
+                return fail("--duration: '%s' is not a positive duration", a);
+            }
+            break;
+        case O_TIMEOUT:
+            if (util_parse_double(a, &o.timeout) != 0 || !(o.timeout >= 0.0)) {
+                return fail("--timeout: '%s' is not a duration", a);
+            }
+            break;
+        case 'h':
+        case O_HELP:
+            fputs(usage_text, stdout);
+            return 0;
+        case ':':
+            return fail("option '%s' needs a value", argv[optind - 1]);
+        default:
+            return fail("unknown option '%s' (tg8a selftest --help lists them)",
+                        argv[optind - 1]);
+        }
+    }
+    if (argc - optind > 1) {
+        return fail("one input file at most ('%s' and '%s' given)", argv[optind],
+                    argv[optind + 1]);
+    }
+    o.path = optind < argc ? argv[optind] : NULL;
+    if (o.port != NULL && o.path != NULL) {
+        return fail("give a FILE or --port, not both");
+    }
+    if (o.port == NULL && o.path == NULL) {
+        return fail("no input: give a FILE (- for stdin) or --port DEV");
+    }
+    if (o.limits == NULL) {
+        return fail("--limits FILE is required (tg8a selftest --help lists its keys)");
+    }
+    if (o.port != NULL) {
+        if (!(o.rate_hz > 0.0)) {
+            return fail("--rate HZ is required with --port (frames do not carry the rate)");
+        }
+        if (o.have_format && o.src.format != SRC_LMP && o.src.format != SRC_LMP_CAL &&
+            o.src.format != SRC_TEXT) {
+            return fail("--format with --port: lmp, lmp-cal or text, not %s",
+                        src_format_name(o.src.format));
+        }
+    } else if (o.duration > 0.0) {
+        return fail("--duration applies to --port (a record's run ends with duration_min_s)");
+    }
+    char msg[1024];
+    lim_t lim;
+    if (lim_load(o.limits, &lim, msg, sizeof msg) != 0) {
+        return fail("%s", msg);
+    }
+    st_run_t *run = malloc(sizeof *run);
+    if (run == NULL) {
+        return fail("out of memory");
+    }
+    st_input_t in;
+    memset(&in, 0, sizeof in);
+    int rc = o.port != NULL ? run_live(&o, &lim, run, &in) : run_file(&o, &lim, run, &in);
+    if (rc != 0) {
+        free(run);
+        return rc;
+    }
+    tg8a_selftest_result_t res;
+    if (st_run_finish(run, &res) != 0) {
+        free(run);
+        return fail("the self-test could not be evaluated");
+    }
+    if (!o.quiet) {
+        if (st_run_quant_warning(run, msg, sizeof msg)) {
+            fprintf(stderr, "tg8a selftest: %s\n", msg);
+        }
+        if (run->n_range > 0) {
+            fprintf(stderr,
+                    "tg8a selftest: warning: %" PRIu64 " samples beyond 2^31 counts of the "
+                    "resolution %g were counted invalid\n",
+                    run->n_range, run->res);
+        }
+    }
+    free(run);
+    if (o.json) {
+        print_json(stdout, &in, o.limits, &res);
+    } else {
+        print_table(stdout, &in, o.limits, &res);
+    }
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        return fail("cannot write the output: %s", strerror(errno));
+    }
+    return res.passed ? 0 : 1;
+}

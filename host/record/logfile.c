@@ -1,0 +1,797 @@
+/* The tg8a log file: writer and reader; the format is described in logfile.h. */
+#include "record/logfile.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <libgen.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "tg8a_crc32.h"
+#include "tg8a_types.h"
+#include "base/util.h"
+
+/* ---------------------------------------------------------------------------------------------
+ * Little-endian fields
+ */
+
+static void put16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)(v >> 8);
+}
+
+static void put32(uint8_t *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++) {
+        p[i] = (uint8_t)((v >> (8 * i)) & 0xFFu);
+    }
+}
+
+static void put64(uint8_t *p, uint64_t v)
+{
+    for (int i = 0; i < 8; i++) {
+        p[i] = (uint8_t)((v >> (8 * i)) & 0xFFu);
+    }
+}
+
+static uint16_t get16(const uint8_t *p)
+{
+    return (uint16_t)((unsigned)p[0] | ((unsigned)p[1] << 8));
+}
+
+static uint32_t get32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+static uint64_t get64(const uint8_t *p)
+{
+    return (uint64_t)get32(p) | ((uint64_t)get32(p + 4) << 32);
+}
+
+static uint32_t f32_bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+static float bits_f32(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint64_t f64_bits(double d)
+{
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    return u;
+}
+
+static double bits_f64(uint64_t u)
+{
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+static size_t value_size(int kind)
+{
+    return kind == SAMPLE_VK_F64 ? 8u : 4u;
+}
+
+static size_t sample_size_of(int kind)
+{
+    return 2u * value_size(kind) + 4u;
+}
+
+/* Record header into p (24 bytes). */
+static void rec_head(uint8_t *p, uint32_t seq, int type, int kind, uint32_t count, uint64_t first,
+                     uint32_t len)
+{
+    put32(p, LOGFILE_REC_MAGIC);
+    put32(p + 4, seq);
+    p[8] = (uint8_t)type;
+    p[9] = (uint8_t)kind;
+    put16(p + 10, (uint16_t)count);
+    put32(p + 12, len);
+    put64(p + 16, first);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Header text
+ */
+
+void logfile_info_defaults(logfile_info_t *info)
+{
+    memset(info, 0, sizeof *info);
+    info->version = LOGFILE_VERSION;
+    info->lmp_type = -1;
+    info->rate_scale = 1.0;
+    info->temp_scale = 1.0;
+    strcpy(info->rate_unit, "deg/s");
+    strcpy(info->temp_unit, "degC");
+    util_errf(info->tool, sizeof info->tool, "tg8a %d.%d.%d", TG8A_VERSION / 10000,
+             TG8A_VERSION / 100 % 100, TG8A_VERSION % 100);
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    info->start_unix_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+    struct tm tm;
+    gmtime_r(&ts.tv_sec, &tm);
+    strftime(info->start_utc, sizeof info->start_utc, "%Y-%m-%dT%H:%M:%SZ", &tm);
+}
+
+static const char *kind_name(int kind)
+{
+    return kind == SAMPLE_VK_I32 ? "i32" : kind == SAMPLE_VK_F32 ? "f32" : "f64";
+}
+
+/* Header payload; returns its length. Values never contain a newline (port names are cleaned). */
+static size_t header_text(const logfile_info_t *in, char *out, size_t cap)
+{
+    char port[sizeof in->port];
+    util_errf(port, sizeof port, "%s", in->port);
+    for (char *c = port; *c != '\0'; c++) {
+        if (*c == '\n' || *c == '\r') {
+            *c = '?';
+        }
+    }
+    int n = snprintf(out, cap,
+                     "format=tg8a-log\nversion=%d\ntool=%s\nsource=%s\nlmp_type=%d\nlayout=%s\n"
+                     "value_kind=%s\nrate_axis=%c\ntemp_index=%d\nrate_hz=%.17g\n"
+                     "rate_scale=%.17g\ntemp_scale=%.17g\nrate_unit=%s\ntemp_unit=%s\n"
+                     "port=%s\nbackend=%s\nbaud=%d\nstart_utc=%s\nstart_unix_ns=%lld\n"
+                     "timing=sample index / rate_hz (the start time is information only)\n"
+                     "record_ms=%d\nfsync_ms=%d\n",
+                     in->version, in->tool, in->source, in->lmp_type, in->layout,
+                     kind_name(in->value_kind), in->rate_axis != 0 ? in->rate_axis : '-',
+                     in->temp_index, in->rate_hz, in->rate_scale, in->temp_scale, in->rate_unit,
+                     in->temp_unit, port, in->backend, in->baud, in->start_utc,
+                     (long long)in->start_unix_ns, LOGFILE_RECORD_TIME_MS, LOGFILE_FSYNC_MS);
+    return n < 0 ? 0u : ((size_t)n < cap ? (size_t)n : cap - 1u);
+}
+
+static void copy_str(char *dst, size_t cap, const char *v, size_t n)
+{
+    if (n >= cap) {
+        n = cap - 1u;
+    }
+    memcpy(dst, v, n);
+    dst[n] = '\0';
+}
+
+static int parse_header(const uint8_t *p, size_t len, logfile_info_t *out, char *err, size_t elen)
+{
+    memset(out, 0, sizeof *out);
+    out->lmp_type = -1;
+    out->rate_scale = NAN;
+    out->temp_scale = NAN;
+    int have_format = 0;
+    size_t i = 0;
+    while (i < len) {
+        size_t j = i;
+        while (j < len && p[j] != '\n') {
+            j++;
+        }
+        const char *line = (const char *)p + i;
+        size_t ll = j - i;
+        const char *eq = memchr(line, '=', ll);
+        if (eq != NULL) {
+            size_t kl = (size_t)(eq - line);
+            const char *v = eq + 1;
+            size_t vl = ll - kl - 1u;
+            char val[300];
+            copy_str(val, sizeof val, v, vl);
+#define KEY(k) (kl == sizeof(k) - 1u && memcmp(line, k, kl) == 0)
+            if (KEY("format")) {
+                have_format = strcmp(val, "tg8a-log") == 0;
+            } else if (KEY("version")) {
+                out->version = atoi(val);
+            } else if (KEY("tool")) {
+                copy_str(out->tool, sizeof out->tool, v, vl);
+            } else if (KEY("source")) {
+                copy_str(out->source, sizeof out->source, v, vl);
+            } else if (KEY("lmp_type")) {
+                out->lmp_type = atoi(val);
+            } else if (KEY("layout")) {
+                copy_str(out->layout, sizeof out->layout, v, vl);
+            } else if (KEY("value_kind")) {
+                out->value_kind = strcmp(val, "i32") == 0   ? SAMPLE_VK_I32
+                                  : strcmp(val, "f32") == 0 ? SAMPLE_VK_F32
+                                  : strcmp(val, "f64") == 0 ? SAMPLE_VK_F64
+                                                            : 0;
+            } else if (KEY("rate_axis")) {
+                out->rate_axis = val[0] == '-' ? 0 : val[0];
+            } else if (KEY("temp_index")) {
+                out->temp_index = atoi(val);
+            } else if (KEY("rate_hz")) {
+                out->rate_hz = strtod(val, NULL);
+            } else if (KEY("rate_scale")) {
+                out->rate_scale = strtod(val, NULL);
+            } else if (KEY("temp_scale")) {
+                out->temp_scale = strtod(val, NULL);
+            } else if (KEY("rate_unit")) {
+                copy_str(out->rate_unit, sizeof out->rate_unit, v, vl);
+            } else if (KEY("temp_unit")) {
+                copy_str(out->temp_unit, sizeof out->temp_unit, v, vl);
+            } else if (KEY("port")) {
+                copy_str(out->port, sizeof out->port, v, vl);
+            } else if (KEY("backend")) {
+                copy_str(out->backend, sizeof out->backend, v, vl);
+            } else if (KEY("baud")) {
+                out->baud = atoi(val);
+            } else if (KEY("start_utc")) {
+                copy_str(out->start_utc, sizeof out->start_utc, v, vl);
+            } else if (KEY("start_unix_ns")) {
+                out->start_unix_ns = strtoll(val, NULL, 10);
+            }
+#undef KEY
+        }
+        i = j + 1u;
+    }
+    if (!have_format) {
+        util_errf(err, elen, "the header does not describe a tg8a log");
+        return -1;
+    }
+    if (out->version < 1 || out->version > LOGFILE_VERSION) {
+        util_errf(err, elen, "log format version %d is not supported (this tool reads 1..%d)",
+                 out->version, LOGFILE_VERSION);
+        return -1;
+    }
+    if (out->value_kind == 0 || !(out->rate_scale > 0.0) || !(out->temp_scale > 0.0)) {
+        util_errf(err, elen, "the log header lacks value_kind, rate_scale or temp_scale");
+        return -1;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Writer
+ */
+
+static int write_whole(logfile_w_t *w, const uint8_t *p, size_t n)
+{
+    if (w->failed) {
+        return -1;
+    }
+    size_t done = 0;
+    while (done < n) {
+        ssize_t k = write(w->fd, p + done, n - done);
+        if (k < 0 && errno == EINTR) {
+            continue;
+        }
+        if (k <= 0) {
+            int e = k < 0 ? errno : ENOSPC;
+            /* cut a partial record off again: the file keeps whole records only */
+            if (done > 0 && w->regular && ftruncate(w->fd, w->size) != 0) {
+                util_errf(w->err, sizeof w->err,
+                         "cannot write %s: %s (and cannot remove the partial record: %s)", w->path,
+                         strerror(e), strerror(errno));
+            } else {
+                util_errf(w->err, sizeof w->err, "cannot write %s: %s", w->path, strerror(e));
+            }
+            w->failed = 1;
+            return -1;
+        }
+        done += (size_t)k;
+    }
+    w->size += (off_t)n;
+    w->dirty = 1;
+    return 0;
+}
+
+/* Builds and appends one record whose payload is given. */
+static int write_record(logfile_w_t *w, int type, int kind, uint32_t count, uint64_t first,
+                        const void *payload, size_t len)
+{
+    uint8_t stackbuf[1024];
+    size_t total = LOGFILE_REC_HEAD + len + 4u;
+    uint8_t *b = total <= sizeof stackbuf ? stackbuf : malloc(total);
+    if (b == NULL) {
+        util_errf(w->err, sizeof w->err, "out of memory");
+        w->failed = 1;
+        return -1;
+    }
+    rec_head(b, w->seq, type, kind, count, first, (uint32_t)len);
+    if (len > 0) {
+        memcpy(b + LOGFILE_REC_HEAD, payload, len);
+    }
+    put32(b + LOGFILE_REC_HEAD + len, tg8a_crc32(b, LOGFILE_REC_HEAD + len));
+    int r = write_whole(w, b, total);
+    if (b != stackbuf) {
+        free(b);
+    }
+    if (r == 0) {
+        w->seq++;
+        w->records++;
+    }
+    return r;
+}
+
+static int do_fsync(logfile_w_t *w, int64_t now_ms)
+{
+    w->last_sync_ms = now_ms;
+    if (!w->dirty) {
+        return 0;
+    }
+    w->dirty = 0;
+    if (w->regular && fsync(w->fd) != 0) {
+        util_errf(w->err, sizeof w->err, "cannot sync %s: %s", w->path, strerror(errno));
+        w->failed = 1;
+        return -1;
+    }
+    return 0;
+}
+
+int logfile_w_open(logfile_w_t *w, const char *path, const logfile_info_t *info, int force,
+                   int64_t now_ms)
+{
+    memset(w, 0, sizeof *w);
+    w->fd = -1;
+    util_errf(w->path, sizeof w->path, "%s", path);
+    w->info = *info;
+    if (info->value_kind < SAMPLE_VK_I32 || info->value_kind > SAMPLE_VK_F64) {
+        util_errf(w->err, sizeof w->err, "bad value kind");
+        return -1;
+    }
+    w->sample_size = sample_size_of(info->value_kind);
+    double per = info->rate_hz * (LOGFILE_RECORD_TIME_MS / 1000.0);
+    w->record_samples = per < 1.0 ? 1u : per > LOGFILE_RECORD_MAX ? LOGFILE_RECORD_MAX
+                                                                    : (uint32_t)per;
+    struct stat st;
+    int flags = O_WRONLY | O_APPEND | O_CREAT | O_EXCL;
+    if (stat(path, &st) == 0) {
+        if (S_ISREG(st.st_mode)) {
+            if (st.st_size > 0 && !force) {
+                util_errf(w->err, sizeof w->err,
+                         "%s exists and is not empty (use --force to overwrite it)", path);
+                return -1;
+            }
+            flags = O_WRONLY | O_APPEND | O_TRUNC;
+        } else if (S_ISDIR(st.st_mode)) {
+            util_errf(w->err, sizeof w->err, "%s is a directory", path);
+            return -1;
+        } else {
+            flags = O_WRONLY; /* a device or FIFO (e.g. /dev/null) */
+        }
+    }
+    w->fd = open(path, flags | O_CLOEXEC, 0644);
+    if (w->fd < 0) {
+        util_errf(w->err, sizeof w->err, "cannot create %s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (fstat(w->fd, &st) == 0) {
+        w->regular = S_ISREG(st.st_mode);
+    }
+    w->rec = malloc(LOGFILE_REC_HEAD + (size_t)w->record_samples * w->sample_size + 4u);
+    if (w->rec == NULL) {
+        util_errf(w->err, sizeof w->err, "out of memory");
+        close(w->fd);
+        w->fd = -1;
+        return -1;
+    }
+    char text[2048];
+    size_t tl = header_text(info, text, sizeof text);
+    if (write_whole(w, (const uint8_t *)LOGFILE_MAGIC, LOGFILE_MAGIC_LEN) != 0 ||
+        write_record(w, LOGFILE_REC_HEADER, 0, 0, 0, text, tl) != 0 || do_fsync(w, now_ms) != 0) {
+        return -1; /* w->err says why; the caller closes */
+    }
+    if (w->regular && (flags & O_CREAT) != 0) {
+        /* the new directory entry must survive a power loss too */
+        char dir[sizeof w->path];
+        util_errf(dir, sizeof dir, "%s", path);
+        int dfd = open(dirname(dir), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (dfd >= 0) {
+            fsync(dfd);
+            close(dfd);
+        }
+    }
+    return 0;
+}
+
+int logfile_w_flush(logfile_w_t *w)
+{
+    if (w->failed) {
+        return -1;
+    }
+    if (w->pending == 0) {
+        return 0;
+    }
+    size_t len = (size_t)w->pending * w->sample_size;
+    rec_head(w->rec, w->seq, LOGFILE_REC_SAMPLES, w->info.value_kind, w->pending, w->pending_first,
+             (uint32_t)len);
+    put32(w->rec + LOGFILE_REC_HEAD + len, tg8a_crc32(w->rec, LOGFILE_REC_HEAD + len));
+    if (write_whole(w, w->rec, LOGFILE_REC_HEAD + len + 4u) != 0) {
+        return -1;
+    }
+    w->seq++;
+    w->records++;
+    w->samples += w->pending;
+    w->pending = 0;
+    return 0;
+}
+
+int logfile_w_sample(logfile_w_t *w, const sample_t *s, int64_t now_ms)
+{
+    if (w->failed) {
+        return -1;
+    }
+    if (w->pending > 0 && (s->index != w->pending_first + w->pending ||
+                           w->pending >= w->record_samples)) {
+        if (logfile_w_flush(w) != 0) {
+            return -1;
+        }
+    }
+    if (w->pending == 0) {
+        w->pending_first = s->index;
+        w->pending_since_ms = now_ms;
+    }
+    uint8_t *p = w->rec + LOGFILE_REC_HEAD + (size_t)w->pending * w->sample_size;
+    switch (w->info.value_kind) {
+    case SAMPLE_VK_I32:
+        put32(p, (uint32_t)s->rate_counts);
+        put32(p + 4, (uint32_t)s->temp_counts);
+        p += 8;
+        break;
+    case SAMPLE_VK_F32:
+        put32(p, f32_bits(s->rate_f));
+        put32(p + 4, f32_bits(s->temp_f));
+        p += 8;
+        break;
+    default:
+        put64(p, f64_bits(s->rate));
+        put64(p + 8, f64_bits(s->temp));
+        p += 16;
+        break;
+    }
+    put16(p, s->status);
+    p[2] = s->flags;
+    p[3] = 0;
+    w->pending++;
+    if (w->pending >= w->record_samples) {
+        return logfile_w_flush(w);
+    }
+    return 0;
+}
+
+int logfile_w_gap(logfile_w_t *w, uint64_t first_missing, uint64_t count, int reason, int flags,
+                  const char *text, int64_t now_ms)
+{
+    (void)now_ms;
+    if (logfile_w_flush(w) != 0) {
+        return -1;
+    }
+    uint8_t b[12 + 256];
+    size_t tl = text != NULL ? strlen(text) : 0u;
+    if (tl > 256u) {
+        tl = 256u;
+    }
+    put64(b, count);
+    b[8] = (uint8_t)reason;
+    b[9] = (uint8_t)flags;
+    put16(b + 10, 0);
+    if (tl > 0) {
+        memcpy(b + 12, text, tl);
+    }
+    if (write_record(w, LOGFILE_REC_GAP, 0, 0, first_missing, b, 12u + tl) != 0) {
+        return -1;
+    }
+    w->gaps++;
+    return 0;
+}
+
+int logfile_w_note(logfile_w_t *w, const char *text, int64_t now_ms)
+{
+    (void)now_ms;
+    if (logfile_w_flush(w) != 0) {
+        return -1;
+    }
+    size_t tl = strlen(text);
+    if (tl > 4096u) {
+        tl = 4096u;
+    }
+    return write_record(w, LOGFILE_REC_NOTE, 0, 0, 0, text, tl);
+}
+
+int logfile_w_poll(logfile_w_t *w, int64_t now_ms)
+{
+    if (w->failed) {
+        return -1;
+    }
+    if (w->pending > 0 && now_ms - w->pending_since_ms >= LOGFILE_FLUSH_MS) {
+        if (logfile_w_flush(w) != 0) {
+            return -1;
+        }
+    }
+    if (w->dirty && now_ms - w->last_sync_ms >= LOGFILE_FSYNC_MS) {
+        return do_fsync(w, now_ms);
+    }
+    return 0;
+}
+
+int logfile_w_sync(logfile_w_t *w, int64_t now_ms)
+{
+    if (logfile_w_flush(w) != 0) {
+        return -1;
+    }
+    return do_fsync(w, now_ms);
+}
+
+int logfile_w_close(logfile_w_t *w, const char *end_text, int64_t now_ms)
+{
+    int r = 0;
+    if (w->fd >= 0 && !w->failed) {
+        const char *t = end_text != NULL ? end_text : "";
+        if (logfile_w_flush(w) != 0 ||
+            write_record(w, LOGFILE_REC_END, 0, 0, 0, t, strlen(t)) != 0 || do_fsync(w, now_ms) != 0) {
+            r = -1;
+        }
+    } else if (w->failed) {
+        r = -1;
+        if (w->fd >= 0 && w->regular) {
+            fsync(w->fd); /* keep what was written whole */
+        }
+    }
+    if (w->fd >= 0 && close(w->fd) != 0 && r == 0) {
+        util_errf(w->err, sizeof w->err, "cannot close %s: %s", w->path, strerror(errno));
+        r = -1;
+    }
+    w->fd = -1;
+    free(w->rec);
+    w->rec = NULL;
+    return r;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Reader
+ */
+
+int logfile_sniff(const uint8_t *p, size_t n)
+{
+    return n >= LOGFILE_MAGIC_LEN && memcmp(p, LOGFILE_MAGIC, LOGFILE_MAGIC_LEN) == 0;
+}
+
+/* Makes at least need bytes available from start: 1, 0 at the end of the file, -1 on error. */
+static int fill(logfile_r_t *r, size_t need)
+{
+    while (r->end - r->start < need) {
+        if (r->eof) {
+            return 0;
+        }
+        size_t missing = need - (r->end - r->start);
+        if (r->start > 0 && r->cap - r->end < missing + 4096u) {
+            memmove(r->buf, r->buf + r->start, r->end - r->start);
+            r->end -= r->start;
+            r->base += r->start;
+            r->start = 0;
+        }
+        if (r->cap - r->end < missing + 4096u) {
+            size_t nc = r->cap;
+            while (nc - r->end < missing + 4096u) {
+                nc *= 2;
+            }
+            uint8_t *nb = realloc(r->buf, nc);
+            if (nb == NULL) {
+                util_errf(r->err, sizeof r->err, "out of memory");
+                return -1;
+            }
+            r->buf = nb;
+            r->cap = nc;
+        }
+        ssize_t k = read(r->fd, r->buf + r->end, r->cap - r->end);
+        if (k < 0) {
+            if (errno == EINTR) {
+                continue;
+            }
+            util_errf(r->err, sizeof r->err, "read error: %s", strerror(errno));
+            return -1;
+        }
+        if (k == 0) {
+            r->eof = 1;
+        }
+        r->end += (size_t)k;
+    }
+    return 1;
+}
+
+static void begin_skip(logfile_r_t *r)
+{
+    if (!r->skipping) {
+        r->skipping = 1;
+        r->skip_start = r->base + r->start;
+    }
+}
+
+/* Any whole record, header included. */
+static int next_any(logfile_r_t *r, logfile_rec_t *rec)
+{
+    for (;;) {
+        int f = fill(r, LOGFILE_REC_HEAD);
+        if (f < 0) {
+            return -1;
+        }
+        if (f == 0) {
+            uint64_t endpos = r->base + r->end;
+            uint64_t from = r->skipping ? r->skip_start : r->base + r->start;
+            r->st.torn_bytes += endpos - from;
+            r->skipping = 0;
+            r->start = r->end;
+            return 0;
+        }
+        const uint8_t *p = r->buf + r->start;
+        if (get32(p) != LOGFILE_REC_MAGIC) {
+            begin_skip(r);
+            r->start++;
+            continue;
+        }
+        uint32_t len = get32(p + 12);
+        if (len > LOGFILE_PAYLOAD_MAX) {
+            begin_skip(r);
+            r->start++;
+            continue;
+        }
+        size_t total = LOGFILE_REC_HEAD + (size_t)len + 4u;
+        f = fill(r, total);
+        if (f < 0) {
+            return -1;
+        }
+        p = r->buf + r->start;
+        if (f == 0 ||
+            get32(p + LOGFILE_REC_HEAD + len) != tg8a_crc32(p, LOGFILE_REC_HEAD + (size_t)len)) {
+            if (f != 0) {
+                r->st.bad_crc++;
+            }
+            begin_skip(r);
+            r->start++;
+            continue;
+        }
+        if (r->skipping) {
+            r->st.corrupt_regions++;
+            r->st.bytes_skipped += r->base + r->start - r->skip_start;
+            r->skipping = 0;
+        }
+        rec->seq = get32(p + 4);
+        rec->type = p[8];
+        rec->kind = p[9];
+        rec->count = get16(p + 10);
+        rec->length = len;
+        rec->first_index = get64(p + 16);
+        rec->payload = p + LOGFILE_REC_HEAD;
+        rec->offset = r->base + r->start;
+        r->start += total;
+        r->st.records++;
+        if (rec->seq > r->next_seq) {
+            r->st.records_missing += rec->seq - r->next_seq;
+        }
+        r->next_seq = rec->seq + 1u;
+        return 1;
+    }
+}
+
+int logfile_r_open(logfile_r_t *r, int fd, int own, const uint8_t *pre, size_t n_pre)
+{
+    memset(r, 0, sizeof *r);
+    r->fd = fd;
+    r->own = own;
+    r->cap = 1u << 16;
+    while (r->cap < n_pre + 4096) {
+        r->cap *= 2;
+    }
+    r->buf = malloc(r->cap);
+    if (r->buf == NULL) {
+        util_errf(r->err, sizeof r->err, "out of memory");
+        return -1;
+    }
+    if (n_pre > 0) {
+        memcpy(r->buf, pre, n_pre);
+        r->end = n_pre;
+    }
+    int f = fill(r, LOGFILE_MAGIC_LEN);
+    if (f < 0) {
+        return -1;
+    }
+    if (f == 0 || !logfile_sniff(r->buf, r->end)) {
+        util_errf(r->err, sizeof r->err, "not a tg8a log (bad magic)");
+        return -1;
+    }
+    r->start = LOGFILE_MAGIC_LEN;
+    logfile_rec_t rec;
+    uint64_t at = r->base + r->start;
+    int k = next_any(r, &rec);
+    if (k < 0) {
+        return -1;
+    }
+    if (k == 0 || rec.type != LOGFILE_REC_HEADER || rec.offset != at || rec.seq != 0) {
+        util_errf(r->err, sizeof r->err, "the log header is damaged");
+        return -1;
+    }
+    if (parse_header(rec.payload, rec.length, &r->info, r->err, sizeof r->err) != 0) {
+        return -1;
+    }
+    r->sample_size = sample_size_of(r->info.value_kind);
+    return 0;
+}
+
+int logfile_r_next(logfile_r_t *r, logfile_rec_t *rec)
+{
+    for (;;) {
+        int k = next_any(r, rec);
+        if (k <= 0) {
+            return k;
+        }
+        if (rec->type == LOGFILE_REC_SAMPLES &&
+            (rec->kind != r->info.value_kind ||
+             (size_t)rec->count * r->sample_size != rec->length)) {
+            /* checks by CRC but does not fit the header: written by something else; skip it */
+            r->st.bad_crc++;
+            continue;
+        }
+        if (rec->type == LOGFILE_REC_END) {
+            r->st.clean_end = 1;
+        }
+        return 1;
+    }
+}
+
+void logfile_r_sample(const logfile_r_t *r, const logfile_rec_t *rec, uint32_t i,
+                      sample_t *s)
+{
+    const uint8_t *p = rec->payload + (size_t)i * r->sample_size;
+    memset(s, 0, sizeof *s);
+    s->index = rec->first_index + i;
+    switch (r->info.value_kind) {
+    case SAMPLE_VK_I32:
+        s->rate_counts = (int32_t)get32(p);
+        s->temp_counts = (int32_t)get32(p + 4);
+        s->rate = (double)s->rate_counts * r->info.rate_scale;
+        s->temp = (double)s->temp_counts * r->info.temp_scale;
+        p += 8;
+        break;
+    case SAMPLE_VK_F32:
+        s->rate_f = bits_f32(get32(p));
+        s->temp_f = bits_f32(get32(p + 4));
+        s->rate = (double)s->rate_f;
+        s->temp = (double)s->temp_f;
+        p += 8;
+        break;
+    default:
+        s->rate = bits_f64(get64(p));
+        s->temp = bits_f64(get64(p + 8));
+        p += 16;
+        break;
+    }
+    s->status = get16(p);
+    s->flags = p[2];
+}
+
+int logfile_r_gap(const logfile_rec_t *rec, uint64_t *count, int *reason, int *flags,
+                  const char **text, size_t *text_len)
+{
+    if (rec->type != LOGFILE_REC_GAP || rec->length < 12u) {
+        return -1;
+    }
+    *count = get64(rec->payload);
+    *reason = rec->payload[8];
+    *flags = rec->payload[9];
+    *text = (const char *)rec->payload + 12;
+    *text_len = rec->length - 12u;
+    return 0;
+}
+
+void logfile_r_close(logfile_r_t *r)
+{
+    if (r->own && r->fd >= 0) {
+        close(r->fd);
+    }
+    r->fd = -1;
+    free(r->buf);
+    r->buf = NULL;
+}

@@ -1,0 +1,70 @@
+/* Spool files: unlinked temporary files that hold a record between the passes of `tg8a analyze`,
+ * so its memory stays constant however long the record is. Written once front to back through a
+ * buffer, then read back sequentially (spool_reader_t) or at any offset (spool_pread). The file
+ * is unlinked right after mkstemp, so nothing is left behind even after a crash.
+ */
+#ifndef HOST_RECORD_SPOOL_H
+#define HOST_RECORD_SPOOL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define SPOOL_BUF 65536u
+
+typedef struct {
+    int fd;             /* -1 when closed */
+    char dir[512];      /* where the file lives (for messages) */
+    unsigned char *buf; /* write buffer, SPOOL_BUF bytes */
+    size_t len;         /* bytes in buf */
+    uint64_t size;      /* bytes written so far (flushed + buffered) */
+} spool_t;
+
+/**
+ * \brief Picks the temporary directory: dir if given, else $TMPDIR if set and not empty, else /tmp.
+ */
+const char *spool_tmpdir(const char *dir);
+
+/**
+ * \brief Creates an unlinked temporary file in dir. Returns 0, or -1 with a message that names the
+ *        directory and the reason ("cannot create a temporary file in DIR: Permission denied").
+ */
+int spool_create(spool_t *s, const char *dir, char *msg, size_t msglen);
+
+/** \brief Wraps an open read-write descriptor (taken over) as a spool; for tests and pipes. */
+int spool_attach(spool_t *s, int fd, const char *label, char *msg, size_t msglen);
+
+/**
+ * \brief Appends n bytes. Returns 0, or -1 with a message; a full disk says so ("no space left
+ *        in the temporary directory DIR ...").
+ */
+int spool_write(spool_t *s, const void *p, size_t n, char *msg, size_t msglen);
+
+/** \brief Writes out the buffer (call before reading). Returns 0 or -1 with a message. */
+int spool_flush(spool_t *s, char *msg, size_t msglen);
+
+/** \brief Reads exactly n bytes at off (after spool_flush). Returns 0 or -1 with a message. */
+int spool_pread(const spool_t *s, void *p, size_t n, uint64_t off, char *msg, size_t msglen);
+
+/** \brief Closes the file (its space is freed, it was unlinked) and the buffer. */
+void spool_close(spool_t *s);
+
+/** Sequential reader over a flushed spool. */
+typedef struct {
+    const spool_t *s;
+    unsigned char *buf; /* SPOOL_BUF bytes */
+    size_t pos, len;
+    uint64_t off; /* file offset of buf[len] */
+} spool_reader_t;
+
+/** \brief Starts reading at offset 0. Returns 0 or -1 (out of memory). */
+int spool_reader_open(spool_reader_t *r, const spool_t *s, char *msg, size_t msglen);
+
+/**
+ * \brief Reads exactly n bytes (n <= SPOOL_BUF). Returns 1, 0 at the end of the spool, -1 on an
+ *        error (message set; a short tail is an error: the spool was written in whole records).
+ */
+int spool_reader_get(spool_reader_t *r, void *p, size_t n, char *msg, size_t msglen);
+
+void spool_reader_close(spool_reader_t *r);
+
+#endif

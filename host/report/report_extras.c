@@ -1,0 +1,58 @@
+/* Tables and plots of the optional analyze sections; see report_extras.h. */
+#include "report/report_extras.h"
+
+#include "report/plot.h"
+
+int report_extras_check(const an_extras_t *x, char *msg, size_t msglen)
+{
+    if (x->plot != NULL && plot_check_name("--plot", x->plot, msg, msglen) != 0) {
+        return -1;
+    }
+    if (x->plot_psd != NULL && plot_check_name("--plot-psd", x->plot_psd, msg, msglen) != 0) {
+        return -1;
+    }
+    if (x->plot_acf != NULL && plot_check_name("--plot-acf", x->plot_acf, msg, msglen) != 0) {
+        return -1;
+    }
+    return 0;
+}
+
+void report_extras_table(FILE *f, const an_extras_t *x)
+{
+    if (x->have_psd) {
+        report_psd_table(f, &x->psd_res);
+    }
+    if (x->have_acf) {
+        report_acf_table(f, &x->acf_res);
+    }
+}
+
+int report_extras_plots(const an_extras_t *x, const char *title, const an_result_t *r,
+                 const tg8a_noise_result_t *fit, char *msg, size_t msglen)
+{
+    if (x->plot != NULL) {
+        /* the straight-line hook: the noise terms the table and JSON report (the library's fit
+         * to its octave curve), and the PSD's IEEE 952 terms when computed */
+        plot_line_t lines[2 * PSD_NTERMS];
+        size_t n = fit != NULL ? plot_lines_from_noise(fit, lines) : 0u;
+        if (x->have_psd) {
+            n += plot_lines_from_psd(&x->psd_res.terms, lines + n);
+        }
+        if (plot_deviation(x->plot, title, r, lines, n, msg, msglen) != 0) {
+            return -1;
+        }
+    }
+    if (x->plot_psd != NULL && plot_psd(x->plot_psd, title, &x->psd_res, msg, msglen) != 0) {
+        return -1;
+    }
+    if (x->plot_acf != NULL && plot_acf(x->plot_acf, title, &x->acf_res, msg, msglen) != 0) {
+        return -1;
+    }
+    return 0;
+}
+
+report_spectra_t report_extras_spectra(const an_extras_t *x)
+{
+    report_spectra_t s = {x->have_psd ? &x->psd_res : NULL, x->have_acf ? &x->acf_res : NULL};
+    return s;
+}

@@ -1,0 +1,25 @@
+/* The PSD and autocorrelation sections of `tg8a analyze`'s table and JSON output. */
+#ifndef HOST_REPORT_REPORT_SPECTRA_H
+#define HOST_REPORT_REPORT_SPECTRA_H
+
+#include <stdio.h>
+
+#include "stats/acf.h"
+#include "stats/psd.h"
+
+/** What the JSON writer appends: either may be NULL (written as null). */
+typedef struct {
+    const psd_result_t *psd;
+    const acf_result_t *acf;
+} report_spectra_t;
+
+/** \brief Table sections (after the deviation table): the PSD's log bins and IEEE 952 terms. */
+void report_psd_table(FILE *f, const psd_result_t *p);
+
+/** \brief Table section: the Gauss-Markov fits and a short list of R(k). */
+void report_acf_table(FILE *f, const acf_result_t *a);
+
+/** \brief JSON members ",\n  \"psd\": ...,\n  \"autocorrelation\": ..." (ctx: report_spectra_t). */
+void report_spectra_json(FILE *f, const void *ctx);
+
+#endif

@@ -1,0 +1,23 @@
+/* The bias, temperature and noise-term sections of `tg8a analyze`'s table and JSON output
+ * (docs/DESIGN.md section 4), from the statistics analyze/anstats.h computed.
+ */
+#ifndef HOST_REPORT_REPORT_STATS_H
+#define HOST_REPORT_REPORT_STATS_H
+
+#include <stdio.h>
+
+#include "analyze/anstats.h"
+
+/**
+ * \brief JSON members "bias", "temperature", "noise", "noise_readoff", "noise_bounds" and
+ *        "noise_fit", each preceded by ",\n  " (the caller has written the members before).
+ */
+void report_stats_json(FILE *f, const an_data_t *d);
+
+/** \brief Table lines for the bias and the temperature (and the bias-vs-temperature bins). */
+void report_stats_table(FILE *f, const an_data_t *d);
+
+/** \brief Table of the noise terms of both methods, with conventional units when angular. */
+void report_stats_table_noise(FILE *f, const an_data_t *d);
+
+#endif

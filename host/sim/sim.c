@@ -1,0 +1,398 @@
+/* TG-8A noise model and deterministic random numbers; see sim.h. */
+#include "sim/sim.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "base/util.h"
+
+/* ---------------------------------------------------------------------------------------------
+ * Random numbers
+ */
+
+uint64_t rng_splitmix64(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9E3779B97F4A7C15u);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
+    return z ^ (z >> 31);
+}
+
+void rng_seed(rng_t *r, uint64_t seed)
+{
+    uint64_t sm = seed;
+    for (int i = 0; i < 4; i++) {
+        r->s[i] = rng_splitmix64(&sm);
+    }
+    r->has_spare = 0;
+    r->spare = 0.0;
+}
+
+static uint64_t rotl(uint64_t x, int k)
+{
+    return (x << k) | (x >> (64 - k));
+}
+
+uint64_t rng_next(rng_t *r)
+{
+    uint64_t *s = r->s;
+    uint64_t result = rotl(s[1] * 5u, 7) * 9u;
+    uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return result;
+}
+
+double rng_uniform(rng_t *r)
+{
+    return (double)(rng_next(r) >> 11) * 0x1p-53;
+}
+
+double rng_gauss(rng_t *r)
+{
+    if (r->has_spare) {
+        r->has_spare = 0;
+        return r->spare;
+    }
+    double u, v, s;
+    do {
+        u = 2.0 * rng_uniform(r) - 1.0;
+        v = 2.0 * rng_uniform(r) - 1.0;
+        s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    double f = sqrt(-2.0 * sim_det_log(s) / s); /* sqrt is correctly rounded (IEEE 754) */
+    r->spare = v * f;
+    r->has_spare = 1;
+    return u * f;
+}
+
+/* ln 2 split so that k * LN2_HI is exact for |k| < 2^11 (the fdlibm constants). */
+#define LN2_HI 0x1.62e42fee00000p-1
+#define LN2_LO 0x1.a39ef35793c76p-33
+
+static uint64_t dbits(double d)
+{
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    return u;
+}
+
+static double bitsd(uint64_t u)
+{
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+double sim_det_log(double x)
+{
+    if (x != x || x < 0.0) {
+        return (double)NAN;
+    }
+    if (x == 0.0) {
+        return -HUGE_VAL;
+    }
+    if (x > 1.7976931348623157e308) {
+        return x;
+    }
+    int e = 0;
+    uint64_t b = dbits(x);
+    if (((b >> 52) & 0x7FFu) == 0u) { /* subnormal: scale into the normal range */
+        x *= 0x1p54;
+        b = dbits(x);
+        e = -54;
+    }
+    e += (int)((b >> 52) & 0x7FFu) - 1023;
+    double m = bitsd((b & 0x000FFFFFFFFFFFFFu) | 0x3FF0000000000000u); /* [1, 2) */
+    if (m > 1.4142135623730951) {
+        m *= 0.5;
+        e++;
+    }
+    /* log m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716: the series in s^2 <= 0.0295 to
+     * the term s^24 / 25 (about 1e-19 relative) */
+    double f = m - 1.0;
+    double s = f / (2.0 + f);
+    double z = s * s;
+    double p = 1.0 / 25.0;
+    p = p * z + 1.0 / 23.0;
+    p = p * z + 1.0 / 21.0;
+    p = p * z + 1.0 / 19.0;
+    p = p * z + 1.0 / 17.0;
+    p = p * z + 1.0 / 15.0;
+    p = p * z + 1.0 / 13.0;
+    p = p * z + 1.0 / 11.0;
+    p = p * z + 1.0 / 9.0;
+    p = p * z + 1.0 / 7.0;
+    p = p * z + 1.0 / 5.0;
+    p = p * z + 1.0 / 3.0;
+    /* 2s + 2s z p keeps the leading term exact-ish: the correction is small */
+    double lm = 2.0 * s + 2.0 * s * (z * p);
+    double de = (double)e;
+    return de * LN2_HI + (lm + de * LN2_LO);
+}
+
+double sim_det_exp(double x)
+{
+    if (x != x) {
+        return x;
+    }
+    if (x > 709.78) {
+        return HUGE_VAL;
+    }
+    if (x < -745.2) {
+        return 0.0;
+    }
+    double kd = floor(x * 1.4426950408889634 + 0.5);
+    int k = (int)kd;
+    double r = (x - kd * LN2_HI) - kd * LN2_LO; /* |r| <= 0.347 */
+    /* Taylor series to r^18 / 18! (below 1e-24) */
+    double p = 1.0;
+    for (int n = 18; n >= 1; n--) {
+        p = 1.0 + p * r / (double)n;
+    }
+    /* p * 2^k, in two steps when 2^k alone would not be a normal double */
+    if (k < -1000) {
+        p *= 0x1p-1000;
+        k += 1000;
+    } else if (k > 1000) {
+        p *= 0x1p1000;
+        k -= 1000;
+    }
+    return p * bitsd((uint64_t)(k + 1023) << 52);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Parameters
+ */
+
+typedef struct {
+    const char *name;
+    size_t off;
+    const char *unit;
+    const char *what;
+} param_t;
+
+#define P(field, unit, what) {#field, offsetof(sim_params_t, field), unit, what}
+static const param_t params[] = {
+    P(rate_hz, "Hz", "sample rate"),
+    P(input_rate, "deg/s", "true angular rate of the sensing axis"),
+    P(bias, "deg/h", "constant bias"),
+    P(arw, "deg/sqrt(h)", "angle random walk (white rate noise)"),
+    P(bias_instability, "deg/h", "bias instability B (flat ADEV = 0.6643 B)"),
+    P(bi_tau_min, "s", "shortest Gauss-Markov correlation time"),
+    P(bi_tau_max, "s", "longest Gauss-Markov correlation time"),
+    P(bi_terms, "", "number of Gauss-Markov processes (1..16), log-spaced"),
+    P(rrw, "deg/h/sqrt(h)", "rate random walk"),
+    P(ramp, "deg/h/h", "rate ramp"),
+    P(temp_start, "degC", "temperature at power-on"),
+    P(temp_end, "degC", "temperature after warm-up"),
+    P(temp_tau, "s", "warm-up time constant"),
+    P(temp_noise, "degC", "temperature white noise, rms"),
+    P(temp_coef, "deg/h/degC", "bias-temperature coefficient"),
+    P(temp_ref, "degC", "temperature of zero temperature bias"),
+    P(accel_noise, "g", "accelerometer white noise, rms"),
+};
+#undef P
+#define N_PARAMS (sizeof params / sizeof params[0])
+
+void sim_params_default(sim_params_t *p)
+{
+    p->rate_hz = 1000.0;
+    p->input_rate = 0.0;
+    p->bias = 3.0;
+    p->arw = 0.2;
+    p->bias_instability = 2.0;
+    p->bi_tau_min = 0.1;
+    p->bi_tau_max = 1000.0;
+    p->bi_terms = 5.0;
+    p->rrw = 1.0;
+    p->ramp = 0.0;
+    p->temp_start = 25.0;
+    p->temp_end = 35.0;
+    p->temp_tau = 300.0;
+    p->temp_noise = 0.01;
+    p->temp_coef = 0.5;
+    p->temp_ref = 25.0;
+    p->accel_noise = 0.001;
+}
+
+int sim_param_set(sim_params_t *p, const char *key, const char *value, char *err,
+                       size_t err_len)
+{
+    for (size_t i = 0; i < N_PARAMS; i++) {
+        if (strcmp(key, params[i].name) == 0) {
+            double v;
+            if (util_parse_double(value, &v) != 0) {
+                util_errf(err, err_len, "parameter %s: '%s' is not a number", key, value);
+                return -1;
+            }
+            memcpy((char *)p + params[i].off, &v, sizeof v);
+            return 0;
+        }
+    }
+    util_errf(err, err_len, "unknown parameter '%s' (--list-params shows them)", key);
+    return -1;
+}
+
+int sim_params_load(sim_params_t *p, const char *path, char *err, size_t err_len)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        util_errf(err, err_len, "cannot open %s: %s", path, strerror(errno));
+        return -1;
+    }
+    char line[512];
+    int ln = 0;
+    while (fgets(line, sizeof line, f) != NULL) {
+        ln++;
+        char *hash = strchr(line, '#');
+        if (hash != NULL) {
+            *hash = '\0';
+        }
+        char *s = line;
+        while (isspace((unsigned char)*s)) {
+            s++;
+        }
+        if (*s == '\0') {
+            continue;
+        }
+        char *eq = strchr(s, '=');
+        if (eq == NULL) {
+            util_errf(err, err_len, "%s:%d: expected key = value", path, ln);
+            fclose(f);
+            return -1;
+        }
+        *eq = '\0';
+        char *k = s, *v = eq + 1;
+        for (char *e = k + strlen(k); e > k && isspace((unsigned char)e[-1]); e--) {
+            e[-1] = '\0';
+        }
+        while (isspace((unsigned char)*v)) {
+            v++;
+        }
+        for (char *e = v + strlen(v); e > v && isspace((unsigned char)e[-1]); e--) {
+            e[-1] = '\0';
+        }
+        char sub[400];
+        if (sim_param_set(p, k, v, sub, sizeof sub) != 0) {
+            util_errf(err, err_len, "%s:%d: %s", path, ln, sub);
+            fclose(f);
+            return -1;
+        }
+    }
+    fclose(f);
+    return 0;
+}
+
+void sim_params_print(FILE *f, const sim_params_t *p)
+{
+    for (size_t i = 0; i < N_PARAMS; i++) {
+        double v;
+        memcpy(&v, (const char *)p + params[i].off, sizeof v);
+        fprintf(f, "%-17s = %-10.6g # %s%s%s\n", params[i].name, v, params[i].unit,
+                params[i].unit[0] != '\0' ? ", " : "", params[i].what);
+    }
+}
+
+int sim_params_check(const sim_params_t *p, char *err, size_t err_len)
+{
+    if (!(p->rate_hz > 0.0 && p->rate_hz <= 1e6)) {
+        util_errf(err, err_len, "rate_hz must be in (0, 1e6]");
+        return -1;
+    }
+    if (p->arw < 0.0 || p->bias_instability < 0.0 || p->rrw < 0.0 || p->temp_noise < 0.0 ||
+        p->accel_noise < 0.0) {
+        util_errf(err, err_len, "noise amplitudes must not be negative");
+        return -1;
+    }
+    if (!(p->bi_tau_min > 0.0 && p->bi_tau_max >= p->bi_tau_min)) {
+        util_errf(err, err_len, "need 0 < bi_tau_min <= bi_tau_max");
+        return -1;
+    }
+    if (!(p->bi_terms >= 1.0 && p->bi_terms <= SIM_MAX_GM && p->bi_terms == floor(p->bi_terms))) {
+        util_errf(err, err_len, "bi_terms must be a whole number 1..%d", SIM_MAX_GM);
+        return -1;
+    }
+    if (!(p->temp_tau > 0.0)) {
+        util_errf(err, err_len, "temp_tau must be positive");
+        return -1;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Model
+ */
+
+int sim_init(sim_t *s, const sim_params_t *p, uint64_t seed, char *err,
+                  size_t err_len)
+{
+    if (sim_params_check(p, err, err_len) != 0) {
+        return -1;
+    }
+    memset(s, 0, sizeof *s);
+    s->p = *p;
+    rng_seed(&s->rng, seed);
+    s->tau0 = 1.0 / p->rate_hz;
+    s->white_sigma = p->arw / 60.0 / sqrt(s->tau0);
+    s->bias_dps = p->bias / 3600.0;
+    s->ramp_dps2 = p->ramp / 3600.0 / 3600.0;
+    s->rrw_sigma = p->rrw / 3600.0 / 60.0 * sqrt(s->tau0);
+    s->coef_dps = p->temp_coef / 3600.0;
+    s->n_gm = (int)p->bi_terms;
+    double b = p->bias_instability / 3600.0;
+    double span = sim_det_log(p->bi_tau_max / p->bi_tau_min);
+    /* log spacing of the correlation times; a single process (or a zero span) gets a decade */
+    double d = s->n_gm > 1 && span > 0.0 ? span / (double)(s->n_gm - 1) : sim_det_log(10.0);
+    double var = b * b * d / 3.14159265358979323846;
+    for (int i = 0; i < s->n_gm; i++) {
+        double t = p->bi_tau_min * sim_det_exp((double)i * (s->n_gm > 1 ? span / (double)(s->n_gm - 1) : 0.0));
+        double phi = sim_det_exp(-s->tau0 / t);
+        s->gm_phi[i] = phi;
+        s->gm_q[i] = sqrt(var * (1.0 - phi * phi));
+        /* drawn below from the stationary distribution so no start-up transient shows */
+        s->gm_x[i] = sqrt(var);
+    }
+    for (int i = 0; i < s->n_gm; i++) {
+        s->gm_x[i] *= rng_gauss(&s->rng);
+    }
+    s->temp_decay = sim_det_exp(-s->tau0 / p->temp_tau);
+    s->temp_excess = p->temp_start - p->temp_end;
+    return 0;
+}
+
+void sim_step(sim_t *s, sim_out_t *out)
+{
+    rng_t *r = &s->rng;
+    double t = (double)s->k * s->tau0;
+    double temp_true = s->p.temp_end + s->temp_excess;
+    double temp = temp_true + s->p.temp_noise * rng_gauss(r);
+    double gm = 0.0;
+    for (int i = 0; i < s->n_gm; i++) {
+        gm += s->gm_x[i];
+        s->gm_x[i] = s->gm_phi[i] * s->gm_x[i] + s->gm_q[i] * rng_gauss(r);
+    }
+    double w = s->p.input_rate + s->bias_dps + s->ramp_dps2 * t + s->rrw_state + gm +
+               s->white_sigma * rng_gauss(r) + s->coef_dps * (temp_true - s->p.temp_ref);
+    s->rrw_state += s->rrw_sigma * rng_gauss(r);
+    out->rate[2] = w;
+    out->rate[0] = s->white_sigma * rng_gauss(r);
+    out->rate[1] = s->white_sigma * rng_gauss(r);
+    out->accel[0] = s->p.accel_noise * rng_gauss(r);
+    out->accel[1] = s->p.accel_noise * rng_gauss(r);
+    out->accel[2] = 1.0 + s->p.accel_noise * rng_gauss(r);
+    /* four sensors at fixed offsets from the one that drives the bias */
+    out->temp[0] = temp;
+    out->temp[1] = temp + 0.5;
+    out->temp[2] = temp - 0.25;
+    out->temp[3] = temp + 1.25;
+    s->temp_excess *= s->temp_decay;
+    s->k++;
+}

@@ -1,0 +1,123 @@
+/* The TG-8A noise model behind `tg8a sim` (DESIGN.md section 4), and its random numbers.
+ *
+ * Rate of the sensing axis at sample k (t = k tau0, tau0 = 1 / rate_hz), in deg/s:
+ *
+ *     w_k = input_rate + bias + ramp t + rrw_k + sum_i gm_i,k + white_k + temp_coef (T_k - temp_ref)
+ *
+ *   white  N(0, (N / sqrt(tau0))^2)   N = arw [deg/sqrt(h)] / 60 in deg/sqrt(s)
+ *   rrw    random walk, step N(0, K^2 tau0)   K = rrw [deg/h/sqrt(h)] / 3600 / 60 in deg/s/sqrt(s)
+ *   gm_i   first-order Gauss-Markov processes with correlation times T_i spread evenly in log over
+ *          [bi_tau_min, bi_tau_max] (bi_terms of them), x_{k+1} = phi x_k + sqrt(1 - phi^2) s_i w,
+ *          phi = exp(-tau0 / T_i), started stationary. Their sum approximates flicker (bias
+ *          instability B) between the two correlation times: a Lorentzian of variance s_i^2 has
+ *          the two-sided PSD 2 s_i^2 T_i / (1 + (2 pi f T_i)^2), and with s_i^2 = B^2 d / pi
+ *          (d = the spacing of ln T_i) the sum tends to B^2 / (2 pi f), the two-sided PSD whose
+ *          Allan deviation is flat at 0.6643 B (IEEE 952 Annex C). With one process per decade
+ *          the deviation stays within 2.5 % of 0.6643 B from 10 T_min to T_max / 3 (the
+ *          closed-form Allan variance of each process, summed) and falls off outside.
+ *   T_k    temperature: temp_end + (temp_start - temp_end) exp(-t / temp_tau) plus white noise of
+ *          temp_noise rms (a warm-up); the bias follows it through temp_coef [deg/h/degC]. The four
+ *          temperature channels are T_k plus fixed offsets.
+ *
+ * The two other rate axes carry white noise of the same ARW; the accelerometers read (0, 0, 1) g
+ * plus white noise of accel_noise rms. Quantization happens where the output is encoded (the raw
+ * LSB of the LMP layout).
+ *
+ * Determinism: xoshiro256** seeded by SplitMix64, Gaussians by the Marsaglia polar method, and
+ * log/exp written here with IEEE-754 +, -, *, / only (sqrt and floor are exact everywhere), so
+ * the stream is bit-identical across machines and libms (C99 mode keeps GCC from contracting
+ * a*b+c into an FMA).
+ */
+#ifndef HOST_SIM_SIM_H
+#define HOST_SIM_SIM_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#define SIM_MAX_GM 16
+
+typedef struct {
+    uint64_t s[4];
+    double spare;
+    int has_spare;
+} rng_t;
+
+/* State from a seed (SplitMix64 expands it). */
+void rng_seed(rng_t *r, uint64_t seed);
+/* Next 64-bit output of xoshiro256**. */
+uint64_t rng_next(rng_t *r);
+/* Uniform in [0, 1) with 53 random bits. */
+double rng_uniform(rng_t *r);
+/* Standard normal (Marsaglia polar method, deterministic log). */
+double rng_gauss(rng_t *r);
+/* SplitMix64 step (exposed for the known-answer test). */
+uint64_t rng_splitmix64(uint64_t *state);
+
+/* Natural log and exp from IEEE basic operations only (within 2 ulp of the exact value). */
+double sim_det_log(double x);
+double sim_det_exp(double x);
+
+typedef struct {
+    double rate_hz;          /* samples per second */
+    double input_rate;       /* deg/s: true angular rate of the sensing axis */
+    double bias;             /* deg/h: constant bias */
+    double arw;              /* deg/sqrt(h): angle random walk (white rate noise) */
+    double bias_instability; /* deg/h: B (the flat Allan deviation is 0.6643 B) */
+    double bi_tau_min;       /* s: shortest Gauss-Markov correlation time */
+    double bi_tau_max;       /* s: longest */
+    double bi_terms;         /* number of Gauss-Markov processes (whole number 1..16) */
+    double rrw;              /* deg/h/sqrt(h): rate random walk */
+    double ramp;             /* deg/h/h: rate ramp */
+    double temp_start;       /* degC at power-on */
+    double temp_end;         /* degC after warm-up */
+    double temp_tau;         /* s: warm-up time constant */
+    double temp_noise;       /* degC rms, white */
+    double temp_coef;        /* deg/h per degC: bias-temperature coefficient */
+    double temp_ref;         /* degC where the temperature bias term is zero */
+    double accel_noise;      /* g rms on each accelerometer */
+} sim_params_t;
+
+/* Defaults of a tactical-grade MEMS gyro at 1 kHz. */
+void sim_params_default(sim_params_t *p);
+/* Sets one parameter by name from text; returns 0, or -1 with a message. */
+int sim_param_set(sim_params_t *p, const char *key, const char *value, char *err,
+                       size_t err_len);
+/* Reads "key = value" lines ('#' comments, blank lines); returns 0, or -1 with a message. */
+int sim_params_load(sim_params_t *p, const char *path, char *err, size_t err_len);
+/* Prints every parameter with its value and unit. */
+void sim_params_print(FILE *f, const sim_params_t *p);
+/* Checks ranges; returns 0, or -1 with a message. */
+int sim_params_check(const sim_params_t *p, char *err, size_t err_len);
+
+typedef struct {
+    double rate[3];  /* deg/s, x y z (z is the sensing axis with the full model) */
+    double accel[3]; /* g */
+    double temp[4];  /* degC */
+} sim_out_t;
+
+typedef struct {
+    sim_params_t p;
+    rng_t rng;
+    uint64_t k;
+    double tau0;
+    double white_sigma;  /* deg/s per sample */
+    double bias_dps;     /* deg/s */
+    double ramp_dps2;    /* deg/s^2 */
+    double rrw_sigma;    /* deg/s per step */
+    double rrw_state;
+    double coef_dps;     /* deg/s per degC */
+    int n_gm;
+    double gm_phi[SIM_MAX_GM];
+    double gm_q[SIM_MAX_GM];
+    double gm_x[SIM_MAX_GM];
+    double temp_decay;   /* exp(-tau0 / temp_tau) */
+    double temp_excess;  /* current (T - temp_end) of the warm-up */
+} sim_t;
+
+/* Initialises the model; returns 0, or -1 with a message. */
+int sim_init(sim_t *s, const sim_params_t *p, uint64_t seed, char *err,
+                  size_t err_len);
+/* The next sample. */
+void sim_step(sim_t *s, sim_out_t *out);
+
+#endif

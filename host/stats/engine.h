@@ -1,0 +1,282 @@
+/* The host's exact deviation engine: adev, oadev, mdev, tdev, hdev, ohdev and totdev at any
+ * averaging factor m, from the whole record, in constant memory.
+ *
+ * Rate samples enter as int32 counts (units per count = scale, sampling interval tau0) through
+ * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file; every
+ * ENG_PAGE counts the phase X (the running sum of counts, mod 2^64: differences of it are exact)
+ * is checkpointed in memory. Phase points X[j] are then read through cursors over a small shared
+ * cache of pages (pread of the spool, prefix-summed from the checkpoint), forward or backward.
+ *
+ * eng_compute() makes ONE pass per segment for one m and computes every statistic asked for:
+ *     D_n = X[n+2m] - 2 X[n+m] + X[n]                    (int64; Allan)
+ *     H_n = D_{n+m} - D_n                                 (int64; Hadamard)
+ *     S_j = sum_{i=j}^{j+m-1} D_i, S_{j+1} = S_j + H_j   (int128; modified Allan)
+ * Sums of D^2 and H^2 are unsigned 192-bit integers (exact for any record: see eng_u192_t; an
+ * overflow would be reported for that value, never wrapped). Sums of S^2 are exact while each S
+ * is below 2^64 and continue in long double beyond. totdev (NIST SP 1065) reflects each segment's phase at both ends; its middle
+ * terms are the oadev terms, the m - 1 terms at each end come from a backward cursor.
+ *
+ * Terms per segment of L rate samples (N = L + 1 phase points); a segment contributes only a
+ * positive count, and the totals are sums over segments:
+ *     adev floor(L/m) - 1     oadev L - 2m + 1     hdev floor(L/m) - 2    ohdev L - 3m + 1
+ *     mdev, tdev L - 3m + 2   totdev L - 1 (N - 2), for m <= L/2 (T/2, the range SP 1065 gives)
+ */
+#ifndef HOST_STATS_ENGINE_H
+#define HOST_STATS_ENGINE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "base/progress.h"
+#include "record/spool.h"
+
+__extension__ typedef unsigned __int128 u128_t;
+__extension__ typedef __int128 s128_t;
+
+typedef enum {
+    ENG_ADEV = 0,
+    ENG_OADEV = 1,
+    ENG_MDEV = 2,
+    ENG_TDEV = 3,
+    ENG_HDEV = 4,
+    ENG_OHDEV = 5,
+    ENG_TOTDEV = 6,
+    ENG_NSTATS = 7
+} eng_stat_t;
+
+#define ENG_BIT(s) (1u << (unsigned)(s))
+#define ENG_ALL ((1u << ENG_NSTATS) - 1u)
+
+/** \brief The statistic's name as --stat spells it. */
+const char *eng_stat_name(eng_stat_t s);
+
+/** \brief Parses a statistic name; returns 0 or -1. */
+int eng_stat_parse(const char *name, eng_stat_t *out);
+
+/** \brief Terms of statistic s at averaging factor m in one segment of L samples: the count the
+ *         engine reports as n_terms, and the one the edf of a gapped record is built from. */
+uint64_t eng_seg_terms(eng_stat_t s, uint64_t m, uint64_t L);
+
+typedef enum {
+    ENG_OK = 0,       /* value computed */
+    ENG_NODATA = 1,   /* no term at this m */
+    ENG_OVERFLOW = 2  /* a sum or a difference would not fit: no value (never a wrapped one) */
+} eng_status_t;
+
+/* ---- exact accumulators (inline: the innermost operations of every pass) ---- */
+
+/**
+ * Unsigned 192-bit sum: lo + hi 2^128. Every squared difference is below 2^126 (|d| < 2^63 is
+ * checked before each m) and there are fewer than 2^63 terms, so a sum of them stays below
+ * 2^189: exact in every case. 128 bits alone are not enough: a record of 1e8 samples with a
+ * random walk, at the automatic resolution (counts up to 2^30), passes 2^128 at m = 2^24.
+ */
+typedef struct {
+    u128_t lo;
+    uint64_t hi;
+} eng_u192_t;
+
+/**
+ * \brief Adds d^2 to a 192-bit sum. Should it ever overflow, the sum keeps its last exact value
+ *        and bits are set in *ovf, so the caller reports "overflow" instead of a wrapped value.
+ */
+static inline void eng_add_sq(eng_u192_t *acc, int64_t d, unsigned *ovf, unsigned bits)
+{
+    u128_t sq = (u128_t)((s128_t)d * d); /* |d| < 2^63, so d^2 < 2^126 */
+    u128_t t = acc->lo + sq;
+    if (t < sq) {
+        if (acc->hi == UINT64_MAX) {
+            *ovf |= bits;
+            return;
+        }
+        acc->hi++;
+    }
+    acc->lo = t;
+}
+
+/** \brief Adds one 192-bit sum to another, with the same overflow rule as eng_add_sq. */
+static inline void eng_add_u192(eng_u192_t *acc, const eng_u192_t *v, unsigned *ovf,
+                                unsigned bits)
+{
+    u128_t t = acc->lo + v->lo;
+    uint64_t carry = t < v->lo;
+    uint64_t h = acc->hi + v->hi;
+    if (h < v->hi || h + carry < h) {
+        *ovf |= bits;
+        return;
+    }
+    acc->hi = h + carry;
+    acc->lo = t;
+}
+
+/** \brief The value of a 192-bit sum (rounded to long double). */
+static inline long double eng_u192_value(const eng_u192_t *a)
+{
+    return (long double)a->hi * 0x1p128L + (long double)a->lo;
+}
+
+/**
+ * Sum of squares of 128-bit inner sums (mdev): exact in 192 bits while each inner sum is below
+ * 2^64, continued in long double beyond (a square can reach 2^180 at the largest m and counts).
+ */
+typedef struct {
+    eng_u192_t exact;
+    long double spill;
+} eng_s2_t;
+
+static inline void eng_add_s2(eng_s2_t *a, s128_t S)
+{
+    u128_t mag = S < 0 ? -(u128_t)S : (u128_t)S;
+    if ((mag >> 64) == 0) {
+        u128_t sq = mag * mag;
+        u128_t t = a->exact.lo + sq;
+        if (t < sq) {
+            if (a->exact.hi == UINT64_MAX) { /* beyond 2^192: continue in long double */
+                a->spill += eng_u192_value(&a->exact);
+                a->exact.hi = 0;
+                a->exact.lo = sq;
+                return;
+            }
+            a->exact.hi++;
+        }
+        a->exact.lo = t;
+    } else {
+        long double f = (long double)S;
+        a->spill += f * f;
+    }
+}
+
+/** \brief The value of an eng_s2_t sum. */
+static inline long double eng_s2_value(const eng_s2_t *a)
+{
+    return a->spill + eng_u192_value(&a->exact);
+}
+
+/** One value of one statistic at one m. */
+typedef struct {
+    eng_stat_t stat;
+    uint64_t m;
+    double tau;        /* m * tau0, s */
+    double var;        /* variance, units^2 (tdev: units^2 s^2); 0 unless status is ENG_OK */
+    double dev;        /* deviation, units (tdev: units * s) */
+    uint64_t n_terms;  /* exact number of terms averaged */
+    eng_status_t status;
+    eng_u192_t sum;    /* exact sum of squared count differences (not for mdev/tdev) */
+    int from_library;  /* 1: the value is the library's (tg8a_oct), 0: the engine's */
+    /* The confidence interval (ci.h): equivalent degrees of freedom, the chi-squared limits of
+     * the deviation, and the noise exponent alpha (S_y ~ f^alpha) they assume with how it was
+     * identified (nid_method_t, noiseid.h). edf and limits are NaN while not computed. */
+    double edf;
+    double ci_lo, ci_hi;
+    int alpha;
+    int alpha_method;
+} eng_point_t;
+
+/** Counts per page, and the number of cached pages shared by the cursors. */
+#define ENG_PAGE 4096u
+#define ENG_SLOTS 16u
+#define ENG_CURSORS 5u
+
+typedef struct {
+    uint64_t start; /* index of the segment's first count in the spool */
+    uint64_t len;   /* rate samples (counts) in it */
+} eng_seg_t;
+
+/* A cached page (private): X[base .. base + lim - 1] as prefix sums. */
+typedef struct {
+    uint64_t page; /* page index, UINT64_MAX when empty */
+    uint64_t base; /* page * ENG_PAGE */
+    uint32_t lim;  /* X entries served: cnt, or cnt + 1 on the last page (X[total]) */
+    uint32_t pins; /* cursors on it */
+    uint64_t tick; /* last use, for LRU replacement */
+    uint64_t *x;   /* ENG_PAGE + 1 entries */
+} eng_slot_t;
+
+/* A cursor (private): the page it reads from. */
+typedef struct {
+    eng_slot_t *slot;
+    uint64_t base;
+    uint32_t lim;
+    const uint64_t *x;
+} eng_cursor_t;
+
+/** Result rows of several statistics: per requested statistic, its rows in increasing m. */
+typedef struct {
+    size_t n_stats;
+    eng_stat_t stats[ENG_NSTATS];
+    eng_point_t *rows[ENG_NSTATS];
+    size_t n_rows[ENG_NSTATS];
+    double conf; /* confidence of the rows' ci_lo/ci_hi (stats/ci.h), 0 while not computed */
+} eng_rows_t;
+
+/** Engine state (fields private; use the functions). */
+typedef struct {
+    double scale, tau0;
+    spool_t spool;
+    int32_t *wbuf;  /* counts not yet written */
+    size_t wlen;
+    uint64_t total; /* counts added */
+    uint64_t x;     /* phase so far, mod 2^64 */
+    uint64_t *ckpt; /* X at the start of every page: total / ENG_PAGE + 1 entries when finished */
+    size_t n_ckpt, cap_ckpt;
+    eng_seg_t *seg;
+    size_t n_seg, cap_seg;
+    int seg_open;
+    uint64_t n_invalid;
+    uint64_t maxabs; /* largest |count|: bounds every difference, checked before each m */
+    int finished;
+    int io_error;
+    char io_msg[512];
+    int32_t *rbuf; /* page read buffer */
+    eng_slot_t slot[ENG_SLOTS];
+    uint64_t tick;
+    eng_cursor_t cur[ENG_CURSORS];
+    uint64_t page_loads; /* statistics: pages read from the spool */
+    progress_t progress; /* where the passes over the record report (zeroed: nowhere) */
+} eng_t;
+
+/**
+ * \brief Opens an engine whose count spool lives in tmpdir; scale = units per count, tau0 = s.
+ * \return 0, or -1 with a message.
+ */
+int eng_open(eng_t *e, const char *tmpdir, double scale, double tau0, char *msg, size_t msglen);
+
+/** \brief Adds one rate sample in counts. Returns 0 or -1 (spool write error, message set). */
+int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen);
+
+/** \brief Ends the current segment (a gap: nothing counted). */
+void eng_gap(eng_t *e);
+
+/** \brief Counts an invalid sample and ends the current segment. */
+void eng_invalid(eng_t *e);
+
+/** \brief Ends input; after it only eng_compute/eng_terms/counters. Returns 0 or -1. */
+int eng_finish(eng_t *e, char *msg, size_t msglen);
+
+/** \brief Exact number of terms of a statistic at m over all segments. */
+uint64_t eng_terms(const eng_t *e, eng_stat_t s, uint64_t m);
+
+/**
+ * \brief Computes the statistics in mask (ENG_BIT(...) bits) at m in one pass per segment.
+ *        out[stat] is filled for every stat in mask (others untouched).
+ * \return 0, or -1 on a spool read error (message set).
+ */
+int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS], char *msg,
+                size_t msglen);
+
+/**
+ * \brief Reads the counts [start, start + n) of the record (after eng_finish) into buf.
+ * \return 0, or -1 with a message (a read error, or a range beyond the record).
+ */
+int eng_read(eng_t *e, uint64_t start, int32_t *buf, size_t n, char *msg, size_t msglen);
+
+/** \brief Rate samples added, invalid samples, segments with at least one sample. */
+uint64_t eng_n_samples(const eng_t *e);
+uint64_t eng_n_invalid(const eng_t *e);
+uint64_t eng_n_segments(const eng_t *e);
+const eng_seg_t *eng_segments(const eng_t *e, size_t *n);
+
+/** \brief Frees everything (the spool file disappears). */
+void eng_close(eng_t *e);
+
+#endif
