@@ -2,6 +2,7 @@
 #include "tg8a_lmp.h"
 
 #include "tg8a_crc32.h"
+#include "tg8a_le.h"
 
 #define DEC_MAGIC 0x4C4D5044u
 #define COUNTER_MOD 65536u
@@ -84,47 +85,10 @@ const tg8a_lmp_layout_t *tg8a_lmp_layout_at(uint32_t i)
     return i < TG8A_LMP_N_LAYOUTS ? &layouts[i] : NULL;
 }
 
-static uint16_t rd16(const uint8_t *p)
-{
-    return (uint16_t)((unsigned)p[0] | ((unsigned)p[1] << 8));
-}
-
-static uint32_t rd32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-
-static void wr16(uint8_t *p, uint16_t v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)(v >> 8);
-}
-
-static void wr32(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)((v >> 8) & 0xFFu);
-    p[2] = (uint8_t)((v >> 16) & 0xFFu);
-    p[3] = (uint8_t)(v >> 24);
-}
-
 /* Low 24 bits as two's complement; the top byte is ignored. */
 static int32_t sext24(uint32_t u)
 {
     return (int32_t)((u & 0xFFFFFFu) ^ 0x800000u) - (int32_t)0x800000;
-}
-
-/* Bit-exact float <-> u32 (union punning is defined in C99 TC3). */
-typedef union {
-    float f;
-    uint32_t u;
-} f32_bits_t;
-
-static float f32_of(uint32_t u)
-{
-    f32_bits_t b;
-    b.u = u;
-    return b.f;
 }
 
 /* NaN and +-Inf have an all-ones exponent; testing the bits needs no float arithmetic (no
@@ -132,13 +96,6 @@ static float f32_of(uint32_t u)
 static int f32_finite(uint32_t u)
 {
     return ((u >> 23) & 0xFFu) != 0xFFu;
-}
-
-static uint32_t bits_of(float f)
-{
-    f32_bits_t b;
-    b.f = f;
-    return b.u;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -311,7 +268,7 @@ static void deliver_frame(tg8a_lmp_dec_t *d, tg8a_lmp_frame_t *out)
     } else {
         uint32_t i = (uint32_t)li;
         const tg8a_lmp_layout_t *lay = &layouts[i];
-        uint16_t c = rd16(out->data + lay->counter_off);
+        uint16_t c = tg8a_le_get_u16(out->data + lay->counter_off);
         uint64_t index;
         if (d->have_counter[i] != 0u) {
             uint64_t lost = (uint64_t)(uint16_t)(c - d->last_counter[i] - 1u) +
@@ -429,7 +386,7 @@ tg8a_status_t tg8a_lmp_decode(tg8a_lmp_dec_t *d, const uint8_t *in, size_t n, si
         if (d->pos < d->need) {
             continue;
         }
-        uint32_t got = rd32(&d->buf[d->head + d->need - TG8A_LMP_TRAILER]);
+        uint32_t got = tg8a_le_get_u32(&d->buf[d->head + d->need - TG8A_LMP_TRAILER]);
         if (got != tg8a_crc32_final(d->crc)) {
             d->cnt.crc_errors++;
             false_start(d);
@@ -465,7 +422,7 @@ tg8a_status_t tg8a_lmp_encode(uint8_t address, uint8_t type, const uint8_t *data
     for (size_t i = 0; i < len; i++) {
         out[TG8A_LMP_HEADER + i] = data[i];
     }
-    wr32(&out[TG8A_LMP_HEADER + len], tg8a_crc32(out, TG8A_LMP_HEADER + len));
+    tg8a_le_put_u32(&out[TG8A_LMP_HEADER + len], tg8a_crc32(out, TG8A_LMP_HEADER + len));
     *out_len = total;
     return TG8A_OK;
 }
@@ -476,9 +433,9 @@ static int put_field(uint8_t *p, uint8_t kind, int32_t code, float value)
         if (code < -0x800000 || code > 0x7FFFFF) {
             return -1;
         }
-        wr32(p, (uint32_t)code);
+        tg8a_le_put_i32(p, code);
     } else {
-        wr32(p, bits_of(value));
+        tg8a_le_put_f32(p, value);
     }
     return 0;
 }
@@ -499,8 +456,8 @@ tg8a_status_t tg8a_lmp_pack(uint8_t type, const tg8a_lmp_values_t *v, uint8_t *d
     for (uint32_t i = 0; i < lay->length; i++) {
         data[i] = 0u;
     }
-    wr16(data + lay->counter_off, v->counter);
-    wr16(data + lay->status_off, v->status);
+    tg8a_le_put_u16(data + lay->counter_off, v->counter);
+    tg8a_le_put_u16(data + lay->status_off, v->status);
     int bad = 0;
     for (uint32_t i = 0; i < 3u; i++) {
         bad |= put_field(data + lay->accel_off[i], lay->kind, v->accel[i], v->accel_f[i]);
@@ -518,13 +475,12 @@ tg8a_status_t tg8a_lmp_pack(uint8_t type, const tg8a_lmp_values_t *v, uint8_t *d
 
 static void get_field(const uint8_t *p, uint8_t kind, int32_t *code, float *value)
 {
-    uint32_t u = rd32(p);
     if (kind == TG8A_LMP_KIND_I24) {
-        *code = sext24(u);
+        *code = sext24(tg8a_le_get_u32(p));
         *value = 0.0f;
     } else {
         *code = 0;
-        *value = f32_of(u);
+        *value = tg8a_le_get_f32(p);
     }
 }
 
@@ -538,8 +494,8 @@ tg8a_status_t tg8a_lmp_unpack(const tg8a_lmp_frame_t *f, tg8a_lmp_values_t *v)
         !TG8A_LMP_IS_SAMPLE_KIND(lay->kind)) {
         return TG8A_E_FORMAT;
     }
-    v->counter = rd16(f->data + lay->counter_off);
-    v->status = rd16(f->data + lay->status_off);
+    v->counter = tg8a_le_get_u16(f->data + lay->counter_off);
+    v->status = tg8a_le_get_u16(f->data + lay->status_off);
     for (uint32_t i = 0; i < 3u; i++) {
         get_field(f->data + lay->accel_off[i], lay->kind, &v->accel[i], &v->accel_f[i]);
         get_field(f->data + lay->rate_off[i], lay->kind, &v->rate[i], &v->rate_f[i]);
@@ -575,8 +531,8 @@ tg8a_status_t tg8a_lmp_sample(const tg8a_lmp_frame_t *f, const tg8a_lmp_select_t
         return TG8A_E_FORMAT;
     }
     out->index = f->index;
-    out->counter = rd16(f->data + lay->counter_off);
-    out->status = rd16(f->data + lay->status_off);
+    out->counter = tg8a_le_get_u16(f->data + lay->counter_off);
+    out->status = tg8a_le_get_u16(f->data + lay->status_off);
     out->kind = lay->kind;
     out->flags = 0u;
     if ((out->status & lay->rate_invalid[axis]) != 0u) {
@@ -588,10 +544,10 @@ tg8a_status_t tg8a_lmp_sample(const tg8a_lmp_frame_t *f, const tg8a_lmp_select_t
     get_field(f->data + lay->rate_off[axis], lay->kind, &out->rate_counts, &out->rate_f);
     get_field(f->data + lay->temp_off[ti], lay->kind, &out->temp_counts, &out->temp_f);
     if (lay->kind == TG8A_LMP_KIND_F32) {
-        if (!f32_finite(rd32(f->data + lay->rate_off[axis]))) {
+        if (!f32_finite(tg8a_le_get_u32(f->data + lay->rate_off[axis]))) {
             out->flags |= TG8A_LMP_F_RATE_INVALID;
         }
-        if (!f32_finite(rd32(f->data + lay->temp_off[ti]))) {
+        if (!f32_finite(tg8a_le_get_u32(f->data + lay->temp_off[ti]))) {
             out->flags |= TG8A_LMP_F_TEMP_INVALID;
         }
     }
@@ -602,31 +558,15 @@ tg8a_status_t tg8a_lmp_sample(const tg8a_lmp_frame_t *f, const tg8a_lmp_select_t
  * Reports and chunks: written and read through the field descriptions of their table rows
  */
 
-typedef union {
-    double d;
-    uint64_t u;
-} f64_bits_t;
-
-static void wr64(uint8_t *p, uint64_t v)
-{
-    wr32(p, (uint32_t)(v & 0xFFFFFFFFu));
-    wr32(p + 4, (uint32_t)(v >> 32));
-}
-
-static uint64_t rd64(const uint8_t *p)
-{
-    return (uint64_t)rd32(p) | ((uint64_t)rd32(p + 4) << 32);
-}
-
 /* An integer field (truncated to the field's width) at its offset. */
 static void put_uint(uint8_t *data, const tg8a_lmp_field_t *f, uint64_t v)
 {
     uint8_t *p = data + f->offset;
     switch (f->type) {
     case TG8A_LMP_FT_U8: p[0] = (uint8_t)(v & 0xFFu); break;
-    case TG8A_LMP_FT_U16: wr16(p, (uint16_t)(v & 0xFFFFu)); break;
-    case TG8A_LMP_FT_U32: wr32(p, (uint32_t)(v & 0xFFFFFFFFu)); break;
-    case TG8A_LMP_FT_U64: wr64(p, v); break;
+    case TG8A_LMP_FT_U16: tg8a_le_put_u16(p, (uint16_t)(v & 0xFFFFu)); break;
+    case TG8A_LMP_FT_U32: tg8a_le_put_u32(p, (uint32_t)(v & 0xFFFFFFFFu)); break;
+    case TG8A_LMP_FT_U64: tg8a_le_put_u64(p, v); break;
     default: break;
     }
 }
@@ -636,25 +576,21 @@ static uint64_t get_uint(const uint8_t *data, const tg8a_lmp_field_t *f)
     const uint8_t *p = data + f->offset;
     switch (f->type) {
     case TG8A_LMP_FT_U8: return p[0];
-    case TG8A_LMP_FT_U16: return rd16(p);
-    case TG8A_LMP_FT_U32: return rd32(p);
-    case TG8A_LMP_FT_U64: return rd64(p);
+    case TG8A_LMP_FT_U16: return tg8a_le_get_u16(p);
+    case TG8A_LMP_FT_U32: return tg8a_le_get_u32(p);
+    case TG8A_LMP_FT_U64: return tg8a_le_get_u64(p);
     default: return 0u;
     }
 }
 
 static void put_f64(uint8_t *data, const tg8a_lmp_field_t *f, double v)
 {
-    f64_bits_t b;
-    b.d = v;
-    wr64(data + f->offset, b.u);
+    tg8a_le_put_f64(data + f->offset, v);
 }
 
 static double get_f64(const uint8_t *data, const tg8a_lmp_field_t *f)
 {
-    f64_bits_t b;
-    b.u = rd64(data + f->offset);
-    return b.d;
+    return tg8a_le_get_f64(data + f->offset);
 }
 
 /* The row of a non-sample kind, and a frame's data when the frame is of that row. */

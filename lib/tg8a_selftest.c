@@ -3,6 +3,7 @@
 #include "tg8a_selftest.h"
 
 #include "tg8a_crc32.h"
+#include "tg8a_le.h"
 #include "tg8a_math.h"
 #include "tg8a_noise.h"
 
@@ -524,39 +525,35 @@ tg8a_status_t tg8a_selftest_evaluate(const tg8a_selftest_t *st, tg8a_selftest_re
 
 /* ---- the record -------------------------------------------------------------------------- */
 
-typedef union {
-    double d;
-    uint64_t u;
-} bits_t;
-
+/* Cursor wrappers over tg8a_le.h: the record is written and read field after field in the
+ * order of the layout table in tg8a_selftest.h, so each call advances *at by the field's size. */
 static void put_u8(uint8_t *b, size_t *at, uint32_t v)
 {
-    b[(*at)++] = (uint8_t)v;
+    b[(*at)++] = (uint8_t)(v & 0xFFu);
 }
 
 static void put_u16(uint8_t *b, size_t *at, uint32_t v)
 {
-    put_u8(b, at, v & 0xFFu);
-    put_u8(b, at, (v >> 8) & 0xFFu);
+    tg8a_le_put_u16(b + *at, (uint16_t)(v & 0xFFFFu));
+    *at += 2u;
 }
 
 static void put_u32(uint8_t *b, size_t *at, uint32_t v)
 {
-    put_u16(b, at, v & 0xFFFFu);
-    put_u16(b, at, v >> 16);
+    tg8a_le_put_u32(b + *at, v);
+    *at += 4u;
 }
 
 static void put_u64(uint8_t *b, size_t *at, uint64_t v)
 {
-    put_u32(b, at, (uint32_t)v);
-    put_u32(b, at, (uint32_t)(v >> 32));
+    tg8a_le_put_u64(b + *at, v);
+    *at += 8u;
 }
 
 static void put_f64(uint8_t *b, size_t *at, double v)
 {
-    bits_t x;
-    x.d = v;
-    put_u64(b, at, x.u);
+    tg8a_le_put_f64(b + *at, v);
+    *at += 8u;
 }
 
 static uint32_t get_u8(const uint8_t *b, size_t *at)
@@ -566,27 +563,30 @@ static uint32_t get_u8(const uint8_t *b, size_t *at)
 
 static uint32_t get_u16(const uint8_t *b, size_t *at)
 {
-    uint32_t lo = get_u8(b, at);
-    return lo | (get_u8(b, at) << 8);
+    uint32_t v = tg8a_le_get_u16(b + *at);
+    *at += 2u;
+    return v;
 }
 
 static uint32_t get_u32(const uint8_t *b, size_t *at)
 {
-    uint32_t lo = get_u16(b, at);
-    return lo | (get_u16(b, at) << 16);
+    uint32_t v = tg8a_le_get_u32(b + *at);
+    *at += 4u;
+    return v;
 }
 
 static uint64_t get_u64(const uint8_t *b, size_t *at)
 {
-    uint64_t lo = get_u32(b, at);
-    return lo | ((uint64_t)get_u32(b, at) << 32);
+    uint64_t v = tg8a_le_get_u64(b + *at);
+    *at += 8u;
+    return v;
 }
 
 static double get_f64(const uint8_t *b, size_t *at)
 {
-    bits_t x;
-    x.u = get_u64(b, at);
-    return x.d;
+    double v = tg8a_le_get_f64(b + *at);
+    *at += 8u;
+    return v;
 }
 
 static const uint8_t rec_magic[4] = {0x54u, 0x38u, 0x53u, 0x54u}; /* "T8ST" */
@@ -675,10 +675,7 @@ tg8a_status_t tg8a_selftest_deserialize(const uint8_t *buf, size_t len,
     }
     /* a valid CRC over values this library would never write: refuse rather than guess */
     uint32_t state = buf[8], passed = buf[9];
-    uint32_t checked = (uint32_t)buf[12] | ((uint32_t)buf[13] << 8) | ((uint32_t)buf[14] << 16) |
-                       ((uint32_t)buf[15] << 24);
-    uint32_t failed = (uint32_t)buf[16] | ((uint32_t)buf[17] << 8) | ((uint32_t)buf[18] << 16) |
-                      ((uint32_t)buf[19] << 24);
+    uint32_t checked = tg8a_le_get_u32(buf + 12), failed = tg8a_le_get_u32(buf + 16);
     uint32_t all = (1u << TG8A_ST_N_CHECKS) - 1u;
     if (state > TG8A_ST_DONE || passed > 1u || buf[10] != 0u || buf[11] != 0u ||
         (checked & ~all) != 0u || (failed & ~checked) != 0u ||
