@@ -3,9 +3,10 @@
  * \brief Compile-time options of the tg8a library: every size that fixes RAM and cycles.
  *
  * Each option can be overridden on the compiler command line (-DTG8A_OCT_PHASES=16) or in a
- * file tg8a_opts_user.h found on the include path when TG8A_OPTS_USER is defined. The whole
- * firmware (and its host tools, when they must reproduce its numbers) must see the same values,
- * because they change the layout of the state structs.
+ * file tg8a_opts_user.h found on the include path when TG8A_OPTS_USER is defined
+ * (tg8a_opts_template.h is one to copy: every option below, commented out, with its cost). The
+ * whole firmware (and its host tools, when they must reproduce its numbers) must see the same
+ * values, because they change the layout of the state structs.
  *
  * RAM figures below are for the default build on a 32-bit core; README.md has the full table and
  * TG8A_OCT_STATE_BYTES (tg8a_octave.h) gives the exact size for any option set.
