@@ -8,6 +8,8 @@
 #   tests/support/*.c    helpers linked into every C suite
 #   tests/<suite>.ldflags  optional: flags appended to the link line of that one C suite only
 #                        (e.g. -Wl,--wrap=sp_open for link-time mocks); '#' starts a comment
+#   tests/fuzz/fuzz_*.c  a libFuzzer target (tests/fuzz/fuzz.mk); make test runs all of them as
+#                        one suite, fuzz-smoke (seeds plus a short bounded run, one TAP line each)
 # Every suite reports TAP (CMocka via CMOCKA_MESSAGE_OUTPUT=TAP); tests/run.sh sums them up and
 # ends with the line "N passed, N failed".
 
@@ -87,21 +89,24 @@ $(TG8A_SAN): $(call test_objs,san,host,$(HOST_SRCS)) $(call test_objs,san,p4,$(L
 TEST_ENV := TG8A=$(abspath $(TG8A_SAN)) TESTS=$(abspath tests) BUILD_DIR=$(abspath $(BUILD)) \
             PYTHON=$(PYTHON) ROOT=$(abspath .)
 
+# The fuzz targets (tests/fuzz/fuzz.mk): make test builds them and runs their smoke suite.
+include tests/fuzz/fuzz.mk
+
 .PHONY: test-build test-run memcheck
 # Parallel build of the test binaries (and parallel suite runs in tests/run.sh).
 TEST_JOBS ?= $(shell nproc 2>/dev/null || echo 2)
-test-build: $(TEST_BINS_san) $(TEST_BINS_vg) $(TG8A_SAN) $(TG8A)
+test-build: $(TEST_BINS_san) $(TEST_BINS_vg) $(TG8A_SAN) $(TG8A) $(FUZZ_TEST_BUILD)
 
 # `make test`: installs missing Debian packages (or says how), builds, and runs every suite:
-# sanitizer builds, the same C suites under valgrind, the shell suites, and the target suites
-# when the target fragment provides them.
+# sanitizer builds, the same C suites under valgrind, the shell suites, the fuzzers' smoke run,
+# and the target suites when the target fragment provides them.
 test: deps
 	@$(MAKE) --no-print-directory -j$(TEST_JOBS) test-build $(TARGET_TEST_BUILD)
 	@$(TEST_ENV) bash tests/run.sh \
 	    $(foreach b,$(TEST_BINS_san),"$(notdir $(b))=$(b)") \
 	    $(foreach b,$(TEST_BINS_vg),"valgrind:$(notdir $(b))=valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite $(b)") \
 	    $(foreach s,$(TEST_SH),"$(notdir $(s))=bash $(s)") \
-	    $(TARGET_TEST_SUITES)
+	    $(FUZZ_TEST_SUITES) $(TARGET_TEST_SUITES)
 
 memcheck: $(TEST_BINS_vg)
 	@bash tests/run.sh $(foreach b,$(TEST_BINS_vg),"valgrind:$(notdir $(b))=valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite $(b)")
