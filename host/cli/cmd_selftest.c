@@ -11,17 +11,16 @@
 #include <string.h>
 
 #include "base/units.h"
+#include "base/util.h"
 #include "cli/commands.h"
-#include "report/report.h"
+#include "io/transport.h"
 #include "record/samples.h"
 #include "record/source.h"
+#include "record/stream.h"
+#include "report/report_selftest.h"
 #include "selftest/st_limits.h"
 #include "selftest/st_run.h"
-#include "record/stream.h"
-#include "tg8a_crc32.h"
 #include "tg8a_lmp.h"
-#include "io/transport.h"
-#include "base/util.h"
 
 static volatile sig_atomic_t st_stop;
 
@@ -111,12 +110,7 @@ typedef struct {
 } st_opts_t;
 
 /* What the input was, for the report. */
-typedef struct {
-    const char *name;
-    const char *format;
-    double rate_hz;
-    char unit[32];
-} st_input_t;
+typedef report_selftest_input_t st_input_t;
 
 static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
@@ -129,258 +123,6 @@ static int fail(const char *fmt, ...)
     va_end(ap);
     fprintf(stderr, "tg8a selftest: %s\n", m);
     return CLI_EXIT_ERROR;
-}
-
-/* ---------------------------------------------------------------------------------------------
- * Output
- */
-
-static const char *const check_name[TG8A_ST_N_CHECKS] = {
-    "duration", "bias", "arw", "bias_instability", "temperature", "invalid", "saturation",
-    "frame_errors"};
-
-static const char *reason_key(unsigned r)
-{
-    switch (r) {
-    case TG8A_ST_REASON_NONE: return "none";
-    case TG8A_ST_REASON_ABOVE_MAX: return "above_max";
-    case TG8A_ST_REASON_BELOW_MIN: return "below_min";
-    case TG8A_ST_REASON_OUTSIDE: return "outside";
-    case TG8A_ST_REASON_NO_DATA: return "no_data";
-    case TG8A_ST_REASON_OVERFLOW: return "overflow";
-    case TG8A_ST_REASON_NOT_FINISHED: return "not_finished";
-    default: return "unknown";
-    }
-}
-
-static const char *state_key(tg8a_selftest_state_t s)
-{
-    return s == TG8A_ST_WARMUP ? "warmup" : s == TG8A_ST_MEASURING ? "measuring" : "done";
-}
-
-/* The measured value of a check (the number compared with its limit), NaN if none. */
-static double check_value(const tg8a_selftest_result_t *r, int c)
-{
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION: return r->duration_s;
-    case TG8A_ST_CHECK_BIAS: return r->bias;
-    case TG8A_ST_CHECK_ARW: return r->arw_hi;
-    case TG8A_ST_CHECK_BIAS_INSTABILITY:
-        return r->bi_kind == TG8A_ST_BI_NONE ? (double)NAN
-                                             : r->bias_instability + r->bias_instability_unc;
-    case TG8A_ST_CHECK_TEMPERATURE: return r->n_temp > 0 ? r->temp_mean : (double)NAN;
-    case TG8A_ST_CHECK_INVALID: return r->invalid_fraction;
-    case TG8A_ST_CHECK_SATURATION: return (double)r->n_saturated;
-    default: return (double)r->frame_errors + (double)r->counter_errors;
-    }
-}
-
-static void measured_text(const tg8a_selftest_result_t *r, int c, const char *u, char *b, size_t n)
-{
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION:
-        snprintf(b, n, "%.6g s (%" PRIu64 " samples)", r->duration_s, r->n_samples);
-        break;
-    case TG8A_ST_CHECK_BIAS:
-        snprintf(b, n, "%.6g %s (std %.4g)", r->bias, u, r->bias_std);
-        break;
-    case TG8A_ST_CHECK_ARW:
-        if (r->arw_hi > 0.0) {
-            snprintf(b, n, "%.5g [%.5g, %.5g] at %.4g s", r->arw, r->arw_lo, r->arw_hi,
-                     r->arw_tau);
-        } else {
-            snprintf(b, n, "-");
-        }
-        break;
-    case TG8A_ST_CHECK_BIAS_INSTABILITY:
-        if (r->bi_kind == TG8A_ST_BI_OBSERVED) {
-            snprintf(b, n, "%.5g +- %.3g", r->bias_instability, r->bias_instability_unc);
-        } else if (r->bi_kind == TG8A_ST_BI_BOUND) {
-            snprintf(b, n, "<= %.5g (bound, not observed)", r->bias_instability);
-        } else {
-            snprintf(b, n, "-");
-        }
-        break;
-    case TG8A_ST_CHECK_TEMPERATURE:
-        if (r->n_temp > 0) {
-            snprintf(b, n, "%.5g .. %.5g degC", r->temp_min, r->temp_max);
-        } else {
-            snprintf(b, n, "no temperature");
-        }
-        break;
-    case TG8A_ST_CHECK_INVALID:
-        snprintf(b, n, "%" PRIu64 " of %" PRIu64 " (%.3g)", r->n_invalid, r->n_samples,
-                 r->invalid_fraction);
-        break;
-    case TG8A_ST_CHECK_SATURATION:
-        snprintf(b, n, "%" PRIu64, r->n_saturated);
-        break;
-    default:
-        snprintf(b, n, "%" PRIu64 " (%" PRIu32 " CRC, %" PRIu32 " lost)",
-                 (uint64_t)r->frame_errors + r->counter_errors, r->frame_errors,
-                 r->counter_errors);
-    }
-}
-
-static void limit_text(const tg8a_selftest_result_t *r, int c, char *b, size_t n)
-{
-    if (!(r->checked & (1u << c))) {
-        snprintf(b, n, "-");
-        return;
-    }
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION: snprintf(b, n, ">= %.6g s", r->limit_lo[c]); break;
-    case TG8A_ST_CHECK_BIAS: snprintf(b, n, "|bias| <= %.6g", r->limit_hi[c]); break;
-    case TG8A_ST_CHECK_ARW: snprintf(b, n, "upper <= %.6g", r->limit_hi[c]); break;
-    case TG8A_ST_CHECK_TEMPERATURE:
-        snprintf(b, n, "[%.6g, %.6g] degC", r->limit_lo[c], r->limit_hi[c]);
-        break;
-    case TG8A_ST_CHECK_INVALID:
-        if (r->limit_hi[c] < 1e-200) {
-            snprintf(b, n, "none");
-        } else {
-            snprintf(b, n, "<= %.6g", r->limit_hi[c]);
-        }
-        break;
-    default: snprintf(b, n, "<= %.6g", r->limit_hi[c]); break;
-    }
-}
-
-static void print_table(FILE *f, const st_input_t *in, const char *limits,
-                        const tg8a_selftest_result_t *r)
-{
-    fprintf(f, "input       %s (%s, %.10g Hz, %s)\n", in->name, in->format, in->rate_hz, in->unit);
-    fprintf(f, "limits      %s\n", limits);
-    fprintf(f, "run         %s: %" PRIu64 " samples measured (%" PRIu64 " valid) after %" PRIu64
-               " warm-up samples\n",
-            state_key(r->state), r->n_samples, r->n_valid, r->n_warmup);
-    fprintf(f, "\n%-17s %-40s %-24s %s\n", "check", "measured", "limit", "result");
-    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        char m[96], l[64], res[48];
-        measured_text(r, c, in->unit, m, sizeof m);
-        limit_text(r, c, l, sizeof l);
-        if (!(r->checked & (1u << c))) {
-            snprintf(res, sizeof res, "off");
-        } else if (r->failed & (1u << c)) {
-            snprintf(res, sizeof res, "FAIL (%s)", reason_key(r->reason[c]));
-        } else {
-            snprintf(res, sizeof res, "PASS");
-        }
-        fprintf(f, "%-17s %-40s %-24s %s\n", check_name[c], m, l, res);
-    }
-    fprintf(f, "\nverdict     %s", r->passed ? "PASS" : "FAIL");
-    if (!r->passed) {
-        int first = 1;
-        for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-            if (r->failed & (1u << c)) {
-                fprintf(f, "%s%s", first ? ": " : ", ", check_name[c]);
-                first = 0;
-            }
-        }
-        if (first && r->state != TG8A_ST_DONE) {
-            fputs(": the run did not finish", f);
-        }
-    }
-    fputc('\n', f);
-}
-
-static void jnum(FILE *f, double v)
-{
-    if (isfinite(v)) {
-        fprintf(f, "%.17g", v);
-    } else {
-        fputs("null", f);
-    }
-}
-
-static void print_json(FILE *f, const st_input_t *in, const char *limits,
-                       const tg8a_selftest_result_t *r0)
-{
-    uint8_t rec[TG8A_ST_RECORD_BYTES];
-    size_t len = 0;
-    tg8a_selftest_result_t r;
-    /* the record's fields as a station reads them: serialised, then parsed back */
-    if (tg8a_selftest_serialize(r0, rec, sizeof rec, &len) != TG8A_OK ||
-        tg8a_selftest_deserialize(rec, len, &r) != TG8A_OK) {
-        r = *r0;
-        len = 0;
-    }
-    fputs("{\n  \"input\": ", f);
-    report_json_string(f, in->name);
-    fprintf(f, ",\n  \"format\": \"%s\",\n  \"rate_hz\": ", in->format);
-    jnum(f, in->rate_hz);
-    fputs(",\n  \"unit\": ", f);
-    report_json_string(f, in->unit);
-    fputs(",\n  \"limits\": ", f);
-    report_json_string(f, limits);
-    fprintf(f, ",\n  \"verdict\": \"%s\",\n  \"passed\": %s", r.passed ? "pass" : "fail",
-            r.passed ? "true" : "false");
-    fputs(",\n  \"checks\": [", f);
-    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        int on = (r.checked >> c) & 1u, bad = (r.failed >> c) & 1u;
-        fprintf(f, "%s\n    {\"name\": \"%s\", \"enabled\": %s, \"result\": \"%s\", \"reason\": \"%s\", "
-                   "\"value\": ",
-                c ? "," : "", check_name[c], on ? "true" : "false",
-                !on ? "off" : bad ? "fail" : "pass", reason_key(r.reason[c]));
-        jnum(f, check_value(&r, c));
-        fputs(", \"limit_lo\": ", f);
-        jnum(f, r.limit_lo[c]);
-        fputs(", \"limit_hi\": ", f);
-        jnum(f, r.limit_hi[c]);
-        fputc('}', f);
-    }
-    fputs("\n  ],\n  \"record\": {", f);
-    fprintf(f, "\"state\": \"%s\", \"passed\": %s, \"checked\": %" PRIu32 ", \"failed\": %" PRIu32,
-            state_key(r.state), r.passed ? "true" : "false", r.checked, r.failed);
-    fputs(", \"reason\": [", f);
-    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        fprintf(f, "%s%u", c ? ", " : "", (unsigned)r.reason[c]);
-    }
-    fprintf(f,
-            "], \"n_samples\": %" PRIu64 ", \"n_valid\": %" PRIu64 ", \"n_invalid\": %" PRIu64
-            ", \"n_saturated\": %" PRIu64 ", \"n_warmup\": %" PRIu64 ", \"n_temp\": %" PRIu64
-            ", \"frame_errors\": %" PRIu32 ", \"counter_errors\": %" PRIu32,
-            r.n_samples, r.n_valid, r.n_invalid, r.n_saturated, r.n_warmup, r.n_temp,
-            r.frame_errors, r.counter_errors);
-    static const char *const dn[] = {"duration_s", "invalid_fraction", "bias", "bias_std",
-                                     "arw", "arw_lo", "arw_hi", "arw_tau"};
-    const double dv[] = {r.duration_s, r.invalid_fraction, r.bias, r.bias_std,
-                         r.arw, r.arw_lo, r.arw_hi, r.arw_tau};
-    for (size_t i = 0; i < sizeof dn / sizeof dn[0]; i++) {
-        fprintf(f, ", \"%s\": ", dn[i]);
-        jnum(f, dv[i]);
-    }
-    fprintf(f, ", \"bi_kind\": \"%s\"",
-            r.bi_kind == TG8A_ST_BI_OBSERVED ? "observed"
-            : r.bi_kind == TG8A_ST_BI_BOUND  ? "bound"
-                                             : "none");
-    static const char *const dn2[] = {"bias_instability", "bias_instability_unc", "temp_min",
-                                      "temp_max", "temp_mean"};
-    const double dv2[] = {r.bias_instability, r.bias_instability_unc, r.temp_min, r.temp_max,
-                          r.temp_mean};
-    for (size_t i = 0; i < sizeof dn2 / sizeof dn2[0]; i++) {
-        fprintf(f, ", \"%s\": ", dn2[i]);
-        jnum(f, dv2[i]);
-    }
-    for (int k = 0; k < 2; k++) {
-        fprintf(f, ", \"%s\": [", k ? "limit_hi" : "limit_lo");
-        for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-            fputs(c ? ", " : "", f);
-            jnum(f, k ? r.limit_hi[c] : r.limit_lo[c]);
-        }
-        fputc(']', f);
-    }
-    fputs("},\n  \"record_hex\": \"", f);
-    for (size_t i = 0; i < len; i++) {
-        fprintf(f, "%02x", rec[i]);
-    }
-    fprintf(f, "\",\n  \"record_bytes\": %zu", len);
-    if (len >= 4) {
-        uint32_t crc = (uint32_t)rec[len - 4] | (uint32_t)rec[len - 3] << 8 |
-                       (uint32_t)rec[len - 2] << 16 | (uint32_t)rec[len - 1] << 24;
-        fprintf(f, ",\n  \"record_crc32\": \"0x%08" PRIx32 "\"", crc);
-    }
-    fputs("\n}\n", f);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -691,7 +433,9 @@ static int parse_index(const char *s, long *out)
     return 0;
 }
 
-int cmd_selftest(int argc, char **argv)
+/* Fills *o from the command line: CLI_RUN, or the exit status when the command ends here (0
+ * after --help, CLI_EXIT_ERROR for a bad option). */
+static int selftest_parse(int argc, char **argv, st_opts_t *o)
 {
     static const struct option longopts[] = {
         {"limits", required_argument, NULL, O_LIMITS},
@@ -717,14 +461,13 @@ int cmd_selftest(int argc, char **argv)
         {"timeout", required_argument, NULL, O_TIMEOUT},
         {"help", no_argument, NULL, O_HELP},
         {NULL, 0, NULL, 0}};
-    st_opts_t o;
-    memset(&o, 0, sizeof o);
-    o.src.format = SRC_AUTO;
-    o.src.temp_column = -1;
-    o.src.channels = 1;
-    o.src.temp_channel = -1;
-    o.baud = 921600;
-    o.timeout = 5.0;
+    memset(o, 0, sizeof *o);
+    o->src.format = SRC_AUTO;
+    o->src.temp_column = -1;
+    o->src.channels = 1;
+    o->src.temp_channel = -1;
+    o->baud = 921600;
+    o->timeout = 5.0;
     opterr = 0;
     optind = 1;
     int c;
@@ -733,45 +476,45 @@ int cmd_selftest(int argc, char **argv)
         uint64_t u;
         double dv;
         switch (c) {
-        case O_LIMITS: o.limits = a; break;
+        case O_LIMITS: o->limits = a; break;
         case O_RATE:
-            if (util_parse_double(a, &o.rate_hz) != 0 || !(o.rate_hz > 0.0 && o.rate_hz <= 1e7)) {
+            if (util_parse_double(a, &o->rate_hz) != 0 || !(o->rate_hz > 0.0 && o->rate_hz <= 1e7)) {
                 return fail("--rate must be a sample rate in Hz, not '%s'", a);
             }
             break;
-        case O_JSON: o.json = 1; break;
-        case 'q': o.quiet = 1; break;
+        case O_JSON: o->json = 1; break;
+        case 'q': o->quiet = 1; break;
         case O_FORMAT:
-            if (src_format_parse(a, &o.src.format) != 0) {
+            if (src_format_parse(a, &o->src.format) != 0) {
                 return fail("--format: unknown format '%s' (auto, text, log, lmp, lmp-cal, i16le, "
                             "i32le, f32le, f64le)",
                             a);
             }
-            o.have_format = 1;
+            o->have_format = 1;
             break;
         case O_COLUMN:
-            if (parse_index(a, &o.src.column) != 0) {
+            if (parse_index(a, &o->src.column) != 0) {
                 return fail("--column must be a 0-based column number, not '%s'", a);
             }
             break;
         case O_TEMP_COLUMN:
-            if (parse_index(a, &o.src.temp_column) != 0) {
+            if (parse_index(a, &o->src.temp_column) != 0) {
                 return fail("--temp-column must be a 0-based column number, not '%s'", a);
             }
             break;
         case O_CHANNELS:
-            if (parse_index(a, &o.src.channels) != 0 || o.src.channels < 1 ||
-                o.src.channels > 1024) {
+            if (parse_index(a, &o->src.channels) != 0 || o->src.channels < 1 ||
+                o->src.channels > 1024) {
                 return fail("--channels must be 1..1024, not '%s'", a);
             }
             break;
         case O_CHANNEL:
-            if (parse_index(a, &o.src.channel) != 0) {
+            if (parse_index(a, &o->src.channel) != 0) {
                 return fail("--channel must be a 0-based channel number, not '%s'", a);
             }
             break;
         case O_TEMP_CHANNEL:
-            if (parse_index(a, &o.src.temp_channel) != 0) {
+            if (parse_index(a, &o->src.temp_channel) != 0) {
                 return fail("--temp-channel must be a 0-based channel number, not '%s'", a);
             }
             break;
@@ -783,51 +526,51 @@ int cmd_selftest(int argc, char **argv)
                             c == O_SCALE ? "scale" : c == O_TEMP_SCALE ? "temp-scale" : "resolution",
                             a);
             }
-            *(c == O_SCALE ? &o.scale : c == O_TEMP_SCALE ? &o.temp_scale : &o.resolution) = dv;
+            *(c == O_SCALE ? &o->scale : c == O_TEMP_SCALE ? &o->temp_scale : &o->resolution) = dv;
             break;
         case O_AXIS:
             if (strlen(a) != 1 || strchr("xyz", a[0]) == NULL) {
                 return fail("--axis must be x, y or z, not '%s'", a);
             }
-            o.src.axis = (uint8_t)(a[0] - 'x' + 1);
+            o->src.axis = (uint8_t)(a[0] - 'x' + 1);
             break;
         case O_TEMP:
             if (util_parse_u64(a, 3, &u) != 0) {
                 return fail("--temp must be a temperature channel 0..3, not '%s'", a);
             }
-            o.src.temp_index = (uint8_t)u;
+            o->src.temp_index = (uint8_t)u;
             break;
         case O_UNIT:
             if (units_parse(a, &dv) != 0) {
                 return fail("--unit: unknown unit '%s' (%s)", a, UNITS_LIST);
             }
-            o.unit = a;
+            o->unit = a;
             break;
-        case O_PORT: o.port = a; break;
+        case O_PORT: o->port = a; break;
         case O_BAUD:
             if (util_parse_u64(a, 100000000, &u) != 0 || u < 50) {
                 return fail("--baud: '%s' is not a baud rate", a);
             }
-            o.baud = (long)u;
+            o->baud = (long)u;
             break;
         case O_BACKEND:
             if (strcmp(a, "auto") == 0) {
-                o.backend = TRANSPORT_AUTO;
+                o->backend = TRANSPORT_AUTO;
             } else if (strcmp(a, "fd") == 0) {
-                o.backend = TRANSPORT_FD;
+                o->backend = TRANSPORT_FD;
             } else if (strcmp(a, "serialport") == 0) {
-                o.backend = TRANSPORT_SERIALPORT;
+                o->backend = TRANSPORT_SERIALPORT;
             } else {
                 return fail("--backend: '%s' is not auto, fd or serialport", a);
             }
             break;
         case O_DURATION:
-            if (util_parse_double(a, &o.duration) != 0 || !(o.duration > 0.0)) {
+            if (util_parse_double(a, &o->duration) != 0 || !(o->duration > 0.0)) {
                 return fail("--duration: '%s' is not a positive duration", a);
             }
             break;
         case O_TIMEOUT:
-            if (util_parse_double(a, &o.timeout) != 0 || !(o.timeout >= 0.0)) {
+            if (util_parse_double(a, &o->timeout) != 0 || !(o->timeout >= 0.0)) {
                 return fail("--timeout: '%s' is not a duration", a);
             }
             break;
@@ -846,31 +589,37 @@ int cmd_selftest(int argc, char **argv)
         return fail("one input file at most ('%s' and '%s' given)", argv[optind],
                     argv[optind + 1]);
     }
-    o.path = optind < argc ? argv[optind] : NULL;
-    if (o.port != NULL && o.path != NULL) {
+    o->path = optind < argc ? argv[optind] : NULL;
+    if (o->port != NULL && o->path != NULL) {
         return fail("give a FILE or --port, not both");
     }
-    if (o.port == NULL && o.path == NULL) {
+    if (o->port == NULL && o->path == NULL) {
         return fail("no input: give a FILE (- for stdin) or --port DEV");
     }
-    if (o.limits == NULL) {
+    if (o->limits == NULL) {
         return fail("--limits FILE is required (tg8a selftest --help lists its keys)");
     }
-    if (o.port != NULL) {
-        if (!(o.rate_hz > 0.0)) {
+    if (o->port != NULL) {
+        if (!(o->rate_hz > 0.0)) {
             return fail("--rate HZ is required with --port (frames do not carry the rate)");
         }
-        if (o.have_format && o.src.format != SRC_LMP && o.src.format != SRC_LMP_CAL &&
-            o.src.format != SRC_TEXT) {
+        if (o->have_format && o->src.format != SRC_LMP && o->src.format != SRC_LMP_CAL &&
+            o->src.format != SRC_TEXT) {
             return fail("--format with --port: lmp, lmp-cal or text, not %s",
-                        src_format_name(o.src.format));
+                        src_format_name(o->src.format));
         }
-    } else if (o.duration > 0.0) {
+    } else if (o->duration > 0.0) {
         return fail("--duration applies to --port (a record's run ends with duration_min_s)");
     }
+    return CLI_RUN;
+}
+
+/* Runs the self-test the options describe: 0 the unit passed, 1 it failed, CLI_EXIT_ERROR. */
+static int selftest_run(const st_opts_t *o)
+{
     char msg[1024];
     lim_t lim;
-    if (lim_load(o.limits, &lim, msg, sizeof msg) != 0) {
+    if (lim_load(o->limits, &lim, msg, sizeof msg) != 0) {
         return fail("%s", msg);
     }
     st_run_t *run = malloc(sizeof *run);
@@ -879,7 +628,7 @@ int cmd_selftest(int argc, char **argv)
     }
     st_input_t in;
     memset(&in, 0, sizeof in);
-    int rc = o.port != NULL ? run_live(&o, &lim, run, &in) : run_file(&o, &lim, run, &in);
+    int rc = o->port != NULL ? run_live(o, &lim, run, &in) : run_file(o, &lim, run, &in);
     if (rc != 0) {
         free(run);
         return rc;
@@ -889,7 +638,7 @@ int cmd_selftest(int argc, char **argv)
         free(run);
         return fail("the self-test could not be evaluated");
     }
-    if (!o.quiet) {
+    if (!o->quiet) {
         if (st_run_quant_warning(run, msg, sizeof msg)) {
             fprintf(stderr, "tg8a selftest: %s\n", msg);
         }
@@ -901,13 +650,20 @@ int cmd_selftest(int argc, char **argv)
         }
     }
     free(run);
-    if (o.json) {
-        print_json(stdout, &in, o.limits, &res);
+    if (o->json) {
+        report_selftest_json(stdout, &in, o->limits, &res);
     } else {
-        print_table(stdout, &in, o.limits, &res);
+        report_selftest_table(stdout, &in, o->limits, &res);
     }
     if (fflush(stdout) != 0 || ferror(stdout)) {
         return fail("cannot write the output: %s", strerror(errno));
     }
     return res.passed ? 0 : 1;
+}
+
+int cmd_selftest(int argc, char **argv)
+{
+    st_opts_t o;
+    int rc = selftest_parse(argc, argv, &o);
+    return rc == CLI_RUN ? selftest_run(&o) : rc;
 }

@@ -6,6 +6,10 @@
 /** Exit status of a command that failed for bad input, a bad option or an I/O error. */
 #define CLI_EXIT_ERROR 2
 
+/** What a command's argument parser returns when the options are good and the command is to run
+ *  (otherwise it returns the exit status: 0 after --help, CLI_EXIT_ERROR for a bad option). */
+#define CLI_RUN (-1)
+
 typedef struct {
     const char *name;
     int (*run)(int argc, char **argv);

@@ -2,10 +2,9 @@
 #include "report/report.h"
 
 #include <math.h>
-
-#include "report/report_stats.h"
 #include <string.h>
 
+#include "report/report_stats.h"
 #include "stats/ci.h"
 
 static const char *input_name(const an_opts_t *o)
@@ -63,22 +62,24 @@ static void report_table_input(FILE *f, const an_data_t *d)
     }
 }
 
-static void report_json_input(FILE *f, const an_data_t *d)
+static void report_json_input(json_t *j, const an_data_t *d)
 {
-    fprintf(f, ",\n  \"format\": \"%s\"", src_format_name(d->format));
-    fputs(",\n  \"unit\": ", f);
-    report_json_string(f, d->unit);
-    fprintf(f, ",\n  \"rate_from_input\": %s", d->rate_from_input ? "true" : "false");
-    fprintf(f, ",\n  \"n_gaps\": %llu, \"n_missing\": %llu", (unsigned long long)d->n_gaps,
-            (unsigned long long)d->n_missing);
+    json_key_string(j, "format", src_format_name(d->format));
+    json_key_string(j, "unit", d->unit);
+    json_key_bool(j, "rate_from_input", d->rate_from_input);
+    json_key_uint(j, "n_gaps", d->n_gaps);
+    json_same_line(j);
+    json_key_uint(j, "n_missing", d->n_missing);
     if (d->have_stream_stats) {
         const stream_stats_t *st = &d->stream_stats;
-        fprintf(f,
-                ",\n  \"input_errors\": {\"crc_errors\": %llu, \"bytes_skipped\": %llu, "
-                "\"lost_samples\": %llu, \"damaged_regions\": %llu, \"torn_bytes\": %llu}",
-                (unsigned long long)st->lmp.crc_errors, (unsigned long long)st->lmp.bytes_skipped,
-                (unsigned long long)st->lost, (unsigned long long)st->log.corrupt_regions,
-                (unsigned long long)st->log.torn_bytes);
+        json_key(j, "input_errors");
+        json_object(j, JSON_INLINE);
+        json_key_uint(j, "crc_errors", st->lmp.crc_errors);
+        json_key_uint(j, "bytes_skipped", st->lmp.bytes_skipped);
+        json_key_uint(j, "lost_samples", st->lost);
+        json_key_uint(j, "damaged_regions", st->log.corrupt_regions);
+        json_key_uint(j, "torn_bytes", st->log.torn_bytes);
+        json_end(j);
     }
 }
 
@@ -155,104 +156,79 @@ void report_csv(FILE *f, const an_result_t *r)
     }
 }
 
-void report_json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        switch (*p) {
-        case '"':
-            fputs("\\\"", f);
-            break;
-        case '\\':
-            fputs("\\\\", f);
-            break;
-        case '\n':
-            fputs("\\n", f);
-            break;
-        case '\r':
-            fputs("\\r", f);
-            break;
-        case '\t':
-            fputs("\\t", f);
-            break;
-        default:
-            if (*p < 0x20 || *p == 0x7f) {
-                fprintf(f, "\\u%04x", *p);
-            } else {
-                fputc(*p, f); /* UTF-8 passes through; other bytes are the file name's own */
-            }
-        }
-    }
-    fputc('"', f);
-}
-
-static void json_num(FILE *f, double v, int ok)
-{
-    if (ok && isfinite(v)) {
-        fprintf(f, "%.17g", v);
-    } else {
-        fputs("null", f);
-    }
-}
-
 void report_json(FILE *f, const an_opts_t *o, const an_data_t *d, const an_result_t *r)
 {
     report_json_with(f, o, d, r, NULL, NULL);
 }
 
-void report_json_with(FILE *f, const an_opts_t *o, const an_data_t *d, const an_result_t *r,
-                      void (*extra)(FILE *f, const void *ctx), const void *ctx)
+/* A value, or null when there is none (ok == 0: no term, overflow). */
+static void json_num_if(json_t *j, const char *key, double v, int ok)
 {
-    fputs("{\n  \"input\": ", f);
-    report_json_string(f, input_name(o));
-    fprintf(f, ",\n  \"quantity\": \"%s\"", quantity_name(o->quantity));
-    fprintf(f, ",\n  \"n_samples\": %llu", (unsigned long long)d->n_values);
-    fprintf(f, ",\n  \"n_rate_samples\": %llu", (unsigned long long)d->n_rate);
-    fprintf(f, ",\n  \"n_invalid\": %llu", (unsigned long long)d->n_invalid);
-    fprintf(f, ",\n  \"n_segments\": %llu", (unsigned long long)d->n_segments);
-    fputs(",\n  \"rate_hz\": ", f);
-    json_num(f, o->rate_hz, 1);
-    fputs(",\n  \"tau0_s\": ", f);
-    json_num(f, o->tau0, 1);
-    fputs(",\n  \"resolution\": ", f);
-    json_num(f, d->resolution, 1);
-    fprintf(f, ",\n  \"resolution_mode\": \"%s\"", res_mode_key(d->res_mode));
-    fputs(",\n  \"confidence\": ", f);
-    json_num(f, r->conf, r->conf > 0.0);
-    fputs(",\n  \"statistics\": {", f);
+    json_key(j, key);
+    if (ok) {
+        json_number(j, v);
+    } else {
+        json_null(j);
+    }
+}
+
+void report_json_with(FILE *f, const an_opts_t *o, const an_data_t *d, const an_result_t *r,
+                      void (*extra)(json_t *j, const void *ctx), const void *ctx)
+{
+    json_t jw, *j = &jw;
+    json_init(j, f);
+    json_object(j, JSON_BLOCK);
+    json_key_string(j, "input", input_name(o));
+    json_key_string(j, "quantity", quantity_name(o->quantity));
+    json_key_uint(j, "n_samples", d->n_values);
+    json_key_uint(j, "n_rate_samples", d->n_rate);
+    json_key_uint(j, "n_invalid", d->n_invalid);
+    json_key_uint(j, "n_segments", d->n_segments);
+    json_key_number(j, "rate_hz", o->rate_hz);
+    json_key_number(j, "tau0_s", o->tau0);
+    json_key_number(j, "resolution", d->resolution);
+    json_key_string(j, "resolution_mode", res_mode_key(d->res_mode));
+    json_num_if(j, "confidence", r->conf, r->conf > 0.0);
+    json_key(j, "statistics");
+    json_object(j, JSON_BLOCK);
     for (size_t i = 0; i < r->n_stats; i++) {
         eng_stat_t s = r->stats[i];
-        fprintf(f, "%s\n    \"%s\": [", i ? "," : "", eng_stat_name(s));
-        for (size_t j = 0; j < r->n_rows[s]; j++) {
-            const eng_point_t *p = &r->rows[s][j];
+        json_key(j, eng_stat_name(s));
+        json_array(j, JSON_BLOCK);
+        for (size_t k = 0; k < r->n_rows[s]; k++) {
+            const eng_point_t *p = &r->rows[s][k];
             int ok = p->status == ENG_OK;
-            fprintf(f, "%s\n      {\"statistic\": \"%s\", \"m\": %llu, \"tau_s\": ", j ? "," : "",
-                    eng_stat_name(s), (unsigned long long)p->m);
-            json_num(f, p->tau, 1);
-            fputs(", \"value\": ", f);
-            json_num(f, p->dev, ok);
-            fprintf(f, ", \"n_terms\": %llu, \"ci_lo\": ", (unsigned long long)p->n_terms);
-            json_num(f, p->ci_lo, ok);
-            fputs(", \"ci_hi\": ", f);
-            json_num(f, p->ci_hi, ok);
+            json_object(j, JSON_INLINE);
+            json_key_string(j, "statistic", eng_stat_name(s));
+            json_key_uint(j, "m", p->m);
+            json_key_number(j, "tau_s", p->tau);
+            json_num_if(j, "value", p->dev, ok);
+            json_key_uint(j, "n_terms", p->n_terms);
+            json_num_if(j, "ci_lo", p->ci_lo, ok);
+            json_num_if(j, "ci_hi", p->ci_hi, ok);
             if (ok && isfinite(p->edf)) {
-                fprintf(f, ", \"alpha\": %d, \"edf\": ", p->alpha);
-                json_num(f, p->edf, 1);
+                json_key(j, "alpha");
+                json_int(j, p->alpha);
+                json_key_number(j, "edf", p->edf);
             } else {
-                fputs(", \"alpha\": null, \"edf\": null", f);
+                json_key(j, "alpha");
+                json_null(j);
+                json_key(j, "edf");
+                json_null(j);
             }
             if (p->status == ENG_OVERFLOW) {
-                fputs(", \"error\": \"overflow\"", f);
+                json_key_string(j, "error", "overflow");
             }
-            fputc('}', f);
+            json_end(j);
         }
-        fputs(r->n_rows[s] ? "\n    ]" : "]", f);
+        json_end(j);
     }
-    fputs(r->n_stats ? "\n  }" : "}", f);
-    report_json_input(f, d);
-    report_stats_json(f, d);
+    json_end(j);
+    report_json_input(j, d);
+    report_stats_json(j, d);
     if (extra != NULL) {
-        extra(f, ctx);
+        extra(j, ctx);
     }
-    fputs("\n}\n", f);
+    json_end(j);
+    fputc('\n', f);
 }

@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "analyze/analysis.h"
+#include "base/json.h"
 
 /** The CSV header, exactly as the contract fixes it. */
 #define REPORT_CSV_HEADER "statistic,m,tau_s,value,n_terms,ci_lo,ci_hi"
@@ -18,12 +19,9 @@ void report_csv(FILE *f, const an_result_t *r);
 /** \brief JSON: the contract's object (numbers with %.17g, strings escaped). */
 void report_json(FILE *f, const an_opts_t *o, const an_data_t *d, const an_result_t *r);
 
-/** \brief report_json, with extra(f, ctx) writing more members (",\n  \"key\": ...") before
- *         the object closes. */
+/** \brief report_json, with extra(j, ctx) writing more members of the top-level object (keys
+ *         and values through j) before it closes. */
 void report_json_with(FILE *f, const an_opts_t *o, const an_data_t *d, const an_result_t *r,
-                      void (*extra)(FILE *f, const void *ctx), const void *ctx);
-
-/** \brief Writes s as a JSON string literal (with the quotes). */
-void report_json_string(FILE *f, const char *s);
+                      void (*extra)(json_t *j, const void *ctx), const void *ctx);
 
 #endif

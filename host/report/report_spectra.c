@@ -11,15 +11,6 @@ static const char *const term_name[PSD_NTERMS] = {"quantization Q", "angle rando
                                                   "bias instability B", "rate random walk K",
                                                   "rate ramp R"};
 
-static void num(FILE *f, double v)
-{
-    if (isfinite(v)) {
-        fprintf(f, "%.17g", v);
-    } else {
-        fputs("null", f);
-    }
-}
-
 void report_psd_table(FILE *f, const psd_result_t *p)
 {
     fprintf(f, "\nPSD (Welch: Hann window, nfft %zu, 50 %% overlap, %llu windows; one-sided, "
@@ -63,95 +54,118 @@ void report_acf_table(FILE *f, const acf_result_t *a)
     fputc('\n', f);
 }
 
-static void psd_json(FILE *f, const psd_result_t *p)
+static void psd_json(json_t *j, const psd_result_t *p)
 {
-    fprintf(f, "{\"method\": \"welch\", \"window\": \"hann\", \"overlap\": 0.5, \"nfft\": %zu, "
-               "\"n_windows\": %llu, \"df_hz\": ",
-            p->nfft, (unsigned long long)p->n_windows);
-    num(f, p->fs / (double)p->nfft);
-    fputs(", \"unit\": \"unit^2/Hz\", \"sided\": \"one\", \"bins_per_decade\": 10,\n    "
-          "\"frequencies\": [",
-          f);
+    json_object(j, JSON_INLINE);
+    json_key_string(j, "method", "welch");
+    json_key_string(j, "window", "hann");
+    json_key_number(j, "overlap", 0.5);
+    json_key_uint(j, "nfft", p->nfft);
+    json_key_uint(j, "n_windows", p->n_windows);
+    json_key_number(j, "df_hz", p->fs / (double)p->nfft);
+    json_key_string(j, "unit", "unit^2/Hz");
+    json_key_string(j, "sided", "one");
+    json_key_uint(j, "bins_per_decade", 10);
+    json_break(j);
+    json_key(j, "frequencies");
+    json_array(j, JSON_INLINE);
     for (size_t i = 0; i < p->n_bins; i++) {
-        fputs(i ? ", " : "", f);
-        num(f, p->bin_f[i]);
+        json_number(j, p->bin_f[i]);
     }
-    fputs("],\n    \"values\": [", f);
+    json_end(j);
+    json_break(j);
+    json_key(j, "values");
+    json_array(j, JSON_INLINE);
     for (size_t i = 0; i < p->n_bins; i++) {
-        fputs(i ? ", " : "", f);
-        num(f, p->bin_v[i]);
+        json_number(j, p->bin_v[i]);
     }
-    fputs("],\n    \"fit_band_hz\": [", f);
-    num(f, p->terms.f_lo);
-    fputs(", ", f);
-    num(f, p->terms.f_hi);
-    fputs("],\n    \"terms\": {", f);
-    for (int j = 0; j < PSD_NTERMS; j++) {
-        fprintf(f, "%s\"%s\": ", j ? ", " : "", term_key[j]);
-        if (p->terms.observed[j]) {
-            fputs("{\"value\": ", f);
-            num(f, p->terms.value[j]);
-            fprintf(f, ", \"unit\": \"%s\"}", term_unit[j]);
+    json_end(j);
+    json_break(j);
+    json_key(j, "fit_band_hz");
+    json_array(j, JSON_INLINE);
+    json_number(j, p->terms.f_lo);
+    json_number(j, p->terms.f_hi);
+    json_end(j);
+    json_break(j);
+    json_key(j, "terms");
+    json_object(j, JSON_INLINE);
+    for (int k = 0; k < PSD_NTERMS; k++) {
+        json_key(j, term_key[k]);
+        if (p->terms.observed[k]) {
+            json_object(j, JSON_INLINE);
+            json_key_number(j, "value", p->terms.value[k]);
+            json_key_string(j, "unit", term_unit[k]);
+            json_end(j);
         } else {
-            fputs("null", f);
+            json_null(j);
         }
     }
-    fputs("}}", f);
+    json_end(j);
+    json_end(j);
 }
 
-static void gm_json(FILE *f, const acf_gm_t *g)
+static void gm_json(json_t *j, const acf_gm_t *g)
 {
-    fputs("{\"sigma\": ", f);
-    num(f, g->sigma);
-    fputs(", \"tc_s\": ", f);
-    num(f, g->tc);
-    fputc('}', f);
+    json_object(j, JSON_INLINE);
+    json_key_number(j, "sigma", g->sigma);
+    json_key_number(j, "tc_s", g->tc);
+    json_end(j);
 }
 
-static void acf_json(FILE *f, const acf_result_t *a)
+static void acf_json(json_t *j, const acf_result_t *a)
 {
-    fprintf(f, "{\"n_lags\": %zu, \"nfft\": %zu, \"estimator\": \"biased\", \"mean\": ",
-            a->n_lags, a->nfft);
-    num(f, a->mean);
-    fputs(", \"unit\": \"unit^2\",\n    \"lags_s\": [0", f);
+    json_object(j, JSON_INLINE);
+    json_key_uint(j, "n_lags", a->n_lags);
+    json_key_uint(j, "nfft", a->nfft);
+    json_key_string(j, "estimator", "biased");
+    json_key_number(j, "mean", a->mean);
+    json_key_string(j, "unit", "unit^2");
+    json_break(j);
+    json_key(j, "lags_s"); /* lag 0, then the lags the fits used */
+    json_array(j, JSON_INLINE);
+    json_number(j, 0.0);
     for (size_t i = 0; i < a->n_fit; i++) {
-        fputs(", ", f);
-        num(f, (double)a->fit_k[i] * a->tau0);
+        json_number(j, (double)a->fit_k[i] * a->tau0);
     }
-    fputs("],\n    \"values\": [", f);
-    num(f, a->r[0]);
+    json_end(j);
+    json_break(j);
+    json_key(j, "values");
+    json_array(j, JSON_INLINE);
+    json_number(j, a->r[0]);
     for (size_t i = 0; i < a->n_fit; i++) {
-        fputs(", ", f);
-        num(f, a->r[a->fit_k[i]]);
+        json_number(j, a->r[a->fit_k[i]]);
     }
-    fputs("],\n    \"gauss_markov\": ", f);
-    gm_json(f, &a->gm);
-    fprintf(f, ",\n    \"gauss_markov_at_limit\": %s,\n    \"gauss_markov_3\": [",
-            a->gm_at_limit ? "true" : "false");
-    int first = 1;
+    json_end(j);
+    json_break(j);
+    json_key(j, "gauss_markov");
+    gm_json(j, &a->gm);
+    json_break(j);
+    json_key_bool(j, "gauss_markov_at_limit", a->gm_at_limit);
+    json_break(j);
+    json_key(j, "gauss_markov_3");
+    json_array(j, JSON_INLINE);
     for (int i = 0; i < 3; i++) {
         if (a->gm3[i].sigma > 0.0) {
-            fputs(first ? "" : ", ", f);
-            gm_json(f, &a->gm3[i]);
-            first = 0;
+            gm_json(j, &a->gm3[i]);
         }
     }
-    fputs("]}", f);
+    json_end(j);
+    json_end(j);
 }
 
-void report_spectra_json(FILE *f, const void *ctx)
+void report_spectra_json(json_t *j, const void *ctx)
 {
     const report_spectra_t *s = ctx;
-    fputs(",\n  \"psd\": ", f);
+    json_key(j, "psd");
     if (s != NULL && s->psd != NULL) {
-        psd_json(f, s->psd);
+        psd_json(j, s->psd);
     } else {
-        fputs("null", f);
+        json_null(j);
     }
-    fputs(",\n  \"autocorrelation\": ", f);
+    json_key(j, "autocorrelation");
     if (s != NULL && s->acf != NULL) {
-        acf_json(f, s->acf);
+        acf_json(j, s->acf);
     } else {
-        fputs("null", f);
+        json_null(j);
     }
 }

@@ -4,6 +4,7 @@
 
 #include <stdio.h>
 
+#include "base/json.h"
 #include "stats/acf.h"
 #include "stats/psd.h"
 
@@ -19,7 +20,8 @@ void report_psd_table(FILE *f, const psd_result_t *p);
 /** \brief Table section: the Gauss-Markov fits and a short list of R(k). */
 void report_acf_table(FILE *f, const acf_result_t *a);
 
-/** \brief JSON members ",\n  \"psd\": ...,\n  \"autocorrelation\": ..." (ctx: report_spectra_t). */
-void report_spectra_json(FILE *f, const void *ctx);
+/** \brief The JSON members "psd" and "autocorrelation" (ctx: report_spectra_t), written through
+ *         j into the object it has open (report_json_with's extra). */
+void report_spectra_json(json_t *j, const void *ctx);
 
 #endif

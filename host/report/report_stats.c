@@ -5,7 +5,6 @@
 #include <string.h>
 
 #include "base/units.h"
-#include "report/report.h"
 
 static const char *const term_title[TG8A_NOISE_TERMS] = {
     "quantization Q", "angle random walk N", "bias instability B", "rate random walk K",
@@ -14,155 +13,132 @@ static const char *const term_title[TG8A_NOISE_TERMS] = {
 
 /* ---- JSON ----------------------------------------------------------------------------------- */
 
-static void jnum(FILE *f, double v)
+static void json_terms(json_t *j, const an_data_t *d, const tg8a_noise_result_t *r, int ok)
 {
-    if (isfinite(v)) {
-        fprintf(f, "%.17g", v);
-    } else {
-        fputs("null", f);
-    }
-}
-
-static void json_terms(FILE *f, const an_data_t *d, const tg8a_noise_result_t *r, int ok)
-{
-    fputc('{', f);
+    json_object(j, JSON_INLINE);
     for (int t = 0; t < TG8A_NOISE_TERMS; t++) {
-        fprintf(f, "%s\"%s\": ", t ? ", " : "", an_noise_key[t]);
+        json_key(j, an_noise_key[t]);
         const tg8a_noise_est_t *e = &r->term[t];
         if (!ok || !e->observed) {
-            fputs("null", f);
+            json_null(j);
             continue;
         }
         double lo, hi;
         char u[64];
         an_term_interval(e, &lo, &hi);
         units_term(d->unit, (tg8a_noise_term_t)t, u, sizeof u);
-        fputs("{\"value\": ", f);
-        jnum(f, e->value);
-        fputs(", \"lo\": ", f);
-        jnum(f, lo);
-        fputs(", \"hi\": ", f);
-        jnum(f, hi);
-        fputs(", \"unit\": ", f);
-        report_json_string(f, u);
-        fputc('}', f);
+        json_object(j, JSON_INLINE);
+        json_key_number(j, "value", e->value);
+        json_key_number(j, "lo", lo);
+        json_key_number(j, "hi", hi);
+        json_key_string(j, "unit", u);
+        json_end(j);
     }
-    fputc('}', f);
+    json_end(j);
 }
 
-static void json_stat(FILE *f, const tg8a_rs_stat_t *s, int with_n)
+static void json_stat(json_t *j, const tg8a_rs_stat_t *s, int with_n)
 {
-    fputs("\"mean\": ", f);
-    jnum(f, s->mean);
-    fputs(", \"std\": ", f);
-    jnum(f, s->std);
-    fputs(", \"min\": ", f);
-    jnum(f, s->min);
-    fputs(", \"max\": ", f);
-    jnum(f, s->max);
+    json_key_number(j, "mean", s->mean);
+    json_key_number(j, "std", s->std);
+    json_key_number(j, "min", s->min);
+    json_key_number(j, "max", s->max);
     if (with_n) {
-        fprintf(f, ", \"n\": %llu", (unsigned long long)s->n);
+        json_key_uint(j, "n", s->n);
     }
 }
 
-void report_stats_json(FILE *f, const an_data_t *d)
+void report_stats_json(json_t *j, const an_data_t *d)
 {
     tg8a_rs_result_t rs;
     tg8a_status_t st = tg8a_rs_get(&d->rs, &rs);
-    fputs(",\n  \"bias\": ", f);
+    json_key(j, "bias");
     if (st == TG8A_E_NODATA || st == TG8A_E_NULL || st == TG8A_E_STATE) {
-        fputs("null", f);
+        json_null(j);
     } else {
-        fputc('{', f);
-        json_stat(f, &rs.rate, 1);
-        fputs(", \"unit\": ", f);
-        report_json_string(f, d->unit);
+        json_object(j, JSON_INLINE);
+        json_stat(j, &rs.rate, 1);
+        json_key_string(j, "unit", d->unit);
         if (rs.rate.status == TG8A_E_OVERFLOW) {
-            fputs(", \"error\": \"overflow\"", f);
+            json_key_string(j, "error", "overflow");
         }
-        fputc('}', f);
+        json_end(j);
     }
-    fputs(",\n  \"temperature\": ", f);
+    json_key(j, "temperature");
     if (!d->have_temp || st == TG8A_E_NODATA || rs.temp.n == 0) {
-        fputs("null", f);
+        json_null(j);
     } else {
         int fit = rs.fit_status == TG8A_OK || rs.fit_status == TG8A_E_OVERFLOW;
-        fputc('{', f);
-        json_stat(f, &rs.temp, 0);
-        fputs(", \"slope\": ", f);
-        jnum(f, fit ? rs.slope : (double)NAN);
-        fputs(", \"intercept\": ", f);
-        jnum(f, fit ? rs.intercept : (double)NAN);
-        fputs(", \"r2\": ", f);
-        jnum(f, fit ? rs.r2 : (double)NAN);
-        fputs(", \"slope_stderr\": ", f);
-        jnum(f, fit ? rs.slope_se : (double)NAN);
-        fprintf(f, ", \"n\": %llu, \"n_pairs\": %llu", (unsigned long long)rs.temp.n,
-                (unsigned long long)rs.n_pairs);
+        json_object(j, JSON_INLINE);
+        json_stat(j, &rs.temp, 0);
+        json_key_number(j, "slope", fit ? rs.slope : (double)NAN);
+        json_key_number(j, "intercept", fit ? rs.intercept : (double)NAN);
+        json_key_number(j, "r2", fit ? rs.r2 : (double)NAN);
+        json_key_number(j, "slope_stderr", fit ? rs.slope_se : (double)NAN);
+        json_key_uint(j, "n", rs.temp.n);
+        json_key_uint(j, "n_pairs", rs.n_pairs);
         char u[48];
         snprintf(u, sizeof u, "%s/degC", d->unit);
-        fputs(", \"slope_unit\": ", f);
-        report_json_string(f, u);
-        fputs(", \"resolution\": ", f);
-        jnum(f, d->temp_resolution);
+        json_key_string(j, "slope_unit", u);
+        json_key_number(j, "resolution", d->temp_resolution);
         if (rs.temp.status == TG8A_E_OVERFLOW || rs.fit_status == TG8A_E_OVERFLOW) {
-            fputs(", \"error\": \"overflow\"", f);
+            json_key_string(j, "error", "overflow");
         }
         tg8a_rs_bins_t b;
         (void)tg8a_rs_get_bins(&d->rs, &b);
-        fputs(", \"bins\": [", f);
+        json_key(j, "bins");
+        json_array(j, JSON_INLINE);
         for (int i = 0; i < TG8A_RS_TEMP_BINS; i++) {
             const tg8a_rs_bin_result_t *x = &b.bin[i];
-            fprintf(f, "%s{\"lo\": ", i ? ", " : "");
-            jnum(f, x->lo);
-            fputs(", \"hi\": ", f);
-            jnum(f, x->hi);
-            fprintf(f, ", \"n\": %llu, \"mean\": ", (unsigned long long)x->n);
-            jnum(f, x->n > 0 ? x->mean : (double)NAN);
-            fputs(", \"std\": ", f);
-            jnum(f, x->std);
-            fputc('}', f);
+            json_object(j, JSON_INLINE);
+            json_key_number(j, "lo", x->lo);
+            json_key_number(j, "hi", x->hi);
+            json_key_uint(j, "n", x->n);
+            json_key_number(j, "mean", x->n > 0 ? x->mean : (double)NAN);
+            json_key_number(j, "std", x->std);
+            json_end(j);
         }
-        fprintf(f, "], \"n_below_bins\": %llu, \"n_above_bins\": %llu}",
-                (unsigned long long)b.n_under, (unsigned long long)b.n_over);
+        json_end(j);
+        json_key_uint(j, "n_below_bins", b.n_under);
+        json_key_uint(j, "n_above_bins", b.n_over);
+        json_end(j);
     }
     const an_noise_t *z = &d->noise;
     int ok = z->computed && z->status == TG8A_OK;
-    fputs(",\n  \"noise\": ", f);
-    json_terms(f, d, &z->fit, ok);
-    fputs(",\n  \"noise_readoff\": ", f);
-    json_terms(f, d, &z->readoff, ok);
-    fputs(",\n  \"noise_bounds\": {", f);
+    json_key(j, "noise");
+    json_terms(j, d, &z->fit, ok);
+    json_key(j, "noise_readoff");
+    json_terms(j, d, &z->readoff, ok);
+    json_key(j, "noise_bounds");
+    json_object(j, JSON_INLINE);
     for (int t = 0; t < TG8A_NOISE_TERMS; t++) {
-        fprintf(f, "%s\"%s\": ", t ? ", " : "", an_noise_key[t]);
+        json_key(j, an_noise_key[t]);
         double b = ok ? z->fit.term[t].bound : (double)INFINITY;
         if (!isfinite(b)) {
-            fputs("null", f);
+            json_null(j);
             continue;
         }
         char u[64];
         units_term(d->unit, (tg8a_noise_term_t)t, u, sizeof u);
-        fputs("{\"value\": ", f);
-        jnum(f, b);
-        fputs(", \"unit\": ", f);
-        report_json_string(f, u);
-        fputc('}', f);
+        json_object(j, JSON_INLINE);
+        json_key_number(j, "value", b);
+        json_key_string(j, "unit", u);
+        json_end(j);
     }
-    fputs("}", f);
-    fputs(",\n  \"noise_fit\": ", f);
+    json_end(j);
+    json_key(j, "noise_fit");
     if (!ok) {
-        fputs("null", f);
+        json_null(j);
     } else {
-        fputs("{\"curve\": \"oadev octave points of the library cascade (P-phase)\", ", f);
-        fprintf(f, "\"points\": %zu, \"tau_min\": ", z->n_points);
-        jnum(f, z->pts[0].tau);
-        fputs(", \"tau_max\": ", f);
-        jnum(f, z->pts[z->n_points - 1].tau);
-        fputs(", \"chi2_dof\": ", f);
-        jnum(f, z->fit.chi2_dof);
-        fprintf(f, ", \"dof\": %u, \"interval_k\": ", (unsigned)z->fit.dof);
-        jnum(f, AN_NOISE_K);
-        fputc('}', f);
+        json_object(j, JSON_INLINE);
+        json_key_string(j, "curve", "oadev octave points of the library cascade (P-phase)");
+        json_key_uint(j, "points", z->n_points);
+        json_key_number(j, "tau_min", z->pts[0].tau);
+        json_key_number(j, "tau_max", z->pts[z->n_points - 1].tau);
+        json_key_number(j, "chi2_dof", z->fit.chi2_dof);
+        json_key_uint(j, "dof", z->fit.dof);
+        json_key_number(j, "interval_k", AN_NOISE_K);
+        json_end(j);
     }
 }
 

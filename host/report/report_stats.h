@@ -7,12 +7,13 @@
 #include <stdio.h>
 
 #include "analyze/anstats.h"
+#include "base/json.h"
 
 /**
  * \brief JSON members "bias", "temperature", "noise", "noise_readoff", "noise_bounds" and
- *        "noise_fit", each preceded by ",\n  " (the caller has written the members before).
+ *        "noise_fit", written through j into the object it has open.
  */
-void report_stats_json(FILE *f, const an_data_t *d);
+void report_stats_json(json_t *j, const an_data_t *d);
 
 /** \brief Table lines for the bias and the temperature (and the bias-vs-temperature bins). */
 void report_stats_table(FILE *f, const an_data_t *d);
