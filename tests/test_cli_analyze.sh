@@ -370,6 +370,49 @@ printf '\001\000\002\000\003\000\005\000\007' >"$work/odd.bin"
 check "binary: trailing bytes are ignored with a warning (exit 0, data kept)" sh -c "
     grep -q 'warning: .*odd.bin: 1 trailing byte ignored' '$work/odd.err' && grep -q '^oadev,1,1,' '$work/odd.csv'"
 
+# Denormal input: values n_i 2^-1074 with integers n_i near 2^29. Every double is a whole
+# multiple of 2^-1074, so the automatic resolution stops there (it used to become 0, with no
+# --resolution able to help) and the counts are n_i - n_0 exactly: each deviation is the integer
+# record's times 2^-1074, to within one unit of 2^-1074 (the denormal result has no finer digit;
+# near 2^-1048 that is 26 significant bits). adev and hdev are not compared: they come from the
+# library's double read-out, whose variance underflows (see the library's range status).
+"$PY" - "$work/den_int.txt" "$work/den.txt" <<'PYEOF'
+import random, sys
+random.seed(3)
+n = [int(2**29 + random.gauss(0, 2**26)) for _ in range(3000)]
+open(sys.argv[1], "w").write("".join("%d\n" % x for x in n))
+open(sys.argv[2], "w").write("".join("%r\n" % (x * 2.0**-1074) for x in n))
+PYEOF
+cat >"$work/den_cmp.py" <<'PYEOF'
+import csv, sys
+def rows(p):
+    return {(r["statistic"], r["m"]): r for r in csv.DictReader(open(p))}
+a, b = rows(sys.argv[1]), rows(sys.argv[2])
+assert a.keys() == b.keys() and len(a) > 20, (len(a), len(b))
+# tolerance in units of 2^-1074: the deviation's own rounding (1); an interval end is the
+# rounded deviation times a factor, so it carries that factor times the deviation's rounding too
+for k in a:
+    dev = float(b[k]["value"])
+    for f in ("value", "ci_lo", "ci_hi"):
+        x, y = float(a[k][f]) * 2.0**537 * 2.0**537, float(b[k][f])  # 2^1074 overflows
+        tol = 1 + 1e-12 * y if f == "value" else 1 + y / dev
+        assert abs(x - y) <= tol, (k, f, x, y)
+    assert a[k]["n_terms"] == b[k]["n_terms"]
+PYEOF
+DEN_STATS=oadev,mdev,tdev,ohdev,totdev
+"$T" analyze "$work/den_int.txt" --rate 1 --stat $DEN_STATS --csv >"$work/den_int.csv" 2>/dev/null
+"$T" analyze "$work/den.txt" --rate 1 --stat $DEN_STATS --csv >"$work/den.csv" 2>"$work/den.err"
+check "denormal input: the automatic resolution quantizes it exactly (deviations = integer record x 2^-1074)" \
+    "$PY" "$work/den_cmp.py" "$work/den.csv" "$work/den_int.csv"
+"$T" analyze "$work/den.txt" --rate 1 --json >"$work/den.json" 2>/dev/null
+check "denormal input: resolution 2^-1074, automatic" sh -c "
+    grep -q '\"resolution\": 4.9406564584124654e-324,' '$work/den.json' &&
+    grep -q '\"resolution_mode\": \"automatic\"' '$work/den.json'"
+"$T" analyze "$work/den.txt" --rate 1 --stat $DEN_STATS --resolution 4.9406564584124654e-324 \
+    --csv >"$work/den_r.csv" 2>"$work/den_r.err"
+check "denormal input: a denormal --resolution works (same exact counts)" \
+    "$PY" "$work/den_cmp.py" "$work/den_r.csv" "$work/den_int.csv"
+
 # ---- errors: exit status 2 and a message naming the problem -------------------------------------
 # fails_with NAME PATTERN ARGS...: exit 2, nothing on stdout, stderr matches PATTERN
 fails_with() {
@@ -392,6 +435,7 @@ else
     UNPRIV=(none)
 fi
 printf '1\n2\nabc\n4\n' >"$work/bad.txt"
+awk 'BEGIN { for (i = 0; i < 100; i++) printf "%.17g\n", (i % 7) * 1e300 }' >"$work/huge.txt"
 fails_with "missing file" "tg8a analyze: $work/nope.txt: No such file or directory" "$work/nope.txt" --rate 1
 fails_with "unreadable file (read error)" "tg8a analyze: /proc/self/mem: read failed" /proc/self/mem --rate 1
 if [ "${UNPRIV[0]:-}" != none ]; then
@@ -423,6 +467,15 @@ fails_with "unknown format" "unknown format 'f16le'" "$work/nbs9.txt" --format f
 fails_with "bad --quantity" "--quantity must be rate or angle" "$work/nbs9.txt" --quantity phase --rate 1
 fails_with "bad --scale" "--scale must be a positive number" "$work/nbs9.txt" --scale 0 --rate 1
 fails_with "bad --resolution" "--resolution must be a positive number" "$work/nbs9.txt" --resolution -1 --rate 1
+fails_with "denormal input whose step is below the smallest double after --scale" \
+    "the values are too small for a resolution: the step 2^-1074 times the scale 0.5" "$work/den.txt" --rate 1 --scale 0.5
+fails_with "--scale 1e300: a variance overflows double (engine statistic)" \
+    "oadev at m = 1 is beyond the range of a double .*--scale 1e+300 makes the values too large" \
+    "$work/nbs14.txt" --rate 1 --scale 1e300
+fails_with "--scale 1e300 with --json: no output with inf or null in it" \
+    "beyond the range of a double .*--scale 1e+300" "$work/nbs14.txt" --rate 1 --scale 1e300 --stat adev,hdev --json
+fails_with "values near 1e300 without --scale: the input is named" \
+    "beyond the range of a double .*the input's values make" "$work/huge.txt" --rate 1
 fails_with "--csv with --json" "--csv and --json exclude each other" "$work/nbs9.txt" --rate 1 --csv --json
 fails_with "--ci 1" "--ci must be a confidence level between 0 and 1, not '1'" "$work/nbs9.txt" --rate 1 --ci 1
 fails_with "--ci 0" "--ci must be a confidence level between 0 and 1" "$work/nbs9.txt" --rate 1 --ci 0

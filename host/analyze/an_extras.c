@@ -3,7 +3,7 @@
 
 #include <string.h>
 
-int extras_compute(an_extras_t *x, an_data_t *d, char *msg, size_t msglen)
+int an_extras_compute(an_extras_t *x, an_data_t *d, char *msg, size_t msglen)
 {
     if (x->psd || x->plot_psd != NULL) {
         size_t nfft = x->psd_nfft ? x->psd_nfft : psd_default_nfft(&d->eng);
@@ -22,7 +22,7 @@ int extras_compute(an_extras_t *x, an_data_t *d, char *msg, size_t msglen)
     return 0;
 }
 
-void extras_free(an_extras_t *x)
+void an_extras_free(an_extras_t *x)
 {
     if (x->have_psd) {
         psd_free(&x->psd_res);

@@ -21,9 +21,9 @@ typedef struct {
 } an_extras_t;
 
 /** \brief Computes the PSD and autocorrelation asked for; 0, or -1 with a message. */
-int extras_compute(an_extras_t *x, an_data_t *d, char *msg, size_t msglen);
+int an_extras_compute(an_extras_t *x, an_data_t *d, char *msg, size_t msglen);
 
-/** \brief Frees what extras_compute allocated. */
-void extras_free(an_extras_t *x);
+/** \brief Frees what an_extras_compute allocated. */
+void an_extras_free(an_extras_t *x);
 
 #endif

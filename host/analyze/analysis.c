@@ -2,6 +2,7 @@
 #include "analyze/analysis.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -315,11 +316,16 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
     /* ---- the count model ---- */
     int exact = 0, k = 0;
     double inv = 1.0; /* counts per input unit (before --scale), for --resolution */
+    double div = 0.0; /* input units per count instead, when inv is beyond double (a denormal
+                       * --resolution): counts = (v - ref) / div */
     if (o->resolution > 0.0) {
         d->res_mode = AN_RES_GIVEN;
         d->resolution = o->resolution;
         inv = scale / o->resolution;
-        if (!(inv > 0.0) || !isfinite(inv)) {
+        if (isinf(inv)) {
+            div = o->resolution / scale;
+        }
+        if (!(inv > 0.0) || (isinf(inv) && !(div > 0.0))) {
             snprintf(msg, msglen, "--resolution %g is out of range for --scale %g",
                      o->resolution, scale);
             goto out;
@@ -335,12 +341,24 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
             span = fabs(ref); /* a constant record: any step gives counts of 0 */
         }
         k = pow2_exponent(span);
+        /* denormal values: every double is a whole multiple of the smallest denormal 2^-1074,
+         * so no finer step is ever needed and that one quantizes the record exactly */
+        if (k < DBL_MIN_EXP - DBL_MANT_DIG) {
+            k = DBL_MIN_EXP - DBL_MANT_DIG;
+        }
         d->resolution = ldexp(1.0, k) * scale;
     }
     d->rate_scale = angle ? d->resolution / tau0 : d->resolution;
     d->offset = (!angle && !exact) ? ref * scale : 0.0;
     if (!(d->rate_scale > 0.0) || !isfinite(d->rate_scale)) {
-        snprintf(msg, msglen, "the resolution %g is out of range", d->resolution);
+        if (d->res_mode == AN_RES_AUTO && !(d->rate_scale > 0.0)) {
+            snprintf(msg, msglen,
+                     "the values are too small for a resolution: the step 2^%d times the scale "
+                     "%g is below the smallest double; give a larger --scale",
+                     k, scale);
+        } else {
+            snprintf(msg, msglen, "the resolution %g is out of range", d->resolution);
+        }
         goto out;
     }
 
@@ -425,7 +443,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                 if (exact) {
                     c = (int32_t)v;
                 } else {
-                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k) : (v - ref) * inv;
+                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k)
+                               : div > 0.0             ? (v - ref) / div
+                                                       : (v - ref) * inv;
                     if (tg8a_quantize_f64(t, 1.0, &c) != TG8A_OK) {
                         snprintf(msg, msglen,
                                  "valid sample %llu (%.17g) is more than 2^31 counts of "
@@ -440,7 +460,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                 if (exact) {
                     q = (int64_t)v;
                 } else {
-                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k) : (v - ref) * inv;
+                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k)
+                               : div > 0.0             ? (v - ref) / div
+                                                       : (v - ref) * inv;
                     if (round_i64(t, &q) != 0) {
                         snprintf(msg, msglen,
                                  "angle value %llu (%.17g) is beyond 2^62 counts of resolution "

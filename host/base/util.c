@@ -41,7 +41,10 @@ int util_parse_double(const char *s, double *out)
     char *end = NULL;
     errno = 0;
     double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) {
+    /* ERANGE with a non-zero finite result is gradual underflow: the value is the nearest
+     * denormal, still a number (a denormal --resolution is how a denormal record is quantized);
+     * an overflow or an underflow to zero is not the number written */
+    if (end == s || *end != '\0' || !isfinite(v) || (errno == ERANGE && v == 0.0)) {
         return -1;
     }
     *out = v;

@@ -11,12 +11,13 @@
 #include "analyze/analysis.h"
 #include "analyze/anstats.h"
 #include "base/units.h"
-#include "stats/ci.h"
+#include "base/util.h"
 #include "cli/commands.h"
 #include "cli/term_progress.h"
 #include "report/kalibr.h"
-#include "report/report_extras.h"
 #include "report/report.h"
+#include "report/report_extras.h"
+#include "stats/ci.h"
 
 static const char usage_text[] =
     "usage: tg8a analyze [FILE|-] [--rate HZ] [--format auto|text|log|lmp|lmp-cal|i16le|i32le|\n"
@@ -177,24 +178,12 @@ static int fail(const char *fmt, const char *a, const char *b)
     return CLI_EXIT_ERROR;
 }
 
-static int parse_double(const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) {
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
 /* A rate: a positive number, or A/B (tau0 = B/A, exactly as the user wrote it). */
 static int parse_rate(const char *s, double *rate, double *tau0)
 {
     const char *slash = strchr(s, '/');
     if (slash == NULL) {
-        if (parse_double(s, rate) != 0 || !(*rate > 0.0)) {
+        if (util_parse_double(s, rate) != 0 || !(*rate > 0.0)) {
             return -1;
         }
         *tau0 = 1.0 / *rate;
@@ -208,7 +197,7 @@ static int parse_rate(const char *s, double *rate, double *tau0)
     memcpy(num, s, n);
     num[n] = '\0';
     double a, b;
-    if (parse_double(num, &a) != 0 || parse_double(slash + 1, &b) != 0 || !(a > 0.0) ||
+    if (util_parse_double(num, &a) != 0 || util_parse_double(slash + 1, &b) != 0 || !(a > 0.0) ||
         !(b > 0.0)) {
         return -1;
     }
@@ -259,7 +248,21 @@ static int parse_stats(const char *s, eng_stat_t *out, size_t *n)
     return 0;
 }
 
-int cmd_analyze(int argc, char **argv)
+/* The command line of analyze, parsed. */
+typedef struct {
+    an_opts_t o;             /* input and analysis options */
+    eng_stat_t stats[ENG_NSTATS];
+    size_t n_stats;
+    const char *grid_arg;    /* --m */
+    double conf;             /* --ci */
+    an_extras_t ex;          /* --psd, --acf, plots: the options part */
+    const char *kalibr;      /* NULL: none */
+    int csv, json;
+} analyze_args_t;
+
+/* Fills *a from the command line: CLI_RUN, or the exit status when the command ends here (0
+ * after --help, CLI_EXIT_ERROR for a bad option or a bad combination). */
+static int analyze_parse(int argc, char **argv, analyze_args_t *a)
 {
     static const struct option longopts[] = {
         {"rate", required_argument, NULL, OPT_RATE},
@@ -293,26 +296,23 @@ int cmd_analyze(int argc, char **argv)
         {"plot-acf", required_argument, NULL, OPT_PLOT_ACF},
         {"help", no_argument, NULL, OPT_HELP},
         {NULL, 0, NULL, 0}};
-    an_opts_t o;
-    memset(&o, 0, sizeof o);
-    o.src.format = SRC_AUTO;
-    o.src.column = 0;
-    o.src.temp_column = -1;
-    o.src.channels = 1;
-    o.src.channel = 0;
-    o.src.temp_channel = -1;
-    o.scale = 0.0; /* the input's own scale, else 1 */
-    o.quantity = AN_RATE;
+    memset(a, 0, sizeof *a);
+    an_opts_t *op = &a->o;
+    op->src.format = SRC_AUTO;
+    op->src.column = 0;
+    op->src.temp_column = -1;
+    op->src.channels = 1;
+    op->src.channel = 0;
+    op->src.temp_channel = -1;
+    op->scale = 0.0; /* the input's own scale, else 1 */
+    op->quantity = AN_RATE;
     int have_column = 0, have_channels = 0, have_channel = 0;
     int have_axis = 0, have_temp = 0;
-    const char *kalibr = NULL;
-    int csv = 0, json = 0;
-    eng_stat_t stats[ENG_NSTATS] = {ENG_OADEV};
-    size_t n_stats = 1;
-    const char *grid_arg = "octave";
-    double conf = CI_ONE_SIGMA;
-    an_extras_t ex;
-    memset(&ex, 0, sizeof ex);
+    a->stats[0] = ENG_OADEV;
+    a->n_stats = 1;
+    a->grid_arg = "octave";
+    a->conf = CI_ONE_SIGMA;
+    an_extras_t *exo = &a->ex;
     long num;
 
     opterr = 0;
@@ -326,13 +326,13 @@ int cmd_analyze(int argc, char **argv)
         const char *arg = optarg;
         switch (c) {
         case OPT_RATE:
-            if (parse_rate(arg, &o.rate_hz, &o.tau0) != 0) {
+            if (parse_rate(arg, &op->rate_hz, &op->tau0) != 0) {
                 return fail("--rate must be a positive number of Hz (or A/B), not '%s'%s", arg,
                             "");
             }
             break;
         case OPT_FORMAT:
-            if (src_format_parse(arg, &o.src.format) != 0) {
+            if (src_format_parse(arg, &op->src.format) != 0) {
                 return fail("--format: unknown format '%s' (%s)", arg,
                             "auto, text, log, lmp, lmp-cal, i16le, i32le, f32le, f64le");
             }
@@ -341,7 +341,7 @@ int cmd_analyze(int argc, char **argv)
             if (strlen(arg) != 1 || strchr("xyz", arg[0]) == NULL) {
                 return fail("--axis must be x, y or z, not '%s'%s", arg, "");
             }
-            o.src.axis = (uint8_t)(arg[0] - 'x' + 1);
+            op->src.axis = (uint8_t)(arg[0] - 'x' + 1);
             have_axis = 1;
             break;
         case OPT_TEMP: {
@@ -349,23 +349,23 @@ int cmd_analyze(int argc, char **argv)
             if (parse_index(arg, &t) != 0 || t > 3) {
                 return fail("--temp must be a temperature channel 0..3, not '%s'%s", arg, "");
             }
-            o.src.temp_index = (uint8_t)t;
+            op->src.temp_index = (uint8_t)t;
             have_temp = 1;
             break;
         }
         case OPT_TEMP_COLUMN:
-            if (parse_index(arg, &o.src.temp_column) != 0) {
+            if (parse_index(arg, &op->src.temp_column) != 0) {
                 return fail("--temp-column must be a 0-based column number, not '%s'%s", arg, "");
             }
             break;
         case OPT_TEMP_CHANNEL:
-            if (parse_index(arg, &o.src.temp_channel) != 0) {
+            if (parse_index(arg, &op->src.temp_channel) != 0) {
                 return fail("--temp-channel must be a 0-based channel number, not '%s'%s", arg,
                             "");
             }
             break;
         case OPT_TEMP_SCALE:
-            if (parse_double(arg, &o.temp_scale) != 0 || !(o.temp_scale > 0.0)) {
+            if (util_parse_double(arg, &op->temp_scale) != 0 || !(op->temp_scale > 0.0)) {
                 return fail("--temp-scale must be a positive number, not '%s'%s", arg, "");
             }
             break;
@@ -374,106 +374,106 @@ int cmd_analyze(int argc, char **argv)
             if (units_parse(arg, &dpu) != 0) {
                 return fail("--unit: unknown unit '%s' (%s)", arg, UNITS_LIST);
             }
-            o.unit = arg;
+            op->unit = arg;
             break;
         }
         case OPT_NOISE:
-            o.show_noise = 1;
+            op->show_noise = 1;
             break;
         case OPT_KALIBR:
-            kalibr = arg;
+            a->kalibr = arg;
             break;
         case OPT_COLUMN:
-            if (parse_index(arg, &o.src.column) != 0) {
+            if (parse_index(arg, &op->src.column) != 0) {
                 return fail("--column must be a 0-based column number, not '%s'%s", arg, "");
             }
             have_column = 1;
             break;
         case OPT_CHANNELS:
-            if (parse_index(arg, &o.src.channels) != 0 || o.src.channels < 1 ||
-                o.src.channels > 1024) {
+            if (parse_index(arg, &op->src.channels) != 0 || op->src.channels < 1 ||
+                op->src.channels > 1024) {
                 return fail("--channels must be a number of channels in 1..1024, not '%s'%s",
                             arg, "");
             }
             have_channels = 1;
             break;
         case OPT_CHANNEL:
-            if (parse_index(arg, &o.src.channel) != 0) {
+            if (parse_index(arg, &op->src.channel) != 0) {
                 return fail("--channel must be a 0-based channel number, not '%s'%s", arg, "");
             }
             have_channel = 1;
             break;
         case OPT_SCALE:
-            if (parse_double(arg, &o.scale) != 0 || !(o.scale > 0.0)) {
+            if (util_parse_double(arg, &op->scale) != 0 || !(op->scale > 0.0)) {
                 return fail("--scale must be a positive number, not '%s'%s", arg, "");
             }
             break;
         case OPT_QUANTITY:
             if (strcmp(arg, "rate") == 0) {
-                o.quantity = AN_RATE;
+                op->quantity = AN_RATE;
             } else if (strcmp(arg, "angle") == 0) {
-                o.quantity = AN_ANGLE;
+                op->quantity = AN_ANGLE;
             } else {
                 return fail("--quantity must be rate or angle, not '%s'%s", arg, "");
             }
             break;
         case OPT_STAT:
-            if (parse_stats(arg, stats, &n_stats) != 0) {
+            if (parse_stats(arg, a->stats, &a->n_stats) != 0) {
                 return CLI_EXIT_ERROR;
             }
             break;
         case OPT_M:
-            grid_arg = arg;
+            a->grid_arg = arg;
             break;
         case OPT_RESOLUTION:
-            if (parse_double(arg, &o.resolution) != 0 || !(o.resolution > 0.0)) {
+            if (util_parse_double(arg, &op->resolution) != 0 || !(op->resolution > 0.0)) {
                 return fail("--resolution must be a positive number, not '%s'%s", arg, "");
             }
             break;
         case OPT_CSV:
-            csv = 1;
+            a->csv = 1;
             break;
         case OPT_JSON:
-            json = 1;
+            a->json = 1;
             break;
         case OPT_TMPDIR:
-            o.tmpdir = arg;
+            op->tmpdir = arg;
             break;
         case OPT_PSD:
-            ex.psd = 1;
+            exo->psd = 1;
             break;
         case OPT_PSD_NFFT:
             if (parse_index(arg, &num) != 0 || num < 16 || (num & (num - 1)) != 0) {
                 return fail("--psd-nfft must be a power of two from 16 to 1048576, not '%s'%s",
                             arg, "");
             }
-            ex.psd_nfft = (size_t)num;
-            ex.psd = 1;
+            exo->psd_nfft = (size_t)num;
+            exo->psd = 1;
             break;
         case OPT_ACF:
-            ex.acf = 1;
+            exo->acf = 1;
             break;
         case OPT_ACF_LAGS:
             if (parse_index(arg, &num) != 0 || num < 2) {
                 return fail("--acf-lags must be a number of lags from 2 to 1000000, not '%s'%s",
                             arg, "");
             }
-            ex.acf_lags = (size_t)num;
-            ex.acf = 1;
+            exo->acf_lags = (size_t)num;
+            exo->acf = 1;
             break;
         case OPT_PLOT:
-            ex.plot = arg;
+            exo->plot = arg;
             break;
         case OPT_PLOT_PSD:
-            ex.plot_psd = arg;
-            ex.psd = 1;
+            exo->plot_psd = arg;
+            exo->psd = 1;
             break;
         case OPT_PLOT_ACF:
-            ex.plot_acf = arg;
-            ex.acf = 1;
+            exo->plot_acf = arg;
+            exo->acf = 1;
             break;
         case OPT_CI:
-            if (parse_double(arg, &conf) != 0 || !(conf > 0.0 && conf < 1.0)) {
+            if (util_parse_double(arg, &a->conf) != 0 || !(a->conf > 0.0 && a->conf < 1.0)) {
                 return fail("--ci must be a confidence level between 0 and 1, not '%s'%s", arg,
                             "");
             }
@@ -500,27 +500,27 @@ int cmd_analyze(int argc, char **argv)
         return fail("one input file at most ('%s' and '%s' given)", argv[optind],
                     argv[optind + 1]);
     }
-    o.path = optind < argc ? argv[optind] : NULL;
-    if (csv && json) {
+    op->path = optind < argc ? argv[optind] : NULL;
+    if (a->csv && a->json) {
         return fail("--csv and --json exclude each other%s%s", "", "");
     }
-    if (csv && (o.show_noise || kalibr != NULL)) {
+    if (a->csv && (op->show_noise || a->kalibr != NULL)) {
         return fail("--csv has the deviation rows only; --noise and --kalibr go with the table "
                     "or --json%s%s",
                     "", "");
     }
-    const src_format_t fmt = o.src.format;
+    const src_format_t fmt = op->src.format;
     const int binary = fmt >= SRC_I16LE && fmt <= SRC_F64LE;
     const int framed = fmt == SRC_LOG || fmt == SRC_LMP || fmt == SRC_LMP_CAL;
     if ((have_axis || have_temp) && !(framed || fmt == SRC_AUTO)) {
         return fail("--axis/--temp apply to LMP captures and logs, not %s input%s",
                     src_format_name(fmt), "");
     }
-    if (o.src.temp_column >= 0 && (binary || framed)) {
+    if (op->src.temp_column >= 0 && (binary || framed)) {
         return fail("--temp-column applies to text input (%s input: %s)", src_format_name(fmt),
                     binary ? "--temp-channel" : "the temperature comes with the samples");
     }
-    if (o.src.temp_channel >= 0 && !binary) {
+    if (op->src.temp_channel >= 0 && !binary) {
         return fail("--temp-channel applies to binary input (i16le, i32le, f32le, f64le), not "
                     "%s%s",
                     src_format_name(fmt), "");
@@ -539,28 +539,112 @@ int cmd_analyze(int argc, char **argv)
         if (have_column) {
             return fail("--column applies to text input; binary input (%s) takes --channels "
                         "and --channel%s",
-                        src_format_name(o.src.format), "");
+                        src_format_name(op->src.format), "");
         }
-        if (o.src.channel >= o.src.channels) {
-            char a[32], b[32];
-            snprintf(a, sizeof a, "%ld", o.src.channel);
-            snprintf(b, sizeof b, "%ld", o.src.channels);
-            return fail("--channel %s is not below --channels %s (channels count from 0)", a, b);
+        if (op->src.channel >= op->src.channels) {
+            char x[32], y[32];
+            snprintf(x, sizeof x, "%ld", op->src.channel);
+            snprintf(y, sizeof y, "%ld", op->src.channels);
+            return fail("--channel %s is not below --channels %s (channels count from 0)", x, y);
         }
-        if (o.src.temp_channel >= o.src.channels) {
-            char a[32], b[32];
-            snprintf(a, sizeof a, "%ld", o.src.temp_channel);
-            snprintf(b, sizeof b, "%ld", o.src.channels);
-            return fail("--temp-channel %s is not below --channels %s (channels count from 0)", a,
-                        b);
+        if (op->src.temp_channel >= op->src.channels) {
+            char x[32], y[32];
+            snprintf(x, sizeof x, "%ld", op->src.temp_channel);
+            snprintf(y, sizeof y, "%ld", op->src.channels);
+            return fail("--temp-channel %s is not below --channels %s (channels count from 0)", x,
+                        y);
         }
     }
     char msg[1024] = "";
-    if (report_extras_check(&ex, msg, sizeof msg) != 0) {
+    if (report_extras_check(exo, msg, sizeof msg) != 0) {
         return fail("%s%s", msg, "");
     }
+    return CLI_RUN;
+}
+
+/* The option a non-finite result is blamed on: the one that scales the values, if given. */
+static const char *scale_option(const an_opts_t *o, char *buf, size_t len)
+{
+    if (o->scale > 0.0) {
+        snprintf(buf, len, "--scale %g", o->scale);
+    } else if (o->resolution > 0.0) {
+        snprintf(buf, len, "--resolution %g", o->resolution);
+    } else {
+        snprintf(buf, len, "the input's values");
+    }
+    return buf;
+}
+
+/*
+ * Every value the outputs report must be a finite double: a scale that makes a variance, a
+ * deviation, its interval, the bias or a noise term overflow would otherwise be printed as inf
+ * (or null) and exit 0. Whatever the library returns for such a read-out, this catches it.
+ * Returns 0, or -1 with a message naming the value and the option.
+ */
+static int check_finite(const an_opts_t *o, const an_data_t *d, const an_result_t *r, char *msg,
+                        size_t msglen)
+{
+    char opt[64];
+    for (size_t i = 0; i < r->n_stats; i++) {
+        eng_stat_t s = r->stats[i];
+        for (size_t k = 0; k < r->n_rows[s]; k++) {
+            const eng_point_t *p = &r->rows[s][k];
+            if (p->status != ENG_OK) {
+                continue;
+            }
+            /* the variance too: its square root may be finite when it is not */
+            if (!isfinite(p->var) || !isfinite(p->dev) || isinf(p->ci_lo) || isinf(p->ci_hi)) {
+                util_errf(msg, msglen,
+                          "%s at m = %llu is beyond the range of a double (deviation %g, "
+                          "variance %g): %s makes the values too large",
+                          eng_stat_name(s), (unsigned long long)p->m, p->dev, p->var,
+                          scale_option(o, opt, sizeof opt));
+                return -1;
+            }
+        }
+    }
+    tg8a_rs_result_t rs;
+    tg8a_status_t st = tg8a_rs_get(&d->rs, &rs);
+    if (st == TG8A_OK || st == TG8A_E_OVERFLOW) {
+        const double v[] = {rs.rate.mean, rs.rate.std, rs.rate.min, rs.rate.max};
+        for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
+            /* std is NaN below two samples: only an infinity is an overflow */
+            if (isinf(v[i]) || (i != 1 && isnan(v[i]))) {
+                util_errf(msg, msglen,
+                          "the bias statistics are beyond the range of a double: %s makes the "
+                          "values too large",
+                          scale_option(o, opt, sizeof opt));
+                return -1;
+            }
+        }
+    }
+    const an_noise_t *z = &d->noise;
+    if (z->computed && z->status == TG8A_OK) {
+        const tg8a_noise_result_t *m[2] = {&z->fit, &z->readoff};
+        for (int i = 0; i < 2; i++) {
+            for (int t = 0; t < TG8A_NOISE_TERMS; t++) {
+                const tg8a_noise_est_t *e = &m[i]->term[t];
+                if (e->observed && (!isfinite(e->value) || !isfinite(e->unc))) {
+                    util_errf(msg, msglen,
+                              "the noise term %s is beyond the range of a double: %s makes the "
+                              "values too large",
+                              an_noise_key[t], scale_option(o, opt, sizeof opt));
+                    return -1;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
+/* Runs the analysis the options describe and prints it: 0, or CLI_EXIT_ERROR. */
+static int analyze_run(const analyze_args_t *a)
+{
+    an_opts_t o = a->o;
+    an_extras_t ex = a->ex;
+    char msg[1024] = "";
     an_grid_t grid;
-    if (an_grid_parse(grid_arg, &grid, msg, sizeof msg) != 0) {
+    if (an_grid_parse(a->grid_arg, &grid, msg, sizeof msg) != 0) {
         return fail("%s%s", msg, "");
     }
 
@@ -582,19 +666,15 @@ int cmd_analyze(int argc, char **argv)
         }
     }
     an_result_t res;
-    if (an_compute(&d, stats, n_stats, &grid, &res, msg, sizeof msg) != 0) {
+    if (an_compute(&d, a->stats, a->n_stats, &grid, &res, msg, sizeof msg) != 0) {
         an_free(&d);
         an_grid_free(&grid);
         return fail("%s%s", msg, "");
     }
-    if (ci_fill(&d.eng, o.quantity == AN_ANGLE, &res, conf, msg, sizeof msg) != 0) {
-        an_result_free(&res);
-        an_free(&d);
-        an_grid_free(&grid);
-        return fail("%s%s", msg, "");
-    }
-    if (extras_compute(&ex, &d, msg, sizeof msg) != 0) {
-        extras_free(&ex);
+    if (ci_fill(&d.eng, o.quantity == AN_ANGLE, &res, a->conf, msg, sizeof msg) != 0 ||
+        check_finite(&o, &d, &res, msg, sizeof msg) != 0 ||
+        an_extras_compute(&ex, &d, msg, sizeof msg) != 0) {
+        an_extras_free(&ex);
         an_result_free(&res);
         an_free(&d);
         an_grid_free(&grid);
@@ -603,9 +683,9 @@ int cmd_analyze(int argc, char **argv)
     if (an_quant_warning(&d, msg, sizeof msg)) {
         fprintf(stderr, "tg8a analyze: %s\n", msg);
     }
-    if (csv) {
+    if (a->csv) {
         report_csv(stdout, &res);
-    } else if (json) {
+    } else if (a->json) {
         report_spectra_t spectra = report_extras_spectra(&ex);
         report_json_with(stdout, &o, &d, &res, report_spectra_json, &spectra);
     } else {
@@ -613,11 +693,11 @@ int cmd_analyze(int argc, char **argv)
         report_extras_table(stdout, &ex);
     }
     int rc = 0;
-    if (kalibr != NULL) {
+    if (a->kalibr != NULL) {
         if (fflush(stdout) != 0) {
             rc = CLI_EXIT_ERROR;
         }
-        if (kalibr_write(kalibr, &d, o.path, msg, sizeof msg) != 0) {
+        if (kalibr_write(a->kalibr, &d, o.path, msg, sizeof msg) != 0) {
             fprintf(stderr, "tg8a analyze: --kalibr: %s\n", msg);
             rc = CLI_EXIT_ERROR;
         }
@@ -641,7 +721,7 @@ int cmd_analyze(int argc, char **argv)
         fprintf(stderr, "tg8a analyze: %s\n", msg);
         rc = CLI_EXIT_ERROR;
     }
-    extras_free(&ex);
+    an_extras_free(&ex);
     an_result_free(&res);
     an_free(&d);
     an_grid_free(&grid);
@@ -650,4 +730,11 @@ int cmd_analyze(int argc, char **argv)
         return CLI_EXIT_ERROR;
     }
     return rc;
+}
+
+int cmd_analyze(int argc, char **argv)
+{
+    analyze_args_t a;
+    int rc = analyze_parse(argc, argv, &a);
+    return rc == CLI_RUN ? analyze_run(&a) : rc;
 }
