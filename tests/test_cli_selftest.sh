@@ -161,6 +161,11 @@ lim_error "a line without =" "bad.lim:1: expected key = value" "arw_max 1\n"
 lim_error "temp_min without temp_max" "bad.lim:1: temp_min without temp_max" "temp_min = 10\n"
 lim_error "temp_min not below temp_max" "temp_min 50 is not below temp_max 40" "temp_min = 50\ntemp_max = 40\n"
 lim_error "frame_errors_max not a whole number" "bad value '1.5' for frame_errors_max" "frame_errors_max = 1.5\n"
+# values the library's self-test rejects: the parser says so, not "status -2" after the input
+lim_error "a duration the library cannot count" \
+    "bad.lim:2: duration_min_s = 1e+60 is beyond what the library's self-test accepts" "arw_max = 1\nduration_min_s = 1e60\n"
+lim_error "a warm-up the library cannot count" \
+    "bad.lim:1: warmup_s = 1e+13 is beyond what the library's self-test accepts" "warmup_s = 1e13\n"
 "$T" selftest "$work/good.lmp" --rate 1000 --limits "$work/no-such.lim" >"$work/e.out" 2>"$work/e.err"
 rc=$?
 if [ $rc -eq 2 ] && grep -q "cannot open the limits file $work/no-such.lim: No such file" "$work/e.err"; then

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "selftest/st_limits.h"
@@ -85,6 +86,12 @@ static void limits_errors_name_the_line(void **state)
         {"just words\n", "L:1: expected key = value"},
         {"temp_max = 3\n", "L:1: temp_max without temp_min"},
         {"temp_min = 3\ntemp_max = 3\n", "L:2: temp_min 3 is not below temp_max 3 (line 1)"},
+        /* values the library's self-test rejects (more samples than it counts at the fastest
+         * rate) are the parser's error, naming the line and the key, not "status -2" later */
+        {"duration_min_s = 1e60\n",
+         "L:1: duration_min_s = 1e+60 is beyond what the library's self-test accepts"},
+        {"arw_max = 1\nwarmup_s = 1e13\n",
+         "L:2: warmup_s = 1e+13 is beyond what the library's self-test accepts"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         lim_t l;
@@ -99,6 +106,55 @@ static void limits_errors_name_the_line(void **state)
     char msg[512];
     assert_int_equal(lim_load("/nonexistent/tg8a.lim", &l, msg, sizeof msg), -1);
     assert_non_null(strstr(msg, "cannot open the limits file /nonexistent/tg8a.lim"));
+}
+
+/* Whatever the parser accepts, the library's self-test accepts at every rate `tg8a selftest`
+ * takes: each key at values around the edges of its range, run at the fastest rate. */
+static void limits_accepted_are_accepted_by_the_library(void **state)
+{
+    (void)state;
+    static const char *const values[] = {"1e-300", "1e-9", "0.5", "1", "3600", "9e11",
+                                         "9.2e11", "1e12", "1e18", "1e300"};
+    static const char *const keys[] = {"duration_min_s", "warmup_s", "bias_abs_max", "arw_max",
+                                       "bias_instability_max", "invalid_fraction_max"};
+    int accepted = 0, rejected = 0;
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+        for (size_t v = 0; v < sizeof values / sizeof values[0]; v++) {
+            char text[128], msg[512] = "";
+            snprintf(text, sizeof text, "%s = %s\n", keys[k], values[v]);
+            lim_t l;
+            if (parse(text, &l, msg, sizeof msg) != 0) {
+                rejected++;
+                continue;
+            }
+            accepted++;
+            st_run_t *r = malloc(sizeof *r);
+            assert_non_null(r);
+            int rc = st_run_init(r, &l, 1.0 / LIM_RATE_MAX_HZ, 1, 1.0, 1, 1.0, 0.0, msg,
+                                 sizeof msg);
+            free(r);
+            if (rc != 0) {
+                print_error("'%s' passed the parser but not the library: %s\n", text, msg);
+                fail();
+            }
+        }
+    }
+    /* both sides of the edge were tried */
+    assert_true(accepted > 20 && rejected > 10);
+
+    /* a rate faster than the parser's (a log may record one): the run names the key */
+    lim_t l;
+    char msg[512] = "";
+    assert_int_equal(parse("\n\nduration_min_s = 1e11\n", &l, msg, sizeof msg), 0);
+    st_run_t *r = malloc(sizeof *r);
+    assert_non_null(r);
+    assert_int_equal(st_run_init(r, &l, 1e-9, 1, 1.0, 1, 1.0, 0.0, msg, sizeof msg), -1);
+    free(r);
+    if (strstr(msg, "L:3: duration_min_s = 1e+11 is beyond what the library's self-test "
+                    "accepts at 1000000000 Hz") == NULL) {
+        print_error("message: %s\n", msg);
+        fail();
+    }
 }
 
 /* A deterministic rate record in counts: white-ish noise from an LCG around a bias. */
@@ -208,6 +264,7 @@ int main(void)
         cmocka_unit_test(limits_every_key),
         cmocka_unit_test(limits_defaults_off_and_none),
         cmocka_unit_test(limits_errors_name_the_line),
+        cmocka_unit_test(limits_accepted_are_accepted_by_the_library),
         cmocka_unit_test(run_equals_the_library),
         cmocka_unit_test(gaps_end_segments_and_errors_count_while_measuring),
         cmocka_unit_test(float_input_is_rounded_and_range_checked),

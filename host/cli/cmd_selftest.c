@@ -478,7 +478,8 @@ static int selftest_parse(int argc, char **argv, st_opts_t *o)
         switch (c) {
         case O_LIMITS: o->limits = a; break;
         case O_RATE:
-            if (util_parse_double(a, &o->rate_hz) != 0 || !(o->rate_hz > 0.0 && o->rate_hz <= 1e7)) {
+            if (util_parse_double(a, &o->rate_hz) != 0 ||
+                !(o->rate_hz > 0.0 && o->rate_hz <= LIM_RATE_MAX_HZ)) {
                 return fail("--rate must be a sample rate in Hz, not '%s'", a);
             }
             break;

@@ -1,4 +1,4 @@
-/* Self-test limits files; see limits.h. */
+/* Self-test limits files; see st_limits.h. */
 #include "selftest/st_limits.h"
 
 #include <ctype.h>
@@ -9,6 +9,8 @@
 #include <string.h>
 
 #include "base/util.h"
+#include "tg8a_octave.h"
+#include "tg8a_runstats.h"
 
 const char *const lim_key_name[LIM_N_KEYS] = {
     "duration_min_s", "warmup_s", "bias_abs_max", "arw_max", "bias_instability_max",
@@ -99,9 +101,93 @@ static int set_key(lim_t *l, lim_key_t k, const char *v)
     return 0;
 }
 
+/* Copies key k of src into dst (the temperature keys travel as a pair: the library checks
+ * them together). */
+static void copy_key(tg8a_selftest_cfg_t *dst, const tg8a_selftest_cfg_t *src, lim_key_t k)
+{
+    switch (k) {
+    case LIM_DURATION_MIN_S: dst->duration_s = src->duration_s; break;
+    case LIM_WARMUP_S: dst->warmup_s = src->warmup_s; break;
+    case LIM_BIAS_ABS_MAX: dst->max_abs_bias = src->max_abs_bias; break;
+    case LIM_ARW_MAX: dst->max_arw = src->max_arw; break;
+    case LIM_BIAS_INSTABILITY_MAX: dst->max_bias_instability = src->max_bias_instability; break;
+    case LIM_TEMP_MIN:
+    case LIM_TEMP_MAX:
+        dst->temp_min = src->temp_min;
+        dst->temp_max = src->temp_max;
+        break;
+    case LIM_INVALID_FRACTION_MAX: dst->max_invalid_fraction = src->max_invalid_fraction; break;
+    default: dst->max_frame_errors = src->max_frame_errors; break;
+    }
+}
+
+/* The value of key k, for a message. */
+static double key_value(const tg8a_selftest_cfg_t *c, lim_key_t k)
+{
+    switch (k) {
+    case LIM_DURATION_MIN_S: return c->duration_s;
+    case LIM_WARMUP_S: return c->warmup_s;
+    case LIM_BIAS_ABS_MAX: return c->max_abs_bias;
+    case LIM_ARW_MAX: return c->max_arw;
+    case LIM_BIAS_INSTABILITY_MAX: return c->max_bias_instability;
+    case LIM_TEMP_MIN: return c->temp_min;
+    case LIM_TEMP_MAX: return c->temp_max;
+    case LIM_INVALID_FRACTION_MAX: return c->max_invalid_fraction;
+    default: return (double)c->max_frame_errors;
+    }
+}
+
+/* The library's verdict on a configuration: its own check, so the parser never accepts what the
+ * self-test then refuses. The states are scratch (init only fills them). */
+static tg8a_status_t library_accepts(const tg8a_selftest_cfg_t *c)
+{
+    tg8a_selftest_t st;
+    tg8a_oct_t oct;
+    tg8a_rs_t rs;
+    return tg8a_selftest_init(&st, c, &oct, &rs);
+}
+
+int lim_check(const lim_t *l, double tau0, char *msg, size_t msglen)
+{
+    tg8a_selftest_cfg_t all = l->cfg;
+    all.tau0 = tau0;
+    for (int k = 0; k < LIM_N_KEYS; k++) {
+        if (l->line[k] == 0) {
+            continue;
+        }
+        tg8a_selftest_cfg_t one;
+        memset(&one, 0, sizeof one);
+        one.tau0 = tau0;
+        one.max_frame_errors = UINT32_MAX;
+        copy_key(&one, &l->cfg, (lim_key_t)k);
+        tg8a_status_t s = library_accepts(&one);
+        if (s != TG8A_OK) {
+            util_errf(msg, msglen,
+                      "%s:%u: %s = %g is beyond what the library's self-test accepts at %.10g Hz "
+                      "(status %d)%s",
+                      l->name, l->line[k], lim_key_name[k], key_value(&l->cfg, (lim_key_t)k),
+                      1.0 / tau0, (int)s,
+                      k == LIM_DURATION_MIN_S || k == LIM_WARMUP_S
+                          ? ": too many samples to count; give a shorter time"
+                          : "");
+            return -1;
+        }
+    }
+    tg8a_status_t s = library_accepts(&all);
+    if (s != TG8A_OK) {
+        util_errf(msg, msglen,
+                  "%s: the library's self-test rejects these limits together at %.10g Hz (status "
+                  "%d)",
+                  l->name, 1.0 / tau0, (int)s);
+        return -1;
+    }
+    return 0;
+}
+
 int lim_parse(FILE *f, const char *name, lim_t *out, char *msg, size_t msglen)
 {
     memset(out, 0, sizeof *out);
+    util_errf(out->name, sizeof out->name, "%s", name);
     char *line = NULL;
     size_t cap = 0;
     unsigned ln = 0;
@@ -171,6 +257,9 @@ int lim_parse(FILE *f, const char *name, lim_t *out, char *msg, size_t msglen)
     if (a != 0 && !(out->cfg.temp_min < out->cfg.temp_max)) {
         util_errf(msg, msglen, "%s:%u: temp_min %g is not below temp_max %g (line %u)", name,
                   a > b ? a : b, out->cfg.temp_min, out->cfg.temp_max, a > b ? b : a);
+        goto out;
+    }
+    if (lim_check(out, 1.0 / LIM_RATE_MAX_HZ, msg, msglen) != 0) {
         goto out;
     }
     rc = 0;

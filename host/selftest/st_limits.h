@@ -14,8 +14,8 @@
  *   frame_errors_max      CRC errors + lost frames <= this (a whole number; "off": no check)
  *
  * A key that is absent disables its check, except frame_errors_max, whose absence means none
- * allowed (the library's strict default). An unknown key, a repeated key, a bad value or a line
- * without '=' is an error naming the file and the line.
+ * allowed (the library's strict default). An unknown key, a repeated key, a bad value, a value
+ * the library's self-test rejects or a line without '=' is an error naming the file and the line.
  */
 #ifndef HOST_SELFTEST_ST_LIMITS_H
 #define HOST_SELFTEST_ST_LIMITS_H
@@ -41,13 +41,30 @@ typedef enum {
 /** The key names, in lim_key_t order. */
 extern const char *const lim_key_name[LIM_N_KEYS];
 
+/** The fastest sample rate `tg8a selftest` takes (its --rate bound). The limits parser checks
+ *  every key with the library's own configuration check at this rate, where the durations are
+ *  the most samples, so limits that pass here pass at any slower rate. */
+#define LIM_RATE_MAX_HZ 1e7
+
 typedef struct {
     tg8a_selftest_cfg_t cfg; /* the limits; scale, tau0 and the temperature scale left 0 */
     unsigned line[LIM_N_KEYS]; /* line of each key given, 0 if absent */
+    char name[256];          /* the file's name, for messages */
 } lim_t;
 
-/** \brief Parses limits from an open stream; name is used in messages. Returns 0 or -1 (msg). */
+/**
+ * \brief Parses limits from an open stream; name is used in messages. A value the library's
+ *        self-test would reject (tg8a_selftest_init at LIM_RATE_MAX_HZ) is an error naming the
+ *        file, the line and the key, like a malformed one. Returns 0 or -1 (msg).
+ */
 int lim_parse(FILE *f, const char *name, lim_t *out, char *msg, size_t msglen);
+
+/**
+ * \brief Checks the limits with the library's own configuration check at the sampling interval
+ *        tau0 (s): each key alone, so that a rejection names its file, line and key, then all
+ *        together. Returns 0, or -1 with a message.
+ */
+int lim_check(const lim_t *l, double tau0, char *msg, size_t msglen);
 
 /** \brief Opens and parses a limits file. Returns 0 or -1 (msg names the file). */
 int lim_load(const char *path, lim_t *out, char *msg, size_t msglen);

@@ -25,10 +25,14 @@ int st_run_init(st_run_t *r, const lim_t *lim, double tau0, int integer, double 
     c.temp_offset = 0.0;
     tg8a_status_t s = tg8a_selftest_init(&r->st, &c, &r->oct, &r->rs);
     if (s != TG8A_OK) {
-        util_errf(msg, msglen,
-                  "the self-test rejected the configuration (status %d): check the limits "
-                  "against the rate %g Hz",
-                  (int)s, 1.0 / tau0);
+        /* name the key when one is to blame at this rate (a log may record a rate faster than
+         * the one lim_parse checked at); otherwise it is the input's scale or rate */
+        if (lim_check(lim, tau0, msg, msglen) == 0) {
+            util_errf(msg, msglen,
+                      "the self-test rejected the input's scale %g, temperature scale %g or "
+                      "rate %g Hz (status %d)",
+                      r->res, r->temp_res, 1.0 / tau0, (int)s);
+        }
         return -1;
     }
     return 0;
