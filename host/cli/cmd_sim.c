@@ -37,8 +37,8 @@ static void on_signal(int sig)
 
 typedef enum { FMT_LMP, FMT_LMP_CAL, FMT_TEXT } sim_fmt_t;
 
+/* The command line of sim, parsed. */
 typedef struct {
-    /* options */
     uint64_t seed;
     uint64_t n_samples;
     sim_fmt_t fmt;
@@ -52,6 +52,11 @@ typedef struct {
     uint64_t corrupt_every, drop_every, unplug_at, unplug_lost;
     double wait_s;
     int quiet;
+    sim_params_t prm; /* the model: defaults, --config, --set, --rate */
+} sim_opts_t;
+
+typedef struct {
+    sim_opts_t o;
     /* output */
     int fd;
     int own_fd;
@@ -135,12 +140,12 @@ static int pty_create(sim_ctx_t *c, char *err, size_t elen)
     fcntl(m, F_SETFL, fl | O_NONBLOCK);
     c->master = m;
     c->fd = m;
-    if (c->link != NULL) {
+    if (c->o.link != NULL) {
         char tmp[4096];
-        util_errf(tmp, sizeof tmp, "%s.tmp%ld", c->link, (long)getpid());
+        util_errf(tmp, sizeof tmp, "%s.tmp%ld", c->o.link, (long)getpid());
         unlink(tmp);
-        if (symlink(c->slave, tmp) != 0 || rename(tmp, c->link) != 0) {
-            util_errf(err, elen, "cannot make the link %s: %s", c->link, strerror(errno));
+        if (symlink(c->slave, tmp) != 0 || rename(tmp, c->o.link) != 0) {
+            util_errf(err, elen, "cannot make the link %s: %s", c->o.link, strerror(errno));
             unlink(tmp);
             return -1;
         }
@@ -163,7 +168,7 @@ static int pty_wait_reader(sim_ctx_t *c)
         if (sim_stop) {
             return 1;
         }
-        if (c->wait_s > 0.0 && util_now_s() - start > c->wait_s) {
+        if (c->o.wait_s > 0.0 && util_now_s() - start > c->o.wait_s) {
             return -1;
         }
     }
@@ -199,7 +204,7 @@ static void pty_drain(sim_ctx_t *c)
         zeros = pty_queued(c) == 0 ? zeros + 1 : 0;
         struct timespec ts = {0, 20 * 1000000L};
         nanosleep(&ts, NULL);
-        if (c->wait_s > 0.0 && util_now_s() - start > c->wait_s) {
+        if (c->o.wait_s > 0.0 && util_now_s() - start > c->o.wait_s) {
             return;
         }
     }
@@ -229,12 +234,12 @@ static int write_fd(sim_ctx_t *c, const uint8_t *p, size_t n)
              * reader has it open, so a restarted logger loses nothing) */
             struct pollfd pf = {c->master, POLLOUT, 0};
             poll(&pf, 1, 100);
-            if ((pf.revents & POLLHUP) != 0 && c->wait_s > 0.0) {
+            if ((pf.revents & POLLHUP) != 0 && c->o.wait_s > 0.0) {
                 if (blocked_since == 0.0) {
                     blocked_since = util_now_s();
-                } else if (util_now_s() - blocked_since > c->wait_s) {
+                } else if (util_now_s() - blocked_since > c->o.wait_s) {
                     fprintf(stderr, "tg8a sim: no reader on %s for %g s, giving up\n", c->slave,
-                            c->wait_s);
+                            c->o.wait_s);
                     return -1;
                 }
             }
@@ -275,7 +280,7 @@ static int sleep_until(double t)
 /* Queues one frame or line; paces it unless --fast. */
 static int emit(sim_ctx_t *c, uint64_t k, const uint8_t *p, size_t n, double rate_hz)
 {
-    if (!c->fast) {
+    if (!c->o.fast) {
         double target = c->t0 + (double)(k - c->k0) / rate_hz;
         if (target < c->link_free) {
             target = c->link_free;
@@ -289,7 +294,7 @@ static int emit(sim_ctx_t *c, uint64_t k, const uint8_t *p, size_t n, double rat
                 return 1;
             }
         }
-        c->link_free = target + (double)n * 10.0 / (double)c->baud;
+        c->link_free = target + (double)n * 10.0 / (double)c->o.baud;
     }
     if (c->len + n > OUT_BUF) {
         int r = flush_out(c);
@@ -372,7 +377,9 @@ static void close_out(sim_ctx_t *c)
     }
 }
 
-int cmd_sim(int argc, char **argv)
+/* Fills *o from the command line: CLI_RUN, or the exit status when the command ends here (0
+ * after --help or --list-params, CLI_EXIT_ERROR for a bad option or model parameter). */
+static int sim_parse(int argc, char **argv, sim_opts_t *o)
 {
     static const struct option longopts[] = {
         {"seed", required_argument, NULL, 's'},     {"rate", required_argument, NULL, 'r'},
@@ -387,179 +394,187 @@ int cmd_sim(int argc, char **argv)
         {"drop-every", required_argument, NULL, 'D'}, {"unplug-at", required_argument, NULL, 'U'},
         {"unplug-lost", required_argument, NULL, 'M'}, {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
-    sim_ctx_t *c = calloc(1, sizeof *c);
-    if (c == NULL) {
-        fputs("tg8a sim: out of memory\n", stderr);
-        return CLI_EXIT_ERROR;
-    }
-    c->seed = 1;
-    c->fmt = FMT_LMP;
-    c->baud = 921600;
-    c->address = 1;
-    c->unplug_lost = 100;
-    c->master = -1;
-    c->fd = -1;
-    sim_params_t prm;
-    sim_params_default(&prm);
+    memset(o, 0, sizeof *o);
+    o->seed = 1;
+    o->fmt = FMT_LMP;
+    o->baud = 921600;
+    o->address = 1;
+    o->unplug_lost = 100;
+    sim_params_t *prm = &o->prm;
+    sim_params_default(prm);
     double seconds = 10.0, rate = 0.0;
     int have_samples = 0, list = 0;
     const char *config = NULL;
     const char *sets[64];
     int n_sets = 0;
     char err[1024];
-    int rc = CLI_EXIT_ERROR;
     optind = 1;
-    int o;
-    while ((o = getopt_long(argc, argv, "s:r:t:n:f:o:b:c:p:qh", longopts, NULL)) != -1) {
+    int opt;
+    while ((opt = getopt_long(argc, argv, "s:r:t:n:f:o:b:c:p:qh", longopts, NULL)) != -1) {
         uint64_t u = 0;
-        switch (o) {
+        switch (opt) {
         case 's':
-            if (opt_u64("seed", optarg, UINT64_MAX, &c->seed) != 0) {
-                goto done;
+            if (opt_u64("seed", optarg, UINT64_MAX, &o->seed) != 0) {
+                return CLI_EXIT_ERROR;
             }
             break;
         case 'r':
             if (util_parse_double(optarg, &rate) != 0 || !(rate > 0.0 && rate <= 1e6)) {
                 fprintf(stderr, "tg8a sim: --rate: '%s' is not a rate in (0, 1e6] Hz\n", optarg);
-                goto done;
+                return CLI_EXIT_ERROR;
             }
             break;
         case 't':
             if (util_parse_double(optarg, &seconds) != 0 || seconds < 0.0 || seconds > 1e9) {
                 fprintf(stderr, "tg8a sim: --seconds: '%s' is not a duration\n", optarg);
-                goto done;
+                return CLI_EXIT_ERROR;
             }
             break;
         case 'n':
-            if (opt_u64("samples", optarg, UINT64_MAX / 2, &c->n_samples) != 0) {
-                goto done;
+            if (opt_u64("samples", optarg, UINT64_MAX / 2, &o->n_samples) != 0) {
+                return CLI_EXIT_ERROR;
             }
             have_samples = 1;
             break;
         case 'f':
-            if (parse_fmt(optarg, &c->fmt) != 0) {
+            if (parse_fmt(optarg, &o->fmt) != 0) {
                 fprintf(stderr, "tg8a sim: --format: '%s' is not lmp, lmp-cal or text\n", optarg);
-                goto done;
+                return CLI_EXIT_ERROR;
             }
             break;
-        case 'o': c->out_path = optarg; break;
-        case 'P': c->use_pty = 1; break;
-        case 'L': c->link = optarg; break;
+        case 'o': o->out_path = optarg; break;
+        case 'P': o->use_pty = 1; break;
+        case 'L': o->link = optarg; break;
         case 'b':
             if (opt_u64("baud", optarg, 100000000, &u) != 0 || u < 50) {
                 fprintf(stderr, "tg8a sim: --baud must be at least 50\n");
-                goto done;
+                return CLI_EXIT_ERROR;
             }
-            c->baud = (long)u;
+            o->baud = (long)u;
             break;
-        case 'F': c->fast = 1; break;
-        case 'T': c->truth_path = optarg; break;
+        case 'F': o->fast = 1; break;
+        case 'T': o->truth_path = optarg; break;
         case 'c': config = optarg; break;
         case 'p':
             if (n_sets == 64) {
                 fputs("tg8a sim: too many --set options\n", stderr);
-                goto done;
+                return CLI_EXIT_ERROR;
             }
             sets[n_sets++] = optarg;
             break;
         case 'l': list = 1; break;
         case 'a':
             if (opt_u64("address", optarg, 255, &u) != 0) {
-                goto done;
+                return CLI_EXIT_ERROR;
             }
-            c->address = (uint8_t)u;
+            o->address = (uint8_t)u;
             break;
         case 'w':
-            if (util_parse_double(optarg, &c->wait_s) != 0 || c->wait_s < 0.0) {
+            if (util_parse_double(optarg, &o->wait_s) != 0 || o->wait_s < 0.0) {
                 fprintf(stderr, "tg8a sim: --wait: '%s' is not a duration\n", optarg);
-                goto done;
+                return CLI_EXIT_ERROR;
             }
             break;
-        case 'q': c->quiet = 1; break;
+        case 'q': o->quiet = 1; break;
         case 'C':
-            if (opt_u64("corrupt-every", optarg, UINT64_MAX, &c->corrupt_every) != 0) {
-                goto done;
+            if (opt_u64("corrupt-every", optarg, UINT64_MAX, &o->corrupt_every) != 0) {
+                return CLI_EXIT_ERROR;
             }
             break;
         case 'D':
-            if (opt_u64("drop-every", optarg, UINT64_MAX, &c->drop_every) != 0) {
-                goto done;
+            if (opt_u64("drop-every", optarg, UINT64_MAX, &o->drop_every) != 0) {
+                return CLI_EXIT_ERROR;
             }
             break;
         case 'U':
-            if (opt_u64("unplug-at", optarg, UINT64_MAX, &c->unplug_at) != 0) {
-                goto done;
+            if (opt_u64("unplug-at", optarg, UINT64_MAX, &o->unplug_at) != 0) {
+                return CLI_EXIT_ERROR;
             }
             break;
         case 'M':
-            if (opt_u64("unplug-lost", optarg, UINT64_MAX, &c->unplug_lost) != 0) {
-                goto done;
+            if (opt_u64("unplug-lost", optarg, UINT64_MAX, &o->unplug_lost) != 0) {
+                return CLI_EXIT_ERROR;
             }
             break;
         case 'h':
             usage(stdout);
-            rc = 0;
-            goto done;
+            return 0;
         default:
             usage(stderr);
-            goto done;
+            return CLI_EXIT_ERROR;
         }
     }
     if (optind < argc) {
         fprintf(stderr, "tg8a sim: unexpected argument '%s'\n", argv[optind]);
-        goto done;
+        return CLI_EXIT_ERROR;
     }
-    if (config != NULL && sim_params_load(&prm, config, err, sizeof err) != 0) {
+    if (config != NULL && sim_params_load(prm, config, err, sizeof err) != 0) {
         fprintf(stderr, "tg8a sim: %s\n", err);
-        goto done;
+        return CLI_EXIT_ERROR;
     }
     for (int i = 0; i < n_sets; i++) {
         char key[128];
         const char *eq = strchr(sets[i], '=');
         if (eq == NULL || (size_t)(eq - sets[i]) >= sizeof key) {
             fprintf(stderr, "tg8a sim: --set expects KEY=VALUE, not '%s'\n", sets[i]);
-            goto done;
+            return CLI_EXIT_ERROR;
         }
         memcpy(key, sets[i], (size_t)(eq - sets[i]));
         key[eq - sets[i]] = '\0';
-        if (sim_param_set(&prm, key, eq + 1, err, sizeof err) != 0) {
+        if (sim_param_set(prm, key, eq + 1, err, sizeof err) != 0) {
             fprintf(stderr, "tg8a sim: %s\n", err);
-            goto done;
+            return CLI_EXIT_ERROR;
         }
     }
     if (rate > 0.0) {
-        prm.rate_hz = rate;
+        prm->rate_hz = rate;
     }
     if (list) {
-        sim_params_print(stdout, &prm);
-        rc = 0;
-        goto done;
+        sim_params_print(stdout, prm);
+        return 0;
     }
-    if (c->fmt == FMT_TEXT && (c->corrupt_every || c->drop_every)) {
+    if (o->fmt == FMT_TEXT && (o->corrupt_every || o->drop_every)) {
         fputs("tg8a sim: --corrupt-every and --drop-every need an LMP format\n", stderr);
-        goto done;
+        return CLI_EXIT_ERROR;
     }
-    if (c->unplug_at != 0 && !c->use_pty) {
+    if (o->unplug_at != 0 && !o->use_pty) {
         fputs("tg8a sim: --unplug-at needs --pty\n", stderr);
-        goto done;
+        return CLI_EXIT_ERROR;
     }
-    if (c->use_pty && c->out_path != NULL) {
+    if (o->use_pty && o->out_path != NULL) {
         fputs("tg8a sim: --pty and --out exclude each other\n", stderr);
-        goto done;
+        return CLI_EXIT_ERROR;
     }
-    if (c->link != NULL && !c->use_pty) {
+    if (o->link != NULL && !o->use_pty) {
         fputs("tg8a sim: --link needs --pty\n", stderr);
-        goto done;
+        return CLI_EXIT_ERROR;
     }
+    if (!have_samples) {
+        double ns = floor(seconds * prm->rate_hz + 0.5);
+        o->n_samples = (uint64_t)ns;
+    }
+    return CLI_RUN;
+}
+
+/* Generates and sends the stream the options describe: 0, or CLI_EXIT_ERROR. */
+static int sim_run(const sim_opts_t *o)
+{
+    sim_ctx_t *c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        fputs("tg8a sim: out of memory\n", stderr);
+        return CLI_EXIT_ERROR;
+    }
+    c->o = *o;
+    c->master = -1;
+    c->fd = -1;
+    const sim_params_t *prm = &c->o.prm;
+    char err[1024];
+    int rc = CLI_EXIT_ERROR;
     sim_t *model = malloc(sizeof *model);
-    if (model == NULL || sim_init(model, &prm, c->seed, err, sizeof err) != 0) {
+    if (model == NULL || sim_init(model, prm, c->o.seed, err, sizeof err) != 0) {
         fprintf(stderr, "tg8a sim: %s\n", model == NULL ? "out of memory" : err);
         free(model);
         goto done;
-    }
-    if (!have_samples) {
-        double ns = floor(seconds * prm.rate_hz + 0.5);
-        c->n_samples = (uint64_t)ns;
     }
 
     struct sigaction sa;
@@ -571,35 +586,35 @@ int cmd_sim(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
     sim_stop = 0;
 
-    if (c->truth_path != NULL) {
-        c->truth = fopen(c->truth_path, "w");
+    if (c->o.truth_path != NULL) {
+        c->truth = fopen(c->o.truth_path, "w");
         if (c->truth == NULL) {
-            fprintf(stderr, "tg8a sim: cannot create %s: %s\n", c->truth_path, strerror(errno));
+            fprintf(stderr, "tg8a sim: cannot create %s: %s\n", c->o.truth_path, strerror(errno));
             free(model);
             goto done;
         }
         setvbuf(c->truth, NULL, _IOFBF, 1 << 16);
         sample_csv_header(c->truth);
     }
-    if (c->use_pty) {
+    if (c->o.use_pty) {
         if (pty_create(c, err, sizeof err) != 0) {
             fprintf(stderr, "tg8a sim: %s\n", err);
             free(model);
             goto done;
         }
-        if (!c->quiet) {
+        if (!c->o.quiet) {
             fprintf(stderr, "tg8a sim: waiting for a reader on %s\n", c->slave);
         }
         int w = pty_wait_reader(c);
         if (w < 0) {
-            fprintf(stderr, "tg8a sim: nobody opened %s within %g s\n", c->slave, c->wait_s);
+            fprintf(stderr, "tg8a sim: nobody opened %s within %g s\n", c->slave, c->o.wait_s);
             free(model);
             goto done;
         }
-    } else if (c->out_path != NULL && strcmp(c->out_path, "-") != 0) {
-        c->fd = open(c->out_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    } else if (c->o.out_path != NULL && strcmp(c->o.out_path, "-") != 0) {
+        c->fd = open(c->o.out_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
         if (c->fd < 0) {
-            fprintf(stderr, "tg8a sim: cannot create %s: %s\n", c->out_path, strerror(errno));
+            fprintf(stderr, "tg8a sim: cannot create %s: %s\n", c->o.out_path, strerror(errno));
             free(model);
             goto done;
         }
@@ -611,11 +626,11 @@ int cmd_sim(int argc, char **argv)
     const tg8a_lmp_layout_t *raw = tg8a_lmp_layout(TG8A_LMP_TYPE_RAW);
     double rate_lim = 0x7FFFFF * raw->rate_scale; /* the calibrated output saturates alike */
     double accel_lim = 0x7FFFFF * raw->accel_scale;
-    double frame_s = (double)(TG8A_LMP_HEADER + 44 + TG8A_LMP_TRAILER) * 10.0 / (double)c->baud;
-    if (!c->fast && c->fmt != FMT_TEXT && frame_s > 1.0 / prm.rate_hz && !c->quiet) {
+    double frame_s = (double)(TG8A_LMP_HEADER + 44 + TG8A_LMP_TRAILER) * 10.0 / (double)c->o.baud;
+    if (!c->o.fast && c->o.fmt != FMT_TEXT && frame_s > 1.0 / prm->rate_hz && !c->o.quiet) {
         fprintf(stderr,
                 "tg8a sim: %ld baud carries at most %.0f frames/s: the stream lags sample time\n",
-                c->baud, 1.0 / frame_s);
+                c->o.baud, 1.0 / frame_s);
     }
     c->t0 = util_now_s();
     c->k0 = 0;
@@ -623,7 +638,7 @@ int cmd_sim(int argc, char **argv)
     double t_start = c->t0;
     int wr = 0;
     uint64_t k = 0;
-    for (; k < c->n_samples && !sim_stop; k++) {
+    for (; k < c->o.n_samples && !sim_stop; k++) {
         sim_out_t so;
         sim_step(model, &so);
         tg8a_lmp_values_t v;
@@ -634,7 +649,7 @@ int cmd_sim(int argc, char **argv)
         truth.index = k;
         int sat = 0;
         for (int i = 0; i < 3; i++) {
-            if (c->fmt == FMT_LMP_CAL) {
+            if (c->o.fmt == FMT_LMP_CAL) {
                 v.rate_f[i] = clampf(so.rate[i], rate_lim, &sat);
                 if (sat) {
                     v.status |= (uint16_t)TG8A_LMP_ST_RATE_OVR((unsigned)i);
@@ -655,13 +670,13 @@ int cmd_sim(int argc, char **argv)
             }
         }
         for (int i = 0; i < 4; i++) {
-            if (c->fmt == FMT_LMP_CAL) {
+            if (c->o.fmt == FMT_LMP_CAL) {
                 v.temp_f[i] = (float)so.temp[i];
             } else {
                 v.temp[i] = code24(so.temp[i], raw->temp_scale, &sat);
             }
         }
-        if (c->fmt == FMT_LMP_CAL) {
+        if (c->o.fmt == FMT_LMP_CAL) {
             truth.rate = (double)v.rate_f[2];
             truth.temp = (double)v.temp_f[0];
         } else {
@@ -675,7 +690,7 @@ int cmd_sim(int argc, char **argv)
             sample_csv_line(c->truth, &truth);
         }
 
-        if (c->unplug_at != 0 && k == c->unplug_at) {
+        if (c->o.unplug_at != 0 && k == c->o.unplug_at) {
             /* an unplug: hand over what is queued, close, come back on a new pty */
             if ((wr = flush_out(c)) != 0) {
                 break;
@@ -684,7 +699,7 @@ int cmd_sim(int argc, char **argv)
             close(c->master);
             c->master = -1;
             c->unplugs++;
-            if (!c->quiet) {
+            if (!c->o.quiet) {
                 fprintf(stderr, "tg8a sim: unplugged %s before sample %" PRIu64 "\n", c->slave, k);
             }
             struct timespec ts = {0, 200 * 1000000L};
@@ -702,37 +717,37 @@ int cmd_sim(int argc, char **argv)
             c->k0 = k;
             c->link_free = c->t0;
         }
-        if (c->unplug_at != 0 && k >= c->unplug_at && k < c->unplug_at + c->unplug_lost) {
+        if (c->o.unplug_at != 0 && k >= c->o.unplug_at && k < c->o.unplug_at + c->o.unplug_lost) {
             c->unplug_skipped++;
             continue;
         }
 
         uint8_t frame[TG8A_LMP_MAX_FRAME + 64];
         size_t n = 0;
-        if (c->fmt == FMT_TEXT) {
+        if (c->o.fmt == FMT_TEXT) {
             int m = snprintf((char *)frame, sizeof frame, "%.17g,%.17g\n", truth.rate, truth.temp);
             n = (size_t)m;
         } else {
-            uint8_t type = c->fmt == FMT_LMP_CAL ? TG8A_LMP_TYPE_CAL : TG8A_LMP_TYPE_RAW;
+            uint8_t type = c->o.fmt == FMT_LMP_CAL ? TG8A_LMP_TYPE_CAL : TG8A_LMP_TYPE_RAW;
             uint8_t data[TG8A_LMP_MAX_DATA];
             size_t dl = 0;
             if (tg8a_lmp_pack(type, &v, data, sizeof data, &dl) != TG8A_OK ||
-                tg8a_lmp_encode(c->address, type, data, dl, frame, sizeof frame, &n) != TG8A_OK) {
+                tg8a_lmp_encode(c->o.address, type, data, dl, frame, sizeof frame, &n) != TG8A_OK) {
                 fputs("tg8a sim: internal error encoding a frame\n", stderr);
                 wr = -1;
                 break;
             }
-            if (c->drop_every != 0 && (k + 1u) % c->drop_every == 0) {
+            if (c->o.drop_every != 0 && (k + 1u) % c->o.drop_every == 0) {
                 c->dropped++;
                 continue;
             }
-            if (c->corrupt_every != 0 && (k + 1u) % c->corrupt_every == 0) {
-                uint64_t j = ((k + 1u) / c->corrupt_every - 1u) % n;
+            if (c->o.corrupt_every != 0 && (k + 1u) % c->o.corrupt_every == 0) {
+                uint64_t j = ((k + 1u) / c->o.corrupt_every - 1u) % n;
                 frame[j] ^= 0x5A;
                 c->corrupted++;
             }
         }
-        if ((wr = emit(c, k, frame, n, prm.rate_hz)) != 0) {
+        if ((wr = emit(c, k, frame, n, prm->rate_hz)) != 0) {
             break;
         }
     }
@@ -744,16 +759,16 @@ int cmd_sim(int argc, char **argv)
     }
     if (c->truth != NULL) {
         if (fclose(c->truth) != 0) {
-            fprintf(stderr, "tg8a sim: cannot write %s: %s\n", c->truth_path, strerror(errno));
+            fprintf(stderr, "tg8a sim: cannot write %s: %s\n", c->o.truth_path, strerror(errno));
             wr = -1;
         }
         c->truth = NULL;
     }
-    if (c->link != NULL) {
-        unlink(c->link);
+    if (c->o.link != NULL) {
+        unlink(c->o.link);
     }
     close_out(c);
-    if (!c->quiet && wr != 2) {
+    if (!c->o.quiet && wr != 2) {
         fprintf(stderr,
                 "tg8a sim: %" PRIu64 " samples generated, %" PRIu64 " bytes sent in %.2f s; "
                 "dropped %" PRIu64 ", corrupted %" PRIu64 ", %" PRIu64 " not sent during %" PRIu64
@@ -770,4 +785,11 @@ done:
     close_out(c);
     free(c);
     return rc;
+}
+
+int cmd_sim(int argc, char **argv)
+{
+    sim_opts_t o;
+    int rc = sim_parse(argc, argv, &o);
+    return rc == CLI_RUN ? sim_run(&o) : rc;
 }
