@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # tg8a analyze end to end (TAP): NIST SP 1065's published values, Stable32's own tables, the
-# input formats, the CSV/JSON/table contracts (DESIGN.md section 4) and every error path.
+# input formats, the CSV/JSON/table contracts (docs/DESIGN.md section 4) and every error path.
 # Environment (tests/tests.mk): TG8A = the sanitized tool, TESTS = this folder, PYTHON.
 set -u
 T=${TG8A:?TG8A must name the tg8a binary}
@@ -191,7 +191,7 @@ ALL=adev,oadev,mdev,tdev,hdev,ohdev,totdev
 # NBS14 1000-point set: n(0) = 1234567890, n(i+1) = 16807 n(i) mod (2^31 - 1), y = n/(2^31 - 1);
 # every step is exact in awk's doubles and %.17g round-trips.
 awk 'BEGIN { n = 1234567890; for (i = 0; i < 1000; i++) { printf "%.17g\n", n / 2147483647; n = (16807 * n) % 2147483647 } }' >"$work/nbs14.txt"
-check "NBS14 record starts as DESIGN.md says" \
+check "NBS14 record starts as docs/DESIGN.md says" \
     test "$(head -2 "$work/nbs14.txt" | tr '\n' ' ')" = "0.57489047319390363 0.18418296993904884 "
 "$T" analyze "$work/nbs14.txt" --rate 1 --stat $ALL --m 1,10,100 --csv >"$work/nbs14.csv" 2>"$work/nbs14.err"
 check "NBS14: NIST SP 1065 values of all seven statistics at m = 1, 10, 100" cmp published "$work/nbs14.csv" \

@@ -195,7 +195,7 @@ static void run_equals_the_library(void **state)
     assert_true(done);
     assert_int_equal(r.n_in, 4500); /* 500 warm-up + 4000 measured, then DONE */
     tg8a_selftest_result_t a, b;
-    assert_int_equal(st_run_finish(&r, &a), 0);
+    assert_int_equal(st_run_finish(&r, &a, msg, sizeof msg), 0);
     assert_int_equal(tg8a_selftest_evaluate(&st, &b), TG8A_OK);
     assert_true(a.passed && b.passed);
     assert_int_equal(a.n_samples, b.n_samples);
@@ -228,7 +228,7 @@ static void gaps_end_segments_and_errors_count_while_measuring(void **state)
     assert_int_equal(oc.n_segments, 2);
     assert_int_equal(oc.n_valid, 500);
     tg8a_selftest_result_t res;
-    assert_int_equal(st_run_finish(&r, &res), 0);
+    assert_int_equal(st_run_finish(&r, &res, msg, sizeof msg), 0);
     assert_int_equal(res.counter_errors, 2);
     assert_int_equal(res.frame_errors, 1);
     assert_true((res.failed & (1u << TG8A_ST_CHECK_FRAME_ERRORS)) != 0); /* 3 > 2 */
@@ -248,7 +248,7 @@ static void float_input_is_rounded_and_range_checked(void **state)
     (void)st_run_sample(&r, 0.75, 1, 22.5);
     (void)st_run_sample(&r, 1e6, 1, 22.5); /* 2^40 counts: beyond int32, counted invalid */
     tg8a_selftest_result_t res;
-    assert_int_equal(st_run_finish(&r, &res), 0);
+    assert_int_equal(st_run_finish(&r, &res, msg, sizeof msg), 0);
     assert_int_equal(r.n_range, 1);
     assert_int_equal(res.n_invalid, 1);
     assert_true((res.failed & (1u << TG8A_ST_CHECK_INVALID)) != 0);

@@ -37,7 +37,7 @@ typedef struct {
     int depth;                          /* open containers */
     unsigned char object[JSON_MAX_DEPTH]; /* 1: object, 0: array */
     unsigned char layout[JSON_MAX_DEPTH]; /* json_layout_t of each container */
-    unsigned char count[JSON_MAX_DEPTH];  /* members so far (saturates at 2: only 0/1/more matter) */
+    unsigned char count[JSON_MAX_DEPTH];  /* members so far (saturates at 2) */
     unsigned char brk[JSON_MAX_DEPTH];    /* next member: 1 new line, 2 same line, 0 layout */
     int want_value;                     /* a key was written: its value is next */
     int done;                           /* the top-level value is complete */

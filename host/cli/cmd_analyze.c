@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -85,7 +86,8 @@ static const char usage_opts[] =
     "                   edf); bias {mean, std, min, max, n}; temperature {mean, std, min, max,\n"
     "                   slope, intercept, r2, slope_stderr, bins, ...} or null; noise and\n"
     "                   noise_readoff: per term null (not observed) or {value, lo, hi, unit};\n"
-    "                   noise_bounds; noise_fit; psd; autocorrelation).\n"
+    "                   noise_bounds; noise_fit; psd; autocorrelation; the contract:\n"
+    "                   docs/DESIGN.md section 4.8).\n"
     "  --tmpdir DIR     where the spool files go (default $TMPDIR, else /tmp); about 12 bytes\n"
     "                   per sample (20 with a temperature).\n";
 
@@ -170,11 +172,17 @@ enum {
     OPT_HELP
 };
 
-static int fail(const char *fmt, const char *a, const char *b)
+/* Prints "tg8a analyze: <message>" on stderr; returns the exit status of an error. */
+static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+static int fail(const char *fmt, ...)
 {
+    va_list ap;
+    va_start(ap, fmt);
     fputs("tg8a analyze: ", stderr);
-    fprintf(stderr, fmt, a, b);
+    vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
+    va_end(ap);
     return CLI_EXIT_ERROR;
 }
 
@@ -226,13 +234,13 @@ static int parse_stats(const char *s, eng_stat_t *out, size_t *n)
     *n = 0;
     char buf[256];
     if (strlen(s) >= sizeof buf) {
-        return fail("--stat: list too long: '%s'%s", s, "");
+        return fail("--stat: list too long: '%s'", s);
     }
     strcpy(buf, s);
     unsigned seen = 0;
     char *save = NULL;
     if (buf[0] == '\0' || buf[0] == ',' || buf[strlen(buf) - 1] == ',' || strstr(buf, ",,")) {
-        return fail("--stat: empty name in '%s'%s", s, "");
+        return fail("--stat: empty name in '%s'", s);
     }
     for (char *t = strtok_r(buf, ",", &save); t != NULL; t = strtok_r(NULL, ",", &save)) {
         eng_stat_t st;
@@ -327,8 +335,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
         switch (c) {
         case OPT_RATE:
             if (parse_rate(arg, &op->rate_hz, &op->tau0) != 0) {
-                return fail("--rate must be a positive number of Hz (or A/B), not '%s'%s", arg,
-                            "");
+                return fail("--rate must be a positive number of Hz (or A/B), not '%s'", arg);
             }
             break;
         case OPT_FORMAT:
@@ -339,7 +346,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             break;
         case OPT_AXIS:
             if (strlen(arg) != 1 || strchr("xyz", arg[0]) == NULL) {
-                return fail("--axis must be x, y or z, not '%s'%s", arg, "");
+                return fail("--axis must be x, y or z, not '%s'", arg);
             }
             op->src.axis = (uint8_t)(arg[0] - 'x' + 1);
             have_axis = 1;
@@ -347,7 +354,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
         case OPT_TEMP: {
             long t;
             if (parse_index(arg, &t) != 0 || t > 3) {
-                return fail("--temp must be a temperature channel 0..3, not '%s'%s", arg, "");
+                return fail("--temp must be a temperature channel 0..3, not '%s'", arg);
             }
             op->src.temp_index = (uint8_t)t;
             have_temp = 1;
@@ -355,18 +362,17 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
         }
         case OPT_TEMP_COLUMN:
             if (parse_index(arg, &op->src.temp_column) != 0) {
-                return fail("--temp-column must be a 0-based column number, not '%s'%s", arg, "");
+                return fail("--temp-column must be a 0-based column number, not '%s'", arg);
             }
             break;
         case OPT_TEMP_CHANNEL:
             if (parse_index(arg, &op->src.temp_channel) != 0) {
-                return fail("--temp-channel must be a 0-based channel number, not '%s'%s", arg,
-                            "");
+                return fail("--temp-channel must be a 0-based channel number, not '%s'", arg);
             }
             break;
         case OPT_TEMP_SCALE:
             if (util_parse_double(arg, &op->temp_scale) != 0 || !(op->temp_scale > 0.0)) {
-                return fail("--temp-scale must be a positive number, not '%s'%s", arg, "");
+                return fail("--temp-scale must be a positive number, not '%s'", arg);
             }
             break;
         case OPT_UNIT: {
@@ -385,27 +391,26 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             break;
         case OPT_COLUMN:
             if (parse_index(arg, &op->src.column) != 0) {
-                return fail("--column must be a 0-based column number, not '%s'%s", arg, "");
+                return fail("--column must be a 0-based column number, not '%s'", arg);
             }
             have_column = 1;
             break;
         case OPT_CHANNELS:
             if (parse_index(arg, &op->src.channels) != 0 || op->src.channels < 1 ||
                 op->src.channels > 1024) {
-                return fail("--channels must be a number of channels in 1..1024, not '%s'%s",
-                            arg, "");
+                return fail("--channels must be a number of channels in 1..1024, not '%s'", arg);
             }
             have_channels = 1;
             break;
         case OPT_CHANNEL:
             if (parse_index(arg, &op->src.channel) != 0) {
-                return fail("--channel must be a 0-based channel number, not '%s'%s", arg, "");
+                return fail("--channel must be a 0-based channel number, not '%s'", arg);
             }
             have_channel = 1;
             break;
         case OPT_SCALE:
             if (util_parse_double(arg, &op->scale) != 0 || !(op->scale > 0.0)) {
-                return fail("--scale must be a positive number, not '%s'%s", arg, "");
+                return fail("--scale must be a positive number, not '%s'", arg);
             }
             break;
         case OPT_QUANTITY:
@@ -414,7 +419,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             } else if (strcmp(arg, "angle") == 0) {
                 op->quantity = AN_ANGLE;
             } else {
-                return fail("--quantity must be rate or angle, not '%s'%s", arg, "");
+                return fail("--quantity must be rate or angle, not '%s'", arg);
             }
             break;
         case OPT_STAT:
@@ -427,7 +432,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             break;
         case OPT_RESOLUTION:
             if (util_parse_double(arg, &op->resolution) != 0 || !(op->resolution > 0.0)) {
-                return fail("--resolution must be a positive number, not '%s'%s", arg, "");
+                return fail("--resolution must be a positive number, not '%s'", arg);
             }
             break;
         case OPT_CSV:
@@ -444,8 +449,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             break;
         case OPT_PSD_NFFT:
             if (parse_index(arg, &num) != 0 || num < 16 || (num & (num - 1)) != 0) {
-                return fail("--psd-nfft must be a power of two from 16 to 1048576, not '%s'%s",
-                            arg, "");
+                return fail("--psd-nfft must be a power of two from 16 to 1048576, not '%s'", arg);
             }
             exo->psd_nfft = (size_t)num;
             exo->psd = 1;
@@ -455,8 +459,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             break;
         case OPT_ACF_LAGS:
             if (parse_index(arg, &num) != 0 || num < 2) {
-                return fail("--acf-lags must be a number of lags from 2 to 1000000, not '%s'%s",
-                            arg, "");
+                return fail("--acf-lags must be a number of lags from 2 to 1000000, not '%s'", arg);
             }
             exo->acf_lags = (size_t)num;
             exo->acf = 1;
@@ -474,8 +477,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             break;
         case OPT_CI:
             if (util_parse_double(arg, &a->conf) != 0 || !(a->conf > 0.0 && a->conf < 1.0)) {
-                return fail("--ci must be a confidence level between 0 and 1, not '%s'%s", arg,
-                            "");
+                return fail("--ci must be a confidence level between 0 and 1, not '%s'", arg);
             }
             break;
         case 'h':
@@ -486,14 +488,13 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
             fputs(usage_more, stdout);
             return 0;
         case ':':
-            return fail("option '%s' needs a value%s", argv[optind - 1], "");
+            return fail("option '%s' needs a value", argv[optind - 1]);
         default:
             if (optopt != 0) {
                 char opt[3] = {'-', (char)optopt, '\0'};
-                return fail("unknown option '%s' (tg8a analyze --help lists them)%s", opt, "");
+                return fail("unknown option '%s' (tg8a analyze --help lists them)", opt);
             }
-            return fail("unknown option '%s' (tg8a analyze --help lists them)%s",
-                        argv[optind - 1], "");
+            return fail("unknown option '%s' (tg8a analyze --help lists them)", argv[optind - 1]);
         }
     }
     if (argc - optind > 1) {
@@ -502,19 +503,18 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
     }
     op->path = optind < argc ? argv[optind] : NULL;
     if (a->csv && a->json) {
-        return fail("--csv and --json exclude each other%s%s", "", "");
+        return fail("--csv and --json exclude each other");
     }
     if (a->csv && (op->show_noise || a->kalibr != NULL)) {
         return fail("--csv has the deviation rows only; --noise and --kalibr go with the table "
-                    "or --json%s%s",
-                    "", "");
+                    "or --json");
     }
     const src_format_t fmt = op->src.format;
     const int binary = fmt >= SRC_I16LE && fmt <= SRC_F64LE;
     const int framed = fmt == SRC_LOG || fmt == SRC_LMP || fmt == SRC_LMP_CAL;
     if ((have_axis || have_temp) && !(framed || fmt == SRC_AUTO)) {
-        return fail("--axis/--temp apply to LMP captures and logs, not %s input%s",
-                    src_format_name(fmt), "");
+        return fail("--axis/--temp apply to LMP captures and logs, not %s input",
+                    src_format_name(fmt));
     }
     if (op->src.temp_column >= 0 && (binary || framed)) {
         return fail("--temp-column applies to text input (%s input: %s)", src_format_name(fmt),
@@ -522,24 +522,23 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
     }
     if (op->src.temp_channel >= 0 && !binary) {
         return fail("--temp-channel applies to binary input (i16le, i32le, f32le, f64le), not "
-                    "%s%s",
-                    src_format_name(fmt), "");
+                    "%s",
+                    src_format_name(fmt));
     }
     if (framed && have_column) {
-        return fail("--column applies to text input; %s input carries one rate per sample%s",
-                    src_format_name(fmt), "");
+        return fail("--column applies to text input; %s input carries one rate per sample",
+                    src_format_name(fmt));
     }
     if (!binary) {
         if (have_channels || have_channel) {
             return fail("--channels/--channel apply to binary formats; text input takes "
-                        "--column%s%s",
-                        "", "");
+                        "--column");
         }
     } else {
         if (have_column) {
             return fail("--column applies to text input; binary input (%s) takes --channels "
-                        "and --channel%s",
-                        src_format_name(op->src.format), "");
+                        "and --channel",
+                        src_format_name(op->src.format));
         }
         if (op->src.channel >= op->src.channels) {
             char x[32], y[32];
@@ -557,7 +556,7 @@ static int analyze_parse(int argc, char **argv, analyze_args_t *a)
     }
     char msg[1024] = "";
     if (report_extras_check(exo, msg, sizeof msg) != 0) {
-        return fail("%s%s", msg, "");
+        return fail("%s", msg);
     }
     return CLI_RUN;
 }
@@ -645,14 +644,14 @@ static int analyze_run(const analyze_args_t *a)
     char msg[1024] = "";
     an_grid_t grid;
     if (an_grid_parse(a->grid_arg, &grid, msg, sizeof msg) != 0) {
-        return fail("%s%s", msg, "");
+        return fail("%s", msg);
     }
 
     an_data_t d;
     o.progress = term_progress();
     if (an_load(&o, &d, msg, sizeof msg) != 0) {
         an_grid_free(&grid);
-        return fail("%s%s", msg, "");
+        return fail("%s", msg);
     }
     /* the rate and scale actually used (a log's header supplies them) */
     o.rate_hz = d.rate_hz;
@@ -669,7 +668,7 @@ static int analyze_run(const analyze_args_t *a)
     if (an_compute(&d, a->stats, a->n_stats, &grid, &res, msg, sizeof msg) != 0) {
         an_free(&d);
         an_grid_free(&grid);
-        return fail("%s%s", msg, "");
+        return fail("%s", msg);
     }
     if (ci_fill(&d.eng, o.quantity == AN_ANGLE, &res, a->conf, msg, sizeof msg) != 0 ||
         check_finite(&o, &d, &res, msg, sizeof msg) != 0 ||
@@ -678,7 +677,7 @@ static int analyze_run(const analyze_args_t *a)
         an_result_free(&res);
         an_free(&d);
         an_grid_free(&grid);
-        return fail("%s%s", msg, "");
+        return fail("%s", msg);
     }
     if (an_quant_warning(&d, msg, sizeof msg)) {
         fprintf(stderr, "tg8a analyze: %s\n", msg);

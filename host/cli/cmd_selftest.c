@@ -48,6 +48,7 @@ static const char usage_text[] =
     "  --rate HZ        the sample rate (a tg8a log records it; a different --rate wins)\n"
     "  --json           a JSON object: verdict, checks, and every field of the serialised\n"
     "                   self-test record (read back from its bytes) with the bytes in hex\n"
+    "                   (the record's layout: docs/DESIGN.md section 10)\n"
     "  -q, --quiet      no warnings\n"
     "\n"
     "Input options (as tg8a analyze): --format auto|text|log|lmp|lmp-cal|i16le|i32le|f32le|\n"
@@ -635,9 +636,9 @@ static int selftest_run(const st_opts_t *o)
         return rc;
     }
     tg8a_selftest_result_t res;
-    if (st_run_finish(run, &res) != 0) {
+    if (st_run_finish(run, &res, msg, sizeof msg) != 0) {
         free(run);
-        return fail("the self-test could not be evaluated");
+        return fail("%s", msg);
     }
     if (!o->quiet) {
         if (st_run_quant_warning(run, msg, sizeof msg)) {

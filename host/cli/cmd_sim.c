@@ -76,9 +76,10 @@ typedef struct {
 static void usage(FILE *f)
 {
     fputs("usage: tg8a sim [options]\n"
-          "A simulated TG-8A gyro: the noise model of DESIGN.md section 4 (white noise, bias\n"
-          "instability as Gauss-Markov processes, rate random walk, ramp, warm-up temperature\n"
-          "with a bias coefficient, quantization at the raw LSB), reproducible with --seed.\n"
+          "A simulated TG-8A gyro: the noise model of docs/DESIGN.md section 4.9 (white noise,\n"
+          "bias instability as Gauss-Markov processes, rate random walk, ramp, warm-up\n"
+          "temperature with a bias coefficient, quantization at the raw LSB), reproducible with\n"
+          "--seed.\n"
           "\n"
           "  -s, --seed N           random seed (default 1); the same seed gives the same bytes\n"
           "  -r, --rate HZ          sample rate (default 1000; the parameter rate_hz)\n"

@@ -94,12 +94,18 @@ void st_run_frame_errors(st_run_t *r, uint64_t n)
     (void)tg8a_selftest_report_errors(&r->st, n > UINT32_MAX ? UINT32_MAX : (uint32_t)n, 0u);
 }
 
-int st_run_finish(st_run_t *r, tg8a_selftest_result_t *res)
+int st_run_finish(st_run_t *r, tg8a_selftest_result_t *res, char *msg, size_t msglen)
 {
-    if (!st_run_done(r) && tg8a_selftest_finish(&r->st) != TG8A_OK) {
+    tg8a_status_t s = TG8A_OK;
+    if (!st_run_done(r) && (s = tg8a_selftest_finish(&r->st)) != TG8A_OK) {
+        util_errf(msg, msglen, "the self-test could not be finished (status %d)", (int)s);
         return -1;
     }
-    return tg8a_selftest_evaluate(&r->st, res) == TG8A_OK ? 0 : -1;
+    if ((s = tg8a_selftest_evaluate(&r->st, res)) != TG8A_OK) {
+        util_errf(msg, msglen, "the self-test could not be evaluated (status %d)", (int)s);
+        return -1;
+    }
+    return 0;
 }
 
 int st_run_quant_warning(const st_run_t *r, char *buf, size_t len)

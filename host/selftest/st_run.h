@@ -68,8 +68,8 @@ void st_run_frame_errors(st_run_t *r, uint64_t n);
 /** \brief 1 once the run is DONE. */
 int st_run_done(const st_run_t *r);
 
-/** \brief Ends the run (if not DONE yet) and evaluates it. Returns 0 or -1. */
-int st_run_finish(st_run_t *r, tg8a_selftest_result_t *res);
+/** \brief Ends the run (if not DONE yet) and evaluates it. Returns 0, or -1 with a message. */
+int st_run_finish(st_run_t *r, tg8a_selftest_result_t *res, char *msg, size_t msglen);
 
 /**
  * \brief The quantization warning of a float input: 1 and a message when rounding to the
