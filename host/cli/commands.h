@@ -16,10 +16,15 @@ typedef struct {
     const char *summary;
 } cli_command_t;
 
+/** \brief `tg8a analyze`: deviations, intervals, noise terms and statistics of a record. */
 int cmd_analyze(int argc, char **argv);
+/** \brief `tg8a log`: a gyro from a port into a crash-safe log. */
 int cmd_log(int argc, char **argv);
+/** \brief `tg8a sim`: a simulated TG-8A stream to a file, stdout or a pty. */
 int cmd_sim(int argc, char **argv);
+/** \brief `tg8a dump`: the samples of a log, capture or text file as CSV. */
 int cmd_dump(int argc, char **argv);
+/** \brief `tg8a selftest`: the library's production self-test on a record or live. */
 int cmd_selftest(int argc, char **argv);
 
 #endif
