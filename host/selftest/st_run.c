@@ -25,10 +25,14 @@ int st_run_init(st_run_t *r, const lim_t *lim, double tau0, int integer, double 
     c.temp_offset = 0.0;
     tg8a_status_t s = tg8a_selftest_init(&r->st, &c, &r->oct, &r->rs);
     if (s != TG8A_OK) {
-        util_errf(msg, msglen,
-                  "the self-test rejected the configuration (status %d): check the limits "
-                  "against the rate %g Hz",
-                  (int)s, 1.0 / tau0);
+        /* name the key when one is to blame at this rate (a log may record a rate faster than
+         * the one lim_parse checked at); otherwise it is the input's scale or rate */
+        if (lim_check(lim, tau0, msg, msglen) == 0) {
+            util_errf(msg, msglen,
+                      "the self-test rejected the input's scale %g, temperature scale %g or "
+                      "rate %g Hz (status %d)",
+                      r->res, r->temp_res, 1.0 / tau0, (int)s);
+        }
         return -1;
     }
     return 0;
@@ -90,12 +94,18 @@ void st_run_frame_errors(st_run_t *r, uint64_t n)
     (void)tg8a_selftest_report_errors(&r->st, n > UINT32_MAX ? UINT32_MAX : (uint32_t)n, 0u);
 }
 
-int st_run_finish(st_run_t *r, tg8a_selftest_result_t *res)
+int st_run_finish(st_run_t *r, tg8a_selftest_result_t *res, char *msg, size_t msglen)
 {
-    if (!st_run_done(r) && tg8a_selftest_finish(&r->st) != TG8A_OK) {
+    tg8a_status_t s = TG8A_OK;
+    if (!st_run_done(r) && (s = tg8a_selftest_finish(&r->st)) != TG8A_OK) {
+        util_errf(msg, msglen, "the self-test could not be finished (status %d)", (int)s);
         return -1;
     }
-    return tg8a_selftest_evaluate(&r->st, res) == TG8A_OK ? 0 : -1;
+    if ((s = tg8a_selftest_evaluate(&r->st, res)) != TG8A_OK) {
+        util_errf(msg, msglen, "the self-test could not be evaluated (status %d)", (int)s);
+        return -1;
+    }
+    return 0;
 }
 
 int st_run_quant_warning(const st_run_t *r, char *buf, size_t len)
