@@ -132,6 +132,23 @@ static void line_endings_crlf_and_cr(void **state)
     assert_non_null(strstr(err, ":4: 'x3' is not a number"));
 }
 
+/* A UTF-8 byte order mark (as editors on Windows write it) is no data, with or without --format
+ * text; with CRLF line ends. (The mark used to make the value "\xEF\xBB\xBF1" not a number, and
+ * the automatic format took the file for binary.) */
+static void byte_order_mark_is_skipped(void **state)
+{
+    (void)state;
+    const char t[] = "\xEF\xBB\xBF" "1.5\r\n2.5\r\n";
+    for (int k = 0; k < 2; k++) {
+        src_opts_t o = text_opts(0);
+        o.format = k == 0 ? SRC_TEXT : SRC_AUTO;
+        ev_t ev[8];
+        size_t n = run(t, sizeof t - 1, &o, ev, 8, NULL, 0);
+        const double want[] = {1.5, 2.5};
+        expect_samples(ev, n, want, 2);
+    }
+}
+
 static void number_forms_nan_and_inf(void **state)
 {
     (void)state;
@@ -165,7 +182,7 @@ static void non_numbers_are_errors_with_line_and_token(void **state)
             fail();
         }
     }
-    /* a NUL byte inside a token is not a number either (a binary file read as text) */
+    /* a NUL byte is binary data in a text file: said so, with the line */
     const char nul[] = {'1', '\n', '2', '\0', '3', '\n'};
     ev_t ev[8];
     char err[512];
@@ -173,7 +190,7 @@ static void non_numbers_are_errors_with_line_and_token(void **state)
     size_t n = run(nul, sizeof nul, &o, ev, 8, err, sizeof err);
     assert_int_equal(ev[0].ev, SRC_SAMPLE);
     assert_int_equal(ev[n - 1].ev, SRC_ERROR);
-    assert_non_null(strstr(err, ":2: '2?3' is not a number"));
+    assert_non_null(strstr(err, ":2: a NUL byte"));
 }
 
 static void overlong_lines_use_constant_memory(void **state)
@@ -404,6 +421,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(separators_comments_and_blank_lines),
         cmocka_unit_test(line_endings_crlf_and_cr),
+        cmocka_unit_test(byte_order_mark_is_skipped),
         cmocka_unit_test(number_forms_nan_and_inf),
         cmocka_unit_test(non_numbers_are_errors_with_line_and_token),
         cmocka_unit_test(overlong_lines_use_constant_memory),

@@ -287,8 +287,9 @@ int cmd_dump(int argc, char **argv)
         if (st.gaps > 0) {
             ADD("; %" PRIu64 " gaps, %" PRIu64 " samples missing", st.gaps, st.lost);
         }
-        if (st.lmp.crc_errors > 0 || st.lmp.bytes_skipped > 0) {
-            ADD("; %" PRIu64 " CRC errors, %" PRIu64 " bytes skipped", st.lmp.crc_errors,
+        if (st.bad_frames > 0 || st.lmp.bytes_skipped > 0) {
+            /* damaged frames (one per damaged region), not the decoder's resync candidates */
+            ADD("; %" PRIu64 " CRC errors, %" PRIu64 " bytes skipped", st.bad_frames,
                 st.lmp.bytes_skipped);
         }
         if (st.other_frames > 0 || st.lmp.unknown_type > 0 || st.lmp.bad_length > 0) {
@@ -305,6 +306,10 @@ int cmd_dump(int argc, char **argv)
         if (st.bad_lines > 0) {
             ADD("; %" PRIu64 " malformed lines skipped (first: line %" PRIu64 ")", st.bad_lines,
                 st.first_bad_line);
+        }
+        if (st.nul_lines > 0) {
+            ADD("; %" PRIu64 " of them with a NUL byte (first: line %" PRIu64 ")", st.nul_lines,
+                st.first_nul_line);
         }
         if (st.log.corrupt_regions > 0) {
             ADD("; %" PRIu64 " damaged regions (%" PRIu64 " bytes, %" PRIu64

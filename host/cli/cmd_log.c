@@ -13,7 +13,7 @@
 #include "cli/commands.h"
 #include "record/logfile.h"
 #include "record/samples.h"
-#include "record/stream.h"
+#include "record/pushdec.h"
 #include "tg8a_lmp.h"
 #include "tg8a_octave.h"
 #include "tg8a_quant.h"
@@ -54,19 +54,13 @@ typedef struct {
     transport_link_t link;
     logfile_w_t w;
     int w_open;
-    tg8a_lmp_dec_t dec;
+    pdec_t pd;
     uint8_t want_type;
     tg8a_oct_t oct;
     double oct_scale;
     uint32_t oct_level;
     int value_kind;
     double rate_scale, temp_scale;
-    /* text input */
-    char line[4096];
-    size_t line_len;
-    int line_long;
-    uint64_t text_index;
-    uint64_t bad_lines;
     /* progress */
     int have_first;
     uint64_t first_index;
@@ -75,7 +69,6 @@ typedef struct {
     uint64_t samples;
     uint64_t invalid;
     uint64_t lost;
-    uint64_t other_frames;
     uint64_t index_offset; /* whole counter wraps added after reconnects */
     int pending_reconnect;
     double lost_at;
@@ -229,128 +222,40 @@ static int take_sample(log_ctx_t *c, sample_t *s, uint64_t lost)
     return 0;
 }
 
-static int lmp_frames(log_ctx_t *c, const uint8_t *p, size_t n)
+/* One event of the push decoder; nothing more is logged once done (the decoder is drained). */
+static int take_event(log_ctx_t *c, pdec_ev_t *ev)
 {
-    for (;;) {
-        size_t used = 0;
-        tg8a_lmp_frame_t f;
-        tg8a_status_t r = tg8a_lmp_decode(&c->dec, p, n, &used, &f);
-        p += used;
-        n -= used;
-        if (r != TG8A_OK) {
-            return 0;
-        }
-        if (c->done) {
-            continue; /* keep draining the decoder; nothing more is logged */
-        }
-        if (f.layout == NULL) {
-            continue;
-        }
-        if (f.type != c->want_type) {
-            c->other_frames++;
-            continue;
-        }
-        tg8a_lmp_select_t sel = {c->axis, (uint8_t)(c->temp_index + 1)};
-        tg8a_lmp_sample_t ls;
-        if (tg8a_lmp_sample(&f, &sel, &ls) != TG8A_OK) {
-            continue;
-        }
-        sample_t s;
-        stream_sample_from_lmp(&f, &ls, &s);
-        s.index += c->index_offset;
-        if (take_sample(c, &s, f.lost) != 0) {
-            return -1;
-        }
-    }
-}
-
-/* Frames buffered behind a false header when the input ends or the link is lost. */
-static int lmp_finish(log_ctx_t *c)
-{
-    do {
-        if (lmp_frames(c, NULL, 0) != 0) {
-            return -1;
-        }
-    } while (tg8a_lmp_dec_abandon(&c->dec) == TG8A_OK);
-    return 0;
-}
-
-static int text_line(log_ctx_t *c)
-{
-    if (c->line_long) {
-        c->line_long = 0;
-        c->bad_lines++;
+    if (c->done || ev->type != PDEC_EV_SAMPLE) {
         return 0;
     }
-    c->line[c->line_len] = '\0';
-    double rate = 0.0, temp = 0.0;
-    int has_temp = 0;
-    int k = sample_parse_text_line(c->line, c->text_index == 0 && c->bad_lines == 0, &rate, &temp,
-                                 &has_temp);
-    if (k < 0) {
-        c->bad_lines++;
-        return 0;
-    }
-    if (k == 0 || c->done) {
-        return 0;
-    }
-    sample_t s;
-    memset(&s, 0, sizeof s);
-    s.index = c->text_index++;
-    s.rate = rate;
-    s.temp = temp;
-    if (!isfinite(rate)) {
-        s.flags |= SAMPLE_F_RATE_INVALID;
-    }
-    if (!has_temp) {
-        s.flags |= SAMPLE_F_NO_TEMP;
-    } else if (!isfinite(temp)) {
-        s.flags |= SAMPLE_F_TEMP_INVALID;
-    }
-    return take_sample(c, &s, 0);
-}
-
-static int text_bytes(log_ctx_t *c, const uint8_t *p, size_t n)
-{
-    for (size_t i = 0; i < n; i++) {
-        char ch = (char)p[i];
-        if (ch == '\n') {
-            int r = text_line(c);
-            c->line_len = 0;
-            if (r != 0) {
-                return -1;
-            }
-        } else if (c->line_len < sizeof c->line - 1u) {
-            c->line[c->line_len++] = ch;
-        } else {
-            c->line_long = 1;
-        }
-    }
-    return 0;
+    ev->sample.index += c->index_offset;
+    return take_sample(c, &ev->sample, ev->lost);
 }
 
 static int bytes_in(log_ctx_t *c, const uint8_t *p, size_t n)
 {
-    return c->fmt == LF_TEXT ? text_bytes(c, p, n) : lmp_frames(c, p, n);
+    size_t off = 0, used = 0;
+    pdec_ev_t ev;
+    while (pdec_next(&c->pd, p + off, n - off, &used, &ev) > 0) {
+        off += used;
+        if (take_event(c, &ev) != 0) {
+            return -1;
+        }
+    }
+    return 0;
 }
 
-/* The end of a connection: finish what is buffered (a partial text line is dropped). */
+/* The end of a connection: frames behind a false header; a last text line without its newline
+ * at the end of input (a partial line at a lost link is dropped and counted). */
 static int input_break(log_ctx_t *c, int eof)
 {
-    if (c->fmt == LF_TEXT) {
-        if (c->line_len > 0 || c->line_long) {
-            if (eof) {
-                int r = text_line(c); /* a last line without newline */
-                c->line_len = 0;
-                return r;
-            }
-            c->bad_lines++;
-            c->line_len = 0;
-            c->line_long = 0;
+    pdec_ev_t ev;
+    while (pdec_finish(&c->pd, eof, &ev) > 0) {
+        if (take_event(c, &ev) != 0) {
+            return -1;
         }
-        return 0;
     }
-    return lmp_finish(c);
+    return 0;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -359,8 +264,8 @@ static int input_break(log_ctx_t *c, int eof)
 
 static void status_text(log_ctx_t *c, char *out, size_t n)
 {
-    tg8a_lmp_counters_t k;
-    tg8a_lmp_dec_counters(&c->dec, &k);
+    pdec_counters_t k;
+    pdec_counters(&c->pd, &k);
     double elapsed = util_now_s() - c->t_start;
     char bias[32] = "-";
     if (c->bias_n > 0) {
@@ -380,12 +285,12 @@ static void status_text(log_ctx_t *c, char *out, size_t n)
     }
     char bad[48] = "";
     if (c->fmt == LF_TEXT) {
-        util_errf(bad, sizeof bad, " | bad lines %" PRIu64, c->bad_lines);
+        util_errf(bad, sizeof bad, " | bad lines %" PRIu64, k.bad_lines);
     }
     util_errf(out, n,
               "%" PRIu64 " samples (%.0f/s) | lost %" PRIu64 " | crc errors %" PRIu64
               "%s | bias %s deg/s | T %s degC | adev(%.3g s) %s deg/s | %.1f s",
-              c->samples, c->status_rate, c->lost, k.crc_errors, bad, bias, temp,
+              c->samples, c->status_rate, c->lost, k.bad_frames, bad, bias, temp,
               (double)(1u << c->oct_level) / c->rate_hz, adev, elapsed);
 }
 
@@ -414,16 +319,18 @@ static void status_tick(log_ctx_t *c, int force)
 
 static void summary(log_ctx_t *c, char *out, size_t n)
 {
-    tg8a_lmp_counters_t k;
-    tg8a_lmp_dec_counters(&c->dec, &k);
+    pdec_counters_t k;
+    pdec_counters(&c->pd, &k);
+    /* crc_errors counts damaged frames (one per damaged region), not the decoder's resync
+     * candidates, of which one damaged frame makes several */
     util_errf(out, n,
               "samples=%" PRIu64 " logged=%" PRIu64 " invalid=%" PRIu64 " lost=%" PRIu64
               " gaps=%" PRIu64
               " frames=%" PRIu64 " crc_errors=%" PRIu64 " resyncs=%" PRIu64
               " skipped_bytes=%" PRIu64 " other_frames=%" PRIu64 " bad_lines=%" PRIu64
               " reconnects=%lu",
-              c->samples, c->w.samples, c->invalid, c->lost, c->w.gaps, k.frames_ok, k.crc_errors, k.resyncs,
-              k.bytes_skipped, c->other_frames, c->bad_lines, c->link.reconnects);
+              c->samples, c->w.samples, c->invalid, c->lost, c->w.gaps, k.frames_ok, k.bad_frames,
+              k.lmp.resyncs, k.lmp.bytes_skipped, k.other_frames, k.bad_lines, c->link.reconnects);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -498,7 +405,12 @@ static int run(log_ctx_t *c)
                                                                          : "raw frames",
                 c->out);
     }
-    tg8a_lmp_dec_init(&c->dec, NULL);
+    pdec_cfg_t pc;
+    memset(&pc, 0, sizeof pc);
+    pc.mode = c->fmt == LF_TEXT ? PDEC_TEXT : c->fmt == LF_LMP_CAL ? PDEC_LMP_CAL : PDEC_LMP;
+    pc.rate_axis = c->axis;
+    pc.temp_index = (uint8_t)c->temp_index;
+    pdec_init(&c->pd, &pc);
     tg8a_oct_cfg_t ocfg;
     memset(&ocfg, 0, sizeof ocfg);
     ocfg.scale = c->value_kind == SAMPLE_VK_I32 ? c->rate_scale : FLOAT_RES;

@@ -17,6 +17,7 @@
 #include "record/source.h"
 #include "selftest/st_limits.h"
 #include "selftest/st_run.h"
+#include "record/pushdec.h"
 #include "record/stream.h"
 #include "tg8a_crc32.h"
 #include "tg8a_lmp.h"
@@ -437,9 +438,9 @@ static int run_file(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
             break;
         }
         stream_stats_t ss;
-        if (src_stream_stats(s, &ss) == 0 && ss.lmp.crc_errors > crc_seen) {
-            st_run_frame_errors(run, ss.lmp.crc_errors - crc_seen);
-            crc_seen = ss.lmp.crc_errors;
+        if (src_stream_stats(s, &ss) == 0 && ss.bad_frames > crc_seen) {
+            st_run_frame_errors(run, ss.bad_frames - crc_seen); /* damaged frames, not candidates */
+            crc_seen = ss.bad_frames;
         }
         int done = 0;
         if (ev == SRC_GAP) {
@@ -467,13 +468,9 @@ static int run_file(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
 typedef struct {
     const st_opts_t *o;
     st_run_t *run;
-    tg8a_lmp_dec_t dec;
+    pdec_t pd; /* the one push decoder (record/pushdec.h) */
     uint8_t want_type;
     int text;
-    char line[4096];
-    size_t line_len;
-    int line_long;
-    uint64_t text_index;
     int have_first;
     uint64_t end_index; /* first index beyond --duration (0: none) */
     uint64_t crc_seen;
@@ -515,80 +512,29 @@ static void live_sample(live_t *lv, const sample_t *s, uint64_t lost)
     }
 }
 
-static void live_frames(live_t *lv, const uint8_t *p, size_t n)
+/* Damaged frames (one per damaged region) count toward frame_errors_max while measuring. */
+static void live_event(live_t *lv, const pdec_ev_t *ev)
 {
-    for (;;) {
-        size_t used = 0;
-        tg8a_lmp_frame_t f;
-        tg8a_status_t r = tg8a_lmp_decode(&lv->dec, p, n, &used, &f);
-        p += used;
-        n -= used;
-        tg8a_lmp_counters_t k;
-        tg8a_lmp_dec_counters(&lv->dec, &k);
-        if (k.crc_errors > lv->crc_seen && !lv->done) {
-            st_run_frame_errors(lv->run, k.crc_errors - lv->crc_seen);
-        }
-        lv->crc_seen = k.crc_errors;
-        if (r != TG8A_OK) {
-            return;
-        }
-        if (f.layout == NULL || f.type != lv->want_type) {
-            continue;
-        }
-        tg8a_lmp_select_t sel = {lv->o->src.axis, (uint8_t)(lv->o->src.temp_index + 1u)};
-        tg8a_lmp_sample_t ls;
-        if (tg8a_lmp_sample(&f, &sel, &ls) != TG8A_OK) {
-            continue;
-        }
-        sample_t s;
-        stream_sample_from_lmp(&f, &ls, &s);
-        live_sample(lv, &s, f.lost);
+    pdec_counters_t k;
+    pdec_counters(&lv->pd, &k);
+    if (k.bad_frames > lv->crc_seen && !lv->done) {
+        st_run_frame_errors(lv->run, k.bad_frames - lv->crc_seen);
     }
-}
-
-static void live_line(live_t *lv)
-{
-    if (lv->line_long) {
-        lv->line_long = 0;
-        return;
+    lv->crc_seen = k.bad_frames;
+    if (ev != NULL && ev->type == PDEC_EV_SAMPLE) {
+        live_sample(lv, &ev->sample, ev->lost);
     }
-    lv->line[lv->line_len] = '\0';
-    double rate = 0.0, temp = 0.0;
-    int has_temp = 0;
-    int k = sample_parse_text_line(lv->line, lv->text_index == 0, &rate, &temp, &has_temp);
-    if (k <= 0) {
-        return;
-    }
-    sample_t s;
-    memset(&s, 0, sizeof s);
-    s.index = lv->text_index++;
-    s.rate = rate;
-    s.temp = temp;
-    if (!isfinite(rate)) {
-        s.flags |= SAMPLE_F_RATE_INVALID;
-    }
-    if (!has_temp || !isfinite(temp)) {
-        s.flags |= SAMPLE_F_NO_TEMP;
-    }
-    live_sample(lv, &s, 0);
 }
 
 static void live_bytes(live_t *lv, const uint8_t *p, size_t n)
 {
-    if (!lv->text) {
-        live_frames(lv, p, n);
-        return;
+    size_t off = 0, used = 0;
+    pdec_ev_t ev;
+    while (!lv->done && pdec_next(&lv->pd, p + off, n - off, &used, &ev) > 0) {
+        off += used;
+        live_event(lv, &ev);
     }
-    for (size_t i = 0; i < n && !lv->done; i++) {
-        if (p[i] == '\n') {
-            live_line(lv);
-            lv->line_len = 0;
-        } else if (lv->line_len < sizeof lv->line - 1u) {
-            lv->line[lv->line_len++] = (char)p[i];
-        } else {
-            lv->line_long = 1;
-        }
-    }
+    live_event(lv, NULL);
 }
 
 static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_input_t *in)
@@ -620,7 +566,12 @@ static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
         free(lv);
         return fail("a live run needs an end: duration_min_s in the limits or --duration S");
     }
-    tg8a_lmp_dec_init(&lv->dec, NULL);
+    pdec_cfg_t pc;
+    memset(&pc, 0, sizeof pc);
+    pc.mode = lv->text ? PDEC_TEXT : f == SRC_LMP_CAL ? PDEC_LMP_CAL : PDEC_LMP;
+    pc.rate_axis = o->src.axis;
+    pc.temp_index = o->src.temp_index;
+    pdec_init(&lv->pd, &pc);
     transport_link_t link;
     memset(&link, 0, sizeof link);
     if (transport_link_open(&link, o->port, (int)o->baud, o->backend) != 0) {
@@ -664,10 +615,13 @@ static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
             break;
         }
     }
-    if (rc == 0 && !lv->text && !lv->done) {
-        do {
-            live_frames(lv, NULL, 0);
-        } while (!lv->done && tg8a_lmp_dec_abandon(&lv->dec) == TG8A_OK);
+    if (rc == 0 && !lv->done) {
+        pdec_ev_t ev;
+        while (!lv->done && pdec_finish(&lv->pd, why != NULL && strcmp(why, "end of input") == 0,
+                                        &ev) > 0) {
+            live_event(lv, &ev);
+        }
+        live_event(lv, NULL);
     }
     if (rc == 0 && why != NULL && !lv->done && !o->quiet) {
         fprintf(stderr, "tg8a selftest: %s before the run was complete\n", why);

@@ -23,7 +23,8 @@ void sample_csv_line(FILE *f, const sample_t *s)
 
 static const char *skip_space(const char *p)
 {
-    while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n') {
+    /* the white space of the text format: \v and \f too, as the sniffer and source.c have it */
+    while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n' || *p == '\v' || *p == '\f') {
         p++;
     }
     return p;
@@ -43,7 +44,7 @@ int sample_parse_text_line(const char *line, int first_line, double *rate, doubl
         return first_line && isalpha((unsigned char)*p) ? 0 : -1;
     }
     p = end;
-    while (*p == ' ' || *p == '\t') {
+    while (*p == ' ' || *p == '\t' || *p == '\v' || *p == '\f') {
         p++;
     }
     *has_temp = 0;

@@ -12,10 +12,10 @@
 #include <unistd.h>
 
 #include "record/logfile.h"
+#include "record/sniff.h"
 #include "base/util.h"
 
 #define SRC_BUF 65536u
-#define SNIFF_LEN 64u /* bytes looked at to tell a format (as tg8a dump does) */
 #define SRC_MAX_CHANNELS 1024
 
 struct src {
@@ -191,6 +191,13 @@ static src_event_t text_next(src_t *s, src_sample_t *out)
                 s->skip_lf = (c == '\r');
                 line_end = 1;
                 break;
+            }
+            if (c == '\0') {
+                /* binary data in a text file: say so rather than read a value cut at the NUL */
+                snprintf(s->err, sizeof s->err,
+                         "%s:%llu: a NUL byte (binary data in a text file?)", s->name,
+                         (unsigned long long)s->position + 1u);
+                return SRC_ERROR;
             }
             if (comment) {
                 continue;
@@ -406,8 +413,9 @@ static void stream_warning(src_t *s)
         ADD("; %llu gap%s (%llu samples missing): segments end there",
             (unsigned long long)st.gaps, st.gaps == 1 ? "" : "s", (unsigned long long)st.lost);
     }
-    if (st.lmp.crc_errors > 0 || st.lmp.bytes_skipped > 0) {
-        ADD("; %llu CRC errors, %llu bytes skipped", (unsigned long long)st.lmp.crc_errors,
+    if (st.bad_frames > 0 || st.lmp.bytes_skipped > 0) {
+        /* damaged frames, one per damaged region: not the decoder's resync candidates */
+        ADD("; %llu CRC errors, %llu bytes skipped", (unsigned long long)st.bad_frames,
             (unsigned long long)st.lmp.bytes_skipped);
     }
     if (st.other_frames + st.lmp.unknown_type + st.lmp.bad_length > 0) {
@@ -531,26 +539,6 @@ static int sniff_fill(src_t *s, char *msg, size_t msglen)
     return 0;
 }
 
-/* The format of the first bytes by the rule of tg8a dump: a log by its magic; a capture when it
- * starts with the preamble or holds a byte that is not text; otherwise text. */
-static src_format_t sniff(const unsigned char *p, size_t n)
-{
-    if (logfile_sniff(p, n)) {
-        return SRC_LOG;
-    }
-    if (n > 0 && p[0] == TG8A_LMP_PREAMBLE) {
-        return SRC_LMP;
-    }
-    for (size_t i = 0; i < n; i++) {
-        unsigned char c = p[i];
-        if (!(c == '\n' || c == '\r' || c == '\t' || c == '\v' || c == '\f' ||
-              (c >= 0x20 && c < 0x7F))) {
-            return SRC_LMP;
-        }
-    }
-    return SRC_TEXT;
-}
-
 src_t *src_open_fd(int fd, const char *name, const src_opts_t *opts, char *msg, size_t msglen)
 {
     if ((unsigned)opts->format > (unsigned)SRC_AUTO) {
@@ -589,15 +577,25 @@ src_t *src_open_fd(int fd, const char *name, const src_opts_t *opts, char *msg, 
     s->info.format = opts->format;
     s->info.integer = opts->format == SRC_I16LE || opts->format == SRC_I32LE;
     src_format_t f = opts->format;
-    if (f == SRC_AUTO || f == SRC_LOG) {
+    if (f == SRC_AUTO || f == SRC_LOG || f == SRC_TEXT) {
         if (sniff_fill(s, msg, msglen) != 0) {
             goto fail;
         }
+        /* the one sniffer (sniff.h), as tg8a dump has it; an empty input reads as text with no
+         * samples, which analyze and selftest report as too few samples */
+        sniff_kind_t kind = sniff_format(s->buf, s->len, s->eof);
+        if (kind == SNIFF_LOG_TRUNCATED && f != SRC_TEXT) {
+            sniff_message(kind, name, s->len, msg, msglen);
+            goto fail;
+        }
         if (f == SRC_AUTO) {
-            f = sniff(s->buf, s->len);
-        } else if (!logfile_sniff(s->buf, s->len)) {
+            f = kind == SNIFF_LOG ? SRC_LOG : kind == SNIFF_LMP ? SRC_LMP : SRC_TEXT;
+        } else if (f == SRC_LOG && kind != SNIFF_LOG) {
             snprintf(msg, msglen, "%s: not a tg8a log (no log magic at its start)", name);
             goto fail;
+        }
+        if (f == SRC_TEXT) {
+            s->pos = sniff_bom(s->buf, s->len); /* a UTF-8 byte order mark is no data */
         }
         s->info.format = f;
     }

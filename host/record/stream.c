@@ -9,10 +9,10 @@
 #include <unistd.h>
 
 #include "base/util.h"
+#include "record/sniff.h"
 
 #define IN_CAP 65536
-#define LINE_MAX_LEN 4096
-#define PEEK 64
+#define PEEK SNIFF_LEN
 
 struct stream {
     int fd;
@@ -26,11 +26,11 @@ struct stream {
     uint8_t *in;
     size_t in_len, in_pos;
     int in_eof;
-    /* LMP */
-    tg8a_lmp_dec_t dec;
+    /* LMP and text: the one push decoder */
+    pdec_t pd;
+    int drain;          /* the decoder gave an event: call it again, it may hold more */
+    int locked;         /* the info describes the frame type read */
     uint8_t frame_data[TG8A_LMP_MAX_DATA]; /* payload of the last frame event */
-    int want_type; /* 0: lock on the first known type */
-    tg8a_lmp_select_t sel;
     /* log */
     logfile_r_t log;
     int log_open;
@@ -39,13 +39,6 @@ struct stream {
     int have_rec;
     uint64_t expect;
     int have_expect;
-    /* text */
-    char line[LINE_MAX_LEN + 1];
-    size_t line_len;
-    int line_long;
-    int seen_content;
-    uint64_t line_no;
-    uint64_t text_index;
     /* an event held back behind a gap */
     int have_pending;
     stream_event_t pending;
@@ -67,32 +60,6 @@ int stream_format_parse(const char *name, stream_format_t *out)
 const char *stream_format_name(stream_format_t f)
 {
     return (int)f >= 0 && (int)f < 5 ? fmt_names[f] : "?";
-}
-
-void stream_sample_from_lmp(const tg8a_lmp_frame_t *f, const tg8a_lmp_sample_t *ls,
-                          sample_t *out)
-{
-    memset(out, 0, sizeof *out);
-    out->index = ls->index;
-    out->status = ls->status;
-    if ((ls->flags & TG8A_LMP_F_RATE_INVALID) != 0u) {
-        out->flags |= SAMPLE_F_RATE_INVALID;
-    }
-    if ((ls->flags & TG8A_LMP_F_TEMP_INVALID) != 0u) {
-        out->flags |= SAMPLE_F_TEMP_INVALID;
-    }
-    if (ls->kind == TG8A_LMP_KIND_I24) {
-        out->rate_counts = ls->rate_counts;
-        out->temp_counts = ls->temp_counts;
-        /* exact: a 24-bit code times a power-of-two scale */
-        out->rate = (double)ls->rate_counts * f->layout->rate_scale;
-        out->temp = (double)ls->temp_counts * f->layout->temp_scale;
-    } else {
-        out->rate_f = ls->rate_f;
-        out->temp_f = ls->temp_f;
-        out->rate = (double)ls->rate_f;
-        out->temp = (double)ls->temp_f;
-    }
 }
 
 /* Reads more input bytes: the count, 0 at the end, -1 on error. */
@@ -125,7 +92,6 @@ static long in_more(stream_t *s)
 static void set_lmp_info(stream_t *s, uint8_t type)
 {
     const tg8a_lmp_layout_t *lay = tg8a_lmp_layout(type);
-    s->want_type = type;
     s->info.lmp_type = type;
     s->info.format = type == TG8A_LMP_TYPE_CAL ? STREAM_FMT_LMP_CAL : STREAM_FMT_LMP;
     if (lay != NULL && lay->kind == TG8A_LMP_KIND_I24) {
@@ -166,150 +132,45 @@ static void emit_sample(stream_t *s, const sample_t *smp, uint64_t lost_before,
     }
 }
 
-static int next_lmp(stream_t *s, stream_event_t *ev)
+/* LMP frames and text lines through the push decoder. */
+static int next_bytes(stream_t *s, stream_event_t *ev)
 {
     for (;;) {
-        size_t used = 0;
-        tg8a_lmp_frame_t f;
-        tg8a_status_t r;
-        if (s->in_pos < s->in_len) {
-            r = tg8a_lmp_decode(&s->dec, s->in + s->in_pos, s->in_len - s->in_pos, &used, &f);
+        pdec_ev_t pe;
+        int k;
+        if (s->in_pos < s->in_len || s->drain) {
+            size_t used = 0;
+            k = pdec_next(&s->pd, s->in + s->in_pos, s->in_len - s->in_pos, &used, &pe);
             s->in_pos += used;
+            s->drain = k > 0;
+            if (k == 0) {
+                continue;
+            }
         } else if (!s->in_eof) {
             if (in_more(s) < 0) {
                 return -1;
             }
             continue;
         } else {
-            /* the end: frames may still wait behind a false header that announced more bytes
-             * than came; abandon candidates until the buffer is empty */
-            r = tg8a_lmp_decode(&s->dec, NULL, 0, &used, &f);
-            if (r != TG8A_OK) {
-                if (tg8a_lmp_dec_abandon(&s->dec) == TG8A_OK) {
-                    continue;
-                }
+            k = pdec_finish(&s->pd, 1, &pe);
+            if (k == 0) {
                 return 0;
             }
         }
-        if (r != TG8A_OK || f.layout == NULL) {
-            continue; /* more bytes needed, or a frame of unknown layout (counted) */
-        }
-        if (!TG8A_LMP_IS_SAMPLE_KIND(f.layout->kind)) {
-            /* a report or a chunk: no sample, never what the stream locks on */
-            if (!s->opts.frames) {
-                s->st.other_frames++;
-                continue;
-            }
-            memcpy(s->frame_data, f.data, f.length);
+        if (pe.type == PDEC_EV_FRAME) {
+            memcpy(s->frame_data, pe.frame.data, pe.frame.length);
             memset(ev, 0, sizeof *ev);
             ev->type = STREAM_EV_FRAME;
-            ev->frame = f;
+            ev->frame = pe.frame;
             ev->frame.data = s->frame_data;
             return 1;
         }
-        if (s->want_type == 0) {
-            set_lmp_info(s, f.type);
+        if (pe.from_frame && !s->locked) {
+            set_lmp_info(s, pdec_type(&s->pd));
+            s->locked = 1;
         }
-        if (f.type != s->want_type) {
-            s->st.other_frames++;
-            continue;
-        }
-        tg8a_lmp_sample_t ls;
-        if (tg8a_lmp_sample(&f, &s->sel, &ls) != TG8A_OK) {
-            continue;
-        }
-        sample_t smp;
-        stream_sample_from_lmp(&f, &ls, &smp);
-        emit_sample(s, &smp, f.lost, LOGFILE_GAP_COUNTER, ev);
+        emit_sample(s, &pe.sample, pe.lost, LOGFILE_GAP_COUNTER, ev);
         return 1;
-    }
-}
-
-/* Parses the assembled line; 1 if it produced an event. */
-static int text_line(stream_t *s, stream_event_t *ev)
-{
-    s->line_no++;
-    if (s->line_long) {
-        s->line_long = 0;
-        s->st.bad_lines++;
-        if (s->st.first_bad_line == 0) {
-            s->st.first_bad_line = s->line_no;
-        }
-        return 0;
-    }
-    s->line[s->line_len] = '\0';
-    double rate = 0.0, temp = 0.0;
-    int has_temp = 0;
-    int k = sample_parse_text_line(s->line, !s->seen_content, &rate, &temp, &has_temp);
-    const char *p = s->line;
-    while (*p == ' ' || *p == '\t' || *p == '\r') {
-        p++;
-    }
-    if (*p != '\0' && *p != '#') {
-        s->seen_content = 1;
-    }
-    if (k < 0) {
-        s->st.bad_lines++;
-        if (s->st.first_bad_line == 0) {
-            s->st.first_bad_line = s->line_no;
-        }
-        return 0;
-    }
-    if (k == 0) {
-        return 0;
-    }
-    sample_t smp;
-    memset(&smp, 0, sizeof smp);
-    smp.index = s->text_index++;
-    smp.rate = rate;
-    smp.temp = temp;
-    if (!isfinite(rate)) {
-        smp.flags |= SAMPLE_F_RATE_INVALID;
-    }
-    if (!has_temp) {
-        smp.flags |= SAMPLE_F_NO_TEMP;
-    } else if (!isfinite(temp)) {
-        smp.flags |= SAMPLE_F_TEMP_INVALID;
-    }
-    emit_sample(s, &smp, 0, 0, ev);
-    return 1;
-}
-
-static int next_text(stream_t *s, stream_event_t *ev)
-{
-    for (;;) {
-        while (s->in_pos < s->in_len) {
-            char c = (char)s->in[s->in_pos++];
-            if (c == '\n') {
-                int k = text_line(s, ev);
-                s->line_len = 0;
-                if (k) {
-                    return 1;
-                }
-                continue;
-            }
-            if (s->line_len < LINE_MAX_LEN) {
-                s->line[s->line_len++] = c;
-            } else {
-                s->line_long = 1;
-            }
-        }
-        long k = in_more(s);
-        if (k < 0) {
-            return -1;
-        }
-        if (k == 0 && s->in_eof) {
-            if (s->line_len > 0 || s->line_long) {
-                /* a last line without its newline */
-                int r = text_line(s, ev);
-                s->line_len = 0;
-                s->line_long = 0;
-                if (r) {
-                    return 1;
-                }
-            }
-            return 0;
-        }
     }
 }
 
@@ -393,8 +254,7 @@ int stream_next(stream_t *s, stream_event_t *ev)
     }
     switch (s->info.format) {
     case STREAM_FMT_LOG: return next_log(s, ev);
-    case STREAM_FMT_TEXT: return next_text(s, ev);
-    default: return next_lmp(s, ev);
+    default: return next_bytes(s, ev);
     }
 }
 
@@ -416,23 +276,6 @@ static int peek(stream_t *s)
         s->in_len += (size_t)k;
     }
     return 0;
-}
-
-static stream_format_t sniff(const uint8_t *p, size_t n)
-{
-    if (logfile_sniff(p, n)) {
-        return STREAM_FMT_LOG;
-    }
-    if (n == 0 || p[0] == TG8A_LMP_PREAMBLE) {
-        return STREAM_FMT_LMP;
-    }
-    for (size_t i = 0; i < n; i++) {
-        uint8_t c = p[i];
-        if (!(c == '\n' || c == '\r' || c == '\t' || (c >= 0x20 && c < 0x7F))) {
-            return STREAM_FMT_LMP; /* binary: a capture that starts inside a frame */
-        }
-    }
-    return STREAM_FMT_TEXT;
 }
 
 stream_t *stream_open_fd(int fd, int own, const char *name,
@@ -479,8 +322,6 @@ stream_t *stream_open_fd_pre(int fd, int own, const char *name,
         stream_close(s);
         return NULL;
     }
-    s->sel.rate_axis = s->opts.rate_axis;
-    s->sel.temp_index = (uint8_t)(s->opts.temp_index + 1u);
     s->info.rate_hz = s->opts.rate_hz > 0.0 ? s->opts.rate_hz : 0.0;
     s->info.rate_scale = 1.0;
     s->info.temp_scale = 1.0;
@@ -488,15 +329,23 @@ stream_t *stream_open_fd_pre(int fd, int own, const char *name,
     s->info.temp_unit = "degC";
     s->info.lmp_type = -1;
     stream_format_t fmt = s->opts.format;
-    if (fmt == STREAM_FMT_AUTO || fmt == STREAM_FMT_LOG) {
-        if (peek(s) != 0) {
-            util_errf(err, err_len, "%s", s->err);
-            stream_close(s);
-            return NULL;
-        }
-        if (fmt == STREAM_FMT_AUTO) {
-            fmt = sniff(s->in, s->in_len);
-        }
+    /* every format: an empty input is an error, not an empty record; the log magic cut short
+     * is a truncated log, not a capture of garbage (DESIGN.md section 11.2) */
+    if (peek(s) != 0) {
+        util_errf(err, err_len, "%s", s->err);
+        stream_close(s);
+        return NULL;
+    }
+    sniff_kind_t kind = sniff_format(s->in, s->in_len, s->in_eof);
+    if (kind == SNIFF_EMPTY ||
+        (kind == SNIFF_LOG_TRUNCATED && (fmt == STREAM_FMT_AUTO || fmt == STREAM_FMT_LOG))) {
+        sniff_message(kind, name, s->in_len, err, err_len);
+        stream_close(s);
+        return NULL;
+    }
+    if (fmt == STREAM_FMT_AUTO) {
+        fmt = kind == SNIFF_LOG ? STREAM_FMT_LOG : kind == SNIFF_TEXT ? STREAM_FMT_TEXT
+                                                                      : STREAM_FMT_LMP;
     }
     s->info.format = fmt;
     switch (fmt) {
@@ -519,22 +368,34 @@ stream_t *stream_open_fd_pre(int fd, int own, const char *name,
         s->info.lmp_type = s->log.info.lmp_type;
         s->info.log = &s->log.info;
         break;
-    case STREAM_FMT_TEXT:
-        s->info.value_kind = SAMPLE_VK_F64;
-        break;
-    default:
-        tg8a_lmp_dec_init(&s->dec, NULL);
-        if (fmt == STREAM_FMT_LMP_CAL) {
+    default: {
+        pdec_cfg_t pc;
+        memset(&pc, 0, sizeof pc);
+        pc.rate_axis = s->opts.rate_axis;
+        pc.temp_index = s->opts.temp_index;
+        pc.frames = s->opts.frames;
+        if (fmt == STREAM_FMT_TEXT) {
+            pc.mode = PDEC_TEXT;
+            s->info.value_kind = SAMPLE_VK_F64;
+        } else if (fmt == STREAM_FMT_LMP_CAL) {
+            pc.mode = PDEC_LMP_CAL;
             set_lmp_info(s, TG8A_LMP_TYPE_CAL);
+            s->locked = 1;
         } else if (s->opts.format == STREAM_FMT_LMP) {
+            pc.mode = PDEC_LMP;
             set_lmp_info(s, TG8A_LMP_TYPE_RAW);
+            s->locked = 1;
         } else {
-            /* auto: lock on the first frame of a known type, read ahead now so that the info
-             * describes the data before the first call of next */
-            set_lmp_info(s, TG8A_LMP_TYPE_RAW);
-            s->want_type = 0;
+            pc.mode = PDEC_LMP_AUTO;
+            set_lmp_info(s, TG8A_LMP_TYPE_RAW); /* until a sample frame says otherwise */
+        }
+        pdec_init(&s->pd, &pc);
+        if (pc.mode == PDEC_LMP_AUTO) {
+            /* read ahead to the first event now, so that the info describes the data before
+             * the first call of next (a report or chunk first leaves the lock to the first
+             * sample frame) */
             stream_event_t ev;
-            int k = next_lmp(s, &ev);
+            int k = next_bytes(s, &ev);
             if (k < 0) {
                 util_errf(err, err_len, "%s", s->err);
                 stream_close(s);
@@ -545,13 +406,9 @@ stream_t *stream_open_fd_pre(int fd, int own, const char *name,
                 s->pending = ev;
                 s->have_pending = 1;
             }
-            /* no sample frame at all: read as raw; a report or chunk first leaves the lock to
-             * the first sample frame */
-            if (s->want_type == 0 && (k <= 0 || ev.type != STREAM_EV_FRAME)) {
-                s->want_type = TG8A_LMP_TYPE_RAW;
-            }
         }
         break;
+    }
     }
     return s;
 }
@@ -578,8 +435,16 @@ const stream_info_t *stream_info(const stream_t *s)
 void stream_stats(const stream_t *s, stream_stats_t *out)
 {
     *out = s->st;
-    if (s->info.format == STREAM_FMT_LMP || s->info.format == STREAM_FMT_LMP_CAL) {
-        tg8a_lmp_dec_counters(&s->dec, &out->lmp);
+    if (s->info.format != STREAM_FMT_LOG) {
+        pdec_counters_t k;
+        pdec_counters(&s->pd, &k);
+        out->lmp = k.lmp;
+        out->bad_frames = k.bad_frames;
+        out->other_frames = k.other_frames;
+        out->bad_lines = k.bad_lines;
+        out->first_bad_line = k.first_bad_line;
+        out->nul_lines = k.nul_lines;
+        out->first_nul_line = k.first_nul_line;
     }
     if (s->log_open) {
         out->log = s->log.st;

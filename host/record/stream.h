@@ -24,6 +24,7 @@
 #include <stdint.h>
 
 #include "record/logfile.h"
+#include "record/pushdec.h"
 #include "record/samples.h"
 #include "tg8a_lmp.h"
 
@@ -81,10 +82,14 @@ typedef struct {
     uint64_t invalid;       /* of which flagged SAMPLE_F_RATE_INVALID */
     uint64_t gaps;          /* gap events */
     uint64_t lost;          /* samples missing according to the gaps */
-    tg8a_lmp_counters_t lmp; /* LMP input: decoder counters */
+    tg8a_lmp_counters_t lmp; /* LMP input: the library decoder's counters (its crc_errors count
+                                every resync candidate, several per damaged frame) */
+    uint64_t bad_frames;    /* LMP input: damaged frames, one per damaged region (pushdec.h) */
     uint64_t other_frames;  /* LMP input: good frames of another type (skipped) */
-    uint64_t bad_lines;     /* text input: malformed lines (skipped) */
+    uint64_t bad_lines;     /* text input: malformed lines (skipped), NUL lines included */
     uint64_t first_bad_line; /* text input: line number of the first one */
+    uint64_t nul_lines;     /* text input: lines skipped for a NUL byte */
+    uint64_t first_nul_line;
     logfile_r_stats_t log;  /* log input: damage found */
 } stream_stats_t;
 
@@ -111,9 +116,5 @@ const stream_info_t *stream_info(const stream_t *s);
 void stream_stats(const stream_t *s, stream_stats_t *out);
 const char *stream_error(const stream_t *s);
 void stream_close(stream_t *s);
-
-/* Converts a decoded LMP frame sample to a tool sample (physical units, flags). */
-void stream_sample_from_lmp(const tg8a_lmp_frame_t *f, const tg8a_lmp_sample_t *ls,
-                          sample_t *out);
 
 #endif
