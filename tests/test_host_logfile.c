@@ -571,6 +571,60 @@ static void reader_on_a_pipe(void **state)
     logfile_r_close(&r);
 }
 
+/* A crafted region of fake record headers, each announcing 16 KiB of payload, one every 28
+ * bytes, before the real records: the reader must find every real record (the first ones start
+ * inside fake ones) in work linear in the file's size. Checking each fake candidate by a pass over
+ * the 16 KiB it announces took 585 bytes of work per byte of the region (9362 candidates x 16 KiB
+ * for 256 KiB); the running-CRC check feeds each byte to the CRC once. The bound: every byte
+ * scanned for a record magic once and fed to the CRC once, 2 x the file's size. */
+static void resync_is_linear(void **state)
+{
+    (void)state;
+    layout_t lay;
+    const char *good = path_of("linear-src.log");
+    make_log(good, &lay);
+    size_t n = 0;
+    uint8_t *b = slurp(good, &n);
+    const size_t region = 256u * 1024u;
+    const uint32_t fake_len = 16u * 1024u;
+    size_t total = n + region;
+    uint8_t *c = malloc(total);
+    assert_non_null(c);
+    memcpy(c, b, (size_t)lay.s1); /* magic and header record */
+    for (size_t at = 0; at + 28u <= region; at += 28u) {
+        uint8_t *h = c + lay.s1 + at;
+        memset(h, 0, 28);
+        h[0] = 0x54, h[1] = 0x47, h[2] = 0x38, h[3] = 0x52; /* "TG8R" */
+        h[4] = 1;                                           /* seq 1 */
+        h[8] = LOGFILE_REC_SAMPLES;
+        h[9] = 1;
+        h[12] = (uint8_t)(fake_len & 0xFFu), h[13] = (uint8_t)(fake_len >> 8);
+    }
+    memset(c + lay.s1 + region / 28u * 28u, 0x55, region % 28u);
+    memcpy(c + lay.s1 + region, b + lay.s1, n - (size_t)lay.s1);
+    const char *p = path_of("linear.log");
+    spit(p, c, total);
+    found_t f;
+    read_all(p, &f);
+    assert_true(f.open_ok);
+    assert_int_equal(f.n_samples, 20);
+    assert_false(f.bad_sample);
+    assert_int_equal(f.n_gaps, 1);
+    assert_int_equal(f.st.corrupt_regions, 1);
+    assert_int_equal(f.st.bytes_skipped, region);
+    assert_true(f.st.clean_end);
+    if (f.st.bytes_examined > 2u * total) {
+        print_error("%llu bytes examined for a file of %zu bytes\n",
+                    (unsigned long long)f.st.bytes_examined, total);
+        fail();
+    }
+    /* and a plain log costs about one pass too */
+    read_all(good, &f);
+    assert_true(f.st.bytes_examined <= 2u * n);
+    free(b);
+    free(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -583,6 +637,7 @@ int main(void)
         cmocka_unit_test(writer_refuses_and_reports),
         cmocka_unit_test(record_policy),
         cmocka_unit_test(reader_on_a_pipe),
+        cmocka_unit_test(resync_is_linear),
     };
     return cmocka_run_group_tests_name("logfile_" TG8A_VARIANT, tests, setup, teardown);
 }

@@ -559,6 +559,82 @@ int logfile_sniff(const uint8_t *p, size_t n)
     return n >= LOGFILE_MAGIC_LEN && memcmp(p, LOGFILE_MAGIC, LOGFILE_MAGIC_LEN) == 0;
 }
 
+/*
+ * Linear-time CRC checks. Checking every candidate record by a pass over it costs its length:
+ * a crafted file with a fake header every few bytes, each announcing up to 1 MiB, made the
+ * reader quadratic (seconds per kilobyte). Instead the reader keeps the running CRC register after
+ * every buffered byte (one table step per byte, each byte once). The register is affine in its
+ * start value: running n bytes from state s gives Z^n s xor R(0, bytes), Z^n being n zero bytes'
+ * worth of shifts. So for a candidate over buf[a..b), with pfx[] started from INIT at pfx_lo,
+ *     R(INIT, buf[a..b)) = pfx[b] xor Z^(b-a) (pfx[a] xor INIT)
+ * and Z^n is applied with at most 32 precomputed matrices (zeros[j] = Z after 2^j bits).
+ */
+#define CRC_POLY 0xEDB88320u /* reflected CRC-32, as tg8a_crc32 */
+
+static uint32_t mat_apply(const uint32_t m[32], uint32_t v)
+{
+    uint32_t out = 0;
+    for (int i = 0; v != 0; i++, v >>= 1) {
+        if ((v & 1u) != 0u) {
+            out ^= m[i];
+        }
+    }
+    return out;
+}
+
+static void crc_tables(logfile_r_t *r)
+{
+    for (uint32_t i = 0; i < 256; i++) {
+        uint32_t c = i;
+        for (int k = 0; k < 8; k++) {
+            c = (c & 1u) != 0u ? (c >> 1) ^ CRC_POLY : c >> 1;
+        }
+        r->crc_tab[i] = c;
+    }
+    /* one zero bit: bit 0 shifts out and brings in the polynomial, bit i moves to bit i - 1 */
+    r->zeros[0][0] = CRC_POLY;
+    for (int i = 1; i < 32; i++) {
+        r->zeros[0][i] = 1u << (i - 1);
+    }
+    for (int j = 1; j < 32; j++) {
+        for (int i = 0; i < 32; i++) {
+            r->zeros[j][i] = mat_apply(r->zeros[j - 1], r->zeros[j - 1][i]);
+        }
+    }
+}
+
+/* The register after n zero bytes from state v. */
+static uint32_t crc_shift(const logfile_r_t *r, uint32_t v, uint64_t n)
+{
+    uint64_t bits = n * 8u;
+    for (int j = 0; bits != 0 && j < 32; j++, bits >>= 1) {
+        if ((bits & 1u) != 0u) {
+            v = mat_apply(r->zeros[j], v);
+        }
+    }
+    return v;
+}
+
+/* CRC-32 (as tg8a_crc32) of buf[a..b), from the running registers; extends them to b. */
+static uint32_t crc_range(logfile_r_t *r, size_t a, size_t b)
+{
+    if (r->pfx_hi < a || r->pfx_lo > a) {
+        r->pfx_lo = r->pfx_hi = a; /* nothing known this far: a new chain starts at a */
+        r->pfx[a] = TG8A_CRC32_INIT;
+    }
+    uint32_t c = r->pfx[r->pfx_hi];
+    for (size_t i = r->pfx_hi; i < b; i++) {
+        c = r->crc_tab[(c ^ r->buf[i]) & 0xFFu] ^ (c >> 8);
+        r->pfx[i + 1] = c;
+    }
+    if (b > r->pfx_hi) {
+        r->st.bytes_examined += b - r->pfx_hi;
+        r->pfx_hi = b;
+    }
+    uint32_t reg = r->pfx[b] ^ crc_shift(r, r->pfx[a] ^ TG8A_CRC32_INIT, b - a);
+    return tg8a_crc32_final(reg);
+}
+
 /* Makes at least need bytes available from start: 1, 0 at the end of the file, -1 on error. */
 static int fill(logfile_r_t *r, size_t need)
 {
@@ -569,6 +645,17 @@ static int fill(logfile_r_t *r, size_t need)
         size_t missing = need - (r->end - r->start);
         if (r->start > 0 && r->cap - r->end < missing + 4096u) {
             memmove(r->buf, r->buf + r->start, r->end - r->start);
+            /* the running registers move with their bytes (those before start are dropped) */
+            if (r->pfx_hi >= r->start) {
+                size_t lo = r->pfx_lo > r->start ? r->pfx_lo : r->start;
+                memmove(r->pfx + (lo - r->start), r->pfx + lo,
+                        (r->pfx_hi - lo + 1u) * sizeof r->pfx[0]);
+                r->pfx_lo = lo - r->start;
+                r->pfx_hi -= r->start;
+            } else {
+                r->pfx_lo = r->pfx_hi = 0;
+                r->pfx[0] = TG8A_CRC32_INIT;
+            }
             r->end -= r->start;
             r->base += r->start;
             r->start = 0;
@@ -584,6 +671,12 @@ static int fill(logfile_r_t *r, size_t need)
                 return -1;
             }
             r->buf = nb;
+            uint32_t *np = realloc(r->pfx, (nc + 1u) * sizeof *np);
+            if (np == NULL) {
+                util_errf(r->err, sizeof r->err, "out of memory");
+                return -1;
+            }
+            r->pfx = np;
             r->cap = nc;
         }
         ssize_t k = read(r->fd, r->buf + r->end, r->cap - r->end);
@@ -627,6 +720,7 @@ static int next_any(logfile_r_t *r, logfile_rec_t *rec)
             return 0;
         }
         const uint8_t *p = r->buf + r->start;
+        r->st.bytes_examined++;
         if (get32(p) != LOGFILE_REC_MAGIC) {
             begin_skip(r);
             r->start++;
@@ -644,8 +738,8 @@ static int next_any(logfile_r_t *r, logfile_rec_t *rec)
             return -1;
         }
         p = r->buf + r->start;
-        if (f == 0 ||
-            get32(p + LOGFILE_REC_HEAD + len) != tg8a_crc32(p, LOGFILE_REC_HEAD + (size_t)len)) {
+        if (f == 0 || get32(p + LOGFILE_REC_HEAD + len) !=
+                          crc_range(r, r->start, r->start + LOGFILE_REC_HEAD + (size_t)len)) {
             if (f != 0) {
                 r->st.bad_crc++;
             }
@@ -686,7 +780,12 @@ int logfile_r_open(logfile_r_t *r, int fd, int own, const uint8_t *pre, size_t n
         r->cap *= 2;
     }
     r->buf = malloc(r->cap);
-    if (r->buf == NULL) {
+    r->pfx = malloc((r->cap + 1u) * sizeof *r->pfx);
+    crc_tables(r);
+    if (r->pfx != NULL) {
+        r->pfx[0] = TG8A_CRC32_INIT;
+    }
+    if (r->buf == NULL || r->pfx == NULL) {
         util_errf(r->err, sizeof r->err, "out of memory");
         return -1;
     }
@@ -794,4 +893,6 @@ void logfile_r_close(logfile_r_t *r)
     r->fd = -1;
     free(r->buf);
     r->buf = NULL;
+    free(r->pfx);
+    r->pfx = NULL;
 }

@@ -31,7 +31,9 @@
  * Reader: records are checked by magic, length and CRC. A damaged region in the middle is skipped
  * byte by byte to the next record that checks (resync by magic) and reported; a region that runs
  * to the end of the file is a torn tail and reported as dropped bytes. Missing sequence numbers
- * count the records lost. It reads sequentially, so it works on pipes.
+ * count the records lost. It reads sequentially, so it works on pipes. The work is linear in the
+ * file's size whatever the file holds: each byte is fed to the CRC once, and a candidate record
+ * (a fake header may announce 1 MiB) is checked from two running CRC values in constant time.
  */
 #ifndef HOST_RECORD_LOGFILE_H
 #define HOST_RECORD_LOGFILE_H
@@ -165,6 +167,8 @@ typedef struct {
     uint64_t bytes_skipped;   /* bytes in those regions */
     uint64_t records_missing; /* sequence numbers never seen */
     uint64_t torn_bytes;      /* bytes dropped at the end (a torn tail) */
+    uint64_t bytes_examined;  /* work done: bytes scanned for a record magic plus bytes fed to
+                                 the CRC; at most twice the file's size (for the tests) */
     int clean_end;            /* an end record was read */
 } logfile_r_stats_t;
 
@@ -179,6 +183,13 @@ typedef struct {
     uint64_t skip_start;
     uint32_t next_seq;
     size_t sample_size;
+    /* resync in linear time: the running CRC register after each buffered byte (pfx[i]: after
+     * buf[pfx_lo..i), from TG8A_CRC32_INIT at pfx_lo), so a candidate's CRC comes from two
+     * entries and a shift instead of a pass over its up to 1 MiB (see logfile.c) */
+    uint32_t *pfx;            /* cap + 1 entries */
+    size_t pfx_lo, pfx_hi;    /* valid entries pfx[pfx_lo..pfx_hi] */
+    uint32_t crc_tab[256];
+    uint32_t zeros[32][32];   /* zeros[j]: the register after 2^j zero bits, as a GF(2) matrix */
     logfile_info_t info;
     logfile_r_stats_t st;
     char err[600];
