@@ -46,7 +46,7 @@ wait_sim() {
     return $rc
 }
 
-echo "1..28"
+echo "1..36"
 
 # --- interfaces -----------------------------------------------------------------------------
 for c in sim log dump; do
@@ -114,10 +114,12 @@ crc_min=$(awk 'BEGIN { for (k = 0; k < 3000; k++) if ((k + 1) % 11 == 0 && (k + 
 check "faults: the log equals the truth minus exactly the lost samples" cmp -s "$W/f.dump" "$W/f.want"
 lost=$(field lost "$W/f.err")
 crc=$(field crc_errors "$W/f.err")
-if [ $rc -eq 0 ] && [ "$lost" = "$lost_want" ] && [ "$crc" -ge "$crc_min" ]; then
-    ok "faults: the logger counts $lost lost samples and $crc CRC errors (>= $crc_min corrupted frames)"
+# one CRC error per corrupted frame, not one per resync candidate (each 0xFF byte of a damaged
+# frame is one: that used to count about 7 per frame); no two corrupted frames are adjacent here
+if [ $rc -eq 0 ] && [ "$lost" = "$lost_want" ] && [ "$crc" = "$crc_min" ]; then
+    ok "faults: the logger counts $lost lost samples and $crc CRC errors (one per corrupted frame)"
 else
-    not_ok "faults: logger counters" "rc=$rc lost=$lost (want $lost_want) crc=$crc (want >= $crc_min)"
+    not_ok "faults: logger counters" "rc=$rc lost=$lost (want $lost_want) crc=$crc (want $crc_min)"
 fi
 gaps=$("$TG8A" dump --gaps -q "$W/f.log" | grep -c '^# gap .* counter$')
 runs=$(awk 'BEGIN { p = 0; for (k = 0; k < 3000; k++) { l = ((k + 1) % 7 == 0 || (k + 1) % 11 == 0); if (l && !p) n++; p = l } print n }')
@@ -137,6 +139,36 @@ if [ $rc -eq 0 ] && grep -qx '# gap 700 100 reconnect' "$W/u.dump" &&
 else
     not_ok "unplug and reconnect" "rc=$rc" "$(cat "$W/u.err")" "$(grep '^#' "$W/u.dump")"
 fi
+
+# reconnect to another unit: the first sim ends (its pty closes), another one appears behind the
+# same link with another device address; the logger must stop there, keeping the first unit's data
+reconnect_other() { # name, extra arguments of the second simulator, expected message
+    rm -f "$W/r.log" "$W/r.link"
+    timeout --foreground 60 "$TG8A" sim --pty --wait 20 --link "$W/r.link" -t 1 --truth "$W/r.truth" \
+        >"$W/ra.out" 2>"$W/ra.err" &
+    local sa=$!
+    for _ in $(seq 400); do [ -L "$W/r.link" ] && break; sleep 0.05; done
+    timeout --foreground 60 "$TG8A" log --status 0 --port "$W/r.link" --out "$W/r.log" 2>"$W/r.err" &
+    local lp=$!
+    wait "$sa"
+    timeout --foreground 60 "$TG8A" sim --pty --wait 20 --link "$W/r.link" -t 20 $2 >"$W/rb.out" 2>"$W/rb.err" &
+    SIM_PID=$!
+    wait "$lp"
+    local rc=$?
+    kill "$SIM_PID" 2>/dev/null
+    wait_sim
+    "$TG8A" dump "$W/r.log" >"$W/r.dump" 2>"$W/r.derr"
+    if [ $rc -eq 2 ] && grep -q "$3" "$W/r.err" && grep -q "logged before are kept" "$W/r.err" &&
+        cmp -s "$W/r.dump" "$W/r.truth" && [ ! -s "$W/r.derr" ]; then
+        ok "$1"
+    else
+        not_ok "$1" "rc=$rc" "$(cat "$W/r.err" "$W/r.derr")" "$(wc -l <"$W/r.dump") lines"
+    fi
+}
+reconnect_other "reconnect: another address behind the same link stops the log (exit 2), the first unit's 1000 samples intact" \
+    "--address 2" "address 0x02, the unit logged had 0x01"
+reconnect_other "reconnect: a sample counter that starts again stops the log (exit 2), the first unit's samples intact" \
+    "--seed 9" "sample counter of .* jumped by"
 
 # SIGTERM in the middle of a real-time run: exit 0, a clean, readable log
 start_sim -t 4 --truth "$W/k.truth"
@@ -201,6 +233,35 @@ if [ $rc -eq 2 ] && grep -q "No space left on device" "$W/e"; then
 else
     not_ok "/dev/full" "rc=$rc $(cat "$W/e")"
 fi
+# a file size limit (as a full disk) at the start: no log without its header is left behind;
+# stderr goes through a pipe, which the limit does not apply to
+rm -f "$W/fsz.log"
+out=$( (ulimit -f 0; "$TG8A" log -q --port "$W/a.lmp" --out "$W/fsz.log" 2>&1; echo "rc=$?") )
+if echo "$out" | grep -q "^rc=2$" && echo "$out" | grep -q "cannot write .*fsz.log: File too large" &&
+    [ ! -e "$W/fsz.log" ]; then
+    ok "a log whose header cannot be written (ulimit -f 0): exit 2, says why, removes the empty file"
+else
+    not_ok "header write failure at the start" "$out" "$(ls -l "$W/fsz.log" 2>&1)"
+fi
+# a character device that is not a tty: refused at once (it used to be read for ever)
+rm -f "$W/zero.log"
+timeout --foreground 20 "$TG8A" log -q --port /dev/zero --out "$W/zero.log" 2>"$W/e"
+rc=$?
+if [ $rc -eq 2 ] && grep -q "/dev/zero is a character device but not a terminal" "$W/e" && [ ! -e "$W/zero.log" ]; then
+    ok "log --port /dev/zero is refused (exit 2, not a terminal or serial port)"
+else
+    not_ok "log --port /dev/zero" "rc=$rc" "$(cat "$W/e")"
+fi
+# a stream of bytes without any frame: the logger stops with a message
+head -c 400000 /dev/urandom >"$W/garbage.bin"
+rm -f "$W/garbage.log"
+timeout --foreground 20 "$TG8A" log -q --port "$W/garbage.bin" --out "$W/garbage.log" 2>"$W/e"
+rc=$?
+if [ $rc -eq 2 ] && grep -q "bytes without a single good frame" "$W/e"; then
+    ok "log of bytes without any frame stops (exit 2, no frame in 256 KiB)"
+else
+    not_ok "log of garbage" "rc=$rc" "$(cat "$W/e")"
+fi
 mkdir -p "$W/mnt"
 if [ "$(id -u)" -eq 0 ] && mount -t tmpfs -o size=64k tmpfs "$W/mnt" 2>/dev/null; then
     MNT="$W/mnt"
@@ -247,6 +308,31 @@ if [ $rc -eq 0 ] && [ "$(cat "$W/bad.dump")" = "$(printf 'index,rate,temperature
     ok "text input: a malformed line is reported and skipped, the valid ones kept"
 else
     not_ok "text with a malformed line" "rc=$rc" "$(cat "$W/bad.dump" "$W/e")"
+fi
+: >"$W/empty.bin"
+"$TG8A" dump "$W/empty.bin" >"$W/empty.dump" 2>"$W/e"
+rc=$?
+if [ $rc -eq 2 ] && grep -q "empty.bin is empty" "$W/e" && [ ! -s "$W/empty.dump" ]; then
+    ok "dump of an empty file says so and exits 2"
+else
+    not_ok "dump of an empty file" "rc=$rc" "$(cat "$W/e")"
+fi
+head -c 5 "$W/lmp.log" >"$W/cut.log"
+"$TG8A" dump "$W/cut.log" >/dev/null 2>"$W/e"
+rc=$?
+if [ $rc -eq 2 ] && grep -q "cut.log is a truncated tg8a log: 5 bytes, cut inside its 8-byte magic" "$W/e"; then
+    ok "a log cut inside its magic is a truncated log (exit 2), not an empty capture"
+else
+    not_ok "log cut inside its magic" "rc=$rc" "$(cat "$W/e")"
+fi
+printf '\357\273\277rate,temp\r\n0.5,25\r\n1\0002\r\n0.25\r\n' >"$W/bom.txt"
+"$TG8A" dump "$W/bom.txt" >"$W/bom.dump" 2>"$W/e"
+rc=$?
+if [ $rc -eq 0 ] && [ "$(cat "$W/bom.dump")" = "$(printf 'index,rate,temperature,flags\n0,0.5,25,0\n1,0.25,,4')" ] &&
+    grep -q "1 malformed lines skipped (first: line 3); 1 of them with a NUL byte (first: line 3)" "$W/e"; then
+    ok "text with a byte order mark, CRLF and a NUL byte: BOM and CR ignored, the NUL line reported"
+else
+    not_ok "text with BOM, CRLF, NUL" "rc=$rc" "$(cat "$W/bom.dump" "$W/e")"
 fi
 "$TG8A" dump "$W/no-such-file" >/dev/null 2>"$W/e"
 rc=$?

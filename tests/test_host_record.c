@@ -38,8 +38,12 @@ static void sniff_cases(void **state)
     const char *bom = "\xEF\xBB\xBF# T in \xC2\xB0" "C\n1,25\n";
     assert_int_equal(sniff_format((const uint8_t *)bom, strlen(bom), 1), SNIFF_TEXT);
     assert_int_equal(sniff_bom((const uint8_t *)bom, strlen(bom)), 3);
-    const uint8_t nul[] = {'1', 0, '\n'};
+    const uint8_t nul[] = {'1', 0, '2'};
     assert_int_equal(sniff_format(nul, 3, 1), SNIFF_LMP);
+    const uint8_t nul_line[] = {'1', '\n', '2', 0, '3', '\n'}; /* damaged text: read as text */
+    assert_int_equal(sniff_format(nul_line, 6, 1), SNIFF_TEXT);
+    const uint8_t ctl[] = {'1', '\n', 0, 0x02, '\n'};
+    assert_int_equal(sniff_format(ctl, 5, 1), SNIFF_LMP);
     const uint8_t cont[] = {'1', 0x80, '\n'};
     assert_int_equal(sniff_format(cont, 3, 1), SNIFF_LMP);
     char msg[200];

@@ -8,6 +8,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cli/commands.h"
@@ -72,6 +74,11 @@ typedef struct {
     uint64_t index_offset; /* whole counter wraps added after reconnects */
     int pending_reconnect;
     double lost_at;
+    /* the unit being logged, to recognise it after a reconnect (LMP) */
+    int have_unit;
+    uint8_t unit_addr;
+    double last_sample_s; /* host clock at the last sample taken */
+    int rc;               /* exit status of a stop that is an error (a different unit, garbage) */
     int64_t bias_sum_counts;
     double bias_sum;
     uint64_t bias_n;
@@ -94,7 +101,11 @@ static void usage(FILE *f)
           "       tg8a log --list\n"
           "Reads a TG-8A and writes a log that survives crashes and power loss: whole records\n"
           "with CRCs, fsync at least every second, gap markers for lost frames and reconnects.\n"
-          "Stops cleanly on SIGINT/SIGTERM (exit 0).\n"
+          "Stops cleanly on SIGINT/SIGTERM (exit 0). Stops with exit 2, keeping what was logged,\n"
+          "when no good frame (or text line) arrives in 256 KiB, or when after a reconnect the\n"
+          "port answers with another device address or a sample counter that cannot follow on\n"
+          "(another device, or the unit restarted). A character device that is not a terminal\n"
+          "(e.g. /dev/zero) is refused.\n"
           "\n"
           "  -p, --port DEV         serial device, pty, capture file, or - for stdin\n"
           "  -o, --out FILE         log file to create (an existing non-empty file is refused)\n"
@@ -160,10 +171,55 @@ static void stats_add(log_ctx_t *c, const sample_t *s)
     }
 }
 
+/* Stops the log with an error; what was logged before stays (the log is closed normally). */
+static void stop_error(log_ctx_t *c, const char *why, const char *msg)
+{
+    fprintf(stderr, "%stg8a log: %s; stopped (the %" PRIu64 " samples logged before are kept)\n",
+            c->tty && !c->quiet ? "\n" : "", msg, c->w.samples + c->w.pending);
+    if (logfile_w_note(&c->w, msg, util_now_ms()) != 0) {
+        fail_write(c);
+    }
+    c->done = 1;
+    c->why_done = why;
+    c->rc = CLI_EXIT_ERROR;
+}
+
+/* After a reconnect, the first frame must come from the unit logged before: the same address
+ * (frames of another type are never samples here) and a sample counter that moved no further than
+ * the time since its last sample allows (plus 0.5 s and 64 frames for the host clock and
+ * buffering). A reused /dev/pts node or a port now wired to another device fails one of them;
+ * beyond 65536 samples of outage the counter tells nothing and only the address is checked.
+ * Returns 0 for the same unit, -1 (stopped) otherwise. */
+static int same_unit(log_ctx_t *c, const pdec_ev_t *ev)
+{
+    char msg[300];
+    if (ev->frame.address != c->unit_addr) {
+        util_errf(msg, sizeof msg,
+                  "after reconnecting, %s sends frames with address 0x%02x, the unit logged had "
+                  "0x%02x: another device, not the unit being logged",
+                  c->port, ev->frame.address, c->unit_addr);
+        stop_error(c, "a different unit after reconnecting", msg);
+        return -1;
+    }
+    double since = util_now_s() - c->last_sample_s;
+    double most = (since + 0.5) * c->rate_hz + 64.0;
+    if (most < 65536.0 && (double)ev->lost > most) {
+        util_errf(msg, sizeof msg,
+                  "after reconnecting, the sample counter of %s jumped by %" PRIu64
+                  " samples in %.2f s (at most %.0f plausible at %g Hz): another device, or the "
+                  "unit restarted",
+                  c->port, ev->lost, since, most, c->rate_hz);
+        stop_error(c, "a different unit after reconnecting", msg);
+        return -1;
+    }
+    return 0;
+}
+
 /* One sample in index order; lost = samples missing just before it by the sensor counter. */
 static int take_sample(log_ctx_t *c, sample_t *s, uint64_t lost)
 {
     int64_t now = util_now_ms();
+    c->last_sample_s = util_now_s();
     if (!c->have_first) {
         c->have_first = 1;
         c->first_index = s->index;
@@ -227,6 +283,14 @@ static int take_event(log_ctx_t *c, pdec_ev_t *ev)
 {
     if (c->done || ev->type != PDEC_EV_SAMPLE) {
         return 0;
+    }
+    if (ev->from_frame) {
+        if (!c->have_unit) {
+            c->have_unit = 1;
+            c->unit_addr = ev->frame.address;
+        } else if (c->pending_reconnect && same_unit(c, ev) != 0) {
+            return 0;
+        }
     }
     ev->sample.index += c->index_offset;
     return take_sample(c, &ev->sample, ev->lost);
@@ -351,6 +415,36 @@ static int list_ports(void)
     return 0;
 }
 
+/* Bytes without a single good frame (or text line) after which the input is not a TG-8A: about
+ * 1000 of the largest frames, or 64 of the longest lines. */
+#define LOG_GARBAGE_MAX (256u * 1024u)
+
+/* A character device that is not a terminal (a pty or a serial port) cannot be a TG-8A link:
+ * /dev/zero or /dev/urandom would be read for ever as noise. Serial devices that libserialport
+ * opens (a sysfs node) are left to it; the others are opened once to ask isatty. */
+static int check_port(const char *port, transport_backend_t be, char *msg, size_t len)
+{
+    struct stat st;
+    if (strcmp(port, "-") == 0 || be == TRANSPORT_SERIALPORT || stat(port, &st) != 0 ||
+        !S_ISCHR(st.st_mode)) {
+        return 0; /* stdin, files, FIFOs; a missing port is the transport's to report */
+    }
+    int fd = open(port, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        return 0;
+    }
+    int tty = isatty(fd);
+    close(fd);
+    if (!tty) {
+        util_errf(msg, len,
+                  "%s is a character device but not a terminal, pseudo-terminal or serial port: "
+                  "it cannot be a TG-8A (give a serial port, a pty, a capture file or -)",
+                  port);
+        return -1;
+    }
+    return 0;
+}
+
 static int run(log_ctx_t *c)
 {
     char why[TRANSPORT_ERR_MAX] = "";
@@ -359,6 +453,11 @@ static int run(log_ctx_t *c)
         be = transport_pick(c->port, why, sizeof why);
     } else {
         util_errf(why, sizeof why, "forced with --backend");
+    }
+    char pmsg[600];
+    if (check_port(c->port, be, pmsg, sizeof pmsg) != 0) {
+        fprintf(stderr, "tg8a log: %s\n", pmsg);
+        return CLI_EXIT_ERROR;
     }
     if (transport_link_open(&c->link, c->port, (int)c->baud, be) != 0) {
         fprintf(stderr, "tg8a log: %s\n", c->link.err);
@@ -391,6 +490,9 @@ static int run(log_ctx_t *c)
     util_errf(info.port, sizeof info.port, "%s", c->port);
     util_errf(info.backend, sizeof info.backend, "%s", transport_backend_name(c->link.tr));
     info.baud = (int)c->baud;
+    /* a file size limit (ulimit -f) must fail a write with EFBIG, reported like a full disk,
+     * instead of killing the logger with the records pending in memory */
+    signal(SIGXFSZ, SIG_IGN);
     if (logfile_w_open(&c->w, c->out, &info, c->force, util_now_ms()) != 0) {
         fprintf(stderr, "tg8a log: %s\n", c->w.err);
         logfile_w_close(&c->w, NULL, util_now_ms());
@@ -440,6 +542,18 @@ static int run(log_ctx_t *c)
         long r = transport_link_read(&c->link, buf, sizeof buf, 100);
         if (r > 0) {
             if (bytes_in(c, buf, (size_t)r) != 0) {
+                break;
+            }
+            pdec_counters_t k;
+            pdec_counters(&c->pd, &k);
+            if (!c->done && k.since_good > LOG_GARBAGE_MAX) {
+                char msg[300];
+                util_errf(msg, sizeof msg,
+                          "%s: %" PRIu64 " bytes without a single good %s: not a TG-8A sending "
+                          "%s (wrong --format or --baud?)",
+                          c->port, k.since_good, c->fmt == LF_TEXT ? "text line" : "frame",
+                          c->fmt == LF_TEXT ? "text" : "LMP frames");
+                stop_error(c, "no frames", msg);
                 break;
             }
         } else if (r == TRANSPORT_EOF) {
@@ -529,7 +643,7 @@ static int run(log_ctx_t *c)
     c->w_open = 0;
     transport_link_close(&c->link);
     fprintf(stderr, "tg8a log: %s: %s -> %s\n", c->why_done, sum, c->out);
-    return c->failed ? CLI_EXIT_ERROR : rc;
+    return c->failed ? CLI_EXIT_ERROR : rc != 0 ? rc : c->rc;
 }
 
 int cmd_log(int argc, char **argv)

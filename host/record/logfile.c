@@ -382,6 +382,16 @@ int logfile_w_open(logfile_w_t *w, const char *path, const logfile_info_t *info,
     size_t tl = header_text(info, text, sizeof text);
     if (write_whole(w, (const uint8_t *)LOGFILE_MAGIC, LOGFILE_MAGIC_LEN) != 0 ||
         write_record(w, LOGFILE_REC_HEADER, 0, 0, 0, text, tl) != 0 || do_fsync(w, now_ms) != 0) {
+        /* the log cannot even hold its header (a full disk, a file size limit): a file without
+         * a header is no log, so the one we created or truncated goes again */
+        if (w->regular) {
+            close(w->fd);
+            w->fd = -1;
+            if (unlink(path) == 0) {
+                size_t el = strlen(w->err);
+                util_errf(w->err + el, sizeof w->err - el, " (nothing logged: %s removed)", path);
+            }
+        }
         return -1; /* w->err says why; the caller closes */
     }
     if (w->regular && (flags & O_CREAT) != 0) {

@@ -118,7 +118,9 @@ typedef struct {
 } logfile_w_t;
 
 /* Creates the file (refuses an existing non-empty regular file unless force), writes magic and
- * header, fsyncs file and directory. Returns 0, or -1 with the reason in w->err. */
+ * header, fsyncs file and directory. Returns 0, or -1 with the reason in w->err; when the magic,
+ * the header or its fsync could not be written, a regular file is removed again (no empty log is
+ * left behind). */
 int logfile_w_open(logfile_w_t *w, const char *path, const logfile_info_t *info, int force,
                    int64_t now_ms);
 

@@ -54,8 +54,15 @@ sniff_kind_t sniff_format(const uint8_t *p, size_t n, int at_end)
         return SNIFF_LMP;
     }
     size_t i = sniff_bom(p, n);
+    int nul = 0, line_end = 0;
     while (i < n) {
         if (is_text_byte(p[i])) {
+            line_end |= p[i] == '\n' || p[i] == '\r';
+            i++;
+            continue;
+        }
+        if (p[i] == 0) {
+            nul = 1; /* text with a NUL byte, or binary: the other bytes decide */
             i++;
             continue;
         }
@@ -65,7 +72,8 @@ sniff_kind_t sniff_format(const uint8_t *p, size_t n, int at_end)
         }
         i += k;
     }
-    return SNIFF_TEXT;
+    /* NUL bytes among text lines: a damaged text file, which the text reader reports by line */
+    return nul && !line_end ? SNIFF_LMP : SNIFF_TEXT;
 }
 
 void sniff_message(sniff_kind_t k, const char *name, size_t n, char *msg, size_t msglen)

@@ -11,7 +11,9 @@
  *
  * Text bytes are printable ASCII, \t \n \v \f \r (what the text readers treat as white space or
  * line ends) and well-formed UTF-8 sequences (a comment may say "°C"); a UTF-8 byte order mark at
- * the start is text too. NUL and other control bytes are binary.
+ * the start is text too. Other control bytes are binary; NUL bytes are too, unless the rest is
+ * text with a line end: then it is a damaged text file, which the text readers report by line
+ * (an LMP frame always holds other control bytes or bytes that are not UTF-8).
  */
 #ifndef HOST_RECORD_SNIFF_H
 #define HOST_RECORD_SNIFF_H
