@@ -172,8 +172,8 @@ static int parse_header(const uint8_t *p, size_t len, logfile_info_t *out, char 
 {
     memset(out, 0, sizeof *out);
     out->lmp_type = -1;
-    out->rate_scale = NAN;
-    out->temp_scale = NAN;
+    out->rate_scale = (double)NAN; /* NAN is a float: the cast keeps clang's -Wdouble-promotion quiet */
+    out->temp_scale = (double)NAN; /* NAN is a float: the cast keeps clang's -Wdouble-promotion quiet */
     int have_format = 0;
     size_t i = 0;
     while (i < len) {

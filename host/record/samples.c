@@ -48,7 +48,7 @@ int sample_parse_text_line(const char *line, int first_line, double *rate, doubl
         p++;
     }
     *has_temp = 0;
-    *temp = NAN;
+    *temp = (double)NAN; /* NAN is a float: the cast keeps clang's -Wdouble-promotion quiet */
     if (*p == ',' || *p == ';') {
         p++;
     }

@@ -349,7 +349,7 @@ static double decode(const unsigned char *p, src_format_t f)
         return x;
     }
     default:
-        return NAN;
+        return (double)NAN; /* NAN is a float: the cast keeps clang's -Wdouble-promotion quiet */
     }
 }
 

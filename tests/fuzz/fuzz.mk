@@ -25,6 +25,16 @@ FUZZ_NAMES         := $(FUZZ_SRCS:tests/fuzz/%.c=%)
 FUZZ_BINS          := $(FUZZ_NAMES:%=$(FUZZ_DIR)/%)
 FUZZ_HDRS          := tests/fuzz/fuzz.h
 
+# The record/ fuzzers (fuzz_record_*.c): their host sources, and the descriptor helper they share.
+FUZZ_RECORD_HOST := host/base/util.c host/record/samples.c host/record/sniff.c \
+                    host/record/pushdec.c host/record/logfile.c host/record/stream.c \
+                    host/record/source.c
+FUZZ_HOST_fuzz_record_pushdec := $(FUZZ_RECORD_HOST)
+FUZZ_HOST_fuzz_record_logfile := $(FUZZ_RECORD_HOST)
+FUZZ_HOST_fuzz_record_stream  := $(FUZZ_RECORD_HOST)
+FUZZ_HOST_fuzz_record_source  := $(FUZZ_RECORD_HOST)
+FUZZ_HDRS += tests/fuzz/fuzz_record.h
+
 # Objects of one fuzzer: the library and its own host sources.
 fuzz_objs = $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(LIB_SRCS) $(FUZZ_HOST_$(1)))
 
