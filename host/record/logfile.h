@@ -89,7 +89,7 @@ typedef struct {
     char tool[32];
 } logfile_info_t;
 
-/* Fills the fields every writer shares (version, tool, units, start time). */
+/** \brief Fills the fields every writer shares (version, tool, units, start time). */
 void logfile_info_defaults(logfile_info_t *info);
 
 /* ---------------------------------------------------------------------------------------------
@@ -117,35 +117,35 @@ typedef struct {
     char err[600];
 } logfile_w_t;
 
-/* Creates the file (refuses an existing non-empty regular file unless force), writes magic and
+/** \brief Creates the file (refuses an existing non-empty regular file unless force), writes magic and
  * header, fsyncs file and directory. Returns 0, or -1 with the reason in w->err; when the magic,
  * the header or its fsync could not be written, a regular file is removed again (no empty log is
  * left behind). */
 int logfile_w_open(logfile_w_t *w, const char *path, const logfile_info_t *info, int force,
                    int64_t now_ms);
 
-/* Adds a sample. A sample whose index does not follow the pending ones starts a new record.
+/** \brief Adds a sample. A sample whose index does not follow the pending ones starts a new record.
  * Returns 0 or -1 (w->err); after -1 the writer accepts nothing more. */
 int logfile_w_sample(logfile_w_t *w, const sample_t *s, int64_t now_ms);
 
-/* Writes a gap marker (pending samples first). */
+/** \brief Writes a gap marker (pending samples first). */
 int logfile_w_gap(logfile_w_t *w, uint64_t first_missing, uint64_t count, int reason, int flags,
                   const char *text, int64_t now_ms);
 
-/* Writes a note (pending samples first). */
+/** \brief Writes a note (pending samples first). */
 int logfile_w_note(logfile_w_t *w, const char *text, int64_t now_ms);
 
-/* Time-driven work: the record of pending samples after LOGFILE_FLUSH_MS, fsync after
+/** \brief Time-driven work: the record of pending samples after LOGFILE_FLUSH_MS, fsync after
  * LOGFILE_FSYNC_MS. Call it often (every loop pass). */
 int logfile_w_poll(logfile_w_t *w, int64_t now_ms);
 
-/* Writes the pending samples as a record now. */
+/** \brief Writes the pending samples as a record now. */
 int logfile_w_flush(logfile_w_t *w);
 
-/* Flush and fsync. */
+/** \brief Flush and fsync. */
 int logfile_w_sync(logfile_w_t *w, int64_t now_ms);
 
-/* Flush, end record (text may be NULL), fsync, close. Returns 0 or -1; closes in every case. */
+/** \brief Flush, end record (text may be NULL), fsync, close. Returns 0 or -1; closes in every case. */
 int logfile_w_close(logfile_w_t *w, const char *end_text, int64_t now_ms);
 
 /* ---------------------------------------------------------------------------------------------
@@ -197,24 +197,25 @@ typedef struct {
     char err[600];
 } logfile_r_t;
 
-/* 1 if the bytes start with the log magic. */
+/** \brief 1 if the bytes start with the log magic. */
 int logfile_sniff(const uint8_t *p, size_t n);
 
-/* Reads the magic and the header record from fd (pre: bytes already read from it, e.g. to sniff
+/** \brief Reads the magic and the header record from fd (pre: bytes already read from it, e.g. to sniff
  * the format). own: close fd at logfile_r_close. Returns 0, or -1 with r->err. */
 int logfile_r_open(logfile_r_t *r, int fd, int own, const uint8_t *pre, size_t n_pre);
 
-/* Next whole record after the header: 1, 0 at the end of the file, -1 on a read error. */
+/** \brief Next whole record after the header: 1, 0 at the end of the file, -1 on a read error. */
 int logfile_r_next(logfile_r_t *r, logfile_rec_t *rec);
 
-/* Sample i of a samples record. */
+/** \brief Sample i of a samples record. */
 void logfile_r_sample(const logfile_r_t *r, const logfile_rec_t *rec, uint32_t i,
                       sample_t *s);
 
-/* Fields of a gap record; returns 0, or -1 if the payload is too short. */
+/** \brief Fields of a gap record; returns 0, or -1 if the payload is too short. */
 int logfile_r_gap(const logfile_rec_t *rec, uint64_t *count, int *reason, int *flags,
                   const char **text, size_t *text_len);
 
+/** \brief Frees the reader (and closes the descriptor if it owns it). */
 void logfile_r_close(logfile_r_t *r);
 
 #endif

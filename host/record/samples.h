@@ -37,13 +37,13 @@ typedef struct {
     uint8_t flags;       /* SAMPLE_F_* */
 } sample_t;
 
-/* The CSV header line (with its newline). */
+/** \brief The CSV header line (with its newline). */
 void sample_csv_header(FILE *f);
 
-/* One CSV line for a sample. */
+/** \brief One CSV line for a sample. */
 void sample_csv_line(FILE *f, const sample_t *s);
 
-/* Parses a text line "rate[,temperature]" (also separated by spaces, tabs or ';'). Returns 1 for a
+/** \brief Parses a text line "rate[,temperature]" (also separated by spaces, tabs or ';'). Returns 1 for a
  * sample, 0 for a line to skip (blank, '#' comment, or a header of non-numbers on the first line
  * when first_line is set), -1 for a malformed line. */
 int sample_parse_text_line(const char *line, int first_line, double *rate, double *temp,

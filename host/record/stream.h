@@ -36,8 +36,9 @@ typedef enum {
     STREAM_FMT_TEXT = 4
 } stream_format_t;
 
-/* "auto", "log", "lmp", "lmp-cal", "text" -> format; returns 0 or -1. */
+/** \brief "auto", "log", "lmp", "lmp-cal", "text" -> format; returns 0 or -1. */
 int stream_format_parse(const char *name, stream_format_t *out);
+/** \brief The name of a format, as stream_format_parse spells it ("?" for none). */
 const char *stream_format_name(stream_format_t f);
 
 typedef struct {
@@ -95,26 +96,30 @@ typedef struct {
 
 typedef struct stream stream_t;
 
-/* Opens a file ("-": stdin). Returns NULL with a message in err. */
+/** \brief Opens a file ("-": stdin). Returns NULL with a message in err. */
 stream_t *stream_open(const char *path, const stream_opts_t *opts, char *err,
                                 size_t err_len);
 
-/* Same on an open descriptor (own: close it at stream_close); name is for messages. */
+/** \brief Same on an open descriptor (own: close it at stream_close); name is for messages. */
 stream_t *stream_open_fd(int fd, int own, const char *name,
                                    const stream_opts_t *opts, char *err, size_t err_len);
 
-/* Same, for a caller that already read the first n_pre bytes of fd (at most 65536), e.g. to
+/** \brief Same, for a caller that already read the first n_pre bytes of fd (at most 65536), e.g. to
  * tell the format of a pipe: they are read first, as if still in the descriptor. */
 stream_t *stream_open_fd_pre(int fd, int own, const char *name,
                                        const stream_opts_t *opts, const uint8_t *pre,
                                        size_t n_pre, char *err, size_t err_len);
 
-/* Next event: 1 (in *ev), 0 at the end of the input, -1 on a read error. */
+/** \brief Next event: 1 (in *ev), 0 at the end of the input, -1 on a read error. */
 int stream_next(stream_t *s, stream_event_t *ev);
 
+/** \brief What the input says about itself (format, value kind, rate, scales, a log's header). */
 const stream_info_t *stream_info(const stream_t *s);
+/** \brief The counters so far (events, damage found; the decoder's or log reader's own). */
 void stream_stats(const stream_t *s, stream_stats_t *out);
+/** \brief The message of the last -1 from stream_next. */
 const char *stream_error(const stream_t *s);
+/** \brief Closes the stream (and the descriptor if it owns it) and frees it; NULL is allowed. */
 void stream_close(stream_t *s);
 
 #endif
