@@ -1,5 +1,5 @@
-/* The simulator's random numbers, its libm-free log/exp, and its noise model against the
- * closed forms it promises (host/sim/sim.c). */
+/* The simulator's random numbers (host/sim/rng.c), its libm-free exp, and its noise model against
+ * the closed forms it promises (host/sim/sim.c). */
 #include "tg8a_test.h"
 
 #include <math.h>
@@ -47,35 +47,53 @@ static void known_answers(void **state)
     }
 }
 
-/* log and exp against libm: the series are accurate to about 1 ulp, so 4 ulp (rtol 9e-16) is
- * the bound; the reduction's k ln2 split keeps large arguments as accurate. */
-static void log_exp_against_libm(void **state)
+/* The model's exp against libm: the series is accurate to about 1 ulp, so 4 ulp (rtol 9e-16) is
+ * the bound; the reduction's k ln2 split keeps large arguments as accurate. (The logarithm is
+ * lib's tg8a_log, tested in test_lib_math_fn.) */
+static void exp_against_libm(void **state)
 {
     (void)state;
-    const double xs[] = {1e-310, 4.9e-324, 1e-300, 1e-20, 0.001, 0.1, 0.5, 0.7071067811865475,
-                         0.7071067811865476, 0.9, 0.999999, 1.0, 1.000001, 1.4142135623730951,
-                         1.5, 2.0, 3.0, 10.0, 1e5, 1e20, 1e300, 1.7976931348623157e308};
-    for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
-        double want = log(xs[i]);
-        assert_close(sim_det_log(xs[i]), want, 2.5e-16, 9e-16);
-    }
     rng_t r;
     rng_seed(&r, 7);
     for (int i = 0; i < 20000; i++) {
-        double x = rng_uniform(&r);
-        if (x > 0.0) {
-            assert_close(sim_det_log(x), log(x), 2.5e-16, 9e-16);
-        }
         double y = (rng_uniform(&r) - 0.5) * 1400.0;
         assert_close(sim_det_exp(y), exp(y), 0.0, 9e-16);
         double z = (rng_uniform(&r) - 0.5) * 2.0;
         assert_close(sim_det_exp(z), exp(z), 0.0, 9e-16);
     }
-    assert_true(sim_det_log(0.0) < -1e308);
-    assert_true(isnan(sim_det_log(-1.0)));
     assert_true(sim_det_exp(800.0) > 1e308);
     assert_true(sim_det_exp(-800.0) == 0.0);
     assert_close(sim_det_exp(-740.0), exp(-740.0), 1e-323, 1e-6); /* subnormal result */
+    assert_true(isnan(sim_det_exp(NAN)));
+}
+
+/* The Gaussian stream is pinned bit for bit: an FNV-1a hash of the first 2^17 normals from seed 1.
+ * It is what `tg8a sim --seed` and the C suites' simulated records stand on, on every machine:
+ * the hash changes if the polar method, the uniforms or the logarithm change (with glibc's log
+ * instead of tg8a_log, which differs from it in the last bit for about 18 % of the arguments, it
+ * is 0xAA06684D4D49DD17). A deliberate change of the stream updates the constant here. */
+static void gaussian_stream_pinned(void **state)
+{
+    (void)state;
+    rng_t r;
+    rng_seed(&r, 1);
+    uint64_t h = 0xCBF29CE484222325u;
+    for (int i = 0; i < (1 << 17); i++) {
+        double g = rng_gauss(&r);
+        uint64_t u;
+        memcpy(&u, &g, sizeof u);
+        for (int b = 0; b < 8; b++) {
+            h ^= (u >> (8 * b)) & 0xFFu;
+            h *= 0x100000001B3u;
+        }
+    }
+    assert_int_equal(h, 0x89A17801AA8BA91Fu);
+    /* the first one spelled out, for a reader comparing with another implementation */
+    rng_seed(&r, 1);
+    double g0 = rng_gauss(&r);
+    uint64_t u0;
+    memcpy(&u0, &g0, sizeof u0);
+    assert_int_equal(u0, 0x3FFE267C87AC62EBu); /* 1.8843961047879769 */
 }
 
 /* Moments of the Gaussians. With n = 2^18: the mean's standard error is 1/512, the variance's
@@ -265,7 +283,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(known_answers),
-        cmocka_unit_test(log_exp_against_libm),
+        cmocka_unit_test(exp_against_libm),
+        cmocka_unit_test(gaussian_stream_pinned),
         cmocka_unit_test(gaussian_moments),
         cmocka_unit_test(model_terms),
         cmocka_unit_test(params_parse_and_check),

@@ -58,10 +58,10 @@ static void log_vs_libm(void **state)
         worst = u > worst ? u : worst;
         n++;
     }
-    tsim_rng_t g;
-    tsim_rng_seed(&g, 42);
+    rng_t g;
+    rng_seed(&g, 42);
     for (int i = 0; i < 200000; i++) {
-        uint64_t bits = tsim_rng_u64(&g) & 0x7FFFFFFFFFFFFFFFu;
+        uint64_t bits = rng_next(&g) & 0x7FFFFFFFFFFFFFFFu;
         double x;
         memcpy(&x, &bits, sizeof x);
         if (!(x > 0.0) || isinf(x) || isnan(x)) {
@@ -92,10 +92,10 @@ static void floor_ceil_vs_libm(void **state)
     }
     assert_true(isnan(tg8a_floor(NAN)));
     assert_true(isnan(tg8a_ceil(NAN)));
-    tsim_rng_t g;
-    tsim_rng_seed(&g, 43);
+    rng_t g;
+    rng_seed(&g, 43);
     for (int i = 0; i < 100000; i++) {
-        double x = (tsim_rng_uniform(&g) - 0.5) * ldexp(1.0, (int)(tsim_rng_u64(&g) % 70u));
+        double x = (rng_uniform(&g) - 0.5) * ldexp(1.0, (int)(rng_next(&g) % 70u));
         assert_true(tg8a_floor(x) == floor(x));
         assert_true(tg8a_ceil(x) == ceil(x));
     }

@@ -532,8 +532,8 @@ static void window_mean_direct(void **state)
     enum { N = 5000 };
     static int32_t x[N];
     static int seg_pos[N];
-    tsim_rng_t g;
-    tsim_rng_seed(&g, 7);
+    rng_t g;
+    rng_seed(&g, 7);
     tg8a_oct_cfg_t cfg = {0.125, 0.01, 0, 0};
     tg8a_oct_t s;
     assert_int_equal(tg8a_oct_init(&s, &cfg), TG8A_OK);
@@ -551,7 +551,7 @@ static void window_mean_direct(void **state)
             }
         }
         /* large values: the window sums need 64 bits */
-        x[i] = (int32_t)(tsim_rng_u64(&g) >> 33) - (1 << 30) + (int32_t)(i * 1000);
+        x[i] = (int32_t)(rng_next(&g) >> 33) - (1 << 30) + (int32_t)(i * 1000);
         assert_int_equal(tg8a_oct_add(&s, x[i]), TG8A_OK);
         seg_pos[i] = ++pos;
         for (uint32_t k = 0; k < 12 && k < TG8A_OCT_LEVELS; k++) {

@@ -582,14 +582,14 @@ static void record_corruption(void **state)
     memcpy(buf, good, len);
     buf[len] = 0;
     assert_int_equal(tg8a_selftest_deserialize(buf, len + 1, &out), TG8A_E_SIZE); /* padded */
-    tsim_rng_t g;
-    tsim_rng_seed(&g, 99);
+    rng_t g;
+    rng_seed(&g, 99);
     for (int k = 0; k < 20000; k++) {
         memcpy(buf, good, len);
-        int nbytes = 1 + (int)(tsim_rng_u64(&g) % 6u);
+        int nbytes = 1 + (int)(rng_next(&g) % 6u);
         for (int j = 0; j < nbytes; j++) {
-            size_t at = 8u + (size_t)(tsim_rng_u64(&g) % (len - 8u));
-            buf[at] ^= (uint8_t)(1u + tsim_rng_u64(&g) % 255u);
+            size_t at = 8u + (size_t)(rng_next(&g) % (len - 8u));
+            buf[at] ^= (uint8_t)(1u + rng_next(&g) % 255u);
         }
         assert_int_equal(tg8a_selftest_deserialize(buf, len, &out), TG8A_E_CRC);
     }

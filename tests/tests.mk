@@ -5,7 +5,8 @@
 #   tests/test_host_*.c  a host suite; linked with the host objects (all but main.o) and the library
 #   tests/test_*.sh      a shell suite; prints TAP; gets TG8A (the tool), TESTS (this folder),
 #                        BUILD_DIR and PYTHON in its environment
-#   tests/support/*.c    helpers linked into every C suite
+#   tests/support/*.c    helpers linked into every C suite, with host/sim/rng.c (the one random
+#                        generator of the project: the support's simulated records use it)
 #   tests/<suite>.ldflags  optional: flags appended to the link line of that one C suite only
 #                        (e.g. -Wl,--wrap=sp_open for link-time mocks); '#' starts a comment
 # Every suite reports TAP (CMocka via CMOCKA_MESSAGE_OUTPUT=TAP); tests/run.sh sums them up and
@@ -43,12 +44,15 @@ TEST_MODE_vg  := -O1 -g
 # Objects are compiled once per build mode (san, vg) and library variant, then every suite links
 # them: the lib and support sources for each variant, the host sources (default options) once.
 TEST_COMMON_SRCS := $(LIB_SRCS) $(TEST_SUPPORT)
+# The host's generator, plain C99 on lib only: the lib suites link it beside the support; the host
+# suites have it among the host objects already.
+TEST_RNG_SRCS    := host/sim/rng.c
 test_objs = $(patsubst %.c,$(TEST_DIR)/$(1)/$(2)/%.o,$(3))
 
 define variant_objects
 $(TEST_DIR)/$(1)/$(2)/%.o: %.c
 	@mkdir -p $$(@D)
-	$(Q)$(CC) $(WARN) $(DEPFLAGS) $(HOST_DEFS) $(TEST_MODE_$(1)) $(VARIANT_$(2)) -Ilib -Itests/support $(CMOCKA_CFLAGS) -c $$< -o $$@
+	$(Q)$(CC) $(WARN) $(DEPFLAGS) $(HOST_DEFS) $(TEST_MODE_$(1)) $(VARIANT_$(2)) -Ilib -Ihost -Itests/support $(CMOCKA_CFLAGS) -c $$< -o $$@
 endef
 
 define host_objects
@@ -58,8 +62,8 @@ $(TEST_DIR)/$(1)/host/%.o: %.c
 endef
 
 define lib_suite
-$(TEST_DIR)/$(1)/$(2)_$(3): $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS)) $(call suite_ldflags_file,$(2))
-	$(Q)$(CC) $(TEST_MODE_$(1)) $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS)) \
+$(TEST_DIR)/$(1)/$(2)_$(3): $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS) $(TEST_RNG_SRCS)) $(call suite_ldflags_file,$(2))
+	$(Q)$(CC) $(TEST_MODE_$(1)) $(call test_objs,$(1),$(3),tests/$(2).c $(TEST_COMMON_SRCS) $(TEST_RNG_SRCS)) \
 	    $(CMOCKA_LIBS) -lm $(call suite_ldflags,$(2)) -o $$@
 TEST_BINS_$(1) += $(TEST_DIR)/$(1)/$(2)_$(3)
 endef

@@ -1,4 +1,4 @@
-/* TG-8A noise model and deterministic random numbers; see sim.h. */
+/* TG-8A noise model; see sim.h. The random numbers are sim/rng.c's. */
 #include "sim/sim.h"
 
 #include <ctype.h>
@@ -8,134 +8,21 @@
 #include <string.h>
 
 #include "base/util.h"
+#include "tg8a_math.h"
 
 /* ---------------------------------------------------------------------------------------------
- * Random numbers
+ * exp (the logarithms are lib/'s tg8a_log)
  */
-
-uint64_t rng_splitmix64(uint64_t *state)
-{
-    uint64_t z = (*state += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    return z ^ (z >> 31);
-}
-
-void rng_seed(rng_t *r, uint64_t seed)
-{
-    uint64_t sm = seed;
-    for (int i = 0; i < 4; i++) {
-        r->s[i] = rng_splitmix64(&sm);
-    }
-    r->has_spare = 0;
-    r->spare = 0.0;
-}
-
-static uint64_t rotl(uint64_t x, int k)
-{
-    return (x << k) | (x >> (64 - k));
-}
-
-uint64_t rng_next(rng_t *r)
-{
-    uint64_t *s = r->s;
-    uint64_t result = rotl(s[1] * 5u, 7) * 9u;
-    uint64_t t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return result;
-}
-
-double rng_uniform(rng_t *r)
-{
-    return (double)(rng_next(r) >> 11) * 0x1p-53;
-}
-
-double rng_gauss(rng_t *r)
-{
-    if (r->has_spare) {
-        r->has_spare = 0;
-        return r->spare;
-    }
-    double u, v, s;
-    do {
-        u = 2.0 * rng_uniform(r) - 1.0;
-        v = 2.0 * rng_uniform(r) - 1.0;
-        s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    double f = sqrt(-2.0 * sim_det_log(s) / s); /* sqrt is correctly rounded (IEEE 754) */
-    r->spare = v * f;
-    r->has_spare = 1;
-    return u * f;
-}
 
 /* ln 2 split so that k * LN2_HI is exact for |k| < 2^11 (the fdlibm constants). */
 #define LN2_HI 0x1.62e42fee00000p-1
 #define LN2_LO 0x1.a39ef35793c76p-33
-
-static uint64_t dbits(double d)
-{
-    uint64_t u;
-    memcpy(&u, &d, sizeof u);
-    return u;
-}
 
 static double bitsd(uint64_t u)
 {
     double d;
     memcpy(&d, &u, sizeof d);
     return d;
-}
-
-double sim_det_log(double x)
-{
-    if (x != x || x < 0.0) {
-        return (double)NAN;
-    }
-    if (x == 0.0) {
-        return -HUGE_VAL;
-    }
-    if (x > 1.7976931348623157e308) {
-        return x;
-    }
-    int e = 0;
-    uint64_t b = dbits(x);
-    if (((b >> 52) & 0x7FFu) == 0u) { /* subnormal: scale into the normal range */
-        x *= 0x1p54;
-        b = dbits(x);
-        e = -54;
-    }
-    e += (int)((b >> 52) & 0x7FFu) - 1023;
-    double m = bitsd((b & 0x000FFFFFFFFFFFFFu) | 0x3FF0000000000000u); /* [1, 2) */
-    if (m > 1.4142135623730951) {
-        m *= 0.5;
-        e++;
-    }
-    /* log m = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.1716: the series in s^2 <= 0.0295 to
-     * the term s^24 / 25 (about 1e-19 relative) */
-    double f = m - 1.0;
-    double s = f / (2.0 + f);
-    double z = s * s;
-    double p = 1.0 / 25.0;
-    p = p * z + 1.0 / 23.0;
-    p = p * z + 1.0 / 21.0;
-    p = p * z + 1.0 / 19.0;
-    p = p * z + 1.0 / 17.0;
-    p = p * z + 1.0 / 15.0;
-    p = p * z + 1.0 / 13.0;
-    p = p * z + 1.0 / 11.0;
-    p = p * z + 1.0 / 9.0;
-    p = p * z + 1.0 / 7.0;
-    p = p * z + 1.0 / 5.0;
-    p = p * z + 1.0 / 3.0;
-    /* 2s + 2s z p keeps the leading term exact-ish: the correction is small */
-    double lm = 2.0 * s + 2.0 * s * (z * p);
-    double de = (double)e;
-    return de * LN2_HI + (lm + de * LN2_LO);
 }
 
 double sim_det_exp(double x)
@@ -348,9 +235,9 @@ int sim_init(sim_t *s, const sim_params_t *p, uint64_t seed, char *err,
     s->coef_dps = p->temp_coef / 3600.0;
     s->n_gm = (int)p->bi_terms;
     double b = p->bias_instability / 3600.0;
-    double span = sim_det_log(p->bi_tau_max / p->bi_tau_min);
+    double span = tg8a_log(p->bi_tau_max / p->bi_tau_min);
     /* log spacing of the correlation times; a single process (or a zero span) gets a decade */
-    double d = s->n_gm > 1 && span > 0.0 ? span / (double)(s->n_gm - 1) : sim_det_log(10.0);
+    double d = s->n_gm > 1 && span > 0.0 ? span / (double)(s->n_gm - 1) : tg8a_log(10.0);
     double var = b * b * d / 3.14159265358979323846;
     for (int i = 0; i < s->n_gm; i++) {
         double t = p->bi_tau_min * sim_det_exp((double)i * (s->n_gm > 1 ? span / (double)(s->n_gm - 1) : 0.0));

@@ -23,10 +23,10 @@
  * plus white noise of accel_noise rms. Quantization happens where the output is encoded (the raw
  * LSB of the LMP layout).
  *
- * Determinism: xoshiro256** seeded by SplitMix64, Gaussians by the Marsaglia polar method, and
- * log/exp written here with IEEE-754 +, -, *, / only (sqrt and floor are exact everywhere), so
- * the stream is bit-identical across machines and libms (C99 mode keeps GCC from contracting
- * a*b+c into an FMA).
+ * Determinism: the random numbers are sim/rng.h's (xoshiro256** seeded by SplitMix64, polar-method
+ * Gaussians), the logarithms lib/'s tg8a_log and the exponentials sim_det_exp, all written with
+ * IEEE-754 +, -, *, / only (sqrt and floor are exact everywhere), so the stream is bit-identical
+ * across machines and libms (C99 mode keeps GCC from contracting a*b+c into an FMA).
  */
 #ifndef HOST_SIM_SIM_H
 #define HOST_SIM_SIM_H
@@ -34,27 +34,16 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "sim/rng.h"
+
 #define SIM_MAX_GM 16
 
-typedef struct {
-    uint64_t s[4];
-    double spare;
-    int has_spare;
-} rng_t;
-
-/* State from a seed (SplitMix64 expands it). */
-void rng_seed(rng_t *r, uint64_t seed);
-/* Next 64-bit output of xoshiro256**. */
-uint64_t rng_next(rng_t *r);
-/* Uniform in [0, 1) with 53 random bits. */
-double rng_uniform(rng_t *r);
-/* Standard normal (Marsaglia polar method, deterministic log). */
-double rng_gauss(rng_t *r);
-/* SplitMix64 step (exposed for the known-answer test). */
-uint64_t rng_splitmix64(uint64_t *state);
-
-/* Natural log and exp from IEEE basic operations only (within 2 ulp of the exact value). */
-double sim_det_log(double x);
+/**
+ * \brief e^x from IEEE basic operations and floor only (within 2 ulp; +Inf above 709.78, 0 below
+ *        -745.2, subnormal results in between), so the model's constants are the same bits on
+ *        every libm. lib/ has no exp (nothing on the MCU needs one), hence this one here; the
+ *        logarithms of the model are lib/'s tg8a_log.
+ */
 double sim_det_exp(double x);
 
 typedef struct {

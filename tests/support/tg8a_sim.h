@@ -1,5 +1,8 @@
-/* Deterministic gyro record simulator for the tests: a small Gaussian generator and a noise model
- * with known IEEE 952 coefficients (Q, N, B, K, R), producing integer counts.
+/* Deterministic gyro record simulator for the tests: a noise model with known IEEE 952
+ * coefficients (Q, N, B, K, R), producing integer counts. Its random numbers are the host
+ * simulator's generator (host/sim/rng.h: xoshiro256**, polar Gaussians with lib's tg8a_log), linked
+ * into every C suite; the suites that need plain random numbers call rng_seed/rng_next/rng_uniform
+ * directly.
  *
  * The model integrates the rate into an angle and outputs, per sample, the change of
  * floor(angle / delta): the count stream of a gyro whose angle is quantized to delta (the rate
@@ -22,21 +25,10 @@
 
 #include <stdint.h>
 
-typedef struct {
-    uint64_t s[4];
-    int have_spare;
-    double spare;
-} tsim_rng_t;
+#include "sim/rng.h"
 
-/** Seeds the xoshiro256** generator through splitmix64 (any seed, including 0, is fine). */
-void tsim_rng_seed(tsim_rng_t *r, uint64_t seed);
-uint64_t tsim_rng_u64(tsim_rng_t *r);
-/** Uniform in [0, 1) with 53 random bits. */
-double tsim_rng_uniform(tsim_rng_t *r);
-/** Standard normal (Marsaglia's polar method). */
-double tsim_rng_gauss(tsim_rng_t *r);
-
-#define SIM_MAX_GM 16
+/* Gauss-Markov processes at most (not the host simulator's SIM_MAX_GM: a model of its own). */
+#define TSIM_MAX_GM 16
 
 typedef struct {
     double tau0;    /* s */
@@ -52,16 +44,17 @@ typedef struct {
 
 typedef struct {
     tsim_model_t m;
-    tsim_rng_t rng;
+    rng_t rng;
     double angle;      /* integrated rate, units * s */
     double prev_floor; /* floor((angle + e) / delta) of the previous sample */
     double rrw;        /* rate random walk state */
     uint64_t n;        /* samples produced */
     int n_gm;
-    double gm_x[SIM_MAX_GM], gm_a[SIM_MAX_GM], gm_w[SIM_MAX_GM];
-    uint64_t gm_hold[SIM_MAX_GM]; /* update period in samples (a power of two) */
+    double gm_x[TSIM_MAX_GM], gm_a[TSIM_MAX_GM], gm_w[TSIM_MAX_GM];
+    uint64_t gm_hold[TSIM_MAX_GM]; /* update period in samples (a power of two) */
 } tsim_t;
 
+/** Initialises the model and seeds its generator (rng_seed). */
 void tsim_init(tsim_t *g, const tsim_model_t *m, uint64_t seed);
 /** Next sample in counts. */
 int32_t tsim_next(tsim_t *g);
