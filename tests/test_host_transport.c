@@ -1,5 +1,5 @@
 /* POSIX fd transport on a real pty, plain files and pipes; backend choice; the reconnecting
- * link's back-off (host/transport*.c). */
+ * link's back-off (host/io/transport*.c). */
 #include "tg8a_test.h"
 
 #include <errno.h>
@@ -42,6 +42,9 @@ static void fd_backend_on_a_pty(void **state)
     int transient = -1;
     assert_int_equal(transport_open(&t, name, 921600, TRANSPORT_AUTO, err, sizeof err, &transient), 0);
     assert_string_equal(transport_backend_name(t), "fd");
+    char real[4096];
+    assert_non_null(realpath(name, real));
+    assert_string_equal(transport_path(t), real); /* the node opened, for messages */
     struct termios tio;
     int s2 = open(name, O_RDONLY | O_NOCTTY | O_NONBLOCK);
     assert_true(s2 >= 0);
@@ -97,6 +100,11 @@ static void fd_backend_file_and_pipe(void **state)
     assert_int_equal(transient, 1); /* a device that is not there yet may appear */
 
     assert_int_equal(transport_pick("-", why, sizeof why), TRANSPORT_FD);
+    assert_int_equal(transport_open(&t, "-", 9600, TRANSPORT_AUTO, err, sizeof err, NULL), 0);
+    assert_string_equal(transport_path(t), "stdin");
+    transport_close(t); /* stdin is not the transport's to close */
+    assert_true(fcntl(STDIN_FILENO, F_GETFD) != -1);
+    assert_string_equal(transport_path(NULL), "");
     assert_int_equal(transport_pick("/dev/null", why, sizeof why), TRANSPORT_FD); /* no tty driver */
 }
 
@@ -170,7 +178,7 @@ static void link_reconnects_with_backoff(void **state)
     }
     assert_int_equal(l.reconnects, 1);
     assert_int_equal(l.open_failures, 5);
-    assert_non_null(strstr(l.tr->path, "dev1")); /* the link was resolved again */
+    assert_non_null(strstr(transport_path(l.tr), "dev1")); /* the link was resolved again */
     assert_int_equal(transport_link_read(&l, buf, sizeof buf, 10), 1);
 
     /* a stop request ends the waiting */

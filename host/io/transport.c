@@ -1,5 +1,6 @@
 /* Transport seam: backend choice, dispatch and the reconnecting link; see transport.h. */
 #include "io/transport.h"
+#include "io/transport_backend.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -86,11 +87,41 @@ const char *transport_backend_name(const transport_t *t)
     return t != NULL ? t->ops->name : "none";
 }
 
+const char *transport_path(const transport_t *t)
+{
+    return t != NULL ? t->path : "";
+}
+
+transport_t *transport_new(const transport_ops_t *ops, transport_backend_t backend,
+                           size_t state_size)
+{
+    transport_t *t = calloc(1, sizeof *t);
+    if (t == NULL) {
+        return NULL;
+    }
+    t->state = calloc(1, state_size > 0 ? state_size : 1);
+    if (t->state == NULL) {
+        free(t);
+        return NULL;
+    }
+    t->ops = ops;
+    t->backend = backend;
+    return t;
+}
+
+void transport_free(transport_t *t)
+{
+    if (t != NULL) {
+        free(t->state);
+        free(t);
+    }
+}
+
 void transport_close(transport_t *t)
 {
     if (t != NULL) {
         t->ops->close(t);
-        free(t);
+        transport_free(t);
     }
 }
 

@@ -31,57 +31,47 @@ typedef enum {
 #define TRANSPORT_LOST (-2) /* the device went away (unplug, hangup, I/O error): reopen it */
 #define TRANSPORT_ERROR (-3) /* a failure that reopening will not fix */
 
+/* An open port. Opaque: the common part is in io/transport_backend.h (private to io/), and each
+ * backend keeps its own state (a file descriptor, a libserialport handle) in its own file. */
 typedef struct transport transport_t;
-
-/* Backend operations (private to the transport files). */
-typedef struct {
-    long (*read)(transport_t *t, void *buf, size_t cap, int timeout_ms);
-    void (*close)(transport_t *t);
-    const char *name;
-} transport_ops_t;
 
 #define TRANSPORT_PATH_MAX 4096
 #define TRANSPORT_ERR_MAX 512
 
-struct transport {
-    const transport_ops_t *ops;
-    transport_backend_t backend;
-    char path[TRANSPORT_PATH_MAX]; /* the device actually opened (realpath of the name) */
-    char err[TRANSPORT_ERR_MAX];   /* what went wrong last, for messages */
-    int fd;                      /* fd backend */
-    int is_tty;                  /* fd backend: termios and hangup semantics apply */
-    int owns_fd;                 /* fd backend: close it (not stdin) */
-    void *sp;                    /* serialport backend: struct sp_port * */
-};
-
-/* The backend TRANSPORT_AUTO chooses for a device name, with a one-line reason in why. */
+/** \brief The backend TRANSPORT_AUTO chooses for a device name, with a one-line reason in why. */
 transport_backend_t transport_pick(const char *dev, char *why, size_t why_len);
 
-/* Opens dev ("-" is stdin) with the given backend (TRANSPORT_AUTO: transport_pick) at baud 8N1, no
- * flow control. Returns 0 and *out, or -1 with a message in err. transient (may be NULL) is set
- * to 1 when trying again may help (the device is absent, busy, not yet accessible after a
- * replug), 0 when it cannot (an unsupported baud rate, a pty given to libserialport). */
-int transport_open(transport_t **out, const char *dev, int baud, transport_backend_t backend, char *err,
-                 size_t err_len, int *transient);
+/**
+ * \brief Opens dev ("-" is stdin) with the given backend (TRANSPORT_AUTO: transport_pick) at baud
+ *        8N1, no flow control.
+ * \return 0 and *out, or -1 with a message in err. transient (may be NULL) is set to 1 when
+ *         trying again may help (the device is absent, busy, not yet accessible after a replug),
+ *         0 when it cannot (an unsupported baud rate, a pty given to libserialport).
+ */
+int transport_open(transport_t **out, const char *dev, int baud, transport_backend_t backend,
+                   char *err, size_t err_len, int *transient);
 
-/* Reads up to cap bytes, waiting at most timeout_ms (> 0). Returns a count > 0 or one of the
- * TRANSPORT_* results; transport_error() says why for LOST and ERROR. */
+/**
+ * \brief Reads up to cap bytes, waiting at most timeout_ms (> 0; 0 or less waits 1 ms).
+ * \return a count > 0 or one of the TRANSPORT_* results; transport_error() says why for LOST
+ *         and ERROR.
+ */
 long transport_read(transport_t *t, void *buf, size_t cap, int timeout_ms);
 
+/** \brief What went wrong last on this port ("no port" for NULL). */
 const char *transport_error(const transport_t *t);
+/** \brief The backend's name: "fd" or "libserialport" ("none" for NULL). */
 const char *transport_backend_name(const transport_t *t);
+/** \brief The device actually opened: the realpath of the name given, or "stdin" ("" for NULL). */
+const char *transport_path(const transport_t *t);
+/** \brief Closes the port and frees it (NULL is ignored). */
 void transport_close(transport_t *t);
 
-/* Backends (transport_fd.c, transport_sp.c). */
-int transport_fd_open(transport_t **out, const char *dev, int baud, char *err, size_t err_len,
-                    int *transient);
-int transport_sp_open(transport_t **out, const char *dev, int baud, char *err, size_t err_len,
-                    int *transient);
-
-/* Lists the serial ports libserialport sees (`tg8a log --list`); returns how many, or -1. */
+/** \brief Lists the serial ports libserialport sees (`tg8a log --list`); returns how many, or -1. */
 int transport_sp_list(FILE *out, char *err, size_t err_len);
 
-/* The baud rates termios knows by constant (the fd backend accepts only these on real ttys). */
+/** \brief Whether termios knows the baud rate by a constant (the fd backend accepts only these on
+ *         real ttys). */
 int transport_baud_ok(int baud);
 
 /* ---------------------------------------------------------------------------------------------
@@ -101,20 +91,24 @@ typedef struct {
     void (*sleep_ms)(int ms, volatile sig_atomic_t *stop);
 } transport_link_t;
 
-/* Initialises a link and opens it once. Returns 0, or -1 with the reason in l->err. */
+/** \brief Initialises a link and opens it once. Returns 0, or -1 with the reason in l->err. */
 int transport_link_open(transport_link_t *l, const char *dev, int baud, transport_backend_t backend);
 
-/* Reads like transport_read(). */
+/** \brief Reads like transport_read(); a closed link reads TRANSPORT_LOST. */
 long transport_link_read(transport_link_t *l, void *buf, size_t cap, int timeout_ms);
 
-/* After TRANSPORT_LOST: closes the port and reopens it with back-off until it opens (returns 0),
- * *stop becomes non-zero (returns 1), or an error reopening cannot fix happens (returns -1, the
- * reason in l->err). Every failed attempt doubles the wait, up to backoff_max_ms. */
+/**
+ * \brief After TRANSPORT_LOST: closes the port and reopens it with back-off until it opens
+ *        (returns 0), *stop becomes non-zero (returns 1), or an error reopening cannot fix happens
+ *        (returns -1, the reason in l->err). Every failed attempt doubles the wait, up to
+ *        backoff_max_ms.
+ */
 int transport_link_reconnect(transport_link_t *l, volatile sig_atomic_t *stop);
 
+/** \brief Closes the link's port, if open. */
 void transport_link_close(transport_link_t *l);
 
-/* The default sleep: nanosleep in slices of at most 50 ms, checking *stop. */
+/** \brief The default sleep: nanosleep in slices of at most 50 ms, checking *stop. */
 void transport_sleep_ms(int ms, volatile sig_atomic_t *stop);
 
 #endif

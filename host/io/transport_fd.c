@@ -1,6 +1,7 @@
 /* POSIX fd backend: ttys and ptys in termios raw mode, plain files, FIFOs and stdin, all read
  * through poll() with a timeout. See transport.h. */
 #include "io/transport.h"
+#include "io/transport_backend.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -13,6 +14,13 @@
 #include <unistd.h>
 
 #include "base/util.h"
+
+/* The fd backend's part of a transport_t. */
+typedef struct {
+    int fd;
+    int is_tty;  /* termios and hangup semantics apply */
+    int owns_fd; /* close it (not stdin) */
+} fd_state_t;
 
 static speed_t speed_of(int baud)
 {
@@ -59,7 +67,8 @@ static speed_t speed_of(int baud)
 
 static long fd_read(transport_t *t, void *buf, size_t cap, int timeout_ms)
 {
-    struct pollfd p = {t->fd, POLLIN, 0};
+    fd_state_t *st = t->state;
+    struct pollfd p = {st->fd, POLLIN, 0};
     int r = poll(&p, 1, timeout_ms);
     if (r < 0) {
         if (errno == EINTR) {
@@ -75,12 +84,12 @@ static long fd_read(transport_t *t, void *buf, size_t cap, int timeout_ms)
         util_errf(t->err, sizeof t->err, "%s: not an open file", t->path);
         return TRANSPORT_ERROR;
     }
-    ssize_t n = read(t->fd, buf, cap);
+    ssize_t n = read(st->fd, buf, cap);
     if (n > 0) {
         return (long)n;
     }
     if (n == 0) {
-        if (t->is_tty) {
+        if (st->is_tty) {
             /* a tty that reads 0 bytes after poll said readable has hung up */
             util_errf(t->err, sizeof t->err, "%s hung up", t->path);
             return TRANSPORT_LOST;
@@ -90,7 +99,7 @@ static long fd_read(transport_t *t, void *buf, size_t cap, int timeout_ms)
     int e = errno;
     if (e == EAGAIN || e == EWOULDBLOCK || e == EINTR) {
         if ((p.revents & (POLLHUP | POLLERR)) != 0) {
-            if (t->is_tty) {
+            if (st->is_tty) {
                 util_errf(t->err, sizeof t->err, "%s hung up", t->path);
                 return TRANSPORT_LOST;
             }
@@ -99,7 +108,7 @@ static long fd_read(transport_t *t, void *buf, size_t cap, int timeout_ms)
         return TRANSPORT_TIMEOUT;
     }
     util_errf(t->err, sizeof t->err, "read %s: %s", t->path, strerror(e));
-    if (t->is_tty && (e == EIO || e == ENXIO || e == ENODEV)) {
+    if (st->is_tty && (e == EIO || e == ENXIO || e == ENODEV)) {
         /* EIO (or ENXIO, ENODEV): a USB tty read after an unplug; a pty slave whose master
          * closed reads 0 bytes instead, handled above */
         return TRANSPORT_LOST;
@@ -109,10 +118,11 @@ static long fd_read(transport_t *t, void *buf, size_t cap, int timeout_ms)
 
 static void fd_close(transport_t *t)
 {
-    if (t->owns_fd && t->fd >= 0) {
-        close(t->fd);
+    fd_state_t *st = t->state;
+    if (st->owns_fd && st->fd >= 0) {
+        close(st->fd);
     }
-    t->fd = -1;
+    st->fd = -1;
 }
 
 static const transport_ops_t fd_ops = {fd_read, fd_close, "fd"};
@@ -152,20 +162,19 @@ int transport_fd_open(transport_t **out, const char *dev, int baud, char *err, s
         transient = &dummy;
     }
     *transient = 0;
-    transport_t *t = calloc(1, sizeof *t);
+    transport_t *t = transport_new(&fd_ops, TRANSPORT_FD, sizeof(fd_state_t));
     if (t == NULL) {
         util_errf(err, err_len, "out of memory");
         return -1;
     }
-    t->ops = &fd_ops;
-    t->backend = TRANSPORT_FD;
-    t->fd = -1;
+    fd_state_t *st = t->state;
+    st->fd = -1;
     if (strcmp(dev, "-") == 0) {
         strcpy(t->path, "stdin");
-        t->fd = STDIN_FILENO;
-        t->owns_fd = 0;
+        st->fd = STDIN_FILENO;
+        st->owns_fd = 0;
         /* an interactive stdin is left as the user's terminal has it */
-        t->is_tty = 0;
+        st->is_tty = 0;
         *out = t;
         return 0;
     }
@@ -176,27 +185,27 @@ int transport_fd_open(transport_t **out, const char *dev, int baud, char *err, s
         if (access(dev, R_OK) != 0) {
             util_errf(err, err_len, "%s: %s", dev, strerror(e));
             *transient = (e == ENOENT || e == ENOTDIR);
-            free(t);
+            transport_free(t);
             return -1;
         }
         util_errf(t->path, sizeof t->path, "%s", dev);
     }
-    t->fd = open(t->path, O_RDONLY | O_NOCTTY | O_NONBLOCK);
-    if (t->fd < 0) {
+    st->fd = open(t->path, O_RDONLY | O_NOCTTY | O_NONBLOCK);
+    if (st->fd < 0) {
         int e = errno;
         util_errf(err, err_len, "cannot open %s: %s", t->path, strerror(e));
         *transient = (e == ENOENT || e == ENXIO || e == ENODEV || e == EBUSY || e == EIO ||
                       e == EACCES || e == EAGAIN || e == EINTR);
-        free(t);
+        transport_free(t);
         return -1;
     }
-    t->owns_fd = 1;
-    if (isatty(t->fd)) {
-        t->is_tty = 1;
-        if (make_raw(t->fd, baud, err, err_len, t->path) != 0) {
+    st->owns_fd = 1;
+    if (isatty(st->fd)) {
+        st->is_tty = 1;
+        if (make_raw(st->fd, baud, err, err_len, t->path) != 0) {
             *transient = 1;
-            close(t->fd);
-            free(t);
+            close(st->fd);
+            transport_free(t);
             return -1;
         }
     }

@@ -1,6 +1,7 @@
 /* libserialport backend for real serial devices; see transport.h. Every read passes a finite
  * timeout, so a stop request or an unplug is noticed within it. */
 #include "io/transport.h"
+#include "io/transport_backend.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -12,6 +13,11 @@
 #include <libserialport.h>
 
 #include "base/util.h"
+
+/* The libserialport backend's part of a transport_t. */
+typedef struct {
+    struct sp_port *port;
+} sp_state_t;
 
 /* The OS's message for the last SP_ERR_FAIL, or a description of another sp_return. */
 static void sp_why(enum sp_return r, char *dst, size_t n)
@@ -44,7 +50,7 @@ static int has_driver(const char *path)
 
 static long sp_read_op(transport_t *t, void *buf, size_t cap, int timeout_ms)
 {
-    struct sp_port *p = t->sp;
+    struct sp_port *p = ((sp_state_t *)t->state)->port;
     enum sp_return r = sp_blocking_read(p, buf, cap, (unsigned int)timeout_ms);
     if (r > 0) {
         return (long)r;
@@ -82,10 +88,11 @@ static long sp_read_op(transport_t *t, void *buf, size_t cap, int timeout_ms)
 
 static void sp_close_op(transport_t *t)
 {
-    if (t->sp != NULL) {
-        sp_close(t->sp);
-        sp_free_port(t->sp);
-        t->sp = NULL;
+    sp_state_t *st = t->state;
+    if (st->port != NULL) {
+        sp_close(st->port);
+        sp_free_port(st->port);
+        st->port = NULL;
     }
 }
 
@@ -99,21 +106,18 @@ int transport_sp_open(transport_t **out, const char *dev, int baud, char *err, s
         transient = &dummy;
     }
     *transient = 0;
-    transport_t *t = calloc(1, sizeof *t);
+    transport_t *t = transport_new(&sp_ops, TRANSPORT_SERIALPORT, sizeof(sp_state_t));
     if (t == NULL) {
         util_errf(err, err_len, "out of memory");
         return -1;
     }
-    t->ops = &sp_ops;
-    t->backend = TRANSPORT_SERIALPORT;
-    t->fd = -1;
     /* udev links (/dev/serial/by-id/...) are resolved at every open: after a replug the link
      * points at the new node */
     if (realpath(dev, t->path) == NULL) {
         int e = errno;
         util_errf(err, err_len, "%s: %s", dev, strerror(e));
         *transient = (e == ENOENT || e == ENOTDIR);
-        free(t);
+        transport_free(t);
         return -1;
     }
     char why[TRANSPORT_ERR_MAX];
@@ -132,7 +136,7 @@ int transport_sp_open(transport_t **out, const char *dev, int baud, char *err, s
         }
         /* right after a replug the sysfs node may lag behind the device node: try again */
         *transient = 1;
-        free(t);
+        transport_free(t);
         return -1;
     }
     r = sp_open(p, SP_MODE_READ);
@@ -153,7 +157,7 @@ int transport_sp_open(transport_t **out, const char *dev, int baud, char *err, s
             *transient = (r == SP_ERR_FAIL);
         }
         sp_free_port(p);
-        free(t);
+        transport_free(t);
         return -1;
     }
     const char *step = NULL;
@@ -175,10 +179,10 @@ int transport_sp_open(transport_t **out, const char *dev, int baud, char *err, s
         *transient = (r == SP_ERR_FAIL && sp_last_error_code() != EINVAL);
         sp_close(p);
         sp_free_port(p);
-        free(t);
+        transport_free(t);
         return -1;
     }
-    t->sp = p;
+    ((sp_state_t *)t->state)->port = p;
     *out = t;
     return 0;
 }
