@@ -1,5 +1,6 @@
 # tg8a: gyro noise statistics for the sensor MCU and the host.
-# One entry point: make, make test, make demo, make lib, make ref, make install (see README.md).
+# One entry point: make, make test, make test-full, make demo, make lib, make ref, make install
+# (see README.md). make test is quiet and prints one line per suite; V=1 shows the commands.
 # Each directory contributes a fragment (lib/lib.mk, host/host.mk, tests/tests.mk, ref/ref.mk).
 
 .DEFAULT_GOAL := all
@@ -39,7 +40,7 @@ endif
 # Per-object header dependencies (object.d beside object.o).
 DEPFLAGS := -MMD -MP
 
-.PHONY: all lib test demo ref install clean deps bench memcheck
+.PHONY: all lib test test-full test-extra demo ref install clean deps bench memcheck
 all: lib host
 
 include lib/lib.mk

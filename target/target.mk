@@ -7,6 +7,7 @@
 #   make target-test           the vector runner under QEMU on every core, opt and library variant
 #                              (TAP), bit for bit against the host, and the regression check
 #                              against target/report.json; make test runs the same suites
+#                              but the regression check, which make test-full adds
 #   make target-report         build/target-report.json and .txt: flash, state RAM, stack and
 #                              instructions per sample with the budgets (several minutes: the
 #                              worst-case sample needs 25 million samples per configuration)
@@ -72,18 +73,19 @@ TARGET_OBJS   = $(patsubst lib/%.c,$(1)/lib/%.o,$(LIB_SRCS))
 TARGET_HDRS   := target/io.h target/runner/pack_rd.h $(LIB_HDRS)
 TARGET_VECS   := $(sort $(wildcard tests/vectors/*.vec))
 
-.PHONY: target target-test target-test-build target-test-build-all target-report \
+.PHONY: target target-test target-test-build target-test-build-all target-full-build \
+        target-full-build-all target-report \
         target-report-update target-report-build target-report-build-all target-cfg bench
 
 # Per core and opt: the objects every image shares ($(3) = their directory).
 define target_common
 $(3)/obj/io_fmt.o $(3)/obj/startup.o: $(3)/obj/%.o: target/%.c $(TARGET_HDRS)
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -Itarget -c $$< -o $$@
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -Itarget -c $$< -o $$@
 
 $(3)/obj/pack.o: target/runner/pack.S $(TGT)/vectors/pack-$(call tkind,$(1)).bin
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(MCU_$(1)) -c -DPACK_FILE='"$(TGT)/vectors/pack-$(call tkind,$(1)).bin"' \
+	$(Q)$(TARGET_CC) $(MCU_$(1)) -c -DPACK_FILE='"$(TGT)/vectors/pack-$(call tkind,$(1)).bin"' \
 	    $$< -o $$@
 endef
 
@@ -91,24 +93,24 @@ endef
 define target_build
 $(4)/lib/%.o: lib/%.c $(LIB_HDRS)
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),$(3)) -fstack-usage -fcallgraph-info=su \
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),$(3)) -fstack-usage -fcallgraph-info=su \
 	    -Ilib -c $$< -o $$@
 
 $(4)/libtg8a.a: $(call TARGET_OBJS,$(4)) target/check_lib.sh
 	@rm -f $$@ $$@.tmp
-	$(TARGET_AR) rcs $$@.tmp $(call TARGET_OBJS,$(4))
+	$(Q)$(TARGET_AR) rcs $$@.tmp $(call TARGET_OBJS,$(4))
 	@bash target/check_lib.sh "$(TARGET_NM)" "$(TARGET_SIZE)" $$@.tmp \
 	    "$$$$($(TARGET_CC) $(MCU_$(1)) -print-libgcc-file-name)"
 	@mv $$@.tmp $$@
 
 $(4)/obj/runner.o: target/runner/runner.c $(TARGET_HDRS)
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),$(3)) -fstack-usage -Ilib -Itarget \
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),$(3)) -fstack-usage -Ilib -Itarget \
 	    -DRUNNER_BUF_SAMPLES=$(TARGET_RUNNER_BUF_$(call tkind,$(1))) -c $$< -o $$@
 
 $(4)/runner.elf: $(4)/obj/runner.o $(5)/obj/io_fmt.o $(5)/obj/startup.o $(5)/obj/pack.o \
                  $(4)/libtg8a.a target/cm.ld
-	$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
+	$(Q)$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
 
 # cost.elf: the report's run (2^20 samples); cost-check.elf: make test's (the first 2^18 of
 # them); cost-worst.elf: the worst-case sample alone.
@@ -118,11 +120,11 @@ $(4)/obj/cost-check.o: COST_DEFS := -DCOST_SAMPLES='(1u << 18)' \
 $(4)/obj/cost-worst.o: COST_DEFS := -DCOST_WORST -DCOST_RAM_BYTES=$(TARGET_RAM_$(call tkind,$(1)))u
 $(4)/obj/cost.o $(4)/obj/cost-check.o $(4)/obj/cost-worst.o: target/cost/cost.c $(TARGET_HDRS)
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),$(3)) $$(COST_DEFS) -Ilib -Itarget -c $$< -o $$@
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),$(3)) $$(COST_DEFS) -Ilib -Itarget -c $$< -o $$@
 
 $(4)/cost.elf $(4)/cost-check.elf $(4)/cost-worst.elf: $(4)/%.elf: $(4)/obj/%.o \
         $(5)/obj/io_fmt.o $(5)/obj/startup.o $(4)/libtg8a.a target/cm.ld
-	$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
+	$(Q)$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
 
 TARGET_LIBS_$(3)  += $(4)/libtg8a.a
 TARGET_RUNNERS    += $(4)/runner.elf
@@ -135,30 +137,30 @@ endef
 define target_stats
 $(3)/obj/statsrun.o: target/runner/statsrun.c target/firmware/gyro_model.h $(TARGET_HDRS)
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -fstack-usage -Ilib -Itarget -Itarget/firmware \
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -fstack-usage -Ilib -Itarget -Itarget/firmware \
 	    -c $$< -o $$@
 
 $(3)/obj/gyro_model.o: target/firmware/gyro_model.c target/firmware/gyro_model.h
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -Itarget/firmware -c $$< -o $$@
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -Itarget/firmware -c $$< -o $$@
 
 $(3)/obj/statspack.o: target/runner/pack.S $(TGT)/vectors/stats.bin
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(MCU_$(1)) -c -DPACK_FILE='"$(TGT)/vectors/stats.bin"' $$< -o $$@
+	$(Q)$(TARGET_CC) $(MCU_$(1)) -c -DPACK_FILE='"$(TGT)/vectors/stats.bin"' $$< -o $$@
 
 $(3)/statsrun.elf: $(3)/obj/statsrun.o $(3)/obj/gyro_model.o $(3)/obj/io_fmt.o $(3)/obj/startup.o \
                    $(3)/obj/statspack.o $(3)/libtg8a.a target/cm.ld
-	$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
+	$(Q)$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
 
 # The self-test cross-check image (target/xcheck/): a record file read by semihosting.
 $(3)/obj/xcheck.o $(3)/obj/xcheck_target.o: $(3)/obj/%.o: target/xcheck/%.c target/xcheck/xcheck.h \
         $(TARGET_HDRS)
 	@mkdir -p $$(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -Ilib -Itarget -Itarget/xcheck -c $$< -o $$@
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(1),$(2),) -Ilib -Itarget -Itarget/xcheck -c $$< -o $$@
 
 $(3)/xcheck.elf: $(3)/obj/xcheck.o $(3)/obj/xcheck_target.o $(3)/obj/io_fmt.o $(3)/obj/startup.o \
                  $(3)/libtg8a.a target/cm.ld
-	$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
+	$(Q)$(call TARGET_LINK,$(1)) $$(filter %.o %.a,$$^) -lgcc -o $$@
 
 TARGET_STATS_RUNNERS += $(3)/statsrun.elf $(3)/xcheck.elf
 TARGET_SUITES_RUN    += "target:stats-$(1)-$(2)=bash $(abspath target/run_image.sh) \
@@ -176,27 +178,27 @@ $(foreach c,$(TARGET_CORES),$(foreach o,$(TARGET_OPTS),\
 # The vector packs, once for all cores.
 $(TGT)/vectors/pack-%.bin: $(TARGET_VECS) target/runner/vecpack.py
 	@mkdir -p $(@D)
-	$(TARGET_PY) target/runner/vecpack.py --budget $(TARGET_PACK_BUDGET_$*) --out $@ $(TARGET_VECS)
+	$(Q)$(TARGET_PY) target/runner/vecpack.py --budget $(TARGET_PACK_BUDGET_$*) --out $@ $(TARGET_VECS)
 
 # The statistics vectors, packed once for all cores (85 KB: fits the microbit's flash).
 TARGET_STATS_VECS := $(sort $(wildcard tests/vectors/stats/*.stats))
 $(TGT)/vectors/stats.bin: $(TARGET_STATS_VECS) target/runner/statspack.py
 	@mkdir -p $(@D)
-	$(TARGET_PY) target/runner/statspack.py --out $@ $(TARGET_STATS_VECS)
+	$(Q)$(TARGET_PY) target/runner/statspack.py --out $@ $(TARGET_STATS_VECS)
 
 # The statistics runner on the host: the reference of its bit comparison.
 $(TGT)/host-stats/statsrun: target/runner/statsrun.c target/io_fmt.c target/io_host.c \
         target/runner/pack.S target/firmware/gyro_model.c target/firmware/gyro_model.h \
         $(TGT)/vectors/stats.bin $(LIB_SRCS) $(TARGET_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget -Itarget/firmware \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget -Itarget/firmware \
 	    -c target/runner/statsrun.c -o $@-statsrun.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget/firmware -c target/firmware/gyro_model.c \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget/firmware -c target/firmware/gyro_model.c \
 	    -o $@-gyro.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget -c target/io_fmt.c -o $@-io_fmt.o
-	$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $@-io_host.o
-	$(CC) -c -DPACK_FILE='"$(TGT)/vectors/stats.bin"' target/runner/pack.S -o $@-pack.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-statsrun.o $@-gyro.o $@-io_fmt.o \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget -c target/io_fmt.c -o $@-io_fmt.o
+	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $@-io_host.o
+	$(Q)$(CC) -c -DPACK_FILE='"$(TGT)/vectors/stats.bin"' target/runner/pack.S -o $@-pack.o
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-statsrun.o $@-gyro.o $@-io_fmt.o \
 	    $@-io_host.o $@-pack.o $(LIB_SRCS) -o $@
 TARGET_HOST_RUNNERS += $(TGT)/host-stats/statsrun $(TGT)/host-stats/xcheck
 
@@ -204,12 +206,12 @@ TARGET_HOST_RUNNERS += $(TGT)/host-stats/statsrun $(TGT)/host-stats/xcheck
 $(TGT)/host-stats/xcheck: target/xcheck/xcheck.c target/xcheck/xcheck_host.c target/xcheck/xcheck.h \
         target/io_fmt.c target/io_host.c $(LIB_SRCS) $(TARGET_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget -c target/xcheck/xcheck.c \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget -c target/xcheck/xcheck.c \
 	    -o $@-xcheck.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget -c target/io_fmt.c -o $@-io_fmt.o
-	$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $@-io_host.o
-	$(CC) $(WARN) $(CFLAGS) -Itarget -Itarget/xcheck -c target/xcheck/xcheck_host.c -o $@-main.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-xcheck.o $@-io_fmt.o $@-io_host.o \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget -c target/io_fmt.c -o $@-io_fmt.o
+	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $@-io_host.o
+	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -Itarget/xcheck -c target/xcheck/xcheck_host.c -o $@-main.o
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-xcheck.o $@-io_fmt.o $@-io_host.o \
 	    $@-main.o $(LIB_SRCS) -o $@
 TARGET_SUITES_HOST  += "target:host-stats=$(abspath $(TGT)/host-stats/statsrun)"
 
@@ -219,12 +221,12 @@ define target_host_runner
 $(TGT)/host-$(1)/runner: target/runner/runner.c target/io_fmt.c target/io_host.c \
         target/runner/pack.S $(TGT)/vectors/pack-mps2.bin $(LIB_SRCS) $(TARGET_HDRS)
 	@mkdir -p $$(@D)
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(call TARGET_VFLAGS,$(1)) -Ilib -Itarget \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(call TARGET_VFLAGS,$(1)) -Ilib -Itarget \
 	    -c target/runner/runner.c -o $$@-runner.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget -c target/io_fmt.c -o $$@-io_fmt.o
-	$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $$@-io_host.o
-	$(CC) -c -DPACK_FILE='"$(TGT)/vectors/pack-mps2.bin"' target/runner/pack.S -o $$@-pack.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(call TARGET_VFLAGS,$(1)) -Ilib \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget -c target/io_fmt.c -o $$@-io_fmt.o
+	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $$@-io_host.o
+	$(Q)$(CC) -c -DPACK_FILE='"$(TGT)/vectors/pack-mps2.bin"' target/runner/pack.S -o $$@-pack.o
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(call TARGET_VFLAGS,$(1)) -Ilib \
 	    $$@-runner.o $$@-io_fmt.o $$@-io_host.o $$@-pack.o $(LIB_SRCS) -o $$@
 TARGET_HOST_RUNNERS += $(TGT)/host-$(1)/runner
 TARGET_SUITES_HOST  += "target:host-$(1)=$(abspath $(TGT)/host-$(1)/runner)"
@@ -281,8 +283,8 @@ target-report: target-report-build
 	@cat $(BUILD)/target-report.txt
 
 target-report-update: target-report
-	cp $(BUILD)/target-report.json target/report.json
-	cp $(BUILD)/target-report.txt target/report.txt
+	$(Q)cp $(BUILD)/target-report.json target/report.json
+	$(Q)cp $(BUILD)/target-report.txt target/report.txt
 
 # ------------------------------------------------------------------------------- firmware
 # Included before the test-build rule below, whose prerequisites name the firmware's outputs and
@@ -291,19 +293,29 @@ include target/firmware/firmware.mk
 
 # What make test needs from here (built in parallel even when make test itself is not), and the
 # suites it runs (tests/tests.mk passes both on).
-target-test-build-all: $(TARGET_RUNNERS) $(TARGET_HOST_RUNNERS) $(TARGET_CHECK_DEPS) \
+# The report regression (about a minute of QEMU on two CPUs) is a suite of make test-full, not of
+# make test: TARGET_FULL_BUILD and TARGET_FULL_SUITES; make target-test runs both sets.
+target-test-build-all: $(TARGET_RUNNERS) $(TARGET_HOST_RUNNERS) \
                        $(TARGET_STATS_RUNNERS) $(TARGET_FW_BUILD)
+	@:
 target-test-build: target-cfg
 	@$(MAKE) --no-print-directory $(if $(findstring -j,$(MAKEFLAGS)),,-j$(TARGET_JOBS)) \
 	    target-test-build-all
+target-full-build-all: $(TARGET_CHECK_DEPS)
+	@:
+target-full-build: target-cfg
+	@$(MAKE) --no-print-directory $(if $(findstring -j,$(MAKEFLAGS)),,-j$(TARGET_JOBS)) \
+	    target-full-build-all
 TARGET_TEST_BUILD  := target-test-build
-TARGET_TEST_SUITES  = $(TARGET_SUITES_HOST) $(TARGET_SUITES_RUN) \
+TARGET_FULL_BUILD  := target-full-build
+TARGET_TEST_SUITES  = $(TARGET_SUITES_HOST) $(TARGET_SUITES_RUN)
+TARGET_FULL_SUITES  = \
     "target:report-regression=$(TARGET_PY) $(abspath target/report.py) check \
      --cfg $(abspath $(TARGET_CFG)) --json $(abspath $(BUILD))/target-report-check.json \
      --baseline $(abspath target/report.json)"
 
-target-test: target-test-build
-	@bash tests/run.sh $(TARGET_TEST_SUITES)
+target-test: target-test-build target-full-build
+	@bash tests/run.sh $(TARGET_TEST_SUITES) $(TARGET_FULL_SUITES)
 
 
 # ------------------------------------------------------------------------------------ bench
@@ -312,9 +324,9 @@ target-test: target-test-build
 define target_bench
 $(BUILD)/bench/bench-p$(1): target/bench/bench.c $(LIB_SRCS) $(LIB_HDRS)
 	@mkdir -p $$(@D)
-	$(CC) $(WARN) $(HOST_DEFS) -O2 -DTG8A_OCT_PHASES=$(1) -Ilib -c target/bench/bench.c \
+	$(Q)$(CC) $(WARN) $(HOST_DEFS) -O2 -DTG8A_OCT_PHASES=$(1) -Ilib -c target/bench/bench.c \
 	    -o $$@-main.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) -O2 -DTG8A_OCT_PHASES=$(1) -Ilib $$@-main.o $(LIB_SRCS) \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) -O2 -DTG8A_OCT_PHASES=$(1) -Ilib $$@-main.o $(LIB_SRCS) \
 	    -o $$@
 TARGET_BENCH_BINS += $(BUILD)/bench/bench-p$(1)
 endef

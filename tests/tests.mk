@@ -94,21 +94,57 @@ $(TG8A_SAN): $(call test_objs,san,host,$(HOST_SRCS)) $(call test_objs,san,p4,$(L
 TEST_ENV := TG8A=$(abspath $(TG8A_SAN)) TESTS=$(abspath tests) BUILD_DIR=$(abspath $(BUILD)) \
             PYTHON=$(PYTHON) ROOT=$(abspath .)
 
-.PHONY: test-build test-run memcheck
+.PHONY: test-build test-full test-extra test-extra-build memcheck
 # Parallel build of the test binaries (and parallel suite runs in tests/run.sh).
 TEST_JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# (the empty recipes keep make from saying "Nothing to be done" when all is built)
 test-build: $(TEST_BINS_san) $(TEST_BINS_vg) $(TG8A_SAN) $(TG8A)
+	@:
 
-# `make test`: installs missing Debian packages (or says how), builds, and runs every suite:
-# sanitizer builds, the same C suites under valgrind, the shell suites, and the target suites
-# when the target fragment provides them.
+VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite
+
+# What make test-full adds to make test (make test stays under 5 minutes on two CPUs): suites that
+# check what rarely changes and take long. The two regeneration suites rebuild the committed
+# vectors with NumPy/SciPy and compare them (about 45 s and 20 s: only ref/ and tests/vectors/
+# change their result); valgrind runs test_lib_noise in the p4 variant in make test and the other
+# three variants here (about 17 s each; the sanitizer runs of all four stay in make test);
+# test_install.sh fresh installs twice from a copy of the working tree built from nothing; the
+# target fragment adds its report regression (TARGET_FULL_SUITES).
+TEST_SH_FULL   := tests/test_ref_vectors.sh tests/test_vectors_regen.sh
+TEST_VG_FULL   := $(filter-out %_p4,$(filter $(TEST_DIR)/vg/test_lib_noise_%,$(TEST_BINS_vg)))
+TEST_SUITES_FULL = $(foreach s,$(TEST_SH_FULL),"$(notdir $(s))=bash $(s)") \
+    $(foreach b,$(TEST_VG_FULL),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)") \
+    "test_install.sh:fresh=bash $(abspath tests/test_install.sh) fresh" \
+    $(TARGET_FULL_SUITES)
+
+# make test's suites. tests/run.sh starts them longest first by the times of the last run
+# ($(TEST_DIR)/times); on a first run, in this order, which puts the long shell suites first.
+TEST_SUITES = $(foreach s,$(filter-out $(TEST_SH_FULL),$(TEST_SH)),"$(notdir $(s))=bash $(s)") \
+    $(foreach b,$(TEST_BINS_san),"$(notdir $(b))=$(b)") \
+    $(foreach b,$(filter-out $(TEST_VG_FULL),$(TEST_BINS_vg)),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)") \
+    $(TARGET_TEST_SUITES)
+
+TEST_RUN = $(TEST_ENV) TEST_JOBS=$(TEST_JOBS) TEST_TIMES=$(abspath $(TEST_DIR))/times bash tests/run.sh
+
+# `make test`: installs missing Debian packages (or says how), builds, and runs every suite but
+# those of make test-full: sanitizer builds, the same C suites under valgrind, the shell suites, and
+# the target suites when the target fragment provides them. One line per suite as it finishes,
+# then "N passed, N failed".
 test: deps
 	@$(MAKE) --no-print-directory -j$(TEST_JOBS) test-build $(TARGET_TEST_BUILD)
-	@$(TEST_ENV) bash tests/run.sh \
-	    $(foreach b,$(TEST_BINS_san),"$(notdir $(b))=$(b)") \
-	    $(foreach b,$(TEST_BINS_vg),"valgrind:$(notdir $(b))=valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite $(b)") \
-	    $(foreach s,$(TEST_SH),"$(notdir $(s))=bash $(s)") \
-	    $(TARGET_TEST_SUITES)
+	@$(TEST_RUN) $(TEST_SUITES)
+
+# `make test-full`: make test's suites and the slow ones above, in one run and one summary.
+test-full: deps
+	@$(MAKE) --no-print-directory -j$(TEST_JOBS) test-build $(TARGET_TEST_BUILD) $(TARGET_FULL_BUILD)
+	@$(TEST_RUN) $(TEST_SUITES) $(TEST_SUITES_FULL)
+
+# `make test-extra`: only what make test-full adds (CI runs make test, then this).
+test-extra: deps
+	@$(MAKE) --no-print-directory -j$(TEST_JOBS) test-extra-build
+	@$(TEST_RUN) $(TEST_SUITES_FULL)
+test-extra-build: $(TG8A) $(TARGET_FULL_BUILD)
+	@:
 
 memcheck: $(TEST_BINS_vg)
-	@bash tests/run.sh $(foreach b,$(TEST_BINS_vg),"valgrind:$(notdir $(b))=valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite $(b)")
+	@bash tests/run.sh $(foreach b,$(TEST_BINS_vg),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)")

@@ -18,23 +18,23 @@ FW_HOST    := $(FW_DIR)/firmware-host
 
 $(FW_DIR)/obj/%.o: target/firmware/%.c $(FW_HDRS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(TARGET_CC) $(call TARGET_CFLAGS,$(FW_CORE),$(FW_OPT),) -Ilib -Itarget -Itarget/firmware \
+	$(Q)$(TARGET_CC) $(call TARGET_CFLAGS,$(FW_CORE),$(FW_OPT),) -Ilib -Itarget -Itarget/firmware \
 	    -c $< -o $@
 
 FW_OBJS := $(patsubst target/firmware/%.c,$(FW_DIR)/obj/%.o,$(FW_SRCS) target/firmware/board_qemu.c)
 
 $(FW_ELF): $(FW_OBJS) $(FW_LIBDIR)/obj/io_fmt.o $(FW_LIBDIR)/obj/startup.o \
            $(FW_LIBDIR)/libtg8a.a target/cm.ld
-	$(call TARGET_LINK,$(FW_CORE)) -Wl,-Map=$(@:.elf=.map) $(filter %.o %.a,$^) -lgcc -o $@
+	$(Q)$(call TARGET_LINK,$(FW_CORE)) -Wl,-Map=$(@:.elf=.map) $(filter %.o %.a,$^) -lgcc -o $@
 
 $(FW_HOST): $(FW_SRCS) target/firmware/board_host.c $(FW_HDRS) $(LIB_SRCS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget/firmware -c target/firmware/fw.c \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget/firmware -c target/firmware/fw.c \
 	    -o $@-fw.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget/firmware -c target/firmware/gyro_model.c \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Itarget/firmware -c target/firmware/gyro_model.c \
 	    -o $@-gyro.o
-	$(CC) $(WARN) $(CFLAGS) -Ilib -Itarget/firmware -c target/firmware/board_host.c -o $@-board.o
-	$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-fw.o $@-gyro.o $@-board.o $(LIB_SRCS) -o $@
+	$(Q)$(CC) $(WARN) $(CFLAGS) -Ilib -Itarget/firmware -c target/firmware/board_host.c -o $@-board.o
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-fw.o $@-gyro.o $@-board.o $(LIB_SRCS) -o $@
 
 .PHONY: firmware firmware-demo
 firmware: $(FW_ELF)
