@@ -41,16 +41,16 @@ fuzz_objs = $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(LIB_SRCS) $(FUZZ_HOST_$(1)))
 # Instrumented for coverage (fuzzer-no-link): libFuzzer's main links into the fuzzer alone.
 $(FUZZ_DIR)/obj/lib/%.o: lib/%.c $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(WARN) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -Ilib -c $< -o $@
+	$(Q)$(FUZZ_CC) $(WARN) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -Ilib -c $< -o $@
 
 $(FUZZ_DIR)/obj/host/%.o: host/%.c $(HOST_HDRS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(HOST_CFLAGS) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+	$(Q)$(FUZZ_CC) $(HOST_CFLAGS) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
 
 define fuzz_target
 $(FUZZ_DIR)/$(1): tests/fuzz/$(1).c $(FUZZ_HDRS) $(LIB_HDRS) $(call fuzz_objs,$(1))
 	@mkdir -p $$(@D)
-	$(FUZZ_CC) $(WARN) $(HOST_DEFS) $(FUZZ_CFLAGS) -fsanitize=fuzzer -Ilib -Ihost -Itests/fuzz \
+	$(Q)$(FUZZ_CC) $(WARN) $(HOST_DEFS) $(FUZZ_CFLAGS) -fsanitize=fuzzer -Ilib -Ihost -Itests/fuzz \
 	    $$< $(call fuzz_objs,$(1)) $(if $(FUZZ_HOST_$(1)),$(HOST_LIBS),-lm) -o $$@
 endef
 $(foreach f,$(FUZZ_NAMES),$(eval $(call fuzz_target,$(f))))
@@ -58,7 +58,7 @@ $(foreach f,$(FUZZ_NAMES),$(eval $(call fuzz_target,$(f))))
 # The seed generator: an ordinary (uninstrumented) host program on the library.
 $(FUZZ_DIR)/mkseeds: tests/fuzz/mkseeds.c $(LIB_SRCS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(HOST_DEFS) -O1 -g -Ilib tests/fuzz/mkseeds.c $(LIB_SRCS) -lm -o $@
+	$(Q)$(CC) $(WARN) $(HOST_DEFS) -O1 -g -Ilib tests/fuzz/mkseeds.c $(LIB_SRCS) -lm -o $@
 
 FUZZ_RUN = bash $(abspath tests/fuzz/run.sh)
 FUZZ_RUN_ARGS = $(abspath $(FUZZ_DIR)) $(abspath tests/fuzz/corpus) $(FUZZ_NAMES)
