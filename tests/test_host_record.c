@@ -227,6 +227,30 @@ static void damaged_regions(void **state)
     assert_true(c.lmp.crc_errors >= 3);
 }
 
+/* A whole frame damaged at the very start or the very end of a capture is damage (its header
+ * is a known one), unlike the tail of a frame we joined late. */
+static void damaged_first_and_last_frames(void **state)
+{
+    (void)state;
+    uint8_t b[20 * 60];
+    size_t n = 0, starts[20];
+    for (uint16_t k = 0; k < 20; k++) {
+        starts[k] = n;
+        n += raw_frame(1, k, b + n);
+    }
+    b[starts[0] + 30] ^= 0x01;
+    b[starts[19] + 30] ^= 0x01;
+    pdec_t d;
+    pdec_init(&d, NULL);
+    got_t g;
+    memset(&g, 0, sizeof g);
+    feed(&d, b, n, 0, 1, &g);
+    pdec_counters_t c;
+    pdec_counters(&d, &c);
+    assert_int_equal(g.n, 18);
+    assert_int_equal(c.bad_frames, 2);
+}
+
 /* Byte at a time or all at once: the same samples, the same counters. */
 static void chunking_does_not_matter(void **state)
 {
@@ -367,6 +391,7 @@ int main(void)
         cmocka_unit_test(stream_and_source_agree),
         cmocka_unit_test(one_damaged_frame_counts_once),
         cmocka_unit_test(damaged_regions),
+        cmocka_unit_test(damaged_first_and_last_frames),
         cmocka_unit_test(chunking_does_not_matter),
         cmocka_unit_test(text_bom_crlf_nul),
         cmocka_unit_test(stream_reports_nul_lines),

@@ -42,6 +42,8 @@ int pdec_init(pdec_t *d, const pdec_cfg_t *cfg)
         return -1;
     }
     tg8a_lmp_dec_init(&d->dec, NULL);
+    tg8a_lmp_dec_cfg_t strict = {0, 1};
+    tg8a_lmp_dec_init(&d->strict, &strict);
     d->sel.rate_axis = d->cfg.rate_axis;
     d->sel.temp_index = (uint8_t)(d->cfg.temp_index + 1u);
     d->want_type = d->cfg.mode == PDEC_LMP       ? TG8A_LMP_TYPE_RAW
@@ -62,17 +64,43 @@ void pdec_counters(const pdec_t *d, pdec_counters_t *out)
     tg8a_lmp_dec_counters(&d->dec, &out->lmp);
 }
 
-/* A good frame ends a damaged region if bytes were skipped since the previous good one (the
- * region before the first good frame is the tail of a frame sent before we listened). */
+/* The strict decoder takes the same bytes; only its CRC errors matter (frames it finds are
+ * the main decoder's too), so it is drained at once. */
+static void strict_feed(pdec_t *d, const uint8_t *p, size_t n)
+{
+    size_t off = 0;
+    for (;;) {
+        size_t u = 0;
+        tg8a_lmp_frame_t f;
+        tg8a_status_t r = tg8a_lmp_decode(&d->strict, n > off ? p + off : NULL, n - off, &u, &f);
+        off += u;
+        if (r != TG8A_OK && off >= n) {
+            return;
+        }
+    }
+}
+
+static uint64_t strict_crc_errors(const pdec_t *d)
+{
+    tg8a_lmp_counters_t k;
+    tg8a_lmp_dec_counters(&d->strict, &k);
+    return k.crc_errors;
+}
+
+/* A good frame ends a damaged region if bytes were skipped since the previous good one; before
+ * the first good frame only if a whole frame with a known header failed its CRC there (else it
+ * is the tail of a frame sent before we listened). */
 static void good_frame(pdec_t *d)
 {
     tg8a_lmp_counters_t k;
     tg8a_lmp_dec_counters(&d->dec, &k);
-    if (k.bytes_skipped > d->skip_mark && d->have_good) {
+    uint64_t sc = strict_crc_errors(d);
+    if (k.bytes_skipped > d->skip_mark && (d->have_good || sc > d->strict_mark)) {
         d->c.bad_frames++;
     }
     d->have_good = 1;
     d->skip_mark = k.bytes_skipped;
+    d->strict_mark = sc;
     d->c.frames_ok++;
     d->c.since_good = 0;
 }
@@ -242,6 +270,9 @@ int pdec_next(pdec_t *d, const uint8_t *p, size_t n, size_t *used, pdec_ev_t *ev
         size_t u = 0;
         tg8a_lmp_frame_t f;
         tg8a_status_t r = tg8a_lmp_decode(&d->dec, n > done ? p + done : NULL, n - done, &u, &f);
+        if (u > 0) {
+            strict_feed(d, p + done, u);
+        }
         done += u;
         d->c.bytes_in += u;
         d->c.since_good += u;
@@ -296,6 +327,19 @@ int pdec_finish(pdec_t *d, int eof, pdec_ev_t *ev)
             break;
         }
     }
+    /* the strict decoder too: a whole frame behind a false header there may fail its CRC */
+    do {
+        strict_feed(d, NULL, 0);
+    } while (tg8a_lmp_dec_abandon(&d->strict) == TG8A_OK);
+    /* the run after the last good frame: damage only if a known frame failed its CRC in it */
+    tg8a_lmp_counters_t k;
+    tg8a_lmp_dec_counters(&d->dec, &k);
+    uint64_t sc = strict_crc_errors(d);
+    if (k.bytes_skipped > d->skip_mark && sc > d->strict_mark) {
+        d->c.bad_frames++;
+    }
+    d->skip_mark = k.bytes_skipped;
+    d->strict_mark = sc;
     d->have_good = 0; /* a new connection may start in the middle of a frame */
     return 0;
 }

@@ -17,10 +17,12 @@
  * Damage is counted per frame, not per resync attempt: one corrupted frame makes the library's
  * decoder try several false candidates (every 0xFF in it) and count each as a CRC error, but it
  * is one damaged region of skipped bytes. bad_frames counts those regions: one for each run of
- * skipped bytes between two good frames. Runs before the first good frame and after the last are
- * not counted (they are in the library's bytes_skipped): joining a stream in the middle of a
- * frame, or stopping in the middle of one, is normal, and its tail holds false preambles (every
- * 0xFF byte of a negative code) that fail their CRC like damage would.
+ * skipped bytes between two good frames. A run before the first good frame (of a connection) or
+ * after the last counts only if it held a whole frame with a known header (type and length of a
+ * layout) whose CRC failed: joining a stream in the middle of a frame, or stopping in the middle
+ * of one, is normal, and such a tail holds false preambles (every 0xFF byte of a negative code)
+ * that fail their CRC too, but almost never with a known type and length. A second, strict
+ * library decoder fed the same bytes tells those CRC failures apart.
  *
  * Text: a UTF-8 byte order mark at the start is skipped; LF, CRLF and CR end a line; a line with
  * a NUL byte, an over-long line (more than PDEC_LINE_MAX bytes) or a line that is not a number
@@ -84,9 +86,12 @@ typedef struct {
     tg8a_lmp_select_t sel;
     uint8_t want_type; /* 0: not locked yet (PDEC_LMP_AUTO) */
     pdec_counters_t c;
-    /* damage accounting: the library's bytes_skipped at the last good frame */
+    /* damage accounting: the library's bytes_skipped at the last good frame, and the CRC errors
+     * of a strict decoder on the same bytes (known headers only) */
     int have_good;
     uint64_t skip_mark;
+    tg8a_lmp_dec_t strict;
+    uint64_t strict_mark;
     /* text */
     char line[PDEC_LINE_MAX + 1];
     size_t line_len;

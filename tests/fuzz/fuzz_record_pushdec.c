@@ -11,7 +11,8 @@
  *   - pdec_next consumes at most what it was given, all of it when it returns 0;
  *   - LMP samples come from frames of the one type read, per connection in index order with
  *     index = previous + 1 + lost; text samples are numbered 0, 1, 2, ...;
- *   - counters: samples == sample events, bad_frames <= frames_ok, bad_lines <= lines,
+ *   - counters: samples == sample events, bad_frames <= frames_ok + connections (the runs between
+ *     good frames, and at most one before the first and one after the last), bad_lines <= lines,
  *     nul_lines <= bad_lines, the first bad/NUL line is a line that was read;
  *   - without lost links the chunking does not matter: one call with the whole stream gives the
  *     same samples (indices, rates bit for bit, flags) and the same counters.
@@ -70,7 +71,7 @@ static void take(const pdec_t *d, seen_t *s, const pdec_ev_t *ev)
     s->n++;
 }
 
-static void check_counters(const pdec_t *d, const seen_t *s, uint64_t fed)
+static void check_counters(const pdec_t *d, const seen_t *s, uint64_t fed, uint64_t conns)
 {
     pdec_counters_t c;
     pdec_counters(d, &c);
@@ -78,8 +79,9 @@ static void check_counters(const pdec_t *d, const seen_t *s, uint64_t fed)
                (unsigned long long)s->n);
     FUZZ_CHECK(c.bytes_in == fed, "bytes_in %llu, fed %llu", (unsigned long long)c.bytes_in,
                (unsigned long long)fed);
-    FUZZ_CHECK(c.bad_frames <= c.frames_ok, "bad_frames %llu > frames_ok %llu",
-               (unsigned long long)c.bad_frames, (unsigned long long)c.frames_ok);
+    FUZZ_CHECK(c.bad_frames <= c.frames_ok + conns, "bad_frames %llu > frames_ok %llu + %llu",
+               (unsigned long long)c.bad_frames, (unsigned long long)c.frames_ok,
+               (unsigned long long)conns);
     FUZZ_CHECK(c.bad_lines <= c.lines && c.nul_lines <= c.bad_lines, "line counters");
     FUZZ_CHECK(c.first_bad_line <= c.lines && c.first_nul_line <= c.lines, "first lines");
     FUZZ_CHECK((c.bad_lines == 0) == (c.first_bad_line == 0), "first_bad_line");
@@ -94,7 +96,7 @@ static void run(const pdec_cfg_t *cfg, const uint8_t *p, size_t n, uint16_t seed
     memset(s, 0, sizeof *s);
     uint32_t x = seed;
     size_t at = 0;
-    uint64_t fed = 0;
+    uint64_t fed = 0, conns = 1;
     pdec_ev_t ev;
     while (at < n) {
         x = x * 1103515245u + 12345u;
@@ -117,13 +119,14 @@ static void run(const pdec_cfg_t *cfg, const uint8_t *p, size_t n, uint16_t seed
                 take(&d, s, &ev);
             }
             s->have_prev = 0; /* a new connection: the counter may jump anywhere */
+            conns++;
         }
-        check_counters(&d, s, fed);
+        check_counters(&d, s, fed, conns);
     }
     while (pdec_finish(&d, 1, &ev) > 0) {
         take(&d, s, &ev);
     }
-    check_counters(&d, s, fed);
+    check_counters(&d, s, fed, conns);
     pdec_counters(&d, out);
 }
 
