@@ -174,7 +174,12 @@ reconnect_other "reconnect: a sample counter that starts again stops the log (ex
 start_sim -t 4 --truth "$W/k.truth"
 timeout --foreground 60 "$TG8A" log -q --port "$DEV" --out "$W/k.log" 2>"$W/k.err" &
 lp=$!
-sleep 1.2
+# signal it once records are being written (a fixed sleep failed on a loaded machine: the logger
+# was still starting, before its handler and its log existed)
+for _ in $(seq 400); do
+    [ "$(stat -c %s "$W/k.log" 2>/dev/null || echo 0)" -gt 4096 ] && break
+    sleep 0.05
+done
 kill -TERM "$lp"
 wait "$lp"
 rc=$?
