@@ -3,9 +3,9 @@
 # Usage: deps.sh build|demo|test
 set -u
 goal=${1:-test}
-build="gcc make libc6-dev pkg-config libserialport-dev"
+build="gcc make libc6-dev pkg-config libserialport-dev libsqlite3-dev libpq-dev"
 demo="$build gnuplot-nox"
-test="$demo libcmocka-dev python3-numpy python3-scipy valgrind gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
+test="$demo libcmocka-dev python3-numpy python3-scipy valgrind gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm postgresql chromium"
 case "$goal" in
     build) want=$build ;;
     demo) want=$demo ;;

@@ -16,10 +16,11 @@ declare -A below=(
     [stats]="base record"
     [analyze]="base record stats"
     [selftest]="base record stats"
+    [db]="base record stats selftest"
     [report]="base record stats analyze selftest"
-    [cli]="base io record sim stats analyze selftest report"
+    [cli]="base io record sim stats analyze selftest db report"
 )
-order="base io record sim stats analyze selftest report cli"
+order="base io record sim stats analyze selftest db report cli"
 
 # every folder of host/ with sources must be a known layer
 n=0 fail=0

@@ -4,7 +4,7 @@
 # its own folder, of a lower layer or of lib/, always by folder ("record/stream.h").
 # host/check_layers.sh enforces it (a suite of make test); HOST_LAYERS is its table.
 
-HOST_LAYERS := base io record sim stats analyze selftest report cli
+HOST_LAYERS := base io record sim stats analyze selftest db report cli
 HOST_SRCS := $(sort $(wildcard $(foreach l,$(HOST_LAYERS),host/$(l)/*.c)))
 HOST_HDRS := $(sort $(wildcard $(foreach l,$(HOST_LAYERS),host/$(l)/*.h)))
 HOST_DIR  := $(BUILD)/host
@@ -13,10 +13,13 @@ TG8A      := $(HOST_DIR)/tg8a
 
 SERIAL_CFLAGS := $(shell pkg-config --cflags libserialport 2>/dev/null)
 SERIAL_LIBS   := $(shell pkg-config --libs libserialport 2>/dev/null || echo -lserialport)
+# The production database (host/db/): SQLite embedded, PostgreSQL through libpq (both dynamic).
+DB_CFLAGS     := $(shell pkg-config --cflags sqlite3 libpq 2>/dev/null)
+DB_LIBS       := $(shell pkg-config --libs sqlite3 libpq 2>/dev/null || echo -lsqlite3 -lpq)
 # POSIX 2008 for getline, mkstemp, pread, openpty's neighbours; the code stays C99 otherwise.
 HOST_DEFS     := -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE
-HOST_CFLAGS   := $(WARN) $(HOST_DEFS) -Ilib -Ihost $(SERIAL_CFLAGS)
-HOST_LIBS     := $(SERIAL_LIBS) -lutil -lm
+HOST_CFLAGS   := $(WARN) $(HOST_DEFS) -Ilib -Ihost $(SERIAL_CFLAGS) $(DB_CFLAGS)
+HOST_LIBS     := $(SERIAL_LIBS) $(DB_LIBS) -lutil -lm
 
 host: $(TG8A)
 

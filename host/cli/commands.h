@@ -17,5 +17,6 @@ int cmd_log(int argc, char **argv);
 int cmd_sim(int argc, char **argv);
 int cmd_dump(int argc, char **argv);
 int cmd_selftest(int argc, char **argv);
+int cmd_db(int argc, char **argv);
 
 #endif
