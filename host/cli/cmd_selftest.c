@@ -12,6 +12,7 @@
 
 #include "base/units.h"
 #include "cli/commands.h"
+#include "cli/selftest_db.h"
 #include "report/report.h"
 #include "record/samples.h"
 #include "record/source.h"
@@ -35,6 +36,8 @@ static const char usage_text[] =
     "usage: tg8a selftest FILE|- --limits LIMITS [--rate HZ] [input options] [--json]\n"
     "       tg8a selftest --port DEV --limits LIMITS --rate HZ [--duration S] [live options]\n"
     "                     [--json]\n"
+    "       ... [--serial SN [--station ID] [--operator ID] [--lot ID] [--db DB [--spool F]]]\n"
+    "       tg8a selftest --check-limits LIMITS --rate HZ [--json]\n"
     "\n"
     "The production self-test of the tg8a library (the code the sensor's MCU runs), evaluated\n"
     "on a record or live: a warm-up, then a run at rest checked against the limits. Prints the\n"
@@ -50,6 +53,19 @@ static const char usage_text[] =
     "  --json           a JSON object: verdict, checks, and every field of the serialised\n"
     "                   self-test record (read back from its bytes) with the bytes in hex\n"
     "  -q, --quiet      no warnings\n"
+    "\n"
+    "Production line: --serial SN, --station ID, --operator ID, --lot ID name the unit and\n"
+    "  where it was tested; the record adds them, the UTC time, the tool version and the\n"
+    "  SHA-256 of the limits file. --db DB appends the record to a database (an SQLite file,\n"
+    "  created on first use, or a postgresql:// URL; --serial required): first to the local\n"
+    "  spool (--spool F; default DB.spool, or tg8a.spool for a URL), then into the database\n"
+    "  with everything the spool holds. A database that cannot be reached or stays locked\n"
+    "  (TG8A_DB_TIMEOUT s, default 10) keeps the record in the spool with a warning; tg8a db\n"
+    "  flush moves it later. The exit status stays the verdict's.\n"
+    "  --check-limits LIMITS --rate HZ: for each of bias_abs_max, arw_max and\n"
+    "  bias_instability_max, the shortest measuring time at which a unit at 80 % of the\n"
+    "  limits passes (the noise model on the library's octave grid and read-off rules), and\n"
+    "  whether duration_min_s is enough; exit 0 all fit, 1 not. Every run warns when it is not.\n"
     "\n"
     "Input options (as tg8a analyze): --format auto|text|log|lmp|lmp-cal|i16le|i32le|f32le|\n"
     "  f64le (default auto), --column I, --temp-column I, --channels N, --channel I,\n"
@@ -92,6 +108,13 @@ enum {
     O_BACKEND,
     O_DURATION,
     O_TIMEOUT,
+    O_SERIAL,
+    O_STATION,
+    O_OPERATOR,
+    O_LOT,
+    O_DB,
+    O_SPOOL,
+    O_CHECK_LIMITS,
     O_HELP
 };
 
@@ -108,6 +131,8 @@ typedef struct {
     long baud;
     transport_backend_t backend;
     double duration, timeout;
+    stdb_t id; /* the unit's identity and the database (--serial, --db, ...) */
+    const char *check_limits;
 } st_opts_t;
 
 /* What the input was, for the report. */
@@ -247,10 +272,11 @@ static void limit_text(const tg8a_selftest_result_t *r, int c, char *b, size_t n
 }
 
 static void print_table(FILE *f, const st_input_t *in, const char *limits,
-                        const tg8a_selftest_result_t *r)
+                        const tg8a_selftest_result_t *r, const stdb_t *id)
 {
     fprintf(f, "input       %s (%s, %.10g Hz, %s)\n", in->name, in->format, in->rate_hz, in->unit);
     fprintf(f, "limits      %s\n", limits);
+    stdb_table(f, id);
     fprintf(f, "run         %s: %" PRIu64 " samples measured (%" PRIu64 " valid) after %" PRIu64
                " warm-up samples\n",
             state_key(r->state), r->n_samples, r->n_valid, r->n_warmup);
@@ -294,7 +320,7 @@ static void jnum(FILE *f, double v)
 }
 
 static void print_json(FILE *f, const st_input_t *in, const char *limits,
-                       const tg8a_selftest_result_t *r0)
+                       const tg8a_selftest_result_t *r0, const stdb_t *id)
 {
     uint8_t rec[TG8A_ST_RECORD_BYTES];
     size_t len = 0;
@@ -313,6 +339,7 @@ static void print_json(FILE *f, const st_input_t *in, const char *limits,
     report_json_string(f, in->unit);
     fputs(",\n  \"limits\": ", f);
     report_json_string(f, limits);
+    stdb_json(f, id);
     fprintf(f, ",\n  \"verdict\": \"%s\",\n  \"passed\": %s", r.passed ? "pass" : "fail",
             r.passed ? "true" : "false");
     fputs(",\n  \"checks\": [", f);
@@ -715,6 +742,13 @@ int cmd_selftest(int argc, char **argv)
         {"backend", required_argument, NULL, O_BACKEND},
         {"duration", required_argument, NULL, O_DURATION},
         {"timeout", required_argument, NULL, O_TIMEOUT},
+        {"serial", required_argument, NULL, O_SERIAL},
+        {"station", required_argument, NULL, O_STATION},
+        {"operator", required_argument, NULL, O_OPERATOR},
+        {"lot", required_argument, NULL, O_LOT},
+        {"db", required_argument, NULL, O_DB},
+        {"spool", required_argument, NULL, O_SPOOL},
+        {"check-limits", required_argument, NULL, O_CHECK_LIMITS},
         {"help", no_argument, NULL, O_HELP},
         {NULL, 0, NULL, 0}};
     st_opts_t o;
@@ -804,6 +838,13 @@ int cmd_selftest(int argc, char **argv)
             o.unit = a;
             break;
         case O_PORT: o.port = a; break;
+        case O_SERIAL: o.id.serial = a; break;
+        case O_STATION: o.id.station = a; break;
+        case O_OPERATOR: o.id.operator_id = a; break;
+        case O_LOT: o.id.lot = a; break;
+        case O_DB: o.id.db = a; break;
+        case O_SPOOL: o.id.spool = a; break;
+        case O_CHECK_LIMITS: o.check_limits = a; break;
         case O_BAUD:
             if (util_parse_u64(a, 100000000, &u) != 0 || u < 50) {
                 return fail("--baud: '%s' is not a baud rate", a);
@@ -847,6 +888,15 @@ int cmd_selftest(int argc, char **argv)
                     argv[optind + 1]);
     }
     o.path = optind < argc ? argv[optind] : NULL;
+    if (o.check_limits != NULL) {
+        if (o.path != NULL || o.port != NULL || o.limits != NULL) {
+            return fail("--check-limits LIMITS takes no input and no --limits");
+        }
+        if (!(o.rate_hz > 0.0)) {
+            return fail("--check-limits needs --rate HZ (the octave grid depends on it)");
+        }
+        return stdb_check_limits(o.check_limits, o.rate_hz, o.json);
+    }
     if (o.port != NULL && o.path != NULL) {
         return fail("give a FILE or --port, not both");
     }
@@ -871,6 +921,10 @@ int cmd_selftest(int argc, char **argv)
     char msg[1024];
     lim_t lim;
     if (lim_load(o.limits, &lim, msg, sizeof msg) != 0) {
+        return fail("%s", msg);
+    }
+    o.id.limits = o.limits;
+    if (stdb_prepare(&o.id, msg, sizeof msg) != 0) {
         return fail("%s", msg);
     }
     st_run_t *run = malloc(sizeof *run);
@@ -899,12 +953,16 @@ int cmd_selftest(int argc, char **argv)
                     "resolution %g were counted invalid\n",
                     run->n_range, run->res);
         }
+        stdb_warn_limits(&lim, in.rate_hz);
     }
     free(run);
+    if (stdb_store(&o.id, &res, in.name, in.unit, in.rate_hz, o.quiet) != 0) {
+        return CLI_EXIT_ERROR;
+    }
     if (o.json) {
-        print_json(stdout, &in, o.limits, &res);
+        print_json(stdout, &in, o.limits, &res, &o.id);
     } else {
-        print_table(stdout, &in, o.limits, &res);
+        print_table(stdout, &in, o.limits, &res, &o.id);
     }
     if (fflush(stdout) != 0 || ferror(stdout)) {
         return fail("cannot write the output: %s", strerror(errno));

@@ -27,6 +27,13 @@ static double pct(size_t a, size_t b)
     return b > 0 ? 100.0 * (double)a / (double)b : 0.0;
 }
 
+/* a round step (1, 2 or 5 times a power of ten) giving about n intervals over span */
+static double nice_step(double span, int n)
+{
+    double raw = span / n, p = pow(10.0, floor(log10(raw))), r = raw / p;
+    return (r <= 1.0 ? 1.0 : r <= 2.0 ? 2.0 : r <= 5.0 ? 5.0 : 10.0) * p;
+}
+
 static const char css[] =
     "body{font-family:'DejaVu Sans',Arial,sans-serif;margin:24px 32px;color:#1d2733;"
     "background:#fff;font-size:14px}"
@@ -41,7 +48,8 @@ static const char css[] =
     "td.n{text-align:right;font-variant-numeric:tabular-nums}"
     ".charts{display:flex;gap:18px;flex-wrap:wrap}.pass{color:#1b7f3b;font-weight:bold}"
     ".fail{color:#b3261e;font-weight:bold}code{font-size:11px;word-break:break-all}"
-    "details{margin:2px 0}a{color:#1f5fa8}";
+    "details{margin:2px 0}a{color:#1f5fa8}tr.first td{border-top:2px solid #9fb0c2}"
+    "tr:target td{background:#fff6d6}";
 
 /* ---- yield over time: tests per day as stacked bars, the yield as a line on the right axis */
 static void chart_days(FILE *f, const dby_t *y)
@@ -51,6 +59,7 @@ static void chart_days(FILE *f, const dby_t *y)
     for (size_t i = 0; i < y->n_days; i++) {
         maxn = y->days[i].tests > maxn ? y->days[i].tests : maxn;
     }
+    maxn = (maxn + 3) / 4 * 4; /* four whole-number grid steps */
     double pw = W - L - R, ph = H - T - B;
     double bw = y->n_days > 0 ? pw / (double)y->n_days : pw;
     fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='%.0f' height='%.0f' "
@@ -126,7 +135,8 @@ static void chart_hist(FILE *f, const db_rows_t *rows, const dby_t *y, int c, do
     if (isfinite(d->usl) && d->usl > hi) {
         hi = d->usl;
     }
-    if (c != TG8A_ST_CHECK_BIAS && lo > 0.0 && lo < 0.5 * hi) {
+    int from_zero = c != TG8A_ST_CHECK_BIAS && lo >= 0.0 && lo < 0.5 * hi;
+    if (from_zero) {
         lo = 0.0; /* positive quantities start at zero, so the limit's distance reads right */
     }
     double span = hi - lo;
@@ -134,8 +144,11 @@ static void chart_hist(FILE *f, const db_rows_t *rows, const dby_t *y, int c, do
         span = fabs(hi) > 0.0 ? fabs(hi) * 0.2 : 1.0;
         lo -= span / 2;
     }
-    lo -= span * 0.05;
-    hi = lo + span * 1.1;
+    /* the axis on round numbers, a little beyond the data and the limits */
+    double step = nice_step(span * 1.1, 4);
+    double lo0 = from_zero ? 0.0 : floor((lo - span * 0.05) / step) * step;
+    hi = ceil((lo + span * 1.05) / step) * step;
+    lo = lo0;
     enum { NB = 24 };
     size_t np[NB] = {0}, nf[NB] = {0}, maxc = 1;
     for (size_t i = 0; i < rows->n; i++) {
@@ -166,10 +179,12 @@ static void chart_hist(FILE *f, const db_rows_t *rows, const dby_t *y, int c, do
                     T + ph - hp - hf, w, hf);
         }
     }
-    for (int k = 0; k <= 4; k++) {
-        double v = lo + (hi - lo) * k / 4.0, x = L + pw * k / 4.0;
-        fprintf(f, "<text x='%.1f' y='%.0f' font-size='10' text-anchor='middle' fill='#5a6b7d'>"
-                   "%.3g</text>\n", x, T + ph + 14, v * factor);
+    for (double v = lo; v <= hi + step * 0.5; v += step) {
+        double x = L + pw * (v - lo) / (hi - lo);
+        fprintf(f, "<line x1='%.1f' x2='%.1f' y1='%.0f' y2='%.0f' stroke='#8a98a8'/><text "
+                   "x='%.1f' y='%.0f' font-size='10' text-anchor='middle' fill='#5a6b7d'>%.3g"
+                   "</text>\n", x, x, T + ph, T + ph + 4, x, T + ph + 15,
+                fabs(v) < step * 1e-9 ? 0.0 : v * factor);
     }
     fprintf(f, "<text x='%.0f' y='%.0f' font-size='10' text-anchor='end' fill='#5a6b7d'>%zu"
                "</text><text x='%.0f' y='%.0f' font-size='10' text-anchor='end' fill='#5a6b7d'>0"
@@ -370,18 +385,25 @@ void dbh_report(FILE *f, const db_rows_t *rows, const dby_t *y, const char *titl
         unit_link(f, serials[i], serials, ns);
     }
     fputs("</p>\n", f);
+    fputs("<table><tr><th>unit</th><th>time (UTC)</th><th>verdict</th><th>lot</th>"
+          "<th>station</th><th>operator</th><th>bias</th><th>ARW (upper)</th>"
+          "<th>bias instability</th><th>limits (SHA-256)</th><th>record</th></tr>\n", f);
     for (size_t u = 0; u < ns; u++) {
-        fprintf(f, "<h3 id='unit-%zu'>Unit ", u);
-        esc(f, serials[u]);
-        fputs("</h3>\n<table><tr><th>time (UTC)</th><th>verdict</th><th>lot</th><th>station</th>"
-              "<th>operator</th><th>bias</th><th>ARW (upper)</th><th>bias instability</th>"
-              "<th>limits (SHA-256)</th><th>record</th></tr>\n", f);
+        int first = 1;
         for (size_t i = 0; i < rows->n; i++) {
             const db_rec_t *r = &rows->rec[i];
             if (strcmp(r->serial, serials[u]) != 0) {
                 continue;
             }
-            fputs("<tr><td>", f);
+            /* the unit's first row carries its anchor: every link to the unit lands here */
+            if (first) {
+                fprintf(f, "<tr id='unit-%zu' class='first'><td><b>", u);
+                esc(f, serials[u]);
+                fputs("</b></td><td>", f);
+            } else {
+                fputs("<tr><td></td><td>", f);
+            }
+            first = 0;
             esc(f, r->utc);
             fprintf(f, "</td><td class='%s'>%s</td><td>", r->passed ? "pass" : "fail",
                     r->passed ? "PASS" : "FAIL");
@@ -404,8 +426,10 @@ void dbh_report(FILE *f, const db_rows_t *rows, const dby_t *y, const char *titl
             fprintf(f, "%.12s</code> ", r->limits_sha256);
             esc(f, r->limits_path);
             fputs("</td><td><details><summary>", f);
+            fprintf(f, "%.8s", r->uuid);
+            fputs("</summary>uuid ", f);
             esc(f, r->uuid);
-            fputs("</summary>", f);
+            fputs("<br>", f);
             for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
                 const db_check_t *k = &r->check[c];
                 if (k->enabled) {
@@ -419,8 +443,8 @@ void dbh_report(FILE *f, const db_rows_t *rows, const dby_t *y, const char *titl
             esc(f, r->record_hex);
             fputs("</code></details></td></tr>\n", f);
         }
-        fputs("</table>\n", f);
     }
+    fputs("</table>\n", f);
     free(serials);
     fputs("<p style='font-size:11px;color:#5a6b7d'>Generated by tg8a db report from the "
           "self-test records; every value is the one stored with its test.</p>\n</body></html>\n",

@@ -124,8 +124,14 @@ int stfit_check(const lim_t *lim, double rate_hz, double margin, stfit_t *out)
     out->margin = margin;
     out->duration = lim->cfg.duration_s;
     const tg8a_selftest_cfg_t *c = &lim->cfg;
-    model_t md = {c->max_arw > 0.0 ? margin * c->max_arw : SIM_N,
-                  c->max_bias_instability > 0.0 ? margin * c->max_bias_instability : SIM_B, SIM_K};
+    /* the terms at the simulator's defaults, but none above the margin of its own limit */
+    model_t nominal = {SIM_N, SIM_B, SIM_K};
+    if (c->max_arw > 0.0 && margin * c->max_arw < nominal.n) {
+        nominal.n = margin * c->max_arw;
+    }
+    if (c->max_bias_instability > 0.0 && margin * c->max_bias_instability < nominal.b) {
+        nominal.b = margin * c->max_bias_instability;
+    }
     const int keys[3] = {LIM_BIAS_ABS_MAX, LIM_ARW_MAX, LIM_BIAS_INSTABILITY_MAX};
     const double limits[3] = {c->max_abs_bias, c->max_arw, c->max_bias_instability};
     int bad = 0;
@@ -137,6 +143,13 @@ int stfit_check(const lim_t *lim, double rate_hz, double margin, stfit_t *out)
         if (!k->given) {
             k->fits = 1;
             continue;
+        }
+        /* the term under test at the margin of its limit */
+        model_t md = nominal;
+        if (i == 1) {
+            md.n = margin * limits[i];
+        } else if (i == 2) {
+            md.b = margin * limits[i];
         }
         k->t_min = shortest(i, &md, 1.0 / rate_hz, margin, limits[i]);
         k->fits = out->duration > 0.0 && out->duration >= k->t_min;

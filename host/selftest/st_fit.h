@@ -1,10 +1,11 @@
 /* Limits that fit the test time (`tg8a selftest --check-limits`, and a warning on every run):
  * from the noise model, the shortest measuring time at which each check can decide at its limit.
  *
- * The model unit sits at a margin (default 0.8) of every limit: ARW N = margin * arw_max, bias
- * instability B = margin * bias_instability_max, and the simulator's default rate random walk
- * (docs/DESIGN.md section 4.9; 1 deg/h/sqrt(h), and 0.2 deg/sqrt(h) and 2 deg/h when the limits
- * have no ARW or bias-instability key). Its expected Allan curve
+ * The model unit: for the check of a term, that term at a margin (default 0.8) of its limit
+ * (ARW N = margin * arw_max, bias instability B = margin * bias_instability_max); the other terms
+ * at the simulator's defaults (docs/DESIGN.md section 4.9: N 0.2 deg/sqrt(h), B 2 deg/h, rate
+ * random walk 1 deg/h/sqrt(h)), or at the margin of their own limit where that is lower. Its
+ * expected Allan curve
  * sigma^2(tau) = N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 is laid on the octave grid the library
  * computes for a run of T seconds, with the library's own term counts and edf, and judged by the
  * library's own rules: the ARW check's upper 68 % end at the octave nearest 1 s, the bias
