@@ -526,7 +526,7 @@ static void locked_sqlite(void **state)
     sqlite3_close(h);
 }
 
-static void pg_not_configured(void **state)
+static void postgresql_half_is_run_by_test_cli_db_sh(void **state)
 {
     (void)state;
     skip();
@@ -550,7 +550,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(locked_sqlite, setup_sqlite, teardown),
     };
     const struct CMUnitTest pg_tests[] = {BACKEND_TESTS(setup_pg)};
-    const struct CMUnitTest pg_skip[] = {cmocka_unit_test(pg_not_configured)};
+    const struct CMUnitTest pg_skip[] = {cmocka_unit_test(postgresql_half_is_run_by_test_cli_db_sh)};
     int rc = 0;
     const char *only = getenv("TG8A_TEST_PG_ONLY");
     if (only == NULL || only[0] == '\0') {

@@ -195,10 +195,14 @@ static void chart_hist(FILE *f, const db_rows_t *rows, const dby_t *y, int c, do
             continue;
         }
         double x = L + pw * (lim[k] - lo) / (hi - lo);
+        /* the label outside the band between the limits (the lower one to its left), unless
+         * that runs off the plot */
+        int right = k == 1 ? x + 60.0 < L + pw : x - 60.0 < L;
         fprintf(f, "<line x1='%.1f' x2='%.1f' y1='%.0f' y2='%.0f' stroke='#b3261e' "
                    "stroke-width='2' stroke-dasharray='6,3'/><text x='%.1f' y='%.0f' "
                    "font-size='10' fill='#b3261e' text-anchor='%s'>limit %.3g</text>\n",
-                x, x, T, T + ph, x + (k ? -3 : 3), T + 12, k ? "end" : "start", lim[k] * factor);
+                x, x, T, T + ph, x + (right ? 3 : -3), T + 12, right ? "start" : "end",
+                lim[k] * factor);
     }
     fprintf(f, "<text x='%.0f' y='%.0f' font-size='11' text-anchor='middle'>%s</text>\n",
             L + pw / 2, H - 8, unit);
