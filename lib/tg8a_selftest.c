@@ -408,6 +408,13 @@ tg8a_status_t tg8a_selftest_evaluate(const tg8a_selftest_t *st, tg8a_selftest_re
         o->limit_lo[i] = 0.0;
         o->limit_hi[i] = 0.0;
     }
+    for (uint32_t i = 0; i < TG8A_ST_SERIAL_BYTES; i++) {
+        o->serial[i] = 0u;
+    }
+    for (uint32_t i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        o->limits_hash[i] = 0u;
+    }
+    o->version = 0u;
     tg8a_oct_counts_t oc;
     if (tg8a_oct_counts(st->oct, &oc) != TG8A_OK) {
         return TG8A_E_STATE;
@@ -591,21 +598,61 @@ static double get_f64(const uint8_t *b, size_t *at)
 
 static const uint8_t rec_magic[4] = {0x54u, 0x38u, 0x53u, 0x54u}; /* "T8ST" */
 
+/* printable ASCII, then only NUL padding: what identify() accepts and deserialize() checks */
+static bool serial_ok(const uint8_t *s, size_t n)
+{
+    bool pad = false;
+    for (size_t i = 0; i < n; i++) {
+        if (s[i] == 0u) {
+            pad = true;
+        } else if (pad || s[i] < 0x20u || s[i] > 0x7Eu) {
+            return false;
+        }
+    }
+    return true;
+}
+
+tg8a_status_t tg8a_selftest_identify(tg8a_selftest_result_t *res, const char *serial, size_t n,
+                                     const uint8_t *limits_hash)
+{
+    if (res == NULL || (serial == NULL && n > 0u)) {
+        return TG8A_E_NULL;
+    }
+    if (n > TG8A_ST_SERIAL_BYTES) {
+        return TG8A_E_ARG;
+    }
+    for (size_t i = 0; i < n; i++) {
+        uint8_t c = (uint8_t)serial[i];
+        if (c < 0x20u || c > 0x7Eu) {
+            return TG8A_E_ARG;
+        }
+    }
+    for (size_t i = 0; i < TG8A_ST_SERIAL_BYTES; i++) {
+        res->serial[i] = i < n ? (uint8_t)serial[i] : 0u;
+    }
+    for (size_t i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        res->limits_hash[i] = limits_hash != NULL ? limits_hash[i] : 0u;
+    }
+    return TG8A_OK;
+}
+
 tg8a_status_t tg8a_selftest_serialize(const tg8a_selftest_result_t *r, uint8_t *buf, size_t cap,
                                       size_t *len)
 {
     if (r == NULL || buf == NULL || len == NULL) {
         return TG8A_E_NULL;
     }
-    if (cap < TG8A_ST_RECORD_BYTES) {
+    bool v1 = r->version == 1u;
+    uint32_t bytes = v1 ? TG8A_ST_RECORD_V1_BYTES : TG8A_ST_RECORD_BYTES;
+    if (cap < bytes) {
         return TG8A_E_SIZE;
     }
     size_t at = 0u;
     for (uint32_t i = 0; i < 4u; i++) {
         put_u8(buf, &at, rec_magic[i]);
     }
-    put_u16(buf, &at, TG8A_ST_RECORD_VERSION);
-    put_u16(buf, &at, TG8A_ST_RECORD_BYTES);
+    put_u16(buf, &at, v1 ? 1u : TG8A_ST_RECORD_VERSION);
+    put_u16(buf, &at, bytes);
     put_u8(buf, &at, (uint32_t)r->state);
     put_u8(buf, &at, r->passed ? 1u : 0u);
     put_u16(buf, &at, 0u);
@@ -642,6 +689,14 @@ tg8a_status_t tg8a_selftest_serialize(const tg8a_selftest_result_t *r, uint8_t *
     for (uint32_t i = 0; i < TG8A_ST_N_CHECKS; i++) {
         put_f64(buf, &at, r->limit_hi[i]);
     }
+    if (!v1) {
+        for (uint32_t i = 0; i < TG8A_ST_SERIAL_BYTES; i++) {
+            put_u8(buf, &at, r->serial[i]);
+        }
+        for (uint32_t i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+            put_u8(buf, &at, r->limits_hash[i]);
+        }
+    }
     put_u32(buf, &at, tg8a_crc32(buf, at));
     *len = at;
     return TG8A_OK;
@@ -662,16 +717,21 @@ tg8a_status_t tg8a_selftest_deserialize(const uint8_t *buf, size_t len,
         }
     }
     size_t at = 4u;
-    if (get_u16(buf, &at) != TG8A_ST_RECORD_VERSION) {
+    uint32_t version = get_u16(buf, &at);
+    if (version != 1u && version != TG8A_ST_RECORD_VERSION) {
         return TG8A_E_VERSION;
     }
+    uint32_t bytes = version == 1u ? TG8A_ST_RECORD_V1_BYTES : TG8A_ST_RECORD_BYTES;
     uint32_t length = get_u16(buf, &at);
-    if (length != TG8A_ST_RECORD_BYTES || len != length) {
+    if (length != bytes || len != length) {
         return TG8A_E_SIZE;
     }
-    size_t crc_at = TG8A_ST_RECORD_BYTES - 4u;
+    size_t crc_at = bytes - 4u;
     if (tg8a_crc32(buf, crc_at) != get_u32(buf, &crc_at)) {
         return TG8A_E_CRC;
+    }
+    if (version != 1u && !serial_ok(buf + 320u, TG8A_ST_SERIAL_BYTES)) {
+        return TG8A_E_FORMAT;
     }
     /* a valid CRC over values this library would never write: refuse rather than guess */
     uint32_t state = buf[8], passed = buf[9];
@@ -729,5 +789,12 @@ tg8a_status_t tg8a_selftest_deserialize(const uint8_t *buf, size_t len,
     for (uint32_t i = 0; i < TG8A_ST_N_CHECKS; i++) {
         out->limit_hi[i] = get_f64(buf, &at);
     }
+    for (uint32_t i = 0; i < TG8A_ST_SERIAL_BYTES; i++) {
+        out->serial[i] = version == 1u ? 0u : (uint8_t)get_u8(buf, &at);
+    }
+    for (uint32_t i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        out->limits_hash[i] = version == 1u ? 0u : (uint8_t)get_u8(buf, &at);
+    }
+    out->version = version;
     return TG8A_OK;
 }

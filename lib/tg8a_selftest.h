@@ -148,6 +148,11 @@ typedef struct {
     uint32_t magic;
 } tg8a_selftest_t;
 
+/** Bytes of the serial number in the record (ASCII 0x20..0x7E, NUL-padded). */
+#define TG8A_ST_SERIAL_BYTES 24u
+/** Bytes of the limits' hash in the record (a SHA-256). */
+#define TG8A_ST_LIMITS_HASH_BYTES 32u
+
 /** The verdict and everything measured. */
 typedef struct {
     tg8a_selftest_state_t state; /**< state when evaluated */
@@ -179,11 +184,20 @@ typedef struct {
     double temp_mean;  /**< deg C */
     double limit_lo[TG8A_ST_N_CHECKS]; /**< lower limits applied (duration_s, temp_min), else 0 */
     double limit_hi[TG8A_ST_N_CHECKS]; /**< upper limits applied (0 for disabled checks) */
+    /* Identity (record version 2): which unit, tested against which limits. The evaluation
+     * clears them; tg8a_selftest_identify() sets them before the record is serialised. */
+    uint8_t serial[TG8A_ST_SERIAL_BYTES];       /**< the unit's serial number, ASCII, NUL-padded */
+    uint8_t limits_hash[TG8A_ST_LIMITS_HASH_BYTES]; /**< SHA-256 of the limits' text (0: none) */
+    uint32_t version; /**< record version read back (1 or 2); 0 from the evaluation. Serialising
+                           writes version 1 again for 1, so an old record round-trips byte for
+                           byte, and the current version otherwise */
 } tg8a_selftest_result_t;
 
 /**
- * Serialised record, version 1: TG8A_ST_RECORD_BYTES bytes, little-endian, doubles as IEEE-754
- * binary64 bit patterns (no precision is lost; NaN travels as NaN).
+ * Serialised record, version 2: TG8A_ST_RECORD_BYTES bytes, little-endian, doubles as IEEE-754
+ * binary64 bit patterns (no precision is lost; NaN travels as NaN). Version 1 (324 bytes, written
+ * by earlier firmware) is bytes 0..319 of the same layout followed by its CRC; it is still read,
+ * with an empty serial number and a zero hash.
  *
  *     offset  size  field
  *       0      4    magic "T8ST" (0x54 0x38 0x53 0x54)
@@ -198,11 +212,15 @@ typedef struct {
  *                   bias_instability, bias_instability_unc, temp_min, temp_max, temp_mean
  *     192     64    limit_lo[0..7]
  *     256     64    limit_hi[0..7]
- *     320      4    CRC-32 (tg8a_crc32) of bytes 0..319
+ *     320     24    serial number (ASCII, NUL-padded)                       (version 2)
+ *     344     32    limits hash (SHA-256 of the limits file's text)         (version 2)
+ *     376      4    CRC-32 (tg8a_crc32) of bytes 0..375 (version 1: at 320, of bytes 0..319)
  */
-#define TG8A_ST_RECORD_BYTES 324u
-/** Version written by tg8a_selftest_serialize() and the only one read back. */
-#define TG8A_ST_RECORD_VERSION 1u
+#define TG8A_ST_RECORD_BYTES 380u
+/** Bytes of a version-1 record. */
+#define TG8A_ST_RECORD_V1_BYTES 324u
+/** Version written by tg8a_selftest_serialize(); versions 1 and 2 are read back. */
+#define TG8A_ST_RECORD_VERSION 2u
 
 /**
  * \brief Configures the run, initialises and resets the lent octave and runstats states, and
@@ -270,9 +288,21 @@ tg8a_status_t tg8a_selftest_state(const tg8a_selftest_t *st, tg8a_selftest_state
 tg8a_status_t tg8a_selftest_evaluate(const tg8a_selftest_t *st, tg8a_selftest_result_t *out);
 
 /**
- * \brief Writes the version-1 record (layout above) into buf.
- * \return TG8A_OK with *len = TG8A_ST_RECORD_BYTES; TG8A_E_SIZE if cap is smaller (nothing
- *         written); TG8A_E_NULL.
+ * \brief Sets the identity of a result before it is serialised: the unit's serial number (n
+ *        bytes, at most TG8A_ST_SERIAL_BYTES, printable ASCII) and the limits' SHA-256 (NULL:
+ *        zeros). A firmware knows both (its serial from its OTP, the hash of the limits it was
+ *        built with), so a record read back from the sensor says which unit and which limits.
+ * \return TG8A_OK; TG8A_E_NULL (res, or serial with n > 0); TG8A_E_ARG for a serial that is too
+ *         long or not printable ASCII (res unchanged).
+ */
+tg8a_status_t tg8a_selftest_identify(tg8a_selftest_result_t *res, const char *serial, size_t n,
+                                     const uint8_t *limits_hash);
+
+/**
+ * \brief Writes the record (layout above) into buf: version 2, or version 1 again for a result
+ *        read from a version-1 record (res->version == 1).
+ * \return TG8A_OK with *len = TG8A_ST_RECORD_BYTES (TG8A_ST_RECORD_V1_BYTES for version 1);
+ *         TG8A_E_SIZE if cap is smaller (nothing written); TG8A_E_NULL.
  */
 tg8a_status_t tg8a_selftest_serialize(const tg8a_selftest_result_t *res, uint8_t *buf, size_t cap,
                                       size_t *len);
@@ -280,7 +310,8 @@ tg8a_status_t tg8a_selftest_serialize(const tg8a_selftest_result_t *res, uint8_t
 /**
  * \brief Reads a record back. Each kind of damage has its own error, checked in this order:
  * \return TG8A_OK; TG8A_E_NULL; TG8A_E_FORMAT: bad magic (not a self-test record), or a field
- *         out of range behind a valid CRC; TG8A_E_VERSION: a version this library does not read;
+ *         out of range behind a valid CRC (also a serial number with a byte outside 0x20..0x7E
+ *         before its NUL padding); TG8A_E_VERSION: a version this library does not read (1, 2);
  *         TG8A_E_SIZE: len shorter than the header, or the length field not matching the
  *         version's size or len (truncated or padded); TG8A_E_CRC: the checksum does not match.
  *         On error *out is not modified.

@@ -125,7 +125,9 @@ assert len(rows) == int(sys.argv[2]) + 2
 r = [x for x in rows if x['serial'] == 'TG8A-0007'][0]
 assert r['passed'] == '0' and r['bias_result'] == 'fail' and r['bias_reason'] == 'above_max'
 assert float(r['bias_value']) == float(r['bias']) and r['lot'] == 'L1' and r['station'] == 'ST2'
-assert len(r['record_hex']) >= 648 and r['record_hex'].startswith('54385354')
+b = bytes.fromhex(r['record_hex'])  # the MCU record, version 2, with the unit's identity inside
+assert len(b) == 380 and b[:4] == b'T8ST' and b[320:344].rstrip(b'\0') == b'TG8A-0007'
+assert b[344:376].hex() == r['limits_sha256']
 PYEOF
 "$T" db list --db line.db --json | "$PY" -c 'import json,sys; d=json.load(sys.stdin); assert len(d)=='$((N + 2))' and d[0]["serial"]=="TG8A-0000"' &&
     ok "db list --json" || nok "db list --json"

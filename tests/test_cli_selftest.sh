@@ -112,9 +112,10 @@ if [ $rc -eq 1 ] && "$PY" - "$work/st.json" <<'EOF'; then ok "--json: checks, re
 import json, struct, sys, zlib
 d = json.load(open(sys.argv[1]))
 r = d['record']; b = bytes.fromhex(d['record_hex'])
-assert d['verdict'] == 'fail' and not d['passed'] and len(b) == 324 == d['record_bytes']
-assert b[:4] == b'T8ST' and struct.unpack_from('<HH', b, 4) == (1, 324)
-assert zlib.crc32(b[:320]) == struct.unpack_from('<I', b, 320)[0] == int(d['record_crc32'], 16)
+assert d['verdict'] == 'fail' and not d['passed'] and len(b) == 380 == d['record_bytes']
+assert b[:4] == b'T8ST' and struct.unpack_from('<HH', b, 4) == (2, 380)
+assert zlib.crc32(b[:376]) == struct.unpack_from('<I', b, 376)[0] == int(d['record_crc32'], 16)
+assert b[320:376] == bytes(56) and r['serial'] == '' and r['version'] == 2  # no --serial: no identity
 assert struct.unpack_from('<II', b, 12) == (r['checked'], r['failed'])
 assert list(b[20:28]) == r['reason']
 assert struct.unpack_from('<II', b, 28) == (r['frame_errors'], r['counter_errors'])

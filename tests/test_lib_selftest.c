@@ -524,11 +524,11 @@ static void record_round_trip(void **state)
     }
     /* the layout: magic, version, length, CRC over the rest, little-endian */
     assert_memory_equal(buf, "T8ST", 4);
-    assert_int_equal(buf[4] | (buf[5] << 8), 1);
+    assert_int_equal(buf[4] | (buf[5] << 8), 2);
     assert_int_equal(buf[6] | (buf[7] << 8), TG8A_ST_RECORD_BYTES);
-    uint32_t crc = (uint32_t)buf[320] | ((uint32_t)buf[321] << 8) | ((uint32_t)buf[322] << 16) |
-                   ((uint32_t)buf[323] << 24);
-    assert_int_equal(crc, tg8a_crc32(buf, 320));
+    uint32_t crc = (uint32_t)buf[376] | ((uint32_t)buf[377] << 8) | ((uint32_t)buf[378] << 16) |
+                   ((uint32_t)buf[379] << 24);
+    assert_int_equal(crc, tg8a_crc32(buf, 376));
     /* n_samples at offset 40, bias (a binary64) at offset 104 */
     uint64_t ns = 0, bias_bits = 0;
     for (int i = 7; i >= 0; i--) {
@@ -608,12 +608,97 @@ static void record_corruption(void **state)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         memcpy(buf, good, len);
         buf[bad[k].at] = bad[k].v;
-        uint32_t crc = tg8a_crc32(buf, 320);
+        uint32_t crc = tg8a_crc32(buf, 376);
         for (int i = 0; i < 4; i++) {
-            buf[320 + i] = (uint8_t)(crc >> (8 * i));
+            buf[376 + i] = (uint8_t)(crc >> (8 * i));
         }
         assert_int_equal(tg8a_selftest_deserialize(buf, len, &out), TG8A_E_FORMAT);
     }
+    /* a serial number with a control character, or text after its NUL padding */
+    const struct {
+        size_t at;
+        uint8_t v;
+    } bad_serial[] = {{320, 0x07}, {330, 0x7F}, {343, 'X'}};
+    for (size_t k = 0; k < sizeof bad_serial / sizeof bad_serial[0]; k++) {
+        memcpy(buf, good, len);
+        buf[320] = 'S';
+        buf[bad_serial[k].at] = bad_serial[k].v;
+        uint32_t crc = tg8a_crc32(buf, 376);
+        for (int i = 0; i < 4; i++) {
+            buf[376 + i] = (uint8_t)(crc >> (8 * i));
+        }
+        assert_int_equal(tg8a_selftest_deserialize(buf, len, &out), TG8A_E_FORMAT);
+    }
+    free(b);
+}
+
+/* Record version 2 carries the unit's serial number and the limits' hash; a version-1 record (old
+ * firmware) still reads, with an empty identity, and re-serialises to the same bytes. */
+static void record_identity_and_v1(void **state)
+{
+    (void)state;
+    bench_t *b = bench();
+    uint8_t buf[TG8A_ST_RECORD_BYTES];
+    size_t len;
+    unit_t u = good_unit();
+    record_of(b, &u, buf, &len);
+    tg8a_selftest_result_t r = b->res, back;
+    uint8_t hash[TG8A_ST_LIMITS_HASH_BYTES];
+    for (unsigned i = 0; i < sizeof hash; i++) {
+        hash[i] = (uint8_t)(0xA0u + i);
+    }
+    /* the evaluation leaves no identity behind */
+    for (unsigned i = 0; i < TG8A_ST_SERIAL_BYTES; i++) {
+        assert_int_equal(r.serial[i], 0);
+    }
+    assert_int_equal(tg8a_selftest_identify(&r, "TG8A-000123", 11, hash), TG8A_OK);
+    assert_int_equal(tg8a_selftest_serialize(&r, buf, sizeof buf, &len), TG8A_OK);
+    assert_int_equal(len, 380);
+    assert_memory_equal(buf + 320, "TG8A-000123\0", 12);
+    assert_memory_equal(buf + 344, hash, sizeof hash);
+    assert_int_equal(tg8a_selftest_deserialize(buf, len, &back), TG8A_OK);
+    results_equal(&r, &back);
+    assert_memory_equal(back.serial, r.serial, sizeof r.serial);
+    assert_memory_equal(back.limits_hash, hash, sizeof hash);
+    assert_int_equal(back.version, 2);
+    /* identify's argument checks leave the result alone */
+    tg8a_selftest_result_t keep = r;
+    assert_int_equal(tg8a_selftest_identify(&r, "0123456789012345678901234", 25, hash), TG8A_E_ARG);
+    assert_int_equal(tg8a_selftest_identify(&r, "a\tb", 3, hash), TG8A_E_ARG);
+    assert_int_equal(tg8a_selftest_identify(NULL, "a", 1, hash), TG8A_E_NULL);
+    assert_int_equal(tg8a_selftest_identify(&r, NULL, 1, hash), TG8A_E_NULL);
+    assert_memory_equal(&keep, &r, sizeof r);
+    /* a version-1 record as old firmware wrote it: bytes 0..319 and their CRC */
+    uint8_t v1[TG8A_ST_RECORD_V1_BYTES];
+    memcpy(v1, buf, 320);
+    v1[4] = 1;
+    v1[5] = 0;
+    v1[6] = (uint8_t)(TG8A_ST_RECORD_V1_BYTES & 0xFFu);
+    v1[7] = (uint8_t)(TG8A_ST_RECORD_V1_BYTES >> 8);
+    uint32_t crc = tg8a_crc32(v1, 320);
+    for (int i = 0; i < 4; i++) {
+        v1[320 + i] = (uint8_t)(crc >> (8 * i));
+    }
+    memset(&back, 0xEE, sizeof back);
+    assert_int_equal(tg8a_selftest_deserialize(v1, sizeof v1, &back), TG8A_OK);
+    results_equal(&b->res, &back);
+    assert_int_equal(back.version, 1);
+    for (unsigned i = 0; i < TG8A_ST_SERIAL_BYTES; i++) {
+        assert_int_equal(back.serial[i], 0);
+    }
+    for (unsigned i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        assert_int_equal(back.limits_hash[i], 0);
+    }
+    uint8_t again[TG8A_ST_RECORD_BYTES];
+    assert_int_equal(tg8a_selftest_serialize(&back, again, sizeof again, &len), TG8A_OK);
+    assert_int_equal(len, TG8A_ST_RECORD_V1_BYTES);
+    assert_memory_equal(again, v1, sizeof v1);
+    /* a version-1 length with a version-2 header, and the reverse, are size errors */
+    assert_int_equal(tg8a_selftest_deserialize(v1, sizeof v1 - 1, &back), TG8A_E_SIZE);
+    v1[4] = 2;
+    assert_int_equal(tg8a_selftest_deserialize(v1, sizeof v1, &back), TG8A_E_SIZE);
+    v1[4] = 3;
+    assert_int_equal(tg8a_selftest_deserialize(v1, sizeof v1, &back), TG8A_E_VERSION);
     free(b);
 }
 
@@ -775,6 +860,7 @@ int main(void)
         cmocka_unit_test(state_machine),
         cmocka_unit_test(record_round_trip),
         cmocka_unit_test(record_corruption),
+        cmocka_unit_test(record_identity_and_v1),
         cmocka_unit_test(gap_ends_segment),
         cmocka_unit_test(bad_arguments),
         cmocka_unit_test(duration_rounding),

@@ -92,7 +92,7 @@ check("mean temperature 25.25 degC within 0.01", abs(temp - 25.25) < 0.01, temp)
 ok = record is not None and hexrec is not None
 check("self-test record: CRC ok, verdict pass, 8000 samples measured, 1000 warm-up",
       ok and record["verdict"] == "pass" and record["n_samples"] == "8000" and
-      record["n_warmup"] == "1000" and record["failed"] == "0x00000000" and len(hexrec) == 648,
+      record["n_warmup"] == "1000" and record["failed"] == "0x00000000" and len(hexrec) == 760,
       record)
 for i, (good, name, why) in enumerate(res, 1):
     print("%s %d - %s%s" % ("ok" if good else "not ok", i, name, "" if good else "\n# got: %s" % (why,)))

@@ -397,6 +397,7 @@ static void print_json(FILE *f, const st_input_t *in, const char *limits,
         }
         fputc(']', f);
     }
+    stdb_json_record_identity(f, &r);
     fputs("},\n  \"record_hex\": \"", f);
     for (size_t i = 0; i < len; i++) {
         fprintf(f, "%02x", rec[i]);
@@ -943,6 +944,7 @@ int cmd_selftest(int argc, char **argv)
         free(run);
         return fail("the self-test could not be evaluated");
     }
+    stdb_identify(&o.id, &res);
     if (!o.quiet) {
         if (st_run_quant_warning(run, msg, sizeof msg)) {
             fprintf(stderr, "tg8a selftest: %s\n", msg);

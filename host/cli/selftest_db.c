@@ -32,7 +32,42 @@ int stdb_prepare(stdb_t *s, char *msg, size_t msglen)
         }
         return -1;
     }
+    if (s->serial != NULL && strlen(s->serial) > TG8A_ST_SERIAL_BYTES) {
+        util_errf(msg, msglen, "--serial '%s' is longer than the %u bytes the sensor's record holds",
+                  s->serial, TG8A_ST_SERIAL_BYTES);
+        return -1;
+    }
     return sha256_file_hex(s->limits, s->limits_sha256, msg, msglen);
+}
+
+void stdb_identify(const stdb_t *s, tg8a_selftest_result_t *r)
+{
+    if (s->serial == NULL || s->serial[0] == '\0') {
+        return;
+    }
+    uint8_t h[TG8A_ST_LIMITS_HASH_BYTES];
+    for (unsigned i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        unsigned v = 0;
+        sscanf(s->limits_sha256 + 2 * i, "%2x", &v);
+        h[i] = (uint8_t)v;
+    }
+    /* checked by stdb_prepare: printable, short enough */
+    (void)tg8a_selftest_identify(r, s->serial, strlen(s->serial), h);
+}
+
+void stdb_json_record_identity(FILE *f, const tg8a_selftest_result_t *r)
+{
+    char serial[TG8A_ST_SERIAL_BYTES + 1];
+    memcpy(serial, r->serial, TG8A_ST_SERIAL_BYTES);
+    serial[TG8A_ST_SERIAL_BYTES] = '\0';
+    fputs(", \"serial\": ", f);
+    dbo_json_string(f, serial);
+    fputs(", \"limits_sha256\": \"", f);
+    for (unsigned i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        fprintf(f, "%02x", r->limits_hash[i]);
+    }
+    fprintf(f, "\", \"version\": %u", (unsigned)(r->version != 0u ? r->version
+                                                                  : TG8A_ST_RECORD_VERSION));
 }
 
 int stdb_store(stdb_t *s, const tg8a_selftest_result_t *r, const char *input, const char *unit,

@@ -37,6 +37,16 @@ int stdb_prepare(stdb_t *s, char *msg, size_t msglen);
 int stdb_store(stdb_t *s, const tg8a_selftest_result_t *r, const char *input, const char *unit,
                double rate_hz, int quiet);
 
+/**
+ * \brief With --serial: puts the serial number and the limits' SHA-256 into the MCU record (lib
+ *        record version 2), so the record is traceable by itself. Without, the record stays what
+ *        the library computed (the sensor's own record has no identity either).
+ */
+void stdb_identify(const stdb_t *s, tg8a_selftest_result_t *r);
+
+/** \brief The record's identity fields for the JSON "record" object (", key: value" pairs). */
+void stdb_json_record_identity(FILE *f, const tg8a_selftest_result_t *r);
+
 /** \brief The identity keys for the JSON object (each line starts with ",\n  "). */
 void stdb_json(FILE *f, const stdb_t *s);
 

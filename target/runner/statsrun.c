@@ -1009,7 +1009,10 @@ static void print_seen(const char *what, const lmp_seen_t *s)
 static void run_lmp(void)
 {
     uint32_t n_frames = 0;
-    /* round trip: 20 raw samples, a cal sample, a report, two record chunks */
+    /* round trip: 20 raw samples, a cal sample, a report, the chunks of a self-test record (three
+     * for the 380-byte version 2) */
+    const uint32_t n_chunks =
+        (TG8A_ST_RECORD_BYTES + TG8A_LMP_CHUNK_DATA - 1u) / TG8A_LMP_CHUNK_DATA;
     size_t n = make_stream(100u, 20u, &n_frames);
     io_str("R lmp stream ");
     io_hex32(tg8a_crc32(stream_buf, n));
@@ -1020,8 +1023,8 @@ static void run_lmp(void)
     print_seen("bytewise", &a);
     decode_all(stream_buf, n, false, &b, 100u);
     print_seen("block", &b);
-    tap(n_frames == 24u && a.frames == n_frames && a.raw == 20u && a.cal == 1u && a.report == 1u &&
-            a.chunk == 2u && a.bad_values == 0u && a.lost == 0u && b.frames == a.frames &&
+    tap(n_frames == 22u + n_chunks && a.frames == n_frames && a.raw == 20u && a.cal == 1u &&
+            a.report == 1u && a.chunk == n_chunks && a.bad_values == 0u && a.lost == 0u && b.frames == a.frames &&
             b.bad_values == 0u,
         "lmp", "round trip of every layout, byte by byte and in one block");
 
@@ -1046,9 +1049,10 @@ static void run_lmp(void)
     print_seen("corrupt", &a);
     tg8a_lmp_counters_t k;
     (void)tg8a_lmp_dec_counters(&dec, &k);
-    /* 24 frames, of which frame 3 (bad CRC) and frame 15 (cut) are lost: raw samples 18 of 20,
-     * and the counters show the two missing ones */
-    tap(a.frames == 22u && a.raw == 18u && a.cal == 1u && a.report == 1u && a.chunk == 2u &&
+    /* of the frames, frame 3 (bad CRC) and frame 15 (cut) are lost: raw samples 18 of 20, and
+     * the counters show the two missing ones */
+    tap(a.frames == 20u + n_chunks && a.raw == 18u && a.cal == 1u && a.report == 1u &&
+            a.chunk == n_chunks &&
             a.bad_values == 0u && a.lost == 2u && k.crc_errors >= 1u && k.bytes_skipped > 0u,
         "lmp", "a corrupted stream: bad CRC, garbage, a cut frame; every other frame kept");
 

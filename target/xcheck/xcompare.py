@@ -5,7 +5,8 @@
 
 TARGET_OUTPUT holds the image's S/V/M/H lines (target/xcheck/xcheck.h). The JSON is searched for
 what it exposes, at any depth, under the names of the library's result fields:
-  - the serialised record: a string of 648 hex digits starting with the magic "54385354"
+  - the serialised record: a string of 760 (version 2; 648 for version 1) hex digits starting
+    with the magic "54385354"
     ("T8ST"): compared byte for byte;
   - passed (bool or 0/1), or verdict "pass"/"fail";
   - failed / checked: an integer of check bits, or a list of check names;
@@ -61,7 +62,7 @@ def walk(obj, found, path=""):
             walk(v, found, path)
     elif isinstance(obj, str):
         s = obj.lower()
-        if len(s) == 648 and s.startswith("54385354") and all(c in "0123456789abcdef" for c in s):
+        if len(s) in (648, 760) and s.startswith("54385354") and all(c in "0123456789abcdef" for c in s):
             found.setdefault("__record__", s)
 
 

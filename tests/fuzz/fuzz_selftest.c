@@ -30,7 +30,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint8_t *buf = malloc(len > 0u ? len : 1u);
     FUZZ_CHECK(buf != NULL, "out of memory");
     memcpy(buf, data + 1, len);
-    if ((mode & 1u) && len == TG8A_ST_RECORD_BYTES) {
+    if ((mode & 1u) && (len == TG8A_ST_RECORD_BYTES || len == TG8A_ST_RECORD_V1_BYTES)) {
         tg8a_le_put_u32(buf + len - 4u, tg8a_crc32(buf, len - 4u));
     }
 
@@ -41,7 +41,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                    st == TG8A_E_VERSION || st == TG8A_E_CRC,
                "deserialize status %d", (int)st);
     if (st == TG8A_OK) {
-        FUZZ_CHECK(len == TG8A_ST_RECORD_BYTES, "a record of %zu bytes read OK", len);
+        FUZZ_CHECK(len == (r.version == 1u ? TG8A_ST_RECORD_V1_BYTES : TG8A_ST_RECORD_BYTES),
+                   "a record of %zu bytes read OK as version %u", len, (unsigned)r.version);
         uint32_t all = (1u << TG8A_ST_N_CHECKS) - 1u;
         FUZZ_CHECK(r.state <= TG8A_ST_DONE, "state %d", (int)r.state);
         FUZZ_CHECK((r.checked & ~all) == 0u && (r.failed & ~r.checked) == 0u,
