@@ -75,12 +75,12 @@ static void float_bits(void **state)
 static void unaligned_random(void **state)
 {
     (void)state;
-    sim_rng_t g;
-    sim_rng_seed(&g, 8);
+    tsim_rng_t g;
+    tsim_rng_seed(&g, 8);
     uint8_t buf[24];
     for (int it = 0; it < 20000; it++) {
-        uint64_t v = sim_rng_u64(&g);
-        size_t at = (size_t)(sim_rng_u64(&g) % 9u) + 4u;
+        uint64_t v = tsim_rng_u64(&g);
+        size_t at = (size_t)(tsim_rng_u64(&g) % 9u) + 4u;
         memset(buf, 0xA5, sizeof buf);
         tg8a_le_put_u64(buf + at, v);
         for (size_t i = 0; i < 8u; i++) {
