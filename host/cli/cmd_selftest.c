@@ -11,18 +11,18 @@
 #include <string.h>
 
 #include "base/units.h"
+#include "base/util.h"
 #include "cli/commands.h"
 #include "cli/selftest_db.h"
-#include "report/report.h"
+#include "io/transport.h"
 #include "record/samples.h"
 #include "record/source.h"
+#include "record/stream.h"
+#include "report/report_selftest.h"
 #include "selftest/st_limits.h"
 #include "selftest/st_run.h"
-#include "record/stream.h"
-#include "tg8a_crc32.h"
+#include "record/pushdec.h"
 #include "tg8a_lmp.h"
-#include "io/transport.h"
-#include "base/util.h"
 
 static volatile sig_atomic_t st_stop;
 
@@ -52,6 +52,7 @@ static const char usage_text[] =
     "  --rate HZ        the sample rate (a tg8a log records it; a different --rate wins)\n"
     "  --json           a JSON object: verdict, checks, and every field of the serialised\n"
     "                   self-test record (read back from its bytes) with the bytes in hex\n"
+    "                   (the record's layout: docs/DESIGN.md section 10)\n"
     "  -q, --quiet      no warnings\n"
     "\n"
     "Production line: --serial SN, --station ID, --operator ID, --lot ID name the unit and\n"
@@ -136,12 +137,7 @@ typedef struct {
 } st_opts_t;
 
 /* What the input was, for the report. */
-typedef struct {
-    const char *name;
-    const char *format;
-    double rate_hz;
-    char unit[32];
-} st_input_t;
+typedef report_selftest_input_t st_input_t;
 
 static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
@@ -154,261 +150,6 @@ static int fail(const char *fmt, ...)
     va_end(ap);
     fprintf(stderr, "tg8a selftest: %s\n", m);
     return CLI_EXIT_ERROR;
-}
-
-/* ---------------------------------------------------------------------------------------------
- * Output
- */
-
-static const char *const check_name[TG8A_ST_N_CHECKS] = {
-    "duration", "bias", "arw", "bias_instability", "temperature", "invalid", "saturation",
-    "frame_errors"};
-
-static const char *reason_key(unsigned r)
-{
-    switch (r) {
-    case TG8A_ST_REASON_NONE: return "none";
-    case TG8A_ST_REASON_ABOVE_MAX: return "above_max";
-    case TG8A_ST_REASON_BELOW_MIN: return "below_min";
-    case TG8A_ST_REASON_OUTSIDE: return "outside";
-    case TG8A_ST_REASON_NO_DATA: return "no_data";
-    case TG8A_ST_REASON_OVERFLOW: return "overflow";
-    case TG8A_ST_REASON_NOT_FINISHED: return "not_finished";
-    default: return "unknown";
-    }
-}
-
-static const char *state_key(tg8a_selftest_state_t s)
-{
-    return s == TG8A_ST_WARMUP ? "warmup" : s == TG8A_ST_MEASURING ? "measuring" : "done";
-}
-
-/* The measured value of a check (the number compared with its limit), NaN if none. */
-static double check_value(const tg8a_selftest_result_t *r, int c)
-{
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION: return r->duration_s;
-    case TG8A_ST_CHECK_BIAS: return r->bias;
-    case TG8A_ST_CHECK_ARW: return r->arw_hi;
-    case TG8A_ST_CHECK_BIAS_INSTABILITY:
-        return r->bi_kind == TG8A_ST_BI_NONE ? (double)NAN
-                                             : r->bias_instability + r->bias_instability_unc;
-    case TG8A_ST_CHECK_TEMPERATURE: return r->n_temp > 0 ? r->temp_mean : (double)NAN;
-    case TG8A_ST_CHECK_INVALID: return r->invalid_fraction;
-    case TG8A_ST_CHECK_SATURATION: return (double)r->n_saturated;
-    default: return (double)r->frame_errors + (double)r->counter_errors;
-    }
-}
-
-static void measured_text(const tg8a_selftest_result_t *r, int c, const char *u, char *b, size_t n)
-{
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION:
-        snprintf(b, n, "%.6g s (%" PRIu64 " samples)", r->duration_s, r->n_samples);
-        break;
-    case TG8A_ST_CHECK_BIAS:
-        snprintf(b, n, "%.6g %s (std %.4g)", r->bias, u, r->bias_std);
-        break;
-    case TG8A_ST_CHECK_ARW:
-        if (r->arw_hi > 0.0) {
-            snprintf(b, n, "%.5g [%.5g, %.5g] at %.4g s", r->arw, r->arw_lo, r->arw_hi,
-                     r->arw_tau);
-        } else {
-            snprintf(b, n, "-");
-        }
-        break;
-    case TG8A_ST_CHECK_BIAS_INSTABILITY:
-        if (r->bi_kind == TG8A_ST_BI_OBSERVED) {
-            snprintf(b, n, "%.5g +- %.3g", r->bias_instability, r->bias_instability_unc);
-        } else if (r->bi_kind == TG8A_ST_BI_BOUND) {
-            snprintf(b, n, "<= %.5g (bound, not observed)", r->bias_instability);
-        } else {
-            snprintf(b, n, "-");
-        }
-        break;
-    case TG8A_ST_CHECK_TEMPERATURE:
-        if (r->n_temp > 0) {
-            snprintf(b, n, "%.5g .. %.5g degC", r->temp_min, r->temp_max);
-        } else {
-            snprintf(b, n, "no temperature");
-        }
-        break;
-    case TG8A_ST_CHECK_INVALID:
-        snprintf(b, n, "%" PRIu64 " of %" PRIu64 " (%.3g)", r->n_invalid, r->n_samples,
-                 r->invalid_fraction);
-        break;
-    case TG8A_ST_CHECK_SATURATION:
-        snprintf(b, n, "%" PRIu64, r->n_saturated);
-        break;
-    default:
-        snprintf(b, n, "%" PRIu64 " (%" PRIu32 " CRC, %" PRIu32 " lost)",
-                 (uint64_t)r->frame_errors + r->counter_errors, r->frame_errors,
-                 r->counter_errors);
-    }
-}
-
-static void limit_text(const tg8a_selftest_result_t *r, int c, char *b, size_t n)
-{
-    if (!(r->checked & (1u << c))) {
-        snprintf(b, n, "-");
-        return;
-    }
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION: snprintf(b, n, ">= %.6g s", r->limit_lo[c]); break;
-    case TG8A_ST_CHECK_BIAS: snprintf(b, n, "|bias| <= %.6g", r->limit_hi[c]); break;
-    case TG8A_ST_CHECK_ARW: snprintf(b, n, "upper <= %.6g", r->limit_hi[c]); break;
-    case TG8A_ST_CHECK_TEMPERATURE:
-        snprintf(b, n, "[%.6g, %.6g] degC", r->limit_lo[c], r->limit_hi[c]);
-        break;
-    case TG8A_ST_CHECK_INVALID:
-        if (r->limit_hi[c] < 1e-200) {
-            snprintf(b, n, "none");
-        } else {
-            snprintf(b, n, "<= %.6g", r->limit_hi[c]);
-        }
-        break;
-    default: snprintf(b, n, "<= %.6g", r->limit_hi[c]); break;
-    }
-}
-
-static void print_table(FILE *f, const st_input_t *in, const char *limits,
-                        const tg8a_selftest_result_t *r, const stdb_t *id)
-{
-    fprintf(f, "input       %s (%s, %.10g Hz, %s)\n", in->name, in->format, in->rate_hz, in->unit);
-    fprintf(f, "limits      %s\n", limits);
-    stdb_table(f, id);
-    fprintf(f, "run         %s: %" PRIu64 " samples measured (%" PRIu64 " valid) after %" PRIu64
-               " warm-up samples\n",
-            state_key(r->state), r->n_samples, r->n_valid, r->n_warmup);
-    fprintf(f, "\n%-17s %-40s %-24s %s\n", "check", "measured", "limit", "result");
-    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        char m[96], l[64], res[48];
-        measured_text(r, c, in->unit, m, sizeof m);
-        limit_text(r, c, l, sizeof l);
-        if (!(r->checked & (1u << c))) {
-            snprintf(res, sizeof res, "off");
-        } else if (r->failed & (1u << c)) {
-            snprintf(res, sizeof res, "FAIL (%s)", reason_key(r->reason[c]));
-        } else {
-            snprintf(res, sizeof res, "PASS");
-        }
-        fprintf(f, "%-17s %-40s %-24s %s\n", check_name[c], m, l, res);
-    }
-    fprintf(f, "\nverdict     %s", r->passed ? "PASS" : "FAIL");
-    if (!r->passed) {
-        int first = 1;
-        for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-            if (r->failed & (1u << c)) {
-                fprintf(f, "%s%s", first ? ": " : ", ", check_name[c]);
-                first = 0;
-            }
-        }
-        if (first && r->state != TG8A_ST_DONE) {
-            fputs(": the run did not finish", f);
-        }
-    }
-    fputc('\n', f);
-}
-
-static void jnum(FILE *f, double v)
-{
-    if (isfinite(v)) {
-        fprintf(f, "%.17g", v);
-    } else {
-        fputs("null", f);
-    }
-}
-
-static void print_json(FILE *f, const st_input_t *in, const char *limits,
-                       const tg8a_selftest_result_t *r0, const stdb_t *id)
-{
-    uint8_t rec[TG8A_ST_RECORD_BYTES];
-    size_t len = 0;
-    tg8a_selftest_result_t r;
-    /* the record's fields as a station reads them: serialised, then parsed back */
-    if (tg8a_selftest_serialize(r0, rec, sizeof rec, &len) != TG8A_OK ||
-        tg8a_selftest_deserialize(rec, len, &r) != TG8A_OK) {
-        r = *r0;
-        len = 0;
-    }
-    fputs("{\n  \"input\": ", f);
-    report_json_string(f, in->name);
-    fprintf(f, ",\n  \"format\": \"%s\",\n  \"rate_hz\": ", in->format);
-    jnum(f, in->rate_hz);
-    fputs(",\n  \"unit\": ", f);
-    report_json_string(f, in->unit);
-    fputs(",\n  \"limits\": ", f);
-    report_json_string(f, limits);
-    stdb_json(f, id);
-    fprintf(f, ",\n  \"verdict\": \"%s\",\n  \"passed\": %s", r.passed ? "pass" : "fail",
-            r.passed ? "true" : "false");
-    fputs(",\n  \"checks\": [", f);
-    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        int on = (r.checked >> c) & 1u, bad = (r.failed >> c) & 1u;
-        fprintf(f, "%s\n    {\"name\": \"%s\", \"enabled\": %s, \"result\": \"%s\", \"reason\": \"%s\", "
-                   "\"value\": ",
-                c ? "," : "", check_name[c], on ? "true" : "false",
-                !on ? "off" : bad ? "fail" : "pass", reason_key(r.reason[c]));
-        jnum(f, check_value(&r, c));
-        fputs(", \"limit_lo\": ", f);
-        jnum(f, r.limit_lo[c]);
-        fputs(", \"limit_hi\": ", f);
-        jnum(f, r.limit_hi[c]);
-        fputc('}', f);
-    }
-    fputs("\n  ],\n  \"record\": {", f);
-    fprintf(f, "\"state\": \"%s\", \"passed\": %s, \"checked\": %" PRIu32 ", \"failed\": %" PRIu32,
-            state_key(r.state), r.passed ? "true" : "false", r.checked, r.failed);
-    fputs(", \"reason\": [", f);
-    for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        fprintf(f, "%s%u", c ? ", " : "", (unsigned)r.reason[c]);
-    }
-    fprintf(f,
-            "], \"n_samples\": %" PRIu64 ", \"n_valid\": %" PRIu64 ", \"n_invalid\": %" PRIu64
-            ", \"n_saturated\": %" PRIu64 ", \"n_warmup\": %" PRIu64 ", \"n_temp\": %" PRIu64
-            ", \"frame_errors\": %" PRIu32 ", \"counter_errors\": %" PRIu32,
-            r.n_samples, r.n_valid, r.n_invalid, r.n_saturated, r.n_warmup, r.n_temp,
-            r.frame_errors, r.counter_errors);
-    static const char *const dn[] = {"duration_s", "invalid_fraction", "bias", "bias_std",
-                                     "arw", "arw_lo", "arw_hi", "arw_tau"};
-    const double dv[] = {r.duration_s, r.invalid_fraction, r.bias, r.bias_std,
-                         r.arw, r.arw_lo, r.arw_hi, r.arw_tau};
-    for (size_t i = 0; i < sizeof dn / sizeof dn[0]; i++) {
-        fprintf(f, ", \"%s\": ", dn[i]);
-        jnum(f, dv[i]);
-    }
-    fprintf(f, ", \"bi_kind\": \"%s\"",
-            r.bi_kind == TG8A_ST_BI_OBSERVED ? "observed"
-            : r.bi_kind == TG8A_ST_BI_BOUND  ? "bound"
-                                             : "none");
-    static const char *const dn2[] = {"bias_instability", "bias_instability_unc", "temp_min",
-                                      "temp_max", "temp_mean"};
-    const double dv2[] = {r.bias_instability, r.bias_instability_unc, r.temp_min, r.temp_max,
-                          r.temp_mean};
-    for (size_t i = 0; i < sizeof dn2 / sizeof dn2[0]; i++) {
-        fprintf(f, ", \"%s\": ", dn2[i]);
-        jnum(f, dv2[i]);
-    }
-    for (int k = 0; k < 2; k++) {
-        fprintf(f, ", \"%s\": [", k ? "limit_hi" : "limit_lo");
-        for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-            fputs(c ? ", " : "", f);
-            jnum(f, k ? r.limit_hi[c] : r.limit_lo[c]);
-        }
-        fputc(']', f);
-    }
-    stdb_json_record_identity(f, &r);
-    fputs("},\n  \"record_hex\": \"", f);
-    for (size_t i = 0; i < len; i++) {
-        fprintf(f, "%02x", rec[i]);
-    }
-    fprintf(f, "\",\n  \"record_bytes\": %zu", len);
-    if (len >= 4) {
-        uint32_t crc = (uint32_t)rec[len - 4] | (uint32_t)rec[len - 3] << 8 |
-                       (uint32_t)rec[len - 2] << 16 | (uint32_t)rec[len - 1] << 24;
-        fprintf(f, ",\n  \"record_crc32\": \"0x%08" PRIx32 "\"", crc);
-    }
-    fputs("\n}\n", f);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -465,9 +206,9 @@ static int run_file(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
             break;
         }
         stream_stats_t ss;
-        if (src_stream_stats(s, &ss) == 0 && ss.lmp.crc_errors > crc_seen) {
-            st_run_frame_errors(run, ss.lmp.crc_errors - crc_seen);
-            crc_seen = ss.lmp.crc_errors;
+        if (src_stream_stats(s, &ss) == 0 && ss.bad_frames > crc_seen) {
+            st_run_frame_errors(run, ss.bad_frames - crc_seen); /* damaged frames, not candidates */
+            crc_seen = ss.bad_frames;
         }
         int done = 0;
         if (ev == SRC_GAP) {
@@ -495,13 +236,9 @@ static int run_file(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
 typedef struct {
     const st_opts_t *o;
     st_run_t *run;
-    tg8a_lmp_dec_t dec;
+    pdec_t pd; /* the one push decoder (record/pushdec.h) */
     uint8_t want_type;
     int text;
-    char line[4096];
-    size_t line_len;
-    int line_long;
-    uint64_t text_index;
     int have_first;
     uint64_t end_index; /* first index beyond --duration (0: none) */
     uint64_t crc_seen;
@@ -543,80 +280,29 @@ static void live_sample(live_t *lv, const sample_t *s, uint64_t lost)
     }
 }
 
-static void live_frames(live_t *lv, const uint8_t *p, size_t n)
+/* Damaged frames (one per damaged region) count toward frame_errors_max while measuring. */
+static void live_event(live_t *lv, const pdec_ev_t *ev)
 {
-    for (;;) {
-        size_t used = 0;
-        tg8a_lmp_frame_t f;
-        tg8a_status_t r = tg8a_lmp_decode(&lv->dec, p, n, &used, &f);
-        p += used;
-        n -= used;
-        tg8a_lmp_counters_t k;
-        tg8a_lmp_dec_counters(&lv->dec, &k);
-        if (k.crc_errors > lv->crc_seen && !lv->done) {
-            st_run_frame_errors(lv->run, k.crc_errors - lv->crc_seen);
-        }
-        lv->crc_seen = k.crc_errors;
-        if (r != TG8A_OK) {
-            return;
-        }
-        if (f.layout == NULL || f.type != lv->want_type) {
-            continue;
-        }
-        tg8a_lmp_select_t sel = {lv->o->src.axis, (uint8_t)(lv->o->src.temp_index + 1u)};
-        tg8a_lmp_sample_t ls;
-        if (tg8a_lmp_sample(&f, &sel, &ls) != TG8A_OK) {
-            continue;
-        }
-        sample_t s;
-        stream_sample_from_lmp(&f, &ls, &s);
-        live_sample(lv, &s, f.lost);
+    pdec_counters_t k;
+    pdec_counters(&lv->pd, &k);
+    if (k.bad_frames > lv->crc_seen && !lv->done) {
+        st_run_frame_errors(lv->run, k.bad_frames - lv->crc_seen);
     }
-}
-
-static void live_line(live_t *lv)
-{
-    if (lv->line_long) {
-        lv->line_long = 0;
-        return;
+    lv->crc_seen = k.bad_frames;
+    if (ev != NULL && ev->type == PDEC_EV_SAMPLE) {
+        live_sample(lv, &ev->sample, ev->lost);
     }
-    lv->line[lv->line_len] = '\0';
-    double rate = 0.0, temp = 0.0;
-    int has_temp = 0;
-    int k = sample_parse_text_line(lv->line, lv->text_index == 0, &rate, &temp, &has_temp);
-    if (k <= 0) {
-        return;
-    }
-    sample_t s;
-    memset(&s, 0, sizeof s);
-    s.index = lv->text_index++;
-    s.rate = rate;
-    s.temp = temp;
-    if (!isfinite(rate)) {
-        s.flags |= SAMPLE_F_RATE_INVALID;
-    }
-    if (!has_temp || !isfinite(temp)) {
-        s.flags |= SAMPLE_F_NO_TEMP;
-    }
-    live_sample(lv, &s, 0);
 }
 
 static void live_bytes(live_t *lv, const uint8_t *p, size_t n)
 {
-    if (!lv->text) {
-        live_frames(lv, p, n);
-        return;
+    size_t off = 0, used = 0;
+    pdec_ev_t ev;
+    while (!lv->done && pdec_next(&lv->pd, p + off, n - off, &used, &ev) > 0) {
+        off += used;
+        live_event(lv, &ev);
     }
-    for (size_t i = 0; i < n && !lv->done; i++) {
-        if (p[i] == '\n') {
-            live_line(lv);
-            lv->line_len = 0;
-        } else if (lv->line_len < sizeof lv->line - 1u) {
-            lv->line[lv->line_len++] = (char)p[i];
-        } else {
-            lv->line_long = 1;
-        }
-    }
+    live_event(lv, NULL);
 }
 
 static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_input_t *in)
@@ -648,7 +334,12 @@ static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
         free(lv);
         return fail("a live run needs an end: duration_min_s in the limits or --duration S");
     }
-    tg8a_lmp_dec_init(&lv->dec, NULL);
+    pdec_cfg_t pc;
+    memset(&pc, 0, sizeof pc);
+    pc.mode = lv->text ? PDEC_TEXT : f == SRC_LMP_CAL ? PDEC_LMP_CAL : PDEC_LMP;
+    pc.rate_axis = o->src.axis;
+    pc.temp_index = o->src.temp_index;
+    pdec_init(&lv->pd, &pc);
     transport_link_t link;
     memset(&link, 0, sizeof link);
     if (transport_link_open(&link, o->port, (int)o->baud, o->backend) != 0) {
@@ -692,10 +383,13 @@ static int run_live(const st_opts_t *o, const lim_t *lim, st_run_t *run, st_inpu
             break;
         }
     }
-    if (rc == 0 && !lv->text && !lv->done) {
-        do {
-            live_frames(lv, NULL, 0);
-        } while (!lv->done && tg8a_lmp_dec_abandon(&lv->dec) == TG8A_OK);
+    if (rc == 0 && !lv->done) {
+        pdec_ev_t ev;
+        while (!lv->done && pdec_finish(&lv->pd, why != NULL && strcmp(why, "end of input") == 0,
+                                        &ev) > 0) {
+            live_event(lv, &ev);
+        }
+        live_event(lv, NULL);
     }
     if (rc == 0 && why != NULL && !lv->done && !o->quiet) {
         fprintf(stderr, "tg8a selftest: %s before the run was complete\n", why);
@@ -719,7 +413,9 @@ static int parse_index(const char *s, long *out)
     return 0;
 }
 
-int cmd_selftest(int argc, char **argv)
+/* Fills *o from the command line: CLI_RUN, or the exit status when the command ends here (0
+ * after --help, CLI_EXIT_ERROR for a bad option). */
+static int selftest_parse(int argc, char **argv, st_opts_t *o)
 {
     static const struct option longopts[] = {
         {"limits", required_argument, NULL, O_LIMITS},
@@ -752,14 +448,13 @@ int cmd_selftest(int argc, char **argv)
         {"check-limits", required_argument, NULL, O_CHECK_LIMITS},
         {"help", no_argument, NULL, O_HELP},
         {NULL, 0, NULL, 0}};
-    st_opts_t o;
-    memset(&o, 0, sizeof o);
-    o.src.format = SRC_AUTO;
-    o.src.temp_column = -1;
-    o.src.channels = 1;
-    o.src.temp_channel = -1;
-    o.baud = 921600;
-    o.timeout = 5.0;
+    memset(o, 0, sizeof *o);
+    o->src.format = SRC_AUTO;
+    o->src.temp_column = -1;
+    o->src.channels = 1;
+    o->src.temp_channel = -1;
+    o->baud = 921600;
+    o->timeout = 5.0;
     opterr = 0;
     optind = 1;
     int c;
@@ -768,45 +463,46 @@ int cmd_selftest(int argc, char **argv)
         uint64_t u;
         double dv;
         switch (c) {
-        case O_LIMITS: o.limits = a; break;
+        case O_LIMITS: o->limits = a; break;
         case O_RATE:
-            if (util_parse_double(a, &o.rate_hz) != 0 || !(o.rate_hz > 0.0 && o.rate_hz <= 1e7)) {
+            if (util_parse_double(a, &o->rate_hz) != 0 ||
+                !(o->rate_hz > 0.0 && o->rate_hz <= LIM_RATE_MAX_HZ)) {
                 return fail("--rate must be a sample rate in Hz, not '%s'", a);
             }
             break;
-        case O_JSON: o.json = 1; break;
-        case 'q': o.quiet = 1; break;
+        case O_JSON: o->json = 1; break;
+        case 'q': o->quiet = 1; break;
         case O_FORMAT:
-            if (src_format_parse(a, &o.src.format) != 0) {
+            if (src_format_parse(a, &o->src.format) != 0) {
                 return fail("--format: unknown format '%s' (auto, text, log, lmp, lmp-cal, i16le, "
                             "i32le, f32le, f64le)",
                             a);
             }
-            o.have_format = 1;
+            o->have_format = 1;
             break;
         case O_COLUMN:
-            if (parse_index(a, &o.src.column) != 0) {
+            if (parse_index(a, &o->src.column) != 0) {
                 return fail("--column must be a 0-based column number, not '%s'", a);
             }
             break;
         case O_TEMP_COLUMN:
-            if (parse_index(a, &o.src.temp_column) != 0) {
+            if (parse_index(a, &o->src.temp_column) != 0) {
                 return fail("--temp-column must be a 0-based column number, not '%s'", a);
             }
             break;
         case O_CHANNELS:
-            if (parse_index(a, &o.src.channels) != 0 || o.src.channels < 1 ||
-                o.src.channels > 1024) {
+            if (parse_index(a, &o->src.channels) != 0 || o->src.channels < 1 ||
+                o->src.channels > 1024) {
                 return fail("--channels must be 1..1024, not '%s'", a);
             }
             break;
         case O_CHANNEL:
-            if (parse_index(a, &o.src.channel) != 0) {
+            if (parse_index(a, &o->src.channel) != 0) {
                 return fail("--channel must be a 0-based channel number, not '%s'", a);
             }
             break;
         case O_TEMP_CHANNEL:
-            if (parse_index(a, &o.src.temp_channel) != 0) {
+            if (parse_index(a, &o->src.temp_channel) != 0) {
                 return fail("--temp-channel must be a 0-based channel number, not '%s'", a);
             }
             break;
@@ -818,58 +514,58 @@ int cmd_selftest(int argc, char **argv)
                             c == O_SCALE ? "scale" : c == O_TEMP_SCALE ? "temp-scale" : "resolution",
                             a);
             }
-            *(c == O_SCALE ? &o.scale : c == O_TEMP_SCALE ? &o.temp_scale : &o.resolution) = dv;
+            *(c == O_SCALE ? &o->scale : c == O_TEMP_SCALE ? &o->temp_scale : &o->resolution) = dv;
             break;
         case O_AXIS:
             if (strlen(a) != 1 || strchr("xyz", a[0]) == NULL) {
                 return fail("--axis must be x, y or z, not '%s'", a);
             }
-            o.src.axis = (uint8_t)(a[0] - 'x' + 1);
+            o->src.axis = (uint8_t)(a[0] - 'x' + 1);
             break;
         case O_TEMP:
             if (util_parse_u64(a, 3, &u) != 0) {
                 return fail("--temp must be a temperature channel 0..3, not '%s'", a);
             }
-            o.src.temp_index = (uint8_t)u;
+            o->src.temp_index = (uint8_t)u;
             break;
         case O_UNIT:
             if (units_parse(a, &dv) != 0) {
                 return fail("--unit: unknown unit '%s' (%s)", a, UNITS_LIST);
             }
-            o.unit = a;
+            o->unit = a;
             break;
-        case O_PORT: o.port = a; break;
-        case O_SERIAL: o.id.serial = a; break;
-        case O_STATION: o.id.station = a; break;
-        case O_OPERATOR: o.id.operator_id = a; break;
-        case O_LOT: o.id.lot = a; break;
-        case O_DB: o.id.db = a; break;
-        case O_SPOOL: o.id.spool = a; break;
-        case O_CHECK_LIMITS: o.check_limits = a; break;
+        case O_PORT: o->port = a; break;
+        case O_SERIAL: o->id.serial = a; break;
+        case O_STATION: o->id.station = a; break;
+        case O_OPERATOR: o->id.operator_id = a; break;
+        case O_LOT: o->id.lot = a; break;
+        case O_DB: o->id.db = a; break;
+        case O_SPOOL: o->id.spool = a; break;
+        case O_CHECK_LIMITS: o->check_limits = a; break;
         case O_BAUD:
             if (util_parse_u64(a, 100000000, &u) != 0 || u < 50) {
                 return fail("--baud: '%s' is not a baud rate", a);
             }
-            o.baud = (long)u;
+            o->baud = (long)u;
             break;
         case O_BACKEND:
             if (strcmp(a, "auto") == 0) {
-                o.backend = TRANSPORT_AUTO;
+                o->backend = TRANSPORT_AUTO;
             } else if (strcmp(a, "fd") == 0) {
-                o.backend = TRANSPORT_FD;
+                o->backend = TRANSPORT_FD;
             } else if (strcmp(a, "serialport") == 0) {
-                o.backend = TRANSPORT_SERIALPORT;
+                o->backend = TRANSPORT_SERIALPORT;
             } else {
                 return fail("--backend: '%s' is not auto, fd or serialport", a);
             }
             break;
         case O_DURATION:
-            if (util_parse_double(a, &o.duration) != 0 || !(o.duration > 0.0)) {
+            if (util_parse_double(a, &o->duration) != 0 || !(o->duration > 0.0)) {
                 return fail("--duration: '%s' is not a positive duration", a);
             }
             break;
         case O_TIMEOUT:
-            if (util_parse_double(a, &o.timeout) != 0 || !(o.timeout >= 0.0)) {
+            if (util_parse_double(a, &o->timeout) != 0 || !(o->timeout >= 0.0)) {
                 return fail("--timeout: '%s' is not a duration", a);
             }
             break;
@@ -888,44 +584,75 @@ int cmd_selftest(int argc, char **argv)
         return fail("one input file at most ('%s' and '%s' given)", argv[optind],
                     argv[optind + 1]);
     }
-    o.path = optind < argc ? argv[optind] : NULL;
-    if (o.check_limits != NULL) {
-        if (o.path != NULL || o.port != NULL || o.limits != NULL) {
+    o->path = optind < argc ? argv[optind] : NULL;
+    if (o->check_limits != NULL) {
+        if (o->path != NULL || o->port != NULL || o->limits != NULL) {
             return fail("--check-limits LIMITS takes no input and no --limits");
         }
-        if (!(o.rate_hz > 0.0)) {
+        if (!(o->rate_hz > 0.0)) {
             return fail("--check-limits needs --rate HZ (the octave grid depends on it)");
         }
-        return stdb_check_limits(o.check_limits, o.rate_hz, o.json);
+        return stdb_check_limits(o->check_limits, o->rate_hz, o->json);
     }
-    if (o.port != NULL && o.path != NULL) {
+    if (o->port != NULL && o->path != NULL) {
         return fail("give a FILE or --port, not both");
     }
-    if (o.port == NULL && o.path == NULL) {
+    if (o->port == NULL && o->path == NULL) {
         return fail("no input: give a FILE (- for stdin) or --port DEV");
     }
-    if (o.limits == NULL) {
+    if (o->limits == NULL) {
         return fail("--limits FILE is required (tg8a selftest --help lists its keys)");
     }
-    if (o.port != NULL) {
-        if (!(o.rate_hz > 0.0)) {
+    if (o->port != NULL) {
+        if (!(o->rate_hz > 0.0)) {
             return fail("--rate HZ is required with --port (frames do not carry the rate)");
         }
-        if (o.have_format && o.src.format != SRC_LMP && o.src.format != SRC_LMP_CAL &&
-            o.src.format != SRC_TEXT) {
+        if (o->have_format && o->src.format != SRC_LMP && o->src.format != SRC_LMP_CAL &&
+            o->src.format != SRC_TEXT) {
             return fail("--format with --port: lmp, lmp-cal or text, not %s",
-                        src_format_name(o.src.format));
+                        src_format_name(o->src.format));
         }
-    } else if (o.duration > 0.0) {
+    } else if (o->duration > 0.0) {
         return fail("--duration applies to --port (a record's run ends with duration_min_s)");
     }
+    return CLI_RUN;
+}
+
+/* The JSON object with the unit's identity (selftest_db) before its closing brace: the report
+ * layer prints the library's result, the identity belongs to the production line. */
+static void json_with_identity(const st_input_t *in, const char *limits,
+                               const tg8a_selftest_result_t *res, const stdb_t *id)
+{
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *m = open_memstream(&buf, &n);
+    if (m == NULL) {
+        report_selftest_json(stdout, in, limits, res);
+        return;
+    }
+    report_selftest_json(m, in, limits, res);
+    fclose(m);
+    if (n >= 3 && strcmp(buf + n - 3, "\n}\n") == 0) {
+        fwrite(buf, 1, n - 3, stdout);
+        stdb_json(stdout, id);
+        fputs("\n}\n", stdout);
+    } else {
+        fwrite(buf, 1, n, stdout);
+    }
+    free(buf);
+}
+
+/* Runs the self-test the options describe: 0 the unit passed, 1 it failed, CLI_EXIT_ERROR. */
+static int selftest_run(const st_opts_t *o)
+{
     char msg[1024];
     lim_t lim;
-    if (lim_load(o.limits, &lim, msg, sizeof msg) != 0) {
+    if (lim_load(o->limits, &lim, msg, sizeof msg) != 0) {
         return fail("%s", msg);
     }
-    o.id.limits = o.limits;
-    if (stdb_prepare(&o.id, msg, sizeof msg) != 0) {
+    stdb_t id = o->id;
+    id.limits = o->limits;
+    if (stdb_prepare(&id, msg, sizeof msg) != 0) {
         return fail("%s", msg);
     }
     st_run_t *run = malloc(sizeof *run);
@@ -934,18 +661,18 @@ int cmd_selftest(int argc, char **argv)
     }
     st_input_t in;
     memset(&in, 0, sizeof in);
-    int rc = o.port != NULL ? run_live(&o, &lim, run, &in) : run_file(&o, &lim, run, &in);
+    int rc = o->port != NULL ? run_live(o, &lim, run, &in) : run_file(o, &lim, run, &in);
     if (rc != 0) {
         free(run);
         return rc;
     }
     tg8a_selftest_result_t res;
-    if (st_run_finish(run, &res) != 0) {
+    if (st_run_finish(run, &res, msg, sizeof msg) != 0) {
         free(run);
-        return fail("the self-test could not be evaluated");
+        return fail("%s", msg);
     }
-    stdb_identify(&o.id, &res);
-    if (!o.quiet) {
+    stdb_identify(&id, &res);
+    if (!o->quiet) {
         if (st_run_quant_warning(run, msg, sizeof msg)) {
             fprintf(stderr, "tg8a selftest: %s\n", msg);
         }
@@ -958,16 +685,24 @@ int cmd_selftest(int argc, char **argv)
         stdb_warn_limits(&lim, in.rate_hz);
     }
     free(run);
-    if (stdb_store(&o.id, &res, in.name, in.unit, in.rate_hz, o.quiet) != 0) {
+    if (stdb_store(&id, &res, in.name, in.unit, in.rate_hz, o->quiet) != 0) {
         return CLI_EXIT_ERROR;
     }
-    if (o.json) {
-        print_json(stdout, &in, o.limits, &res, &o.id);
+    if (o->json) {
+        json_with_identity(&in, o->limits, &res, &id);
     } else {
-        print_table(stdout, &in, o.limits, &res, &o.id);
+        stdb_table(stdout, &id);
+        report_selftest_table(stdout, &in, o->limits, &res);
     }
     if (fflush(stdout) != 0 || ferror(stdout)) {
         return fail("cannot write the output: %s", strerror(errno));
     }
     return res.passed ? 0 : 1;
+}
+
+int cmd_selftest(int argc, char **argv)
+{
+    st_opts_t o;
+    int rc = selftest_parse(argc, argv, &o);
+    return rc == CLI_RUN ? selftest_run(&o) : rc;
 }

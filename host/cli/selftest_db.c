@@ -55,21 +55,6 @@ void stdb_identify(const stdb_t *s, tg8a_selftest_result_t *r)
     (void)tg8a_selftest_identify(r, s->serial, strlen(s->serial), h);
 }
 
-void stdb_json_record_identity(FILE *f, const tg8a_selftest_result_t *r)
-{
-    char serial[TG8A_ST_SERIAL_BYTES + 1];
-    memcpy(serial, r->serial, TG8A_ST_SERIAL_BYTES);
-    serial[TG8A_ST_SERIAL_BYTES] = '\0';
-    fputs(", \"serial\": ", f);
-    dbo_json_string(f, serial);
-    fputs(", \"limits_sha256\": \"", f);
-    for (unsigned i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
-        fprintf(f, "%02x", r->limits_hash[i]);
-    }
-    fprintf(f, "\", \"version\": %u", (unsigned)(r->version != 0u ? r->version
-                                                                  : TG8A_ST_RECORD_VERSION));
-}
-
 int stdb_store(stdb_t *s, const tg8a_selftest_result_t *r, const char *input, const char *unit,
                double rate_hz, int quiet)
 {

@@ -44,9 +44,6 @@ int stdb_store(stdb_t *s, const tg8a_selftest_result_t *r, const char *input, co
  */
 void stdb_identify(const stdb_t *s, tg8a_selftest_result_t *r);
 
-/** \brief The record's identity fields for the JSON "record" object (", key: value" pairs). */
-void stdb_json_record_identity(FILE *f, const tg8a_selftest_result_t *r);
-
 /** \brief The identity keys for the JSON object (each line starts with ",\n  "). */
 void stdb_json(FILE *f, const stdb_t *s);
 
