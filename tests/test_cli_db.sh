@@ -37,8 +37,8 @@ LIM
 
 if pg_start; then have_pg=1; else have_pg=0; fi
 
-# ---- the batch: N units (TG8A_DB_BATCH, default 20 to keep make test fast; the 50 with
-# TG8A_DB_BATCH=50, about a minute), unit i's capture and its fault
+# ---- the batch: N units (TG8A_DB_BATCH, default 20 to keep make test fast; make test-full runs
+# the 50, about a minute), unit i's capture and its fault
 N=${TG8A_DB_BATCH:-20}
 [ "$N" -ge 20 ] || N=20
 fault() {

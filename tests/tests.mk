@@ -113,13 +113,16 @@ VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-
 # vectors with NumPy/SciPy and compare them (about 45 s and 20 s: only ref/ and tests/vectors/
 # change their result); valgrind runs test_lib_noise in the p4 variant in make test and the other
 # three variants here (about 17 s each; the sanitizer runs of all four stay in make test);
-# test_install.sh fresh installs twice from a copy of the working tree built from nothing; the
-# target fragment adds its report regression (TARGET_FULL_SUITES).
+# test_install.sh fresh installs twice from a copy of the working tree built from nothing;
+# test_cli_db.sh:batch50 puts the issue's 50-unit batch through SQLite and PostgreSQL (about a
+# minute; make test runs 20 units); the target fragment adds its report regression
+# (TARGET_FULL_SUITES).
 TEST_SH_FULL   := tests/test_ref_vectors.sh tests/test_vectors_regen.sh
 TEST_VG_FULL   := $(filter-out %_p4,$(filter $(TEST_DIR)/vg/test_lib_noise_%,$(TEST_BINS_vg)))
 TEST_SUITES_FULL = $(foreach s,$(TEST_SH_FULL),"$(notdir $(s))=bash $(s)") \
     $(foreach b,$(TEST_VG_FULL),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)") \
     "test_install.sh:fresh=bash $(abspath tests/test_install.sh) fresh" \
+    "test_cli_db.sh:batch50=TG8A_DB_BATCH=50 bash $(abspath tests/test_cli_db.sh)" \
     $(TARGET_FULL_SUITES)
 
 # make test's suites. tests/run.sh starts them longest first by the times of the last run
