@@ -13,6 +13,7 @@
 #include "base/units.h"
 #include "base/util.h"
 #include "cli/commands.h"
+#include "cli/selftest_db.h"
 #include "io/transport.h"
 #include "record/samples.h"
 #include "record/source.h"
@@ -35,6 +36,8 @@ static const char usage_text[] =
     "usage: tg8a selftest FILE|- --limits LIMITS [--rate HZ] [input options] [--json]\n"
     "       tg8a selftest --port DEV --limits LIMITS --rate HZ [--duration S] [live options]\n"
     "                     [--json]\n"
+    "       ... [--serial SN [--station ID] [--operator ID] [--lot ID] [--db DB [--spool F]]]\n"
+    "       tg8a selftest --check-limits LIMITS --rate HZ [--json]\n"
     "\n"
     "The production self-test of the tg8a library (the code the sensor's MCU runs), evaluated\n"
     "on a record or live: a warm-up, then a run at rest checked against the limits. Prints the\n"
@@ -51,6 +54,19 @@ static const char usage_text[] =
     "                   self-test record (read back from its bytes) with the bytes in hex\n"
     "                   (the record's layout: docs/DESIGN.md section 10)\n"
     "  -q, --quiet      no warnings\n"
+    "\n"
+    "Production line: --serial SN, --station ID, --operator ID, --lot ID name the unit and\n"
+    "  where it was tested; the record adds them, the UTC time, the tool version and the\n"
+    "  SHA-256 of the limits file. --db DB appends the record to a database (an SQLite file,\n"
+    "  created on first use, or a postgresql:// URL; --serial required): first to the local\n"
+    "  spool (--spool F; default DB.spool, or tg8a.spool for a URL), then into the database\n"
+    "  with everything the spool holds. A database that cannot be reached or stays locked\n"
+    "  (TG8A_DB_TIMEOUT s, default 10) keeps the record in the spool with a warning; tg8a db\n"
+    "  flush moves it later. The exit status stays the verdict's.\n"
+    "  --check-limits LIMITS --rate HZ: for each of bias_abs_max, arw_max and\n"
+    "  bias_instability_max, the shortest measuring time at which a unit at 80 % of the\n"
+    "  limits passes (the noise model on the library's octave grid and read-off rules), and\n"
+    "  whether duration_min_s is enough; exit 0 all fit, 1 not. Every run warns when it is not.\n"
     "\n"
     "Input options (as tg8a analyze): --format auto|text|log|lmp|lmp-cal|i16le|i32le|f32le|\n"
     "  f64le (default auto), --column I, --temp-column I, --channels N, --channel I,\n"
@@ -93,6 +109,13 @@ enum {
     O_BACKEND,
     O_DURATION,
     O_TIMEOUT,
+    O_SERIAL,
+    O_STATION,
+    O_OPERATOR,
+    O_LOT,
+    O_DB,
+    O_SPOOL,
+    O_CHECK_LIMITS,
     O_HELP
 };
 
@@ -109,6 +132,8 @@ typedef struct {
     long baud;
     transport_backend_t backend;
     double duration, timeout;
+    stdb_t id; /* the unit's identity and the database (--serial, --db, ...) */
+    const char *check_limits;
 } st_opts_t;
 
 /* What the input was, for the report. */
@@ -414,6 +439,13 @@ static int selftest_parse(int argc, char **argv, st_opts_t *o)
         {"backend", required_argument, NULL, O_BACKEND},
         {"duration", required_argument, NULL, O_DURATION},
         {"timeout", required_argument, NULL, O_TIMEOUT},
+        {"serial", required_argument, NULL, O_SERIAL},
+        {"station", required_argument, NULL, O_STATION},
+        {"operator", required_argument, NULL, O_OPERATOR},
+        {"lot", required_argument, NULL, O_LOT},
+        {"db", required_argument, NULL, O_DB},
+        {"spool", required_argument, NULL, O_SPOOL},
+        {"check-limits", required_argument, NULL, O_CHECK_LIMITS},
         {"help", no_argument, NULL, O_HELP},
         {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
@@ -503,6 +535,13 @@ static int selftest_parse(int argc, char **argv, st_opts_t *o)
             o->unit = a;
             break;
         case O_PORT: o->port = a; break;
+        case O_SERIAL: o->id.serial = a; break;
+        case O_STATION: o->id.station = a; break;
+        case O_OPERATOR: o->id.operator_id = a; break;
+        case O_LOT: o->id.lot = a; break;
+        case O_DB: o->id.db = a; break;
+        case O_SPOOL: o->id.spool = a; break;
+        case O_CHECK_LIMITS: o->check_limits = a; break;
         case O_BAUD:
             if (util_parse_u64(a, 100000000, &u) != 0 || u < 50) {
                 return fail("--baud: '%s' is not a baud rate", a);
@@ -546,6 +585,15 @@ static int selftest_parse(int argc, char **argv, st_opts_t *o)
                     argv[optind + 1]);
     }
     o->path = optind < argc ? argv[optind] : NULL;
+    if (o->check_limits != NULL) {
+        if (o->path != NULL || o->port != NULL || o->limits != NULL) {
+            return fail("--check-limits LIMITS takes no input and no --limits");
+        }
+        if (!(o->rate_hz > 0.0)) {
+            return fail("--check-limits needs --rate HZ (the octave grid depends on it)");
+        }
+        return stdb_check_limits(o->check_limits, o->rate_hz, o->json);
+    }
     if (o->port != NULL && o->path != NULL) {
         return fail("give a FILE or --port, not both");
     }
@@ -570,12 +618,41 @@ static int selftest_parse(int argc, char **argv, st_opts_t *o)
     return CLI_RUN;
 }
 
+/* The JSON object with the unit's identity (selftest_db) before its closing brace: the report
+ * layer prints the library's result, the identity belongs to the production line. */
+static void json_with_identity(const st_input_t *in, const char *limits,
+                               const tg8a_selftest_result_t *res, const stdb_t *id)
+{
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *m = open_memstream(&buf, &n);
+    if (m == NULL) {
+        report_selftest_json(stdout, in, limits, res);
+        return;
+    }
+    report_selftest_json(m, in, limits, res);
+    fclose(m);
+    if (n >= 3 && strcmp(buf + n - 3, "\n}\n") == 0) {
+        fwrite(buf, 1, n - 3, stdout);
+        stdb_json(stdout, id);
+        fputs("\n}\n", stdout);
+    } else {
+        fwrite(buf, 1, n, stdout);
+    }
+    free(buf);
+}
+
 /* Runs the self-test the options describe: 0 the unit passed, 1 it failed, CLI_EXIT_ERROR. */
 static int selftest_run(const st_opts_t *o)
 {
     char msg[1024];
     lim_t lim;
     if (lim_load(o->limits, &lim, msg, sizeof msg) != 0) {
+        return fail("%s", msg);
+    }
+    stdb_t id = o->id;
+    id.limits = o->limits;
+    if (stdb_prepare(&id, msg, sizeof msg) != 0) {
         return fail("%s", msg);
     }
     st_run_t *run = malloc(sizeof *run);
@@ -594,6 +671,7 @@ static int selftest_run(const st_opts_t *o)
         free(run);
         return fail("%s", msg);
     }
+    stdb_identify(&id, &res);
     if (!o->quiet) {
         if (st_run_quant_warning(run, msg, sizeof msg)) {
             fprintf(stderr, "tg8a selftest: %s\n", msg);
@@ -604,11 +682,16 @@ static int selftest_run(const st_opts_t *o)
                     "resolution %g were counted invalid\n",
                     run->n_range, run->res);
         }
+        stdb_warn_limits(&lim, in.rate_hz);
     }
     free(run);
+    if (stdb_store(&id, &res, in.name, in.unit, in.rate_hz, o->quiet) != 0) {
+        return CLI_EXIT_ERROR;
+    }
     if (o->json) {
-        report_selftest_json(stdout, &in, o->limits, &res);
+        json_with_identity(&in, o->limits, &res, &id);
     } else {
+        stdb_table(stdout, &id);
         report_selftest_table(stdout, &in, o->limits, &res);
     }
     if (fflush(stdout) != 0 || ferror(stdout)) {

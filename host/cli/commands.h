@@ -26,5 +26,6 @@ int cmd_sim(int argc, char **argv);
 int cmd_dump(int argc, char **argv);
 /** \brief `tg8a selftest`: the library's production self-test on a record or live. */
 int cmd_selftest(int argc, char **argv);
+int cmd_db(int argc, char **argv);
 
 #endif

@@ -3,6 +3,7 @@
 
 #include <inttypes.h>
 #include <math.h>
+#include <string.h>
 
 #include "base/json.h"
 
@@ -246,6 +247,16 @@ void report_selftest_json(FILE *f, const report_selftest_input_t *in, const char
     json_doubles(j, dn2, dv2, sizeof dn2 / sizeof dn2[0]);
     json_limits(j, "limit_lo", r.limit_lo);
     json_limits(j, "limit_hi", r.limit_hi);
+    /* record version 2: the unit's identity (empty unless the station gave it) */
+    char serial[TG8A_ST_SERIAL_BYTES + 1], lh[2 * TG8A_ST_LIMITS_HASH_BYTES + 1];
+    memcpy(serial, r.serial, TG8A_ST_SERIAL_BYTES);
+    serial[TG8A_ST_SERIAL_BYTES] = '\0';
+    for (size_t i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        snprintf(lh + 2 * i, 3, "%02x", r.limits_hash[i]);
+    }
+    json_key_string(j, "serial", serial);
+    json_key_string(j, "limits_sha256", lh);
+    json_key_uint(j, "version", r.version != 0u ? r.version : TG8A_ST_RECORD_VERSION);
     json_end(j);
     char hex[2 * TG8A_ST_RECORD_BYTES + 1];
     for (size_t i = 0; i < len; i++) {
