@@ -54,10 +54,10 @@ static void report_table_input(FILE *f, const an_data_t *d)
         fprintf(f, "gaps        %llu (%llu samples missing)\n", (unsigned long long)d->n_gaps,
                 (unsigned long long)d->n_missing);
     }
-    if (d->have_stream_stats && (d->stream_stats.lmp.crc_errors > 0 ||
+    if (d->have_stream_stats && (d->stream_stats.bad_frames > 0 ||
                                  d->stream_stats.log.corrupt_regions > 0)) {
-        fprintf(f, "damage      %llu CRC errors, %llu damaged log regions\n",
-                (unsigned long long)d->stream_stats.lmp.crc_errors,
+        fprintf(f, "damage      %llu damaged frames (CRC), %llu damaged log regions\n",
+                (unsigned long long)d->stream_stats.bad_frames,
                 (unsigned long long)d->stream_stats.log.corrupt_regions);
     }
 }
@@ -74,7 +74,7 @@ static void report_json_input(json_t *j, const an_data_t *d)
         const stream_stats_t *st = &d->stream_stats;
         json_key(j, "input_errors");
         json_object(j, JSON_INLINE);
-        json_key_uint(j, "crc_errors", st->lmp.crc_errors);
+        json_key_uint(j, "crc_errors", st->bad_frames); /* damaged frames, not resync candidates */
         json_key_uint(j, "bytes_skipped", st->lmp.bytes_skipped);
         json_key_uint(j, "lost_samples", st->lost);
         json_key_uint(j, "damaged_regions", st->log.corrupt_regions);
