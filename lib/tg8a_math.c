@@ -15,6 +15,18 @@ int tg8a_isfinite(double x)
     return ((b.u >> 52) & 0x7FFu) != 0x7FFu;
 }
 
+int tg8a_in_range(double x, int nonzero)
+{
+    tg8a_bits_t b;
+    b.d = x;
+    uint32_t e = (uint32_t)(b.u >> 52) & 0x7FFu;
+    if (e == 0x7FFu) {
+        return 0; /* infinite (or NaN) */
+    }
+    /* e == 0: zero or subnormal; only an underflow when the exact value is nonzero */
+    return e != 0u || nonzero == 0;
+}
+
 double tg8a_nan(void)
 {
     tg8a_bits_t b;

@@ -22,6 +22,18 @@ double tg8a_sqrt(double x);
 /** \brief true if x is neither NaN nor infinite (freestanding replacement for isfinite). */
 int tg8a_isfinite(double x);
 
+/**
+ * \brief true if x can be returned as a read-out value: finite, and (when the exact value it
+ *        rounds is known to be nonzero) not 0 or subnormal.
+ *
+ * Read-outs use it to report TG8A_E_RANGE instead of an infinity or a value whose digits were
+ * lost below 2^-1022. Integer tests of the exponent field only, so it costs no double arithmetic
+ * on cores without a double FPU.
+ * \param nonzero 1 if the exact value is known to be nonzero (a 0 or subnormal x is then an
+ *        underflow), 0 if a zero x may be exact.
+ */
+int tg8a_in_range(double x, int nonzero);
+
 /** \brief A quiet NaN, built from its bit pattern (no libm, no division by zero). */
 double tg8a_nan(void);
 

@@ -528,6 +528,13 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     double md = (double)m;
     double var = tg8a_u96_to_double(&a->sum) / (double)a->n / (factor * md * md);
     var = var * s->cfg.scale * s->cfg.scale;
+    /* The exact value is nonzero iff the sum is, and tau is a power of two times tau0: a value
+     * that cannot be a normal double is an error, not an infinity or a flushed 0. */
+    int nonzero = (a->sum.w[0] | a->sum.w[1] | a->sum.w[2]) != 0u;
+    if (!tg8a_in_range(var, nonzero) || !tg8a_in_range(out->tau, 1)) {
+        out->status = TG8A_E_RANGE;
+        return out->status;
+    }
     double dev = tg8a_sqrt(var);
     double k_indep = (double)a->n / (double)out->phases;
     double rel = 1.0 / tg8a_sqrt(2.0 * k_indep);
@@ -561,8 +568,10 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
             return TG8A_E_SIZE;
         }
         /* written in place: a struct copy could become a memcpy call in a freestanding build */
-        if (tg8a_oct_get(s, k, est, &out[*n_out]) == TG8A_E_OVERFLOW) {
-            st = TG8A_E_OVERFLOW;
+        tg8a_status_t pst = tg8a_oct_get(s, k, est, &out[*n_out]);
+        /* a value out of range is worse than a frozen one (which still has a value) */
+        if (pst == TG8A_E_RANGE || (pst == TG8A_E_OVERFLOW && st == TG8A_OK)) {
+            st = pst;
         }
         (*n_out)++;
     }
@@ -611,8 +620,13 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
         return TG8A_E_NODATA;
     }
     int64_t sum = s->blk[hist_off(level) + idx];
+    /* the division by 2^level is exact; the product with scale may leave the double range */
+    double v = (double)sum / (double)((uint64_t)1u << level) * s->cfg.scale;
+    if (!tg8a_in_range(v, sum != 0)) {
+        return TG8A_E_RANGE;
+    }
     if (mean != NULL) {
-        *mean = (double)sum / (double)((uint64_t)1u << level) * s->cfg.scale;
+        *mean = v;
     }
     if (end_lag != NULL) {
         *end_lag = lag;

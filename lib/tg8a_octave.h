@@ -158,7 +158,10 @@ typedef struct {
     tg8a_oct_estimator_t estimator; /**< which estimator this is */
     tg8a_status_t status; /**< TG8A_OK; TG8A_E_NODATA (no term yet); TG8A_E_OVERFLOW: a sum or
                                the term count would have overflowed, so the value is the one over
-                               the samples before that moment and no longer follows new data */
+                               the samples before that moment and no longer follows new data;
+                               TG8A_E_RANGE: the variance in units^2 (scale^2 times the count
+                               variance) or tau is not a normal double (overflow, or a nonzero
+                               value below 2^-1022), so var, dev and the interval are 0 */
 } tg8a_oct_point_t;
 
 /** Sample and segment counters. */
@@ -203,8 +206,9 @@ tg8a_status_t tg8a_oct_gap(tg8a_oct_t *s);
 
 /**
  * \brief Reads one estimator at one level.
- * \return TG8A_OK; TG8A_E_NODATA / TG8A_E_OVERFLOW (also in out->status, with out->m, tau and
- *         n_terms filled); TG8A_E_ARG for a level or an estimator not compiled in; TG8A_E_NULL.
+ * \return TG8A_OK; TG8A_E_NODATA / TG8A_E_OVERFLOW / TG8A_E_RANGE (also in out->status, with
+ *         out->m, tau and n_terms filled); TG8A_E_ARG for a level or an estimator not compiled in;
+ *         TG8A_E_NULL.
  */
 tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_oct_point_t *out);
@@ -215,6 +219,9 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
  * \param out array of at least TG8A_OCT_LEVELS points (or cap, if smaller: TG8A_E_SIZE when more
  *        levels have data than fit; the first cap are written).
  * \param n_out number of points written.
+ * \return TG8A_OK; TG8A_E_RANGE if any point's value is out of the double range, else
+ *         TG8A_E_OVERFLOW if any point is frozen (each point's status says which); TG8A_E_SIZE,
+ *         TG8A_E_ARG, TG8A_E_NULL, TG8A_E_STATE.
  */
 tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
                                tg8a_oct_point_t *out, size_t cap, size_t *n_out);
@@ -241,7 +248,9 @@ tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
  * \param end_lag samples between the end of the window and the latest sample; may be NULL
  * \return TG8A_OK; TG8A_E_NODATA until the current segment holds a point 2^level samples
  *         after its start (then *mean and *end_lag are left unchanged); TG8A_E_ARG for a level >=
- *         TG8A_OCT_LEVELS; TG8A_E_NULL; TG8A_E_STATE for an uninitialised state.
+ *         TG8A_OCT_LEVELS; TG8A_E_RANGE when the mean in units overflows or a nonzero mean
+ *         underflows the normal double range (*mean, *end_lag unchanged); TG8A_E_NULL;
+ *         TG8A_E_STATE for an uninitialised state.
  */
 tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *mean,
                                    uint64_t *end_lag);

@@ -658,6 +658,15 @@ static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
     mp_add(num, &a, &b, 1);
 }
 
+/* A read-out value scale * x + offset (x in counts): out of range when it is not finite, or when
+ * it is 0 or subnormal although it should not be. Without an offset that is when x is nonzero;
+ * with one, a computed 0 may be an exact cancellation of the two terms, so only a subnormal result
+ * counts as an underflow there. */
+static int affine_ok(double v, int x_nonzero, double offset)
+{
+    return tg8a_in_range(v, offset == 0.0 ? x_nonzero : (v != 0.0));
+}
+
 /* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
  * to physical units. */
 static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t ref, double scale,
@@ -672,13 +681,24 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t 
         return;
     }
     o->status = TG8A_OK;
-    o->mean = ((double)ref + mp_to_double(&m->s1) / nd) * scale + offset;
+    double x = (double)ref + mp_to_double(&m->s1) / nd;
+    o->mean = x * scale + offset;
     o->min = (double)vmin * scale + offset;
     o->max = (double)vmax * scale + offset;
+    int ok = affine_ok(o->mean, x != 0.0, offset) && affine_ok(o->min, vmin != 0, offset) &&
+             affine_ok(o->max, vmax != 0, offset);
     if (nd >= 2.0) {
         mp_t num;
         var_num(&num, &m->n, &m->s1, &m->s2);
         o->std = tg8a_sqrt(mp_to_double(&num) / (nd * (nd - 1.0))) * scale;
+        ok = ok && tg8a_in_range(o->std, !mp_is_zero(&num));
+    }
+    if (!ok) {
+        o->status = TG8A_E_RANGE;
+        o->mean = 0.0;
+        o->std = tg8a_nan();
+        o->min = 0.0;
+        o->max = 0.0;
     }
 }
 
@@ -724,6 +744,17 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             out->r2 = mp_is_zero(&b) ? 1.0 : 1.0 - resd / ad / bd;
             out->slope_se = tg8a_sqrt(resd / ad / ad / (np - 2.0)) * k;
             out->fit_status = TG8A_OK;
+            /* the slope and its error are exactly zero only with a zero numerator; the
+             * intercept is a difference, so only a subnormal one is an underflow */
+            if (!tg8a_in_range(out->slope, !mp_is_zero(&cc)) ||
+                !tg8a_in_range(out->intercept, out->intercept != 0.0) ||
+                !tg8a_in_range(out->slope_se, !mp_is_zero(&res))) {
+                out->slope = 0.0;
+                out->intercept = 0.0;
+                out->r2 = 0.0;
+                out->slope_se = 0.0;
+                out->fit_status = TG8A_E_RANGE;
+            }
         }
     }
 }
@@ -770,16 +801,24 @@ tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     fill_rate_temp(s, out);
     out->n_invalid = s->n_invalid;
     fill_fit(s, out);
+    /* a value out of range has no value at all: it wins over a frozen one */
+    int range = out->rate.status == TG8A_E_RANGE || out->temp.status == TG8A_E_RANGE ||
+                out->fit_status == TG8A_E_RANGE;
     if (frozen) {
-        if (out->rate.n > 0u) {
+        if (out->rate.n > 0u && out->rate.status != TG8A_E_RANGE) {
             out->rate.status = TG8A_E_OVERFLOW;
         }
-        if (out->temp.n > 0u) {
+        if (out->temp.n > 0u && out->temp.status != TG8A_E_RANGE) {
             out->temp.status = TG8A_E_OVERFLOW;
         }
         if (out->fit_status == TG8A_OK) {
             out->fit_status = TG8A_E_OVERFLOW;
         }
+    }
+    if (range) {
+        return TG8A_E_RANGE;
+    }
+    if (frozen) {
         return TG8A_E_OVERFLOW;
     }
     return out->rate.n == 0u ? TG8A_E_NODATA : TG8A_OK;
@@ -807,9 +846,13 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;
-        if ((s->bin_frozen >> b) & 1u) {
+        if (tmp.status == TG8A_E_RANGE) {
+            st = TG8A_E_RANGE; /* wins over a frozen bin, which still has a value */
+        } else if ((s->bin_frozen >> b) & 1u) {
             o->status = TG8A_E_OVERFLOW;
-            st = TG8A_E_OVERFLOW;
+            if (st == TG8A_OK) {
+                st = TG8A_E_OVERFLOW;
+            }
         }
     }
     out->n_under = s->n_under;

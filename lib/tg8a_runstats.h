@@ -109,7 +109,9 @@ typedef struct {
     double std;    /**< sample standard deviation (n - 1 in the denominator); NaN when n < 2 */
     double min;    /**< smallest sample; 0 when n == 0 */
     double max;    /**< largest sample; 0 when n == 0 */
-    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (n == 0) or TG8A_E_OVERFLOW (frozen) */
+    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (n == 0), TG8A_E_OVERFLOW (frozen) or
+                               TG8A_E_RANGE (mean, std, min or max in units not a normal double:
+                               they are then 0, std NaN) */
 } tg8a_rs_stat_t;
 
 /** Everything tg8a_rs_get() reads out. */
@@ -124,7 +126,9 @@ typedef struct {
     double r2;           /**< coefficient of determination, 0..1 (1 when the rate is constant) */
     double slope_se;     /**< standard error of the slope, units per deg C */
     tg8a_status_t fit_status; /**< TG8A_OK; TG8A_E_NODATA with fewer than 3 pairs or no
-                                   temperature spread (slope fields 0); TG8A_E_OVERFLOW (frozen) */
+                                   temperature spread (slope fields 0); TG8A_E_OVERFLOW (frozen);
+                                   TG8A_E_RANGE (slope, intercept or slope_se not a normal
+                                   double; all four fields 0) */
 } tg8a_rs_result_t;
 
 /** One row of the bias-vs-temperature table. */
@@ -134,7 +138,8 @@ typedef struct {
     uint64_t n;    /**< samples in the bin */
     double mean;   /**< mean rate, units (offset included); 0 when n == 0 */
     double std;    /**< standard deviation of the rate (n - 1); NaN when n < 2 */
-    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (empty) or TG8A_E_OVERFLOW (frozen) */
+    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (empty), TG8A_E_OVERFLOW (frozen) or
+                               TG8A_E_RANGE (mean or std not a normal double) */
 } tg8a_rs_bin_result_t;
 
 /** The whole bias-vs-temperature table. */
@@ -191,13 +196,16 @@ tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s);
 /**
  * \brief Reads the bias, temperature and bias-temperature fit.
  * \return TG8A_OK; TG8A_E_NODATA when no valid sample has been added (the struct is still filled
- *         with zero counts); TG8A_E_OVERFLOW when the main sums froze; TG8A_E_NULL/TG8A_E_STATE.
+ *         with zero counts); TG8A_E_RANGE when a value in units overflows the double range or
+ *         a nonzero one underflows it (see the statuses inside); else TG8A_E_OVERFLOW when the
+ *         main sums froze; TG8A_E_NULL/TG8A_E_STATE.
  */
 tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out);
 
 /**
  * \brief Reads the bias-vs-temperature table.
- * \return TG8A_OK, or TG8A_E_OVERFLOW if any bin froze (see each bin's status).
+ * \return TG8A_OK; TG8A_E_RANGE if any bin's value is out of the double range, else
+ *         TG8A_E_OVERFLOW if any bin froze (see each bin's status).
  */
 tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out);
 

@@ -31,7 +31,12 @@ typedef enum {
     TG8A_E_CRC = -6,      /**< a checksum did not match */
     TG8A_E_FORMAT = -7,   /**< malformed serialised data (bad magic, version or length) */
     TG8A_E_STATE = -8,    /**< the call is not allowed in the object's current state */
-    TG8A_E_VERSION = -9   /**< serialised data of a version this library does not read */
+    TG8A_E_VERSION = -9,  /**< serialised data of a version this library does not read */
+    TG8A_E_RANGE = -10    /**< a read-out's value in physical units is not a normal double: it
+                               overflowed (would be infinite) or underflowed (the exact value is
+                               nonzero but the double would be 0 or subnormal, i.e. have lost
+                               its digits). The exact integer sums are intact; a smaller or
+                               larger scale gives a value. */
 } tg8a_status_t;
 
 /**

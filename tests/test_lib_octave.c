@@ -316,6 +316,53 @@ static void confidence_interval(void **state)
 #endif
 }
 
+/* A variance in units^2 that is not a normal double is an error (issue 8), not inf or 0:
+ * scale^2 times the count variance overflows at scale 1e300 and underflows at 1e-200. The same
+ * state at a moderate scale still reads out the value of the unchanged formula. */
+static void range_errors(void **state)
+{
+    tg8a_oct_t *s = *state;
+    const double scales[] = {1e300, 1e-200};
+    for (size_t i = 0; i < 2; i++) {
+        tg8a_oct_cfg_t cfg = {scales[i], 0.001, 0, 0};
+        assert_int_equal(tg8a_oct_init(s, &cfg), TG8A_OK);
+        feed_ramp(s, 1000, 0);
+        for (size_t j = 0; j < N_COMPILED; j++) {
+            tg8a_oct_point_t p;
+            assert_int_equal(tg8a_oct_get(s, 0, compiled[j], &p), TG8A_E_RANGE);
+            assert_int_equal(p.status, TG8A_E_RANGE);
+            assert_true(p.var == 0.0 && p.dev == 0.0 && p.ci_hi == 0.0);
+            assert_true(p.n_terms > 0u); /* the count is still there */
+            tg8a_oct_point_t pts[TG8A_OCT_LEVELS];
+            size_t n = 0;
+            assert_int_equal(tg8a_oct_get_all(s, compiled[j], pts, TG8A_OCT_LEVELS, &n),
+                             TG8A_E_RANGE);
+            assert_true(n > 0u);
+        }
+    }
+    /* an exact zero variance (constant input) underflows nothing */
+    tg8a_oct_cfg_t tiny = {1e-200, 0.001, 0, 0};
+    assert_int_equal(tg8a_oct_init(s, &tiny), TG8A_OK);
+    for (int i = 0; i < 64; i++) {
+        assert_int_equal(tg8a_oct_add(s, 12345), TG8A_OK);
+    }
+    tg8a_oct_point_t p;
+    assert_int_equal(tg8a_oct_get(s, 1, TG8A_EST_AVAR_P, &p), TG8A_OK);
+    assert_true(p.var == 0.0);
+    /* in range: the value of the formula as before the check */
+    tg8a_oct_cfg_t big = {1e150, 0.001, 0, 0};
+    assert_int_equal(tg8a_oct_init(s, &big), TG8A_OK);
+    feed_ramp(s, 1000, 0);
+    tg8a_u96_t sum;
+    uint32_t n_terms;
+    assert_int_equal(tg8a_oct_raw(s, 2, TG8A_EST_AVAR_P, &sum, &n_terms), TG8A_OK);
+    assert_int_equal(tg8a_oct_get(s, 2, TG8A_EST_AVAR_P, &p), TG8A_OK);
+    double var = (double)u96_value(&sum) / (double)n_terms / (2.0 * 4.0 * 4.0) * 1e150 * 1e150;
+    /* u96_value is exact and its conversion rounds once, the library's conversion twice: 2 ulp */
+    assert_close(p.var, var, 0.0, 5e-16);
+    assert_true(p.var > 1e299);
+}
+
 /* ------------------------------------------------------------------ rejected samples */
 
 /* Term count of the overlapped Allan estimator at m = 1 for segments of these lengths. */
@@ -741,6 +788,7 @@ int main(void)
         T(bad_level_and_estimator),
         T(get_all_cap),
         T(confidence_interval),
+        T(range_errors),
         T(add_f32_rejects),
         T(saturation),
         T(segments),

@@ -457,6 +457,91 @@ static void overflow_rate_only_and_bin(void **state)
     assert_int_equal(tg8a_rs_get(&b, &r), TG8A_OK);
 }
 
+/* Read-outs in units that are not normal doubles are errors (issue 8), not inf or 0. At scale
+ * 1e300 a mean of 1e9 counts is 1e309; at 1e-200 per count over 1e200 degC per count the slope
+ * (units per degC) is 1e-400 times the count slope. In range, the values are unchanged. */
+static void range_errors(void **state)
+{
+    (void)state;
+    tg8a_rs_t s;
+    tg8a_rs_result_t r;
+    tg8a_rs_bins_t b;
+    /* overflow of the rate statistics, of a bin and of the fit's intercept */
+    tg8a_rs_cfg_t big = {1e300, 0.0, 0.01, 0.0, -1000.0, 1e5};
+    assert_int_equal(tg8a_rs_init(&s, &big), TG8A_OK);
+    for (int32_t i = 0; i < 100; i++) {
+        assert_int_equal(tg8a_rs_add(&s, 1000000000 + (i % 7) * 3, 2500 + i), TG8A_OK);
+    }
+    assert_int_equal(tg8a_rs_get(&s, &r), TG8A_E_RANGE);
+    assert_int_equal(r.rate.status, TG8A_E_RANGE);
+    assert_true(r.rate.mean == 0.0);
+    assert_int_equal(r.temp.status, TG8A_OK); /* 25..26 degC: in range */
+    assert_int_equal(r.fit_status, TG8A_E_RANGE);
+    assert_int_equal(tg8a_rs_get_bins(&s, &b), TG8A_E_RANGE);
+    assert_int_equal(b.bin[0].status, TG8A_E_RANGE);
+    assert_int_equal(b.bin[0].n, 100);
+
+    /* underflow of the fit's slope and its standard error */
+    tg8a_rs_cfg_t tiny = {1e-200, 0.0, 1e200, 0.0, -1e300, 1e299};
+    assert_int_equal(tg8a_rs_init(&s, &tiny), TG8A_OK);
+    for (int32_t i = 0; i < 100; i++) {
+        assert_int_equal(tg8a_rs_add(&s, (i % 7) * 3 + i, i), TG8A_OK);
+    }
+    assert_int_equal(tg8a_rs_get(&s, &r), TG8A_E_RANGE);
+    assert_int_equal(r.rate.status, TG8A_OK); /* 1e-200 units per count is a normal double */
+    assert_true(r.rate.mean > 0.0);
+    assert_int_equal(r.fit_status, TG8A_E_RANGE);
+    assert_true(r.slope == 0.0 && r.slope_se == 0.0);
+
+    /* a subnormal scale: a nonzero mean that flushes */
+    tg8a_rs_cfg_t sub = {1e-310, 0.0, 0.0, 0.0, 0.0, 0.0};
+    assert_int_equal(tg8a_rs_init(&s, &sub), TG8A_OK);
+    assert_int_equal(tg8a_rs_add_rate(&s, 3), TG8A_OK);
+    assert_int_equal(tg8a_rs_add_rate(&s, 5), TG8A_OK);
+    assert_int_equal(tg8a_rs_get(&s, &r), TG8A_E_RANGE);
+    assert_int_equal(r.rate.status, TG8A_E_RANGE);
+
+    /* exact zeros are not underflows: a constant rate at a tiny scale */
+    assert_int_equal(tg8a_rs_init(&s, &tiny), TG8A_OK);
+    for (int32_t i = 0; i < 10; i++) {
+        assert_int_equal(tg8a_rs_add_rate(&s, 0), TG8A_OK);
+    }
+    assert_int_equal(tg8a_rs_get(&s, &r), TG8A_OK);
+    assert_true(r.rate.mean == 0.0 && r.rate.std == 0.0);
+
+    /* in range the formula is the one it was: mean = (r0 + S1 / n) * scale + offset */
+    tg8a_rs_cfg_t mid = {1e150, 2.0, 0.0, 0.0, 0.0, 0.0};
+    assert_int_equal(tg8a_rs_init(&s, &mid), TG8A_OK);
+    assert_int_equal(tg8a_rs_add_rate(&s, 1000), TG8A_OK);
+    assert_int_equal(tg8a_rs_add_rate(&s, 1003), TG8A_OK);
+    assert_int_equal(tg8a_rs_get(&s, &r), TG8A_OK);
+    assert_true(r.rate.mean == (1000.0 + 3.0 / 2.0) * 1e150 + 2.0);
+
+    /* the windowed mean of the octave module: 1e9 counts at 1e300 overflow, 3 counts at a
+     * subnormal 1e-310 flush; a zero mean at that scale is exact */
+    tg8a_oct_t o;
+    tg8a_oct_cfg_t ob = {1e300, 0.0, 0, 0};
+    double mean = -1.0;
+    uint64_t lag = 7u;
+    assert_int_equal(tg8a_oct_init(&o, &ob), TG8A_OK);
+    assert_int_equal(tg8a_oct_add(&o, 1000000000), TG8A_OK);
+    assert_int_equal(tg8a_oct_window_mean(&o, 0, &mean, &lag), TG8A_E_RANGE);
+    assert_true(mean == -1.0 && lag == 7u); /* left unchanged */
+    tg8a_oct_cfg_t os = {1e-310, 0.0, 0, 0};
+    assert_int_equal(tg8a_oct_init(&o, &os), TG8A_OK);
+    assert_int_equal(tg8a_oct_add(&o, 3), TG8A_OK);
+    assert_int_equal(tg8a_oct_window_mean(&o, 0, &mean, &lag), TG8A_E_RANGE);
+    assert_int_equal(tg8a_oct_add(&o, -3), TG8A_OK);
+    assert_int_equal(tg8a_oct_window_mean(&o, 1, &mean, &lag), TG8A_OK);
+    assert_true(mean == 0.0);
+    /* and at 1e-200 a small mean is still a normal double */
+    tg8a_oct_cfg_t o2 = {1e-200, 0.0, 0, 0};
+    assert_int_equal(tg8a_oct_init(&o, &o2), TG8A_OK);
+    assert_int_equal(tg8a_oct_add(&o, 3), TG8A_OK);
+    assert_int_equal(tg8a_oct_window_mean(&o, 0, &mean, &lag), TG8A_OK);
+    assert_true(mean == 3.0 * 1e-200);
+}
+
 static void bad_arguments(void **state)
 {
     (void)state;
@@ -621,6 +706,7 @@ int main(void)
         cmocka_unit_test(overflow_past_2_32),
         cmocka_unit_test(overflow_rate_only_and_bin),
         cmocka_unit_test(bad_arguments),
+        cmocka_unit_test(range_errors),
         cmocka_unit_test(window_mean_direct),
         cmocka_unit_test(window_mean_invalid),
     };
