@@ -16,6 +16,19 @@
 #define F_T0 2u     /* t0 is set */
 #define F_FROZEN 4u /* the main sums overflowed */
 #define NBIN TG8A_RS_TEMP_BINS
+/* Upper bytes of flags: the partial's bin plus one (0 below the first edge, NBIN + 1 at or above
+ * the last), the first edge above INT32_MAX (edge_big; NBIN + 1 if none), log2 of the partial's
+ * length. */
+#define F_CUR_SHIFT 8u
+#define F_BIG_SHIFT 16u
+#define F_LEN_SHIFT 24u
+#define F_LOW_MASK 0xFFu
+
+#if defined(__GNUC__)
+#define RS_INLINE inline __attribute__((always_inline))
+#else
+#define RS_INLINE inline
+#endif
 
 /* ---- per-sample integer helpers ---------------------------------------------------------- */
 
@@ -39,6 +52,23 @@ static void rsum_zero(tg8a_rs_rsum_t *a)
     a->n = 0u;
     u96_zero(&a->sr);
     u96_zero(&a->srr);
+}
+
+/* the type of tg8a_rs_t.bin_frozen */
+#if NBIN > 32
+typedef uint64_t bf_t;
+#else
+typedef uint32_t bf_t;
+#endif
+
+static bool bin_is_frozen(const tg8a_rs_t *s, uint32_t b)
+{
+    return ((s->bin_frozen >> b) & 1u) != 0u;
+}
+
+static void bin_freeze(tg8a_rs_t *s, uint32_t b)
+{
+    s->bin_frozen |= (bf_t)((bf_t)1u << b);
 }
 
 /* acc += (neg ? -mag : mag) in 96-bit two's complement, for mag < 2^64 (a product of two
@@ -165,6 +195,224 @@ static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
     return true;
 }
 
+/* ---- the partial sums -------------------------------------------------------------------
+ * The common sample goes only into the partial sums p_* (see tg8a_rs_t). Their bound: while a
+ * partial is open, every sample in it has rmin <= rate <= rmax and wlo <= temp <= whi (the fast
+ * path tests exactly that, and any other sample closes the partial first), and those windows were
+ * fixed when it was opened, with every difference from r0 and t0 below 2^B, B <= 30. A partial
+ * of L = 2^min(16, 31 - B) samples then keeps |p_sr|, |p_st| < L 2^B <= 2^31 (int32) and the
+ * squares and products below L 2^2B <= 2^61 (int64): nothing in it can overflow, whatever the
+ * samples. The wide sums were checked at opening to be able to take one more add below 2^64 in
+ * magnitude (top words not at their limits, as the per-sample fast path below checks), which a
+ * whole partial is; so flushing it gives the very sums that adding its samples one by one would
+ * have, and the all-or-nothing freeze near the limits (the careful path) is unchanged: near a
+ * limit no partial is opened. The temperature window lies inside one bin, so the partial's rate
+ * sums are also that bin's. */
+
+static uint32_t flag_field(const tg8a_rs_t *s, uint32_t shift)
+{
+    return (s->flags >> shift) & F_LOW_MASK;
+}
+
+static void set_flag_field(tg8a_rs_t *s, uint32_t shift, uint32_t v)
+{
+    s->flags = (s->flags & ~(F_LOW_MASK << shift)) | (v << shift);
+}
+
+/* A 64-bit signed value into a 96-bit accumulator with room (no check). */
+static void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
+{
+    if (v < 0) {
+        u96_sub_fast(acc, (uint64_t)0 - (uint64_t)v);
+    } else {
+        u96_add_fast(acc, (uint64_t)v);
+    }
+}
+
+/* Samples in the open partial (0 if none). */
+static uint32_t part_n(const tg8a_rs_t *s)
+{
+    if (s->wlo > s->whi) {
+        return 0u; /* none open */
+    }
+    return ((uint32_t)1u << flag_field(s, F_LEN_SHIFT)) - s->p_left;
+}
+
+/* Adds the partial to the wide sums (room was checked when it was opened) and empties it; the
+ * windows stay. */
+static void part_drain(tg8a_rs_t *s)
+{
+    uint32_t n = part_n(s);
+    if (n != 0u) {
+        s->pr.n += n;
+        s96_add64_fast(&s->pr.sr, s->p_sr);
+        u96_add_fast(&s->pr.srr, s->p_srr);
+        s96_add64_fast(&s->st, s->p_st);
+        u96_add_fast(&s->stt, s->p_stt);
+        s96_add64_fast(&s->srt, s->p_srt);
+        uint32_t cur = flag_field(s, F_CUR_SHIFT);
+        if (cur == 0u) {
+            s->n_under += n;
+        } else if (cur > NBIN) {
+            s->n_over += n;
+        } else {
+            tg8a_rs_rsum_t *g = &s->bin[cur - 1u].s;
+            g->n += n;
+            s96_add64_fast(&g->sr, s->p_sr);
+            u96_add_fast(&g->srr, s->p_srr);
+        }
+    }
+    s->p_sr = 0;
+    s->p_st = 0;
+    s->p_srr = 0u;
+    s->p_stt = 0u;
+    s->p_srt = 0;
+    s->p_left = (uint32_t)1u << flag_field(s, F_LEN_SHIFT);
+}
+
+/* Drains the partial and closes it (an empty window: no sample passes the fast test). */
+static RS_NOINLINE void part_flush(tg8a_rs_t *s)
+{
+    part_drain(s);
+    s->p_left = 0u;
+    s->wlo = INT32_MAX;
+    s->whi = INT32_MIN;
+}
+
+/* t >= edge j (edges from edge_big on are above every int32). */
+static bool at_or_above(const tg8a_rs_t *s, int32_t t, uint32_t j)
+{
+    return j < flag_field(s, F_BIG_SHIFT) && t >= s->edge[j];
+}
+
+/* Index of the bin holding temperature count t, -1 below the first edge, NBIN at/above the last.
+ * Binary search: at most log2(NBIN) + 1 compares. */
+static int bin_of(const tg8a_rs_t *s, int32_t t)
+{
+    if (!at_or_above(s, t, 0u)) {
+        return -1;
+    }
+    if (at_or_above(s, t, NBIN)) {
+        return NBIN;
+    }
+    uint32_t lo = 0u, hi = NBIN; /* edge[lo] <= t < edge[hi] */
+    while (hi - lo > 1u) {
+        uint32_t mid = (lo + hi) / 2u;
+        if (at_or_above(s, t, mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return (int)lo;
+}
+
+/* Bits of d (d < 2^bits): CLZ where the core has it. */
+static uint32_t bit_length(uint32_t d)
+{
+#if defined(__GNUC__) && !defined(__ARM_ARCH_6M__)
+    return d == 0u ? 0u : 32u - (uint32_t)__builtin_clz(d);
+#else
+    uint32_t bits = 0u;
+    while (bits < 32u && (d >> bits) != 0u) {
+        bits++;
+    }
+    return bits;
+#endif
+}
+
+/* Room in the wide sums for one more partial (every add below 2^64 in magnitude): the main sums,
+ * and the bin (or the under/over count) of the partial, cur = bin + 1. */
+static bool part_room(const tg8a_rs_t *s, uint32_t cur)
+{
+    if ((s->flags & (F_R0 | F_T0 | F_FROZEN)) != (F_R0 | F_T0) || !rsum_room(&s->pr) ||
+        !s96_room(&s->st) || !u96_room(&s->stt) || !s96_room(&s->srt)) {
+        return false;
+    }
+    if (cur == 0u) {
+        return n_room(s->n_under);
+    }
+    if (cur > NBIN) {
+        return n_room(s->n_over);
+    }
+    return !bin_is_frozen(s, cur - 1u) && rsum_room(&s->bin[cur - 1u].s);
+}
+
+/* A full partial: drained, and the next one goes on in the same windows if the wide sums still
+ * have room for it (no bin search, no new bound: the windows did not change). */
+static RS_NOINLINE void part_next(tg8a_rs_t *s)
+{
+    part_drain(s);
+    if (!part_room(s, flag_field(s, F_CUR_SHIFT))) {
+        part_flush(s);
+    }
+}
+
+/* Opens a partial for a sample (rate, temp) that is not inside the windows, if the state allows:
+ * references set, nothing frozen, room in the wide sums and in the sample's bin, and every
+ * difference within the new windows below 2^30. The windows are the extremes with this sample
+ * (committed only when the partial opens: the caller then adds the sample to it, and it is
+ * certain to be taken) and, for the temperature, the sample's bin. false: nothing changed. */
+static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    int b = bin_of(s, temp);
+    uint32_t cur = (uint32_t)(b + 1);
+    if (!part_room(s, cur)) {
+        return false;
+    }
+    int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > s->rmax ? rate : s->rmax;
+    int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
+    /* the temperature window: tmin..tmax within the bin [edge[b], edge[b + 1]) (edge[b + 1]
+     * is above temp, so edge[b + 1] - 1 does not wrap) */
+    int32_t lo = tmin, hi = tmax;
+    if (b >= 0 && s->edge[b] > lo) {
+        lo = s->edge[b];
+    }
+    if (b + 1 <= NBIN && (uint32_t)(b + 1) < flag_field(s, F_BIG_SHIFT) && s->edge[b + 1] - 1 < hi) {
+        hi = s->edge[b + 1] - 1;
+    }
+    /* the largest difference any sample in the windows can have (each term >= 0, < 2^32) */
+    uint32_t d = (uint32_t)rmax - (uint32_t)s->r0;
+    uint32_t e = (uint32_t)s->r0 - (uint32_t)rmin;
+    d = e > d ? e : d;
+    e = (uint32_t)hi - (uint32_t)s->t0;
+    d = e > d ? e : d;
+    e = (uint32_t)s->t0 - (uint32_t)lo;
+    d = e > d ? e : d;
+    uint32_t bits = bit_length(d);
+    if (bits > 30u) {
+        return false;
+    }
+    uint32_t lg = 31u - bits < 16u ? 31u - bits : 16u;
+    s->rmin = rmin;
+    s->rmax = rmax;
+    s->tmin = tmin;
+    s->tmax = tmax;
+    set_flag_field(s, F_CUR_SHIFT, cur);
+    set_flag_field(s, F_LEN_SHIFT, lg);
+    s->p_left = (uint32_t)1u << lg;
+    s->wlo = lo;
+    s->whi = hi;
+    return true;
+}
+
+/* The common sample: inside the windows of the open partial. Inline into every entry point. */
+static RS_INLINE bool part_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    if (temp < s->wlo || temp > s->whi || rate < s->rmin || rate > s->rmax) {
+        return false;
+    }
+    /* |differences| < 2^30 by the windows: plain int32 arithmetic is exact */
+    int32_t dr = rate - s->r0;
+    int32_t dt = temp - s->t0;
+    s->p_sr += dr;
+    s->p_st += dt;
+    s->p_srr += (uint64_t)((int64_t)dr * dr);
+    s->p_stt += (uint64_t)((int64_t)dt * dt);
+    s->p_srt += (int64_t)dr * dt;
+    return true;
+}
+
 /* ---- state management -------------------------------------------------------------------- */
 
 tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
@@ -189,11 +437,16 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     s->rmax = 0;
     s->tmin = 0;
     s->tmax = 0;
-    s->flags = 0u;
+    /* keep edge_big, which init derived from the configuration */
+    s->flags &= F_LOW_MASK << F_BIG_SHIFT;
     s->bin_frozen = 0u;
     for (uint32_t b = 0; b < NBIN; b++) {
         rsum_zero(&s->bin[b].s);
     }
+    /* no partial (an empty window): part_flush only clears the partial sums */
+    s->wlo = INT32_MAX;
+    s->whi = INT32_MIN;
+    part_flush(s);
     return TG8A_OK;
 }
 
@@ -263,9 +516,18 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
     s->cfg.temp_offset = c.temp_offset;
     s->cfg.bin_lo = c.bin_lo;
     s->cfg.bin_width = c.bin_width;
-    for (uint32_t j = 0; j <= NBIN; j++) {
-        s->edge[j] = edge_counts(&c, j);
+    /* Edges in int32: one below INT32_MIN acts as INT32_MIN (every count is at or above it);
+     * those above INT32_MAX (a suffix, edges ascend) are marked by edge_big instead. */
+    uint32_t big = NBIN + 1u;
+    for (uint32_t j = NBIN + 1u; j-- > 0u;) {
+        int64_t e = edge_counts(&c, j);
+        if (e > INT32_MAX) {
+            big = j;
+            e = INT32_MAX;
+        }
+        s->edge[j] = e < INT32_MIN ? INT32_MIN : (int32_t)e;
     }
+    s->flags = big << F_BIG_SHIFT;
     s->magic = RS_MAGIC;
     return tg8a_rs_reset(s);
 }
@@ -290,29 +552,6 @@ static void track_rate(tg8a_rs_t *s, int32_t rate)
     if (rate > s->rmax) {
         s->rmax = rate;
     }
-}
-
-/* Index of the bin holding temperature count t, -1 below the first edge, NBIN at/above the last.
- * Binary search: at most log2(NBIN) + 1 compares. */
-static int bin_of(const tg8a_rs_t *s, int32_t t)
-{
-    int64_t v = t;
-    if (v < s->edge[0]) {
-        return -1;
-    }
-    if (v >= s->edge[NBIN]) {
-        return NBIN;
-    }
-    uint32_t lo = 0u, hi = NBIN; /* edge[lo] <= v < edge[hi] */
-    while (hi - lo > 1u) {
-        uint32_t mid = (lo + hi) / 2u;
-        if (v >= s->edge[mid]) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    return (int)lo;
 }
 
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
@@ -371,75 +610,53 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
     } else if (b >= NBIN) {
         s->n_over++;
     } else {
-        uint64_t bit = (uint64_t)1u << (uint32_t)b;
-        if ((s->bin_frozen & bit) != 0u || !rsum_add(&s->bin[b].s, dr)) {
-            s->bin_frozen |= bit;
+        if (bin_is_frozen(s, (uint32_t)b) || !rsum_add(&s->bin[b].s, dr)) {
+            bin_freeze(s, (uint32_t)b);
             st = TG8A_E_OVERFLOW;
         }
     }
     return st;
 }
 
-/* The common case: references set, nothing frozen, no accumulator (main or the sample's bin) near
- * its limit; false (nothing changed) otherwise, and add_one_careful, which gives the same sums,
- * takes the sample. Differences are kept as sign and 32-bit magnitude, so every product is one
- * 32x32->64 multiply. Out of line, like the careful path, so that the sample path's stack is the
- * larger of the two frames, not their sum. */
-static RS_NOINLINE bool add_one_fast(tg8a_rs_t *s, int32_t rate, int32_t temp)
+/* A sample outside the open partial's windows (or with none open): the partial goes into the
+ * wide sums, and the sample opens the next one (new extremes or another bin) and goes into it,
+ * or, where no partial can open (first sample, near a limit, frozen, differences of 2^30 or
+ * more), takes the careful all-or-nothing path. The bounded slow path: one flush, one bin search,
+ * one sample. */
+static RS_NOINLINE tg8a_status_t add_slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    if ((s->flags & (F_R0 | F_T0 | F_FROZEN)) != (F_R0 | F_T0) || !rsum_room(&s->pr) ||
-        !s96_room(&s->st) || !u96_room(&s->stt) || !s96_room(&s->srt)) {
-        return false;
+    part_flush(s);
+    if (part_open(s, rate, temp)) {
+        (void)part_add(s, rate, temp); /* inside the windows just opened around it */
+        s->p_left--;                   /* a partial holds at least 2 samples */
+        return TG8A_OK;
     }
-    int b = bin_of(s, temp);
-    tg8a_rs_rsum_t *bin = NULL;
-    if (b >= 0 && b < NBIN) {
-        bin = &s->bin[b].s;
-        if ((s->bin_frozen != 0u && (s->bin_frozen & ((uint64_t)1u << (uint32_t)b)) != 0u) ||
-            !rsum_room(bin)) {
-            return false;
+    tg8a_status_t st = add_one_careful(s, rate, temp);
+    (void)part_open(s, rate, temp); /* the sample is in the extremes now: they do not change */
+    return st;
+}
+
+static RS_INLINE tg8a_status_t add_one(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    if (part_add(s, rate, temp)) {
+        if (--s->p_left == 0u) {
+            part_next(s);
         }
+        return TG8A_OK;
     }
-    bool rneg, tneg;
-    uint32_t adr = diff32(rate, s->r0, &rneg);
-    uint32_t adt = diff32(temp, s->t0, &tneg);
-    uint64_t rr = (uint64_t)adr * adr;
-
-    rsum_add_fast(&s->pr, adr, rneg, rr);
-    u96_addsub32_fast(&s->st, adt, tneg);
-    u96_add_fast(&s->stt, (uint64_t)adt * adt);
-    if (rneg != tneg) {
-        u96_sub_fast(&s->srt, (uint64_t)adr * adt);
-    } else {
-        u96_add_fast(&s->srt, (uint64_t)adr * adt);
-    }
-    track_rate(s, rate);
-    if (temp < s->tmin) {
-        s->tmin = temp;
-    }
-    if (temp > s->tmax) {
-        s->tmax = temp;
-    }
-    if (bin != NULL) {
-        rsum_add_fast(bin, adr, rneg, rr);
-    } else if (b < 0) {
-        s->n_under++;
-    } else {
-        s->n_over++;
-    }
-    return true;
+    return add_slow(s, rate, temp);
 }
 
-static tg8a_status_t add_one(tg8a_rs_t *s, int32_t rate, int32_t temp)
-{
-    return add_one_fast(s, rate, temp) ? TG8A_OK : add_one_careful(s, rate, temp);
-}
-
-static tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
+static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
 {
     set_refs(s, rate);
     if ((s->flags & F_FROZEN) != 0u) {
         return TG8A_E_OVERFLOW;
+    }
+    /* A new rate extreme widens the window the open partial's bound was derived from: close it
+     * (the next paired sample opens another). */
+    if (rate < s->rmin || rate > s->rmax) {
+        part_flush(s);
     }
     if (rsum_room(&s->ro)) {
         bool neg;
@@ -447,6 +664,7 @@ static tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
         rsum_add_fast(&s->ro, mag, neg, (uint64_t)mag * mag);
     } else if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) {
         s->flags |= F_FROZEN;
+        part_flush(s); /* frozen: the partial's samples were taken before, they stay in */
         return TG8A_E_OVERFLOW;
     }
     track_rate(s, rate);
@@ -484,8 +702,17 @@ tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t
         return TG8A_E_STATE;
     }
     tg8a_status_t st = TG8A_OK;
+    if (temp == NULL) {
+        for (size_t i = 0; i < n; i++) {
+            tg8a_status_t r = add_rate_one(s, rate[i]);
+            if (r != TG8A_OK) {
+                st = r;
+            }
+        }
+        return st;
+    }
     for (size_t i = 0; i < n; i++) {
-        tg8a_status_t r = temp != NULL ? add_one(s, rate[i], temp[i]) : add_rate_one(s, rate[i]);
+        tg8a_status_t r = add_one(s, rate[i], temp[i]);
         if (r != TG8A_OK) {
             st = r;
         }
@@ -649,6 +876,46 @@ static void moments_of(moments_t *m, const tg8a_rs_rsum_t *g)
     mp_u96(&m->s2, &g->srr);
 }
 
+/* The read-outs see the open partial as if it had been flushed (they take a const state): these
+ * add it to copies of the wide sums, exactly (the room for it was checked when it opened). */
+static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
+{
+    o->n = g->n + part_n(s);
+    u96_copy(&o->sr, &g->sr);
+    u96_copy(&o->srr, &g->srr);
+    s96_add64_fast(&o->sr, s->p_sr);
+    u96_add_fast(&o->srr, s->p_srr);
+}
+
+/* The partial's bin as an index into bin[] (-1 below, NBIN above), when a partial is open. */
+static int part_bin(const tg8a_rs_t *s)
+{
+    return part_n(s) != 0u ? (int)flag_field(s, F_CUR_SHIFT) - 1 : -2;
+}
+
+/* Moments of the paired rate sums and of the temperature sums with the partial, and the exact
+ * product sum if srt is not NULL. Out of line, so that its copies are not in the frame of the
+ * read-out's deepest path. */
+static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t *t, mp_t *srt)
+{
+    tg8a_rs_rsum_t g;
+    rsum_plus_part(&g, &s->pr, s);
+    moments_of(p, &g);
+    mp_u64(&t->n, g.n);
+    tg8a_u96_t v;
+    u96_copy(&v, &s->st);
+    s96_add64_fast(&v, s->p_st);
+    mp_s96(&t->s1, &v);
+    u96_copy(&v, &s->stt);
+    u96_add_fast(&v, s->p_stt);
+    mp_u96(&t->s2, &v);
+    if (srt != NULL) {
+        u96_copy(&v, &s->srt);
+        s96_add64_fast(&v, s->p_srt);
+        mp_s96(srt, &v);
+    }
+}
+
 /* num = n * S2 - S1^2, exact (>= 0 by Cauchy-Schwarz). */
 static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
 {
@@ -707,23 +974,21 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 {
     const tg8a_rs_cfg_t *c = &s->cfg;
     moments_t p, t;
-    moments_of(&p, &s->pr);
-    mp_u64(&t.n, s->pr.n);
-    mp_s96(&t.s1, &s->st);
-    mp_u96(&t.s2, &s->stt);
-    double np = (double)s->pr.n;
-    out->n_pairs = s->pr.n;
+    mp_t srt;
+    main_moments(s, &p, &t, &srt);
+    uint64_t npr = s->pr.n + part_n(s);
+    double np = (double)npr;
+    out->n_pairs = npr;
     out->slope = 0.0;
     out->intercept = 0.0;
     out->r2 = 0.0;
     out->slope_se = 0.0;
     out->fit_status = TG8A_E_NODATA;
-    if (s->pr.n >= 3u) {
+    if (npr >= 3u) {
         /* A = n Stt - St^2, B = n Srr - Sr^2, C = n Srt - Sr St, all exact */
-        mp_t a, b, cc, tmp1, tmp2, srt;
+        mp_t a, b, cc, tmp1, tmp2;
         var_num(&a, &p.n, &t.s1, &t.s2);
         var_num(&b, &p.n, &p.s1, &p.s2);
-        mp_s96(&srt, &s->srt);
         mp_mul(&tmp1, &p.n, &srt);
         mp_mul(&tmp2, &p.s1, &t.s1);
         mp_add(&cc, &tmp1, &tmp2, 1);
@@ -765,26 +1030,23 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     const tg8a_rs_cfg_t *c = &s->cfg;
 
     /* rate: both groups together, summed exactly */
-    moments_t p, q, all;
-    moments_of(&p, &s->pr);
+    moments_t p, q, all, t;
+    main_moments(s, &p, &t, NULL);
+    uint64_t npr = s->pr.n + part_n(s);
     moments_of(&q, &s->ro);
     mp_add(&all.n, &p.n, &q.n, 0);
     mp_add(&all.s1, &p.s1, &q.s1, 0);
     mp_add(&all.s2, &p.s2, &q.s2, 0);
     double n_all = mp_to_double(&all.n);
-    out->rate.n = s->pr.n + s->ro.n; /* both below 2^64 - 1 by the overflow check; see below */
-    if (s->pr.n > UINT64_MAX - s->ro.n) {
+    out->rate.n = npr + s->ro.n; /* both below 2^64 - 1 by the overflow check; see below */
+    if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
     fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, s->rmax);
 
     /* temperature: the paired samples */
-    moments_t t;
-    mp_u64(&t.n, s->pr.n);
-    mp_s96(&t.s1, &s->st);
-    mp_u96(&t.s2, &s->stt);
-    double np = (double)s->pr.n;
-    out->temp.n = s->pr.n;
+    double np = (double)npr;
+    out->temp.n = npr;
     fill_stat(&out->temp, &t, np, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
 
 }
@@ -833,9 +1095,15 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         return TG8A_E_STATE;
     }
     tg8a_status_t st = TG8A_OK;
+    int pb = part_bin(s);
     for (uint32_t b = 0; b < NBIN; b++) {
         tg8a_rs_bin_result_t *o = &out->bin[b];
+        tg8a_rs_rsum_t pg;
         const tg8a_rs_rsum_t *g = &s->bin[b].s;
+        if ((int)b == pb) {
+            rsum_plus_part(&pg, g, s);
+            g = &pg;
+        }
         o->lo = s->cfg.bin_lo + (double)b * s->cfg.bin_width;
         o->hi = s->cfg.bin_lo + (double)(b + 1u) * s->cfg.bin_width;
         o->n = g->n;
@@ -848,15 +1116,15 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         o->status = tmp.status;
         if (tmp.status == TG8A_E_RANGE) {
             st = TG8A_E_RANGE; /* wins over a frozen bin, which still has a value */
-        } else if ((s->bin_frozen >> b) & 1u) {
+        } else if (bin_is_frozen(s, b)) {
             o->status = TG8A_E_OVERFLOW;
             if (st == TG8A_OK) {
                 st = TG8A_E_OVERFLOW;
             }
         }
     }
-    out->n_under = s->n_under;
-    out->n_over = s->n_over;
+    out->n_under = s->n_under + (pb == -1 ? part_n(s) : 0u);
+    out->n_over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
     return st;
 }
 
@@ -872,12 +1140,14 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->t0 = s->t0;
     out->have_r0 = (s->flags & F_R0) != 0u;
     out->have_t0 = (s->flags & F_T0) != 0u;
-    out->paired.n = s->pr.n;
-    u96_copy(&out->paired.sr, &s->pr.sr);
-    u96_copy(&out->paired.srr, &s->pr.srr);
+    /* with the open partial, as if it had been flushed */
+    rsum_plus_part(&out->paired, &s->pr, s);
     u96_copy(&out->st, &s->st);
     u96_copy(&out->stt, &s->stt);
     u96_copy(&out->srt, &s->srt);
+    s96_add64_fast(&out->st, s->p_st);
+    u96_add_fast(&out->stt, s->p_stt);
+    s96_add64_fast(&out->srt, s->p_srt);
     out->rate_only.n = s->ro.n;
     u96_copy(&out->rate_only.sr, &s->ro.sr);
     u96_copy(&out->rate_only.srr, &s->ro.srr);
@@ -886,8 +1156,31 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->tmin = s->tmin;
     out->tmax = s->tmax;
     out->n_invalid = s->n_invalid;
-    out->n_under = s->n_under;
-    out->n_over = s->n_over;
+    int pb = part_bin(s);
+    out->n_under = s->n_under + (pb == -1 ? part_n(s) : 0u);
+    out->n_over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
     out->frozen = (s->flags & F_FROZEN) != 0u;
     return TG8A_OK;
+}
+
+tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *out)
+{
+    if (s == NULL || out == NULL) {
+        return TG8A_E_NULL;
+    }
+    if (s->magic != RS_MAGIC) {
+        return TG8A_E_STATE;
+    }
+    if (b >= NBIN) {
+        return TG8A_E_ARG;
+    }
+    const tg8a_rs_rsum_t *g = &s->bin[b].s;
+    if (part_bin(s) == (int)b) {
+        rsum_plus_part(out, g, s);
+    } else {
+        out->n = g->n;
+        u96_copy(&out->sr, &g->sr);
+        u96_copy(&out->srr, &g->srr);
+    }
+    return bin_is_frozen(s, b) ? TG8A_E_OVERFLOW : TG8A_OK;
 }

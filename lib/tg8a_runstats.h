@@ -29,8 +29,11 @@
  * are converted to temperature counts at init, so binning a sample costs a few integer compares.
  * Samples below the first or at/above the last edge are counted as under/overflow.
  *
- * Cycles per sample (tg8a_rs_add): about ten 32x32->64 multiplies and a dozen 96-bit adds, plus a
- * binary search over the bin edges; no floating point, no division; under 200 bytes of stack.
+ * Cycles per sample (tg8a_rs_add): the common sample (no new extreme, the same temperature bin)
+ * costs four compares, two subtractions, two 32-bit adds and three 32x32->64 multiply-accumulates
+ * into partial sums; every 2^16 samples at most (fewer when the differences are large), at a new
+ * extreme or a bin change, the partial is added to the wide sums (the bounded slow path). No
+ * floating point, no division; under 200 bytes of stack.
  * The read-outs form 416-bit intermediate products and need about 1.1 KB of stack (Cortex-M4F):
  * call them from the main loop, not from the sample ISR.
  */
@@ -79,26 +82,46 @@ typedef struct {
 } tg8a_rs_bin_t;
 
 /**
- * State. Caller-owned; all fields private (use the functions). 224 bytes plus 40 per bin (544
- * bytes with the default 8 bins on a 32-bit core).
+ * State. Caller-owned; all fields private (use the functions). 544 bytes with the default 8
+ * bins on a 32-bit core and on x86-64 (about 36 per bin and 256 more).
+ *
+ * Per sample the fast path adds only to the partial sums p_*: 32-bit sums of the differences and
+ * 64-bit sums of their squares and products, over at most 2^min(16, 31 - B) samples where every
+ * difference from the references is below 2^B in magnitude (B <= 30, see tg8a_runstats.c). Those
+ * cannot overflow, and the wide sums are checked to have room for a whole partial before one is
+ * started, so flushing a partial gives exactly the sums a sample-by-sample update would have.
  */
 typedef struct {
     tg8a_rs_cfg_t cfg;
-    int64_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending */
     tg8a_rs_rsum_t pr;    /* rate sums of the samples that came with a temperature */
-    tg8a_u96_t st;        /* sum of (t - t0) over those samples, signed */
-    tg8a_u96_t stt;       /* sum of (t - t0)^2 */
-    tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
     tg8a_rs_rsum_t ro;    /* rate sums of the samples without temperature */
     uint64_t n_invalid;   /* samples counted by tg8a_rs_add_invalid() */
     uint64_t n_under;     /* temperatures below the first bin edge */
     uint64_t n_over;      /* temperatures at or above the last bin edge */
-    int32_t r0, t0;       /* references: first valid rate and first temperature */
-    int32_t rmin, rmax;   /* rate extremes (counts) over every sample in the sums */
-    int32_t tmin, tmax;   /* temperature extremes (counts) */
-    uint32_t flags;       /* have r0 / have t0 / main sums frozen */
-    uint32_t magic;       /* set by init; catches use of an uninitialised struct */
+    uint64_t p_srr;       /* partial: sum of (r - r0)^2 */
+    uint64_t p_stt;       /* partial: sum of (t - t0)^2 */
+    int64_t p_srt;        /* partial: sum of (r - r0) (t - t0) */
+#if TG8A_RS_TEMP_BINS > 32
     uint64_t bin_frozen;  /* bit b: bin b overflowed and stopped */
+#endif
+    tg8a_u96_t st;        /* sum of (t - t0) over the paired samples, signed */
+    tg8a_u96_t stt;       /* sum of (t - t0)^2 */
+    tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
+    int32_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending, clamped
+                                            to int32; those from edge_big on are above INT32_MAX */
+    int32_t wlo, whi;     /* the fast path's temperature window: the current bin within tmin..tmax
+                             (empty, wlo > whi, while the fast path is off) */
+    int32_t rmin, rmax;   /* rate extremes (counts) over every sample in the sums */
+    int32_t r0, t0;       /* references: first valid rate and first temperature */
+    int32_t p_sr, p_st;   /* partial: sums of (r - r0) and (t - t0) */
+    int32_t tmin, tmax;   /* temperature extremes (counts) */
+    uint32_t p_left;      /* samples the partial can still take */
+    uint32_t flags;       /* have r0 / have t0 / main sums frozen; the partial's bin, length and
+                             edge_big in the upper bytes (tg8a_runstats.c) */
+    uint32_t magic;       /* set by init; catches use of an uninitialised struct */
+#if TG8A_RS_TEMP_BINS <= 32
+    uint32_t bin_frozen;  /* bit b: bin b overflowed and stopped */
+#endif
     tg8a_rs_bin_t bin[TG8A_RS_TEMP_BINS];
 } tg8a_rs_t;
 
@@ -211,6 +234,14 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out);
 
 /** \brief Copies the exact integer sums (see tg8a_rs_raw_t). */
 tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out);
+
+/**
+ * \brief Copies the exact integer sums of temperature bin b (differences from r0, as
+ *        tg8a_rs_raw_t's), for callers that check or combine bins without rounding.
+ * \return TG8A_OK; TG8A_E_OVERFLOW if the bin froze (the sums are those before); TG8A_E_ARG for
+ *         b >= TG8A_RS_TEMP_BINS; TG8A_E_NULL / TG8A_E_STATE.
+ */
+tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *out);
 
 #ifdef __cplusplus
 }

@@ -135,12 +135,14 @@ static void check_vector(const char *path, int use_block)
     assert_false(raw.frozen);
     for (int j = 0; j < TG8A_RS_TEMP_BINS; j++) {
         char k[32];
+        tg8a_rs_rsum_t g;
+        assert_int_equal(tg8a_rs_raw_bin(&s, (uint32_t)j, &g), TG8A_OK);
         snprintf(k, sizeof k, "bin%d_n", j);
-        expect_int(&v, k, (sv_i128_t)s.bin[j].s.n);
+        expect_int(&v, k, (sv_i128_t)g.n);
         snprintf(k, sizeof k, "bin%d_sr", j);
-        expect_int(&v, k, s96_value(&s.bin[j].s.sr));
+        expect_int(&v, k, s96_value(&g.sr));
         snprintf(k, sizeof k, "bin%d_srr", j);
-        expect_int(&v, k, u96_value(&s.bin[j].s.srr));
+        expect_int(&v, k, u96_value(&g.srr));
     }
 
     tg8a_rs_result_t r;
@@ -178,7 +180,9 @@ static void check_vector(const char *path, int use_block)
         snprintf(k, sizeof k, "bin%d_hi", j);
         expect_num(&v, k, b.bin[j].hi, 0.0);
         assert_int_equal(b.bin[j].status, b.bin[j].n > 0 ? TG8A_OK : TG8A_E_NODATA);
-        assert_int_equal(b.bin[j].n, s.bin[j].s.n);
+        tg8a_rs_rsum_t g;
+        assert_int_equal(tg8a_rs_raw_bin(&s, (uint32_t)j, &g), TG8A_OK);
+        assert_int_equal(b.bin[j].n, g.n);
     }
     assert_int_equal(b.n_under, raw.n_under);
     assert_int_equal(b.n_over, raw.n_over);
@@ -542,6 +546,101 @@ static void range_errors(void **state)
     assert_true(mean == 3.0 * 1e-200);
 }
 
+/* The partial sums of the sample path (tg8a_runstats.c) against sums kept here sample by sample
+ * in 128-bit integers: 300000 samples whose temperature wanders across bin edges and out of the
+ * bins, whose rate makes rare large jumps (new extremes, differences up to 2^29, so partials of
+ * only a few samples), interleaved with rate-only samples and block adds, and read out in the
+ * middle of open partials. Every sum must be exact at every check; nothing is tolerated. */
+static void partial_sums_exact(void **state)
+{
+    (void)state;
+    tg8a_rs_t s;
+    tg8a_rs_cfg_t cfg = {0x1p-14, 0.0, 0.5, 0.0, 0.0, 0.0}; /* bins of 15.6 degC = 31 counts */
+    assert_int_equal(tg8a_rs_init(&s, &cfg), TG8A_OK);
+    sim_rng_t g;
+    sim_rng_seed(&g, 12);
+    int have = 0;
+    int32_t r0 = 0, t0 = 0;
+    sv_i128_t sr = 0, srr = 0, st = 0, stt = 0, srt = 0, ro_sr = 0, ro_srr = 0;
+    uint64_t npr = 0, nro = 0;
+    int32_t temp = 0, base = 100;
+    enum { BLK = 37 };
+    int32_t br[BLK], bt[BLK];
+    int nb = 0, checks = 0;
+    for (int i = 0; i < 300000; i++) {
+        uint64_t u = sim_rng_u64(&g);
+        /* the temperature: a slow random walk over -60..200 counts (bins from -80) */
+        if ((u & 0xFFu) == 0u) {
+            temp += ((u >> 8) & 1u) ? 1 : -1;
+            temp = temp < -60 ? -60 : temp > 200 ? 200 : temp;
+        }
+        int32_t rate = base + (int32_t)((u >> 16) % 2001u) - 1000;
+        if (((u >> 40) & 0x3FFFu) == 0u) {
+            base = (int32_t)((u >> 32) & 0x1FFFFFFFu) - (1 << 28); /* a rare big jump */
+        }
+        int rate_only = ((u >> 56) & 0x3Fu) == 0u;
+        if (!have) {
+            r0 = rate;
+            t0 = temp;
+            have = 1;
+        }
+        if (rate_only) {
+            if (nb > 0) { /* keep the order of the samples */
+                assert_int_equal(tg8a_rs_add_block(&s, br, bt, (size_t)nb), TG8A_OK);
+                nb = 0;
+            }
+            assert_int_equal(tg8a_rs_add_rate(&s, rate), TG8A_OK);
+            nro++;
+            ro_sr += (sv_i128_t)rate - r0;
+            ro_srr += ((sv_i128_t)rate - r0) * ((sv_i128_t)rate - r0);
+            continue;
+        }
+        sv_i128_t dr = (sv_i128_t)rate - r0, dt = (sv_i128_t)temp - t0;
+        npr++;
+        sr += dr;
+        srr += dr * dr;
+        st += dt;
+        stt += dt * dt;
+        srt += dr * dt;
+        if (i < 150000) {
+            assert_int_equal(tg8a_rs_add(&s, rate, temp), TG8A_OK);
+        } else {
+            br[nb] = rate;
+            bt[nb] = temp;
+            if (++nb == BLK) {
+                assert_int_equal(tg8a_rs_add_block(&s, br, bt, BLK), TG8A_OK);
+                nb = 0;
+            }
+        }
+        if ((i % 9973) == 0) {
+            if (nb > 0) {
+                assert_int_equal(tg8a_rs_add_block(&s, br, bt, (size_t)nb), TG8A_OK);
+                nb = 0;
+            }
+            tg8a_rs_raw_t raw;
+            assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
+            assert_int_equal(raw.paired.n, npr);
+            assert_true(s96_value(&raw.paired.sr) == sr && u96_value(&raw.paired.srr) == srr);
+            assert_true(s96_value(&raw.st) == st && u96_value(&raw.stt) == stt);
+            assert_true(s96_value(&raw.srt) == srt);
+            assert_int_equal(raw.rate_only.n, nro);
+            assert_true(s96_value(&raw.rate_only.sr) == ro_sr);
+            assert_true(u96_value(&raw.rate_only.srr) == ro_srr);
+            /* the bins and the under/over counts add up to the paired samples */
+            tg8a_rs_bins_t b;
+            assert_int_equal(tg8a_rs_get_bins(&s, &b), TG8A_OK);
+            uint64_t tot = b.n_under + b.n_over;
+            for (int j = 0; j < TG8A_RS_TEMP_BINS; j++) {
+                tot += b.bin[j].n;
+            }
+            assert_int_equal(tot, npr);
+            assert_int_equal(b.n_under, raw.n_under);
+            checks++;
+        }
+    }
+    assert_true(checks > 20);
+}
+
 static void bad_arguments(void **state)
 {
     (void)state;
@@ -707,6 +806,7 @@ int main(void)
         cmocka_unit_test(overflow_rate_only_and_bin),
         cmocka_unit_test(bad_arguments),
         cmocka_unit_test(range_errors),
+        cmocka_unit_test(partial_sums_exact),
         cmocka_unit_test(window_mean_direct),
         cmocka_unit_test(window_mean_invalid),
     };

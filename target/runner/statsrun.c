@@ -484,15 +484,18 @@ static void run_runstats(const vec_t *v, bool blocks)
     }
     char k[32];
     for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
-        expect_int(&c, key_j(k, "bin", j, "_n"), from_u64(rs.bin[j].s.n));
-        expect_int(&c, key_j(k, "bin", j, "_sr"), from_u96(&rs.bin[j].s.sr, true));
-        expect_int(&c, key_j(k, "bin", j, "_srr"), from_u96(&rs.bin[j].s.srr, false));
+        tg8a_rs_rsum_t g; /* the bin's exact sums, the open partial included */
+        (void)tg8a_rs_raw_bin(&rs, j, &g);
+        expect_int(&c, key_j(k, "bin", j, "_n"), from_u64(g.n));
+        expect_int(&c, key_j(k, "bin", j, "_sr"), from_u96(&g.sr, true));
+        expect_int(&c, key_j(k, "bin", j, "_srr"), from_u96(&g.srr, false));
     }
     r_head("rs", v->name, feed);
     io_str(" binsums");
     for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
-        i128w_t n = from_u64(rs.bin[j].s.n), sr = from_u96(&rs.bin[j].s.sr, true),
-                srr = from_u96(&rs.bin[j].s.srr, false);
+        tg8a_rs_rsum_t g;
+        (void)tg8a_rs_raw_bin(&rs, j, &g);
+        i128w_t n = from_u64(g.n), sr = from_u96(&g.sr, true), srr = from_u96(&g.srr, false);
         io_str(" ");
         print_i128(&n);
         io_str(" ");
@@ -545,8 +548,9 @@ static void run_runstats(const vec_t *v, bool blocks)
         expect_dbl(&c, key_j(k, "bin", j, "_std"), b.bin[j].std, 0.0, RS_RTOL);
         expect_dbl(&c, key_j(k, "bin", j, "_lo"), b.bin[j].lo, 0.0, RS_RTOL);
         expect_dbl(&c, key_j(k, "bin", j, "_hi"), b.bin[j].hi, 0.0, RS_RTOL);
-        if (b.bin[j].status != (b.bin[j].n > 0u ? TG8A_OK : TG8A_E_NODATA) ||
-            b.bin[j].n != rs.bin[j].s.n) {
+        tg8a_rs_rsum_t bs;
+        (void)tg8a_rs_raw_bin(&rs, j, &bs);
+        if (b.bin[j].status != (b.bin[j].n > 0u ? TG8A_OK : TG8A_E_NODATA) || b.bin[j].n != bs.n) {
             diag(&c, "bin status", "does not match its count");
         }
     }
