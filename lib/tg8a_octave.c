@@ -35,7 +35,30 @@ typedef char tg8a_oct_size_check[(sizeof(tg8a_oct_t) == TG8A_OCT_STATE_BYTES) ? 
 #error "TG8A_OCT_STATE_BYTES is zero"
 #endif
 
-/* Estimator indices into frozen[] follow tg8a_oct_estimator_t. */
+/* frozen[] has one word per stored accumulator, in the order of tg8a_oct_level_t. */
+static uint32_t fslot(tg8a_oct_estimator_t est)
+{
+    switch (est) {
+#if TG8A_OCT_PHASES > 1
+    case TG8A_EST_AVAR:
+        return 1u;
+#endif
+#if TG8A_OCT_HADAMARD
+    case TG8A_EST_HVAR_P:
+        return 1u + (TG8A_OCT_PHASES > 1);
+#if TG8A_OCT_PHASES > 1
+    case TG8A_EST_HVAR:
+        return 3u;
+#endif
+#endif
+#if TG8A_OCT_HAAR
+    case TG8A_EST_HAAR:
+        return TG8A_OCT_NACC - 1u;
+#endif
+    default:
+        return 0u; /* TG8A_EST_AVAR_P */
+    }
+}
 
 static void acc_clear(tg8a_oct_acc_t *a)
 {
@@ -51,11 +74,12 @@ static void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est, 
                     int64_t d)
 {
     uint32_t bit = (uint32_t)1u << level;
-    if ((s->frozen[est] & bit) != 0u) {
+    uint32_t *fz = &s->frozen[fslot(est)];
+    if ((*fz & bit) != 0u) {
         return;
     }
     if (a->n == UINT32_MAX || !tg8a_u96_add_square(&a->sum, tg8a_abs64(d))) {
-        s->frozen[est] |= bit;
+        *fz |= bit;
         return;
     }
     a->n++;
@@ -157,13 +181,13 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
         return TG8A_E_STATE;
     }
     s->seg_pos = 0u;
-    s->seg_fill = 0u;
     s->n_valid = 0u;
     s->careful = 0u;
-    s->reserved = 0u;
+    s->pend = 0u;
+    s->pend_b = 0;
     s->n_invalid = 0u;
     s->n_segments = 0u;
-    for (uint32_t e = 0; e < 5u; e++) {
+    for (uint32_t e = 0; e < (TG8A_OCT_NACC + 1u) / 2u * 2u; e++) {
         s->frozen[e] = 0u;
     }
     /* Explicit loops (not memset or struct assignment): a freestanding build must not call libc. */
@@ -224,10 +248,12 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
     return tg8a_oct_reset(s);
 }
 
+/* A deferred chain stays pending across the end of a segment: it is complete in itself (its
+ * position, level and block sum) and touches only levels the new segment reaches after 2^5 P
+ * samples, long after it is done. */
 static inline void close_segment(tg8a_oct_t *s)
 {
     s->seg_pos = 0u;
-    s->seg_fill = 0u;
 }
 
 static inline tg8a_status_t reject(tg8a_oct_t *s)
@@ -306,48 +332,100 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
 
 /* Levels 0..log2(P) (at most the last level) have a point at every sample. */
 #define SHARED_TOP ((LOG2P < NLEV) ? (uint32_t)LOG2P : NLEV - 1u)
+/* The deferred levels: from DEFER = log2(P) + 5 up, a chain of level updates is left to the
+ * following samples, one level per sample (pend_step). Why one pending chain is enough: a chain
+ * reaches DEFER only at segment positions that are multiples of 2^(DEFER - log2 P) = 32, so two
+ * chains that reach it are at least 32 valid samples apart (within a segment by the schedule,
+ * across segments because a new segment reaches DEFER only after 2^DEFER samples), while a chain
+ * has at most NLEV - DEFER <= 25 deferred levels and every valid sample does one of them. And why
+ * deferring is exact: the deferred updates touch only levels >= DEFER, which no sample's own
+ * chain touches (it stops below DEFER), and a level's next point comes 32 or more samples later,
+ * after the chain is done; so every level sees its points in order with the same values. The
+ * position c of a pending chain is a point of level DEFER, a multiple of 32: its low 5 bits hold
+ * the level. The worst sample then does levels 0 .. log2(P) + 4 and one deferred level. */
+#define DEFER ((uint32_t)TG8A_OCT_DEFER_LEVEL)
+#define PEND_LEVEL_MASK 31u
+
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+/* One level of the pending chain: its update, and the chain moves on or ends. */
+static NO_INLINE void pend_step(tg8a_oct_t *s, uint32_t careful)
+{
+    uint32_t k = s->pend & PEND_LEVEL_MASK;
+    uint32_t c = s->pend & ~PEND_LEVEL_MASK;
+    int64_t b = s->pend_b;
+    uint32_t shift = k - LOG2P;
+    level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
+    k++;
+    if (k < NLEV && (c & (((uint32_t)1u << (k - LOG2P)) - 1u)) == 0u && (c >> k) != 0u) {
+        s->pend = c | k;
+        s->pend_b = b;
+    } else {
+        s->pend = 0u;
+    }
+}
+#endif
 
 static NO_INLINE tg8a_status_t add_valid(tg8a_oct_t *s, int32_t v)
 {
     if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
         return reject(s);
     }
-    uint32_t fill = s->seg_fill;
-    if (fill == 0u && s->n_segments != UINT32_MAX) {
+    /* The segment position. Past 2^31 samples the low 31 bits count on (the schedule needs the
+     * low TG8A_OCT_LEVELS + 1 bits only) and the top bit stays set, so c >> k, the blocks of
+     * level k so far, stays >= 2^(31 - k): the same decisions (< 2, >= 3) as the exact count. */
+    uint32_t c = s->seg_pos;
+    if (c == 0u && s->n_segments != UINT32_MAX) {
         s->n_segments++;
     }
-    fill += fill < 0x80000000u;
-    s->seg_fill = fill;
-    uint32_t c = ++s->seg_pos;
+    c = (c + 1u) | (c & 0x80000000u);
+    s->seg_pos = c;
     /* Before any term count can reach 2^32 - 1 every level goes to the checked path. */
     if ((uint32_t)(++s->n_valid) == UINT32_MAX) {
         s->careful = UINT32_MAX;
     }
+    uint32_t careful = s->careful;
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+    /* one level of the pending chain first: it is older than this sample's */
+    if (s->pend != 0u) {
+        pend_step(s, careful);
+    }
+#endif
 
     /* b carries the block sum ending at c up the cascade (see level_step). Levels 0..log2(P)
      * have a point at every sample: a loop with a constant trip count, unrolled so that their
      * slot masks and offsets are constants. */
     int64_t b = v;
-    uint32_t careful = s->careful;
 #if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
 #pragma GCC unroll 9
 #endif
     for (uint32_t k = 0; k <= SHARED_TOP; k++) {
-        if ((fill >> k) == 0u) {
+        if ((c >> k) == 0u) {
             return TG8A_OK;
         }
-        level_step(s, k, hist_off(k) + (c & ((1u << k) - 1u)), fill >> k, c, careful >> k, &b);
+        level_step(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c >> k, c, careful >> k, &b);
     }
     /* Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
      * level for which c is not a point or the segment is shorter than a block, which bounds the
-     * average work (levels above have neither). */
+     * average work (levels above have neither); from DEFER on the chain is deferred. */
     for (uint32_t k = SHARED_TOP + 1u; k < NLEV; k++) {
         uint32_t shift = k - LOG2P;
-        if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || (fill >> k) == 0u) {
+        if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || (c >> k) == 0u) {
             break;
         }
-        level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), fill >> k, c, careful >> k,
-                   &b);
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+        if (k >= DEFER) {
+            /* at most one chain is pending (see DEFER); should another be, it is finished
+             * first, so the order of updates at every level stays that of the samples */
+            uint32_t guard = NLEV;
+            while (s->pend != 0u && guard-- > 0u) {
+                pend_step(s, careful);
+            }
+            s->pend = c | k;
+            s->pend_b = b;
+            break;
+        }
+#endif
+        level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
     }
     return TG8A_OK;
 }
@@ -464,7 +542,105 @@ static const tg8a_oct_acc_t *pick(const tg8a_oct_t *s, uint32_t level, tg8a_oct_
 
 static uint32_t frozen_bit(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est)
 {
-    return (s->frozen[storage_of(level, est)] >> level) & 1u;
+    return (s->frozen[fslot(storage_of(level, est))] >> level) & 1u;
+}
+
+/* What the pending chain will do at a level, computed without changing the state (the read-outs
+ * take a const state and must include it). */
+typedef struct {
+    int64_t bk;      /* the level's block sum ending at c */
+    int64_t a, h;    /* its Allan and Hadamard terms (valid with blocks >= 2, >= 3) */
+    uint32_t c;      /* the chain's segment position */
+    uint32_t blocks; /* blocks of the level in the segment at c */
+} pend_view_t;
+
+/* 1 if the pending chain reaches level L (then *v is filled), else 0. Walks the chain's levels
+ * below L as pend_step would: B_{j+1}(c) = B_j(c) + B_j(c - 2^j), the latter still in its slot. */
+static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
+{
+    if (s->pend == 0u) {
+        return 0;
+    }
+    uint32_t k = s->pend & 31u;
+    uint32_t c = s->pend & ~31u;
+    if (L < k || L >= NLEV) {
+        return 0;
+    }
+    int64_t b = s->pend_b;
+    for (; k < L; k++) {
+        b += s->blk[hist_off(k) + ((c >> (k - LOG2P)) & (NP - 1u))];
+        uint32_t next = k + 1u;
+        if ((c & (((uint32_t)1u << (next - LOG2P)) - 1u)) != 0u || (c >> next) == 0u) {
+            return 0;
+        }
+    }
+    uint32_t idx = hist_off(L) + ((c >> (L - LOG2P)) & (NP - 1u));
+    v->bk = b;
+    v->a = b - s->blk[idx];
+#if TG8A_OCT_HADAMARD
+    v->h = v->a - s->dif[idx];
+#else
+    v->h = 0;
+#endif
+    v->c = c;
+    v->blocks = c >> L;
+    return 1;
+}
+
+/* The accumulator of an estimator at a level as it will be once the pending chain is done
+ * (acc_add's rules: a frozen one stays, one that would overflow freezes), and its frozen bit. */
+static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
+                        tg8a_oct_acc_t *out)
+{
+    const tg8a_oct_acc_t *a = pick(s, level, est);
+    uint32_t frozen = frozen_bit(s, level, est);
+    out->sum.w[0] = a->sum.w[0];
+    out->sum.w[1] = a->sum.w[1];
+    out->sum.w[2] = a->sum.w[2];
+    out->n = a->n;
+    pend_view_t v;
+    if (frozen != 0u || !pend_at(s, level, &v) || v.blocks < 2u) {
+        return frozen;
+    }
+    tg8a_oct_estimator_t st = storage_of(level, est);
+    uint32_t m = (uint32_t)1u << level;
+    int aligned = (v.c & (m - 1u)) == 0u;
+    int64_t d;
+    int has;
+    switch (st) {
+    case TG8A_EST_AVAR:
+        has = aligned;
+        d = v.a;
+        break;
+    case TG8A_EST_HVAR:
+        has = aligned && v.blocks >= 3u;
+        d = v.h;
+        break;
+    case TG8A_EST_HVAR_P:
+        has = v.blocks >= 3u;
+        d = v.h;
+        break;
+    case TG8A_EST_HAAR:
+        has = (v.c & (2u * m - 1u)) == 0u;
+        d = v.a;
+        break;
+    default: /* TG8A_EST_AVAR_P */
+        has = 1;
+        d = v.a;
+        break;
+    }
+    if (!has) {
+        return 0u;
+    }
+    if (out->n == UINT32_MAX || !tg8a_u96_add_square(&out->sum, tg8a_abs64(d))) {
+        /* it would freeze there: the value is the one before */
+        out->sum.w[0] = a->sum.w[0];
+        out->sum.w[1] = a->sum.w[1];
+        out->sum.w[2] = a->sum.w[2];
+        return 1u;
+    }
+    out->n++;
+    return 0u;
 }
 
 tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
@@ -479,15 +655,16 @@ tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR) {
         return TG8A_E_ARG;
     }
-    const tg8a_oct_acc_t *a = pick(s, level, est);
-    if (a == NULL) {
+    if (pick(s, level, est) == NULL) {
         return TG8A_E_ARG;
     }
-    sum->w[0] = a->sum.w[0];
-    sum->w[1] = a->sum.w[1];
-    sum->w[2] = a->sum.w[2];
-    *n_terms = a->n;
-    return frozen_bit(s, level, est) ? TG8A_E_OVERFLOW : TG8A_OK;
+    tg8a_oct_acc_t acc;
+    uint32_t frozen = eff_acc(s, level, est, &acc);
+    sum->w[0] = acc.sum.w[0];
+    sum->w[1] = acc.sum.w[1];
+    sum->w[2] = acc.sum.w[2];
+    *n_terms = acc.n;
+    return frozen ? TG8A_E_OVERFLOW : TG8A_OK;
 }
 
 tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
@@ -502,10 +679,12 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR) {
         return TG8A_E_ARG;
     }
-    const tg8a_oct_acc_t *a = pick(s, level, est);
-    if (a == NULL) {
+    if (pick(s, level, est) == NULL) {
         return TG8A_E_ARG;
     }
+    tg8a_oct_acc_t acc;
+    int frozen = (int)eff_acc(s, level, est, &acc);
+    const tg8a_oct_acc_t *a = &acc;
     uint32_t m = (uint32_t)1u << level;
     int overlapped = (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P);
     out->level = level;
@@ -518,7 +697,6 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     out->dev = 0.0;
     out->ci_lo = 0.0;
     out->ci_hi = 0.0;
-    int frozen = (int)frozen_bit(s, level, est);
     if (a->n == 0u) {
         out->status = frozen ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
         return out->status;
@@ -561,7 +739,8 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
     }
     tg8a_status_t st = TG8A_OK;
     for (uint32_t k = 0; k < NLEV; k++) {
-        if (pick(s, k, est)->n == 0u && frozen_bit(s, k, est) == 0u) {
+        tg8a_oct_acc_t acc;
+        if (eff_acc(s, k, est, &acc) == 0u && acc.n == 0u) {
             continue;
         }
         if (*n_out == cap) {
@@ -616,10 +795,14 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
         lag = c & (((uint32_t)1u << shift) - 1u);
         idx = ((c - lag) >> shift) & (NP - 1u);
     }
-    if (s->seg_fill == 0u || s->seg_fill - lag < ((uint32_t)1u << level)) {
+    if (c == 0u || c - lag < ((uint32_t)1u << level)) {
         return TG8A_E_NODATA;
     }
     int64_t sum = s->blk[hist_off(level) + idx];
+    pend_view_t pv;
+    if (pend_at(s, level, &pv) && pv.c == c - lag) {
+        sum = pv.bk; /* that point's update is still pending: its block sum is the chain's */
+    }
     /* the division by 2^level is exact; the product with scale may leave the double range */
     double v = (double)sum / (double)((uint64_t)1u << level) * s->cfg.scale;
     if (!tg8a_in_range(v, sum != 0)) {

@@ -26,9 +26,12 @@
  * n_terms / phases for the P-phase ones (which ignores what overlap gains, so the interval is
  * conservative there). The host tool computes edf-based chi-squared intervals instead.
  *
- * Work per sample: about log2(P) + 2 level updates on average; the worst single sample (one that
- * completes a block at every level) updates TG8A_OCT_LEVELS levels. Instruction counts per core
- * are in target/report.txt.
+ * Work per sample: about log2(P) + 2 level updates on average. A sample that completes blocks at
+ * many levels updates levels 0 .. log2(P) + 4 at once and leaves the levels above to the
+ * following samples, one per sample (the deferred chain; at most one is ever pending, see
+ * tg8a_octave.c), so no sample does more than log2(P) + 6 level updates. The read-outs include
+ * the deferred updates (they compute them without changing the state), so every value is exact
+ * at every moment. Instruction counts per core are in target/report.txt.
  */
 #ifndef TG8A_OCTAVE_H
 #define TG8A_OCTAVE_H
@@ -106,6 +109,14 @@ typedef struct {
 #endif
 } tg8a_oct_level_t;
 
+/** Accumulators per level at the current options (the fields of tg8a_oct_level_t). */
+#define TG8A_OCT_NACC                                                                          \
+    (1u + (TG8A_OCT_PHASES > 1) + (TG8A_OCT_HADAMARD ? 1u + (TG8A_OCT_PHASES > 1) : 0u) +       \
+     (TG8A_OCT_HAAR ? 1u : 0u))
+
+/** First level whose updates may be deferred to later samples (see tg8a_octave.c). */
+#define TG8A_OCT_DEFER_LEVEL (TG8A_OCT_LOG2P + 5)
+
 /**
  * State of the octave cascade. Caller-owned (static, stack or inside another struct); all fields
  * are private: use the functions below. sizeof(tg8a_oct_t) == TG8A_OCT_STATE_BYTES on every ABI
@@ -113,16 +124,19 @@ typedef struct {
  */
 typedef struct {
     tg8a_oct_cfg_t cfg;
-    uint32_t seg_pos;    /* samples in the current segment, mod 2^32 (for the block schedule) */
-    uint32_t seg_fill;   /* the same, saturating at 2^31 (for "enough samples yet" tests) */
+    uint32_t seg_pos;    /* samples in the current segment; past 2^31 the low 31 bits count on
+                            and the top bit stays set (see add_valid) */
+    uint32_t n_segments; /* segments that received at least one sample */
     uint64_t n_valid;    /* valid samples since reset */
     uint64_t n_invalid;  /* invalid samples since reset */
-    uint32_t n_segments; /* segments that received at least one sample */
     uint32_t magic;      /* set by init; catches use of an uninitialised struct */
     float inv_scale_f;   /* 1/scale for the float front-end */
     uint32_t careful;    /* bit k: level k takes the checked path (see tg8a_octave.c) */
-    uint32_t frozen[5];  /* per estimator, bit k: level k overflowed and stopped */
-    uint32_t reserved;   /* keeps what follows 8-byte aligned */
+    uint32_t pend;       /* a deferred chain of level updates: its segment position | its next
+                            level (the position is a multiple of 32 there), 0 if none */
+    int64_t pend_b;      /* the deferred chain's block sum at that level */
+    uint32_t frozen[(TG8A_OCT_NACC + 1u) / 2u * 2u]; /* per stored accumulator, bit k: level k
+                                                       overflowed and stopped */
     tg8a_oct_level_t lv[TG8A_OCT_LEVELS];
     int64_t blk[TG8A_OCT_HIST]; /* per level: its last block sums, slot = point index mod length */
 #if TG8A_OCT_HADAMARD
@@ -131,9 +145,7 @@ typedef struct {
 } tg8a_oct_t;
 
 /** Bytes of one level's accumulators at the current options. */
-#define TG8A_OCT_LEVEL_BYTES                                                                   \
-    (16u * (1u + (TG8A_OCT_PHASES > 1) + (TG8A_OCT_HADAMARD ? 1u + (TG8A_OCT_PHASES > 1) : 0u) +  \
-            (TG8A_OCT_HAAR ? 1u : 0u)))
+#define TG8A_OCT_LEVEL_BYTES (16u * TG8A_OCT_NACC)
 
 /**
  * Size of tg8a_oct_t in bytes, as a constant expression, so a linker script, a static pool or a
@@ -141,7 +153,7 @@ typedef struct {
  *     static uint8_t pool[TG8A_OCT_STATE_BYTES] __attribute__((aligned(8)));
  */
 #define TG8A_OCT_STATE_BYTES                                                                   \
-    (88u + TG8A_OCT_LEVELS * TG8A_OCT_LEVEL_BYTES +                                          \
+    (72u + 8u * ((TG8A_OCT_NACC + 1u) / 2u) + TG8A_OCT_LEVELS * TG8A_OCT_LEVEL_BYTES +         \
      8u * TG8A_OCT_HIST * (TG8A_OCT_HADAMARD ? 2u : 1u))
 
 /** One read-out: everything about one estimator at one octave. */

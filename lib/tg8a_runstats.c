@@ -220,7 +220,7 @@ static void set_flag_field(tg8a_rs_t *s, uint32_t shift, uint32_t v)
 }
 
 /* A 64-bit signed value into a 96-bit accumulator with room (no check). */
-static void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
+static RS_INLINE void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
 {
     if (v < 0) {
         u96_sub_fast(acc, (uint64_t)0 - (uint64_t)v);
@@ -348,17 +348,29 @@ static RS_NOINLINE void part_next(tg8a_rs_t *s)
     }
 }
 
-/* Opens a partial for a sample (rate, temp) that is not inside the windows, if the state allows:
- * references set, nothing frozen, room in the wide sums and in the sample's bin, and every
- * difference within the new windows below 2^30. The windows are the extremes with this sample
- * (committed only when the partial opens: the caller then adds the sample to it, and it is
- * certain to be taken) and, for the temperature, the sample's bin. false: nothing changed. */
+/* Opens a partial, or resizes the open one, for a sample (rate, temp) outside the windows, if the
+ * state allows: references set, nothing frozen, room in the wide sums and in the sample's bin,
+ * and every difference within the new windows below 2^30. The windows become the extremes with
+ * this sample (committed only on success: the caller then adds the sample, which is certain to be
+ * taken) and, for the temperature, the sample's bin. An open partial goes on when the sample is in
+ * its bin and it holds fewer samples than the new bound allows: its sums are below n 2^B, and the
+ * n' - n samples still to come below 2^B' >= 2^B each, so the proof of the bound holds for the
+ * partial as a whole (the wide sums' room was checked when it opened). Otherwise it is flushed
+ * first. false: no partial is open, the sample is not taken. */
 static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    int b = bin_of(s, temp);
-    uint32_t cur = (uint32_t)(b + 1);
-    if (!part_room(s, cur)) {
-        return false;
+    uint32_t n = part_n(s);
+    uint32_t cur = flag_field(s, F_CUR_SHIFT);
+    /* mostly the sample is a new extreme in the bin of the partial before: no search then */
+    int b = (int)cur - 1;
+    if (!((b < 0 || at_or_above(s, temp, (uint32_t)b)) &&
+          (b >= NBIN || !at_or_above(s, temp, (uint32_t)(b + 1))))) {
+        b = bin_of(s, temp);
+        cur = (uint32_t)(b + 1);
+        if (n != 0u) {
+            part_flush(s); /* the partial's rate sums are its bin's: another bin, another one */
+            n = 0u;
+        }
     }
     int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > s->rmax ? rate : s->rmax;
     int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
@@ -380,17 +392,22 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
     e = (uint32_t)s->t0 - (uint32_t)lo;
     d = e > d ? e : d;
     uint32_t bits = bit_length(d);
-    if (bits > 30u) {
+    uint32_t lg = 31u - bits < 16u ? 31u - bits : 16u;
+    if (bits > 30u || n >= ((uint32_t)1u << lg)) {
+        part_flush(s);
+        n = 0u;
+    }
+    if (bits > 30u || (n == 0u && !part_room(s, cur))) {
+        part_flush(s); /* none may stay open: the careful path adds to the wide sums directly */
         return false;
     }
-    uint32_t lg = 31u - bits < 16u ? 31u - bits : 16u;
     s->rmin = rmin;
     s->rmax = rmax;
     s->tmin = tmin;
     s->tmax = tmax;
     set_flag_field(s, F_CUR_SHIFT, cur);
     set_flag_field(s, F_LEN_SHIFT, lg);
-    s->p_left = (uint32_t)1u << lg;
+    s->p_left = ((uint32_t)1u << lg) - n;
     s->wlo = lo;
     s->whi = hi;
     return true;
@@ -618,17 +635,18 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
     return st;
 }
 
-/* A sample outside the open partial's windows (or with none open): the partial goes into the
- * wide sums, and the sample opens the next one (new extremes or another bin) and goes into it,
- * or, where no partial can open (first sample, near a limit, frozen, differences of 2^30 or
- * more), takes the careful all-or-nothing path. The bounded slow path: one flush, one bin search,
- * one sample. */
+/* A sample outside the open partial's windows (or with none open): the partial is resized around
+ * it (a new extreme in the same bin) or flushed and another one opened (another bin, or too long
+ * for the new bound), and the sample goes into it; where no partial can open (first sample, near
+ * a limit, frozen, differences of 2^30 or more), it takes the careful all-or-nothing path. The
+ * bounded slow path: at most one flush, one bin search, one sample. */
 static RS_NOINLINE tg8a_status_t add_slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    part_flush(s);
     if (part_open(s, rate, temp)) {
-        (void)part_add(s, rate, temp); /* inside the windows just opened around it */
-        s->p_left--;                   /* a partial holds at least 2 samples */
+        (void)part_add(s, rate, temp); /* inside the windows just set around it */
+        if (--s->p_left == 0u) {
+            part_next(s);
+        }
         return TG8A_OK;
     }
     tg8a_status_t st = add_one_careful(s, rate, temp);

@@ -363,6 +363,109 @@ static void range_errors(void **state)
     assert_true(p.var > 1e299);
 }
 
+/* The deferred levels (tg8a_octave.c: from TG8A_OCT_DEFER_LEVEL up a chain of level updates is
+ * left to the following samples): after every sample, every estimator at every level read out
+ * through tg8a_oct_raw must equal sums kept here by brute force from prefix sums, exactly, and
+ * tg8a_oct_window_mean must give the window's exact mean; also right after a segment ends while
+ * a chain is pending. Nothing is tolerated: these are integers. */
+#define DEF_N 20000
+static int64_t def_x[DEF_N + 1];
+static void deferred_exact(void **state)
+{
+    tg8a_oct_t *s = *state;
+    assert_int_equal(tg8a_oct_init(s, NULL), TG8A_OK);
+    static int64_t pre[DEF_N + 1]; /* prefix sums of the current segment */
+    u128_t want[TG8A_OCT_LEVELS][5];
+    uint32_t want_n[TG8A_OCT_LEVELS][5];
+    memset(want, 0, sizeof want);
+    memset(want_n, 0, sizeof want_n);
+    uint32_t rng = 99u;
+    int pos = 0, checks = 0;
+    pre[0] = 0;
+    for (int i = 1; i <= DEF_N; i++) {
+        if (i == 16389 || i == 16400) { /* just after a chain at 2^14 started: end the segment */
+            assert_int_equal(tg8a_oct_gap(s), TG8A_OK);
+            pos = 0;
+        }
+        rng = rng * 1664525u + 1013904223u;
+        int32_t x = (int32_t)(rng >> 8) - (1 << 23); /* 24-bit codes */
+        def_x[i] = x;
+        assert_int_equal(tg8a_oct_add(s, x), TG8A_OK);
+        pos++;
+        pre[pos] = pre[pos - 1] + x;
+        int c = pos;
+        for (uint32_t k = 0; k < TG8A_OCT_LEVELS; k++) {
+            int m = 1 << k;
+            int stride = m > TG8A_OCT_PHASES ? m / TG8A_OCT_PHASES : 1;
+            if (c % stride != 0 || c < 2 * m) {
+                continue;
+            }
+            s128_t a = (s128_t)(pre[c] - pre[c - m]) - (pre[c - m] - pre[c - 2 * m]);
+            int aligned = c % m == 0;
+            want[k][TG8A_EST_AVAR_P] += (u128_t)(a * a);
+            want_n[k][TG8A_EST_AVAR_P]++;
+            if (aligned) {
+                want[k][TG8A_EST_AVAR] += (u128_t)(a * a);
+                want_n[k][TG8A_EST_AVAR]++;
+            }
+            if (c % (2 * m) == 0) {
+                want[k][TG8A_EST_HAAR] += (u128_t)(a * a);
+                want_n[k][TG8A_EST_HAAR]++;
+            }
+            if (c >= 3 * m) {
+                s128_t h = a - ((s128_t)(pre[c - m] - pre[c - 2 * m]) -
+                                (pre[c - 2 * m] - pre[c - 3 * m]));
+                want[k][TG8A_EST_HVAR_P] += (u128_t)(h * h);
+                want_n[k][TG8A_EST_HVAR_P]++;
+                if (aligned) {
+                    want[k][TG8A_EST_HVAR] += (u128_t)(h * h);
+                    want_n[k][TG8A_EST_HVAR]++;
+                }
+            }
+        }
+        /* every sample around the chains of 2^13 and 2^14 and the gaps, every 97th elsewhere */
+        int near = (i >= 8192 && i < 8230) || (i >= 16384 && i < 16440);
+        if (!near && i % 97 != 0) {
+            continue;
+        }
+        for (uint32_t k = 0; k < TG8A_OCT_LEVELS; k++) {
+            for (size_t j = 0; j < N_COMPILED; j++) {
+                tg8a_oct_estimator_t e = compiled[j];
+                /* at level 0 (and with P = 1) the non-overlapped ones are the P-phase ones */
+                tg8a_oct_estimator_t se = e;
+                if ((k == 0 || TG8A_OCT_PHASES == 1) && e == TG8A_EST_AVAR) {
+                    se = TG8A_EST_AVAR_P;
+                }
+                if ((k == 0 || TG8A_OCT_PHASES == 1) && e == TG8A_EST_HVAR) {
+                    se = TG8A_EST_HVAR_P;
+                }
+                tg8a_u96_t sum;
+                uint32_t n;
+                assert_int_equal(tg8a_oct_raw(s, k, e, &sum, &n), TG8A_OK);
+                if (n != want_n[k][se] || u96_value(&sum) != want[k][se]) {
+                    print_error("sample %d level %u estimator %d: n %u, want %u\n", i, k, (int)e,
+                                n, want_n[k][se]);
+                    fail();
+                }
+            }
+            double mean;
+            uint64_t lag;
+            int m = 1 << k;
+            int stride = m > TG8A_OCT_PHASES ? m / TG8A_OCT_PHASES : 1;
+            int end = c - c % stride;
+            tg8a_status_t st = tg8a_oct_window_mean(s, k, &mean, &lag);
+            if (end < m) {
+                assert_int_equal(st, TG8A_E_NODATA);
+            } else {
+                assert_int_equal(st, TG8A_OK);
+                assert_true(mean == (double)(pre[end] - pre[end - m]) / (double)m);
+            }
+        }
+        checks++;
+    }
+    assert_true(checks > 200);
+}
+
 /* ------------------------------------------------------------------ rejected samples */
 
 /* Term count of the overlapped Allan estimator at m = 1 for segments of these lengths. */
@@ -789,6 +892,7 @@ int main(void)
         T(get_all_cap),
         T(confidence_interval),
         T(range_errors),
+        T(deferred_exact),
         T(add_f32_rejects),
         T(saturation),
         T(segments),
