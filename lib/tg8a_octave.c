@@ -8,7 +8,8 @@
 
 /* The per-sample path is a handful of small functions. Built for speed (-O2), they are forced
  * inline and the every-sample levels are unrolled; built for size (-Os), the compiler decides and
- * the code stays compact (target/report.txt has both). The path itself exists once (add_valid),
+ * the code stays compact (target/report.txt has both). The path itself exists once
+ * (tg8a_oct__add_valid),
  * shared by the single-sample, block and float entry points. */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define HOT_INLINE inline __attribute__((always_inline))
@@ -365,7 +366,7 @@ static NO_INLINE void pend_step(tg8a_oct_t *s, uint32_t careful)
 }
 #endif
 
-static NO_INLINE tg8a_status_t add_valid(tg8a_oct_t *s, int32_t v)
+NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
 {
     if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
         return reject(s);
@@ -438,7 +439,7 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
-    return add_valid(s, counts);
+    return tg8a_oct__add_valid(s, counts);
 }
 
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
@@ -451,7 +452,7 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
     }
     tg8a_status_t st = TG8A_OK;
     for (size_t i = 0; i < n; i++) {
-        if (add_valid(s, counts[i]) != TG8A_OK) {
+        if (tg8a_oct__add_valid(s, counts[i]) != TG8A_OK) {
             st = TG8A_REJECTED;
         }
     }
@@ -470,7 +471,7 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
     if (tg8a_quantize_f32(value, s->inv_scale_f, &c) != TG8A_OK) {
         return reject(s);
     }
-    return add_valid(s, c);
+    return tg8a_oct__add_valid(s, c);
 }
 
 tg8a_status_t tg8a_oct_add_invalid(tg8a_oct_t *s)

@@ -267,6 +267,13 @@ tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
 tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *mean,
                                    uint64_t *end_lag);
 
+/**
+ * \brief Library-internal, not part of the API: the per-sample path behind tg8a_oct_add() without
+ *        the pointer and state checks, for the library's own block entries (tg8a_sample.h). The
+ *        caller guarantees an initialised state.
+ */
+tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t counts);
+
 #ifdef __cplusplus
 }
 #endif

@@ -340,7 +340,7 @@ static bool part_room(const tg8a_rs_t *s, uint32_t cur)
 
 /* A full partial: drained, and the next one goes on in the same windows if the wide sums still
  * have room for it (no bin search, no new bound: the windows did not change). */
-static RS_NOINLINE void part_next(tg8a_rs_t *s)
+RS_NOINLINE void tg8a_rs__next(tg8a_rs_t *s)
 {
     part_drain(s);
     if (!part_room(s, flag_field(s, F_CUR_SHIFT))) {
@@ -410,23 +410,6 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
     s->p_left = ((uint32_t)1u << lg) - n;
     s->wlo = lo;
     s->whi = hi;
-    return true;
-}
-
-/* The common sample: inside the windows of the open partial. Inline into every entry point. */
-static RS_INLINE bool part_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
-{
-    if (temp < s->wlo || temp > s->whi || rate < s->rmin || rate > s->rmax) {
-        return false;
-    }
-    /* |differences| < 2^30 by the windows: plain int32 arithmetic is exact */
-    int32_t dr = rate - s->r0;
-    int32_t dt = temp - s->t0;
-    s->p_sr += dr;
-    s->p_st += dt;
-    s->p_srr += (uint64_t)((int64_t)dr * dr);
-    s->p_stt += (uint64_t)((int64_t)dt * dt);
-    s->p_srt += (int64_t)dr * dt;
     return true;
 }
 
@@ -640,30 +623,20 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
  * for the new bound), and the sample goes into it; where no partial can open (first sample, near
  * a limit, frozen, differences of 2^30 or more), it takes the careful all-or-nothing path. The
  * bounded slow path: at most one flush, one bin search, one sample. */
-static RS_NOINLINE tg8a_status_t add_slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
+RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
     if (part_open(s, rate, temp)) {
-        (void)part_add(s, rate, temp); /* inside the windows just set around it */
-        if (--s->p_left == 0u) {
-            part_next(s);
-        }
-        return TG8A_OK;
+        /* inside the windows just set around it: the fast half takes it, no second slow call */
+        return tg8a_rs__add(s, rate, temp);
     }
     tg8a_status_t st = add_one_careful(s, rate, temp);
     (void)part_open(s, rate, temp); /* the sample is in the extremes now: they do not change */
     return st;
 }
 
-static RS_INLINE tg8a_status_t add_one(tg8a_rs_t *s, int32_t rate, int32_t temp)
-{
-    if (part_add(s, rate, temp)) {
-        if (--s->p_left == 0u) {
-            part_next(s);
-        }
-        return TG8A_OK;
-    }
-    return add_slow(s, rate, temp);
-}
+/* The sample path: the inline fast half is tg8a_rs__add (tg8a_runstats.h), the same code for every
+ * entry point. */
+#define add_one tg8a_rs__add
 
 static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
 {

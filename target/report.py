@@ -56,24 +56,29 @@ import re
 import subprocess
 import sys
 
-# Budgets of the product configuration: M4F, 24 octaves, variance plus running statistics (the
-# "octave+runstats" rows: one tg8a_oct_add and one tg8a_rs_add per sample). (core, row, figure,
-# limit); row None = every octave+runstats row of that core. The stack budget is the sample path's
-# (the interrupt's: the add functions); the read-outs run in the main loop.
+# Budgets of the product configuration: M4F (and the M0+ flash), 24 octaves, variance plus running
+# statistics (the "octave+runstats" rows: one tg8a_oct_add and one tg8a_rs_add per sample, and
+# the combined block entry tg8a_sample_add_block on 32-sample buffers). (core, row, figure, limit,
+# opt); row None = every octave+runstats row of that core at BUDGET_PHASES, opt None = both. The
+# figures are issue 12's: instructions at -O2, flash at -Os, and state RAM no larger than it was
+# before it (1784 B at P = 1, 3624 at P = 4). The stack budget is the sample path's (the
+# interrupt's: the add functions); the read-outs run in the main loop.
 BUDGETS = [
-    ("m4f", "octave+runstats P=1", "insn_per_sample_avg", 50),
-    ("m4f", "octave+runstats P=4", "insn_per_sample_avg", 150),
-    ("m4f", None, "insn_per_sample_max", 2000),
-    ("m4f", "octave+runstats P=1", "ram_bytes", 1024),
-    ("m4f", "octave+runstats P=4", "ram_bytes", 2048),
-    ("m4f", None, "flash_bytes", 6144),
-    ("m4f", None, "stack_sample_bytes", 256),
+    ("m4f", "octave+runstats P=1", "insn_per_sample_avg", 150, "-O2"),
+    ("m4f", "octave+runstats P=4", "insn_per_sample_avg", 250, "-O2"),
+    ("m4f", "octave+runstats P=1", "insn_per_sample_feed", 80, "-O2"),
+    ("m4f", None, "insn_per_sample_max", 1000, "-O2"),
+    ("m4f", "octave+runstats P=1", "ram_bytes", 1784, None),
+    ("m4f", "octave+runstats P=4", "ram_bytes", 3624, None),
+    ("m4f", None, "flash_bytes", 8192, "-Os"),
+    ("m0plus", None, "flash_bytes", 12288, "-Os"),
+    ("m4f", None, "stack_sample_bytes", 256, None),
 ]
 BUDGET_ROW = "octave+runstats"
 # The phases of the product build: the budgets without a row name apply to these rows only.
 BUDGET_PHASES = (1, 4)
 # The modules of the combined row, and the per-sample functions (the interrupt's path).
-COMBO = ["octave", "runstats"]
+COMBO = ["octave", "runstats", "sample"]
 SAMPLE_FN = re.compile(r"_(add|add_\w+|gap)$")
 # The M0+ average may be at most this multiple of the M4F figure (same opt and P).
 M0_FACTOR = 4.0
@@ -81,7 +86,8 @@ M0_FACTOR = 4.0
 REGRESSION = 0.10
 
 INSN = ["insn_per_sample_avg", "insn_per_sample_max", "insn_max_in_run", "insn_per_sample_block",
-        "insn_get_all", "ci_insn_avg", "ci_insn_block", "ci_insn_max", "ci_insn_get_all"]
+        "insn_per_sample_feed", "insn_get_all", "ci_insn_avg", "ci_insn_block", "ci_insn_max",
+        "ci_insn_get_all", "ci_insn_feed"]
 FIGURES = ["flash_bytes", "ram_bytes", "stack_bytes", "stack_sample_bytes"] + INSN
 COMPARED = FIGURES  # every figure is checked where both the measurement and the baseline have it
 
@@ -521,12 +527,14 @@ def measure(cfg, worst, ci_only):
             if tag == "combo":
                 row["ci_insn_block"] = round(c["combo_block_sum" + ck] /
                                              c["combo_block_n" + ck], 2)
+                row["ci_insn_feed"] = round(c["feed_sum" + ck] / c["feed_n" + ck], 2)
             if not ci_only:
                 row["insn_per_sample_avg"] = round(c[tag + "_sum"] / c[tag + "_n"], 2)
                 row["insn_max_in_run"] = c[tag + "_max"]
                 if tag == "combo":
                     row["insn_per_sample_block"] = round(c["combo_block_sum"] /
                                                          c["combo_block_n"], 2)
+                    row["insn_per_sample_feed"] = round(c["feed_sum"] / c["feed_n"], 2)
             if w is not None and (tag + "_worst") in w:
                 row["insn_per_sample_max"] = max(w[tag + "_worst"], c[tag + "_max"])
             continue
@@ -580,11 +588,11 @@ def budget_of(row, rows):
     out = {}
     if not row["module"].startswith(BUDGET_ROW + " "):
         return out
-    for core, module, fig, limit in BUDGETS:
-        if core == row["core"] and (module == row["module"] or
-                                    (module is None and row["phases"] in BUDGET_PHASES)):
+    for core, module, fig, limit, opt in BUDGETS:
+        if core == row["core"] and opt in (None, row["opt"]) and (
+                module == row["module"] or (module is None and row["phases"] in BUDGET_PHASES)):
             out[fig] = limit
-    if row["core"] == "m0plus":
+    if row["core"] == "m0plus" and row["phases"] in BUDGET_PHASES:
         for r in rows:
             if (r["core"], r["opt"], r["module"]) == ("m4f", row["opt"], row["module"]) and \
                     r["insn_per_sample_avg"] is not None:
@@ -603,7 +611,8 @@ def fmt(v):
 COLUMNS = [("flash_bytes", "flash B"), ("libgcc_bytes", "of it libgcc"), ("ram_bytes", "state RAM B"),
            ("stack_bytes", "stack B"), ("stack_sample_bytes", "sample stack B"),
            ("insn_per_sample_avg", "insn/sample avg"),
-           ("insn_per_sample_block", "avg in blocks"), ("insn_max_in_run", "max in 2^20"),
+           ("insn_per_sample_block", "avg in blocks"),
+           ("insn_per_sample_feed", "avg combined/32"), ("insn_max_in_run", "max in 2^20"),
            ("insn_per_sample_max", "worst sample"), ("insn_get_all", "get_all")]
 
 
@@ -638,6 +647,8 @@ def table(rows):
              "  rows one tg8a_oct_add + one tg8a_rs_add (with a temperature), selftest rows one "
              "tg8a_selftest_add while measuring;",
              "  'avg in blocks' through the _add_block forms (256 per call, combined rows 128); "
+             "'avg combined/32' through",
+             "  tg8a_sample_add_block (both modules, one pass, 32 samples per call); "
              "'worst sample': position 3*2^23",
              "  of a segment, where every level completes all its terms ('-' for the combined "
              "rows where the board's RAM holds",
@@ -659,9 +670,10 @@ def table(rows):
 
 def budget_table(rows):
     """The budgets against the combined figures, one line each: PASS or OVER."""
-    lines = ["budgets of the product build (M4F, %s levels, variance plus running statistics: "
-             "the %s rows)" % ("24", BUDGET_ROW)]
-    head = "  %-6s %-4s %-3s %-22s %10s %10s  %s" % ("core", "opt", "P", "figure", "limit",
+    lines = ["budgets of the product build (issue 12: M4F instructions at -O2, flash at -Os on the "
+             "M4F and the M0+; %s levels, variance plus running statistics: the %s rows)" %
+             ("24", BUDGET_ROW)]
+    head = "  %-6s %-4s %-3s %-27s %10s %10s  %s" % ("core", "opt", "P", "figure", "limit",
                                                     "measured", "verdict")
     lines += [head, "  " + "-" * (len(head) - 2)]
     names = dict(COLUMNS)
@@ -669,14 +681,15 @@ def budget_table(rows):
         if not r["module"].startswith(BUDGET_ROW + " "):
             continue
         b = budget_of(r, rows)
-        for fig in ["insn_per_sample_avg", "insn_per_sample_max", "ram_bytes", "flash_bytes",
-                    "stack_sample_bytes"]:
+        for fig in ["insn_per_sample_avg", "insn_per_sample_feed", "insn_per_sample_max",
+                    "ram_bytes", "flash_bytes", "stack_sample_bytes"]:
             if fig not in b:
                 continue
             v = r.get(fig)
-            label = names[fig] + (" (<= 4x M4F)" if r["core"] == "m0plus" else "")
+            label = names[fig] + (" (<= 4x M4F)" if r["core"] == "m0plus" and
+                                  fig == "insn_per_sample_avg" else "")
             verdict = "?" if v is None else ("PASS" if v <= b[fig] else "OVER")
-            lines.append("  %-6s %-4s %-3s %-22s %10s %10s  %s" % (
+            lines.append("  %-6s %-4s %-3s %-27s %10s %10s  %s" % (
                 r["core"], r["opt"], r["phases"], label, fmt(b[fig]), fmt(v), verdict))
     return lines
 

@@ -22,6 +22,8 @@
  *                           same samples, measured together as one call of a wrapper
  *   combo_block_n, combo_block_sum  the same through tg8a_oct_add_block + tg8a_rs_add_block
  *                           (COST_COMBO_BLOCK samples per call)
+ *   feed_n, feed_sum        the same through the combined block entry tg8a_sample_add_block, one
+ *                           pass over buffers of COST_FEED_BLOCK samples (a small DMA buffer)
  *   st_n, st_sum, st_max    the self-test's one call per sample, tg8a_selftest_add while
  *                           measuring (it forwards into its octave and runstats states)
  *   worst, worst_at         with COST_WORST (only): the sample at position 3 * 2^(LEVELS-1) of a
@@ -36,6 +38,7 @@
 #include "io.h"
 #include "tg8a_octave.h"
 #include "tg8a_runstats.h"
+#include "tg8a_sample.h"
 #include "tg8a_selftest.h"
 
 #include <stdint.h>
@@ -50,6 +53,9 @@
  * inside the 2^24-tick window on the slowest configuration (M0+ at P = 16: 256 samples of octave
  * plus running statistics are about 1.1 M instructions, the window about 0.96 M). */
 #define COST_COMBO_BLOCK (COST_BLOCK / 2u)
+/* Samples per call of the combined block entry: a DMA buffer of 32 samples, what a sensor at a
+ * few kHz delivers per millisecond (the issue-12 figure is for this size). */
+#define COST_FEED_BLOCK 32u
 /* The figures make test re-measures (a shorter run of the same samples, see report.py). */
 #ifndef COST_CHECKPOINT
 #define COST_CHECKPOINT (1u << 18)
@@ -171,7 +177,9 @@ __asm__(".text\n\t.thumb\n\t.balign 2\n"
         "\t.global cost_stub_rs_block\n\t.type cost_stub_rs_block, %function\n\t.thumb_func\n"
         "cost_stub_rs_block:\n\tmovs r0, #0\n\tbx lr\n"
         "\t.global cost_stub_st\n\t.type cost_stub_st, %function\n\t.thumb_func\n"
-        "cost_stub_st:\n\tmovs r0, #0\n\tbx lr\n");
+        "cost_stub_st:\n\tmovs r0, #0\n\tbx lr\n"
+        "\t.global cost_stub_feed\n\t.type cost_stub_feed, %function\n\t.thumb_func\n"
+        "cost_stub_feed:\n\tmovs r0, #0\n\tbx lr\n");
 tg8a_status_t cost_stub_add(tg8a_oct_t *s, int32_t counts);
 tg8a_status_t cost_stub_block(tg8a_oct_t *s, const int32_t *counts, size_t n);
 tg8a_status_t cost_stub_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
@@ -180,6 +188,8 @@ tg8a_status_t cost_stub_rs(tg8a_rs_t *s, int32_t rate, int32_t temp);
 tg8a_status_t cost_stub_rs_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp,
                                  size_t n);
 tg8a_status_t cost_stub_st(tg8a_selftest_t *st, int32_t rate, int32_t temp);
+tg8a_status_t cost_stub_feed(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_t *rate,
+                             const int32_t *temp, size_t n);
 
 static tg8a_oct_t state;
 #if COST_COMBO
@@ -258,6 +268,14 @@ __attribute__((noinline, noipa)) static void w_combo_block_stub(void)
 {
     ret_st = cost_stub_block(&state, block, COST_COMBO_BLOCK);
     ret_rs = cost_stub_rs_block(&rs, block, tblock, COST_COMBO_BLOCK);
+}
+__attribute__((noinline, noipa)) static void w_feed(void)
+{
+    ret_st = tg8a_sample_add_block(&state, &rs, block, tblock, COST_FEED_BLOCK);
+}
+__attribute__((noinline, noipa)) static void w_feed_stub(void)
+{
+    ret_st = cost_stub_feed(&state, &rs, block, tblock, COST_FEED_BLOCK);
 }
 #endif
 
@@ -432,6 +450,32 @@ static void combo_block_run(void)
     }
 }
 
+/* The same samples through the combined block entry, 32 per call. */
+static void feed_run(void)
+{
+    uint32_t over = wrapper_cost(w_feed_stub);
+    rng = RNG_SEED;
+    temp_i = 0u;
+    check(tg8a_oct_reset(&state));
+    check(tg8a_rs_reset(&rs));
+    uint64_t sum = 0u;
+    uint32_t n;
+    for (uint32_t i = 1; i <= COST_SAMPLES / COST_FEED_BLOCK; i++) {
+        for (uint32_t j = 0; j < COST_FEED_BLOCK; j++) {
+            block[j] = noise();
+            tblock[j] = temperature();
+        }
+        IC_MEASURE(n, w_feed);
+        check(ret_st);
+        sum += n - over;
+        if (i * COST_FEED_BLOCK == COST_CHECKPOINT || i * COST_FEED_BLOCK == COST_SAMPLES) {
+            const char *tag = i * COST_FEED_BLOCK == COST_SAMPLES ? "" : "_ck";
+            put("feed_n", tag, (uint64_t)i * COST_FEED_BLOCK);
+            put("feed_sum", tag, sum);
+        }
+    }
+}
+
 /* The self-test's call per sample (its octave and runstats states are the ones above, lent). */
 static void st_run(void)
 {
@@ -541,6 +585,7 @@ int main(void)
     block_run();
     combo_run();
     combo_block_run();
+    feed_run();
     st_run();
 #endif
     put("errors", "", errors);
