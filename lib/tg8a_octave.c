@@ -349,7 +349,7 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
 
 #if NLEV > TG8A_OCT_DEFER_LEVEL
 /* One level of the pending chain: its update, and the chain moves on or ends. */
-static NO_INLINE void pend_step(tg8a_oct_t *s, uint32_t careful)
+static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 {
     uint32_t k = s->pend & PEND_LEVEL_MASK;
     uint32_t c = s->pend & ~PEND_LEVEL_MASK;
@@ -363,6 +363,7 @@ static NO_INLINE void pend_step(tg8a_oct_t *s, uint32_t careful)
     } else {
         s->pend = 0u;
     }
+    return TG8A_OK;
 }
 #endif
 
@@ -385,12 +386,6 @@ NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
         s->careful = UINT32_MAX;
     }
     uint32_t careful = s->careful;
-#if NLEV > TG8A_OCT_DEFER_LEVEL
-    /* one level of the pending chain first: it is older than this sample's */
-    if (s->pend != 0u) {
-        pend_step(s, careful);
-    }
-#endif
 
     /* b carries the block sum ending at c up the cascade (see level_step). Levels 0..log2(P)
      * have a point at every sample: a loop with a constant trip count, unrolled so that their
@@ -401,7 +396,7 @@ NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
 #endif
     for (uint32_t k = 0; k <= SHARED_TOP; k++) {
         if ((c >> k) == 0u) {
-            return TG8A_OK;
+            goto done;
         }
         level_step(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c >> k, c, careful >> k, &b);
     }
@@ -415,12 +410,8 @@ NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
         }
 #if NLEV > TG8A_OCT_DEFER_LEVEL
         if (k >= DEFER) {
-            /* at most one chain is pending (see DEFER); should another be, it is finished
-             * first, so the order of updates at every level stays that of the samples */
-            uint32_t guard = NLEV;
-            while (s->pend != 0u && guard-- > 0u) {
-                pend_step(s, careful);
-            }
+            /* no chain is pending here: the one before had 32 or more samples for its at most
+             * 25 levels (see DEFER) */
             s->pend = c | k;
             s->pend_b = b;
             break;
@@ -428,7 +419,31 @@ NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
 #endif
         level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
     }
+done:
     return TG8A_OK;
+}
+
+/* One level of the pending chain, after the sample's own levels: every entry point calls it after
+ * tg8a_oct__add_valid, not from inside, so that the sample path's stack is the larger of the two
+ * frames, not their sum. The order does not matter: it touches only levels >= DEFER, and a chain
+ * this sample started is the pending one only if the one before was done (see DEFER). */
+void tg8a_oct__pend(tg8a_oct_t *s)
+{
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+    if (s->pend != 0u) {
+        (void)pend_step(s, s->careful);
+    }
+#else
+    (void)s;
+#endif
+}
+
+tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s)
+{
+    if (s == NULL) {
+        return TG8A_E_NULL;
+    }
+    return s->magic == OCT_MAGIC ? TG8A_OK : TG8A_E_STATE;
 }
 
 tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
@@ -439,7 +454,9 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
-    return tg8a_oct__add_valid(s, counts);
+    tg8a_status_t st = tg8a_oct__add_valid(s, counts);
+    tg8a_oct__pend(s);
+    return st;
 }
 
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
@@ -455,6 +472,7 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
         if (tg8a_oct__add_valid(s, counts[i]) != TG8A_OK) {
             st = TG8A_REJECTED;
         }
+        tg8a_oct__pend(s);
     }
     return st;
 }
@@ -471,7 +489,9 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
     if (tg8a_quantize_f32(value, s->inv_scale_f, &c) != TG8A_OK) {
         return reject(s);
     }
-    return tg8a_oct__add_valid(s, c);
+    tg8a_status_t st = tg8a_oct__add_valid(s, c);
+    tg8a_oct__pend(s);
+    return st;
 }
 
 tg8a_status_t tg8a_oct_add_invalid(tg8a_oct_t *s)

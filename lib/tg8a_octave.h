@@ -274,6 +274,14 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
  */
 tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t counts);
 
+/** \brief Library-internal, not part of the API: one level of the deferred chain, which every
+ *         entry point runs after tg8a_oct__add_valid() (valid sample or not). */
+void tg8a_oct__pend(tg8a_oct_t *s);
+
+/** \brief Library-internal, not part of the API: TG8A_OK for an initialised state, else
+ *         TG8A_E_NULL / TG8A_E_STATE (the block entries' one check per buffer). */
+tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s);
+
 #ifdef __cplusplus
 }
 #endif

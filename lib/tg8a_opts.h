@@ -21,8 +21,9 @@
  * Number of octaves of the variance cascade: levels k = 0 .. TG8A_OCT_LEVELS-1, averaging factor
  * m = 2^k, so the longest averaging time is 2^(TG8A_OCT_LEVELS-1) * tau0.
  * RAM: one level costs 16 bytes per estimator accumulator plus its histories (see
- * TG8A_OCT_PHASES). Cycles: a sample updates about log2(P) + 2 levels on average; the worst single
- * sample (one that completes a block at every level) updates all of them. Range 1..30: with
+ * TG8A_OCT_PHASES). Cycles: a sample updates about log2(P) + 2 levels on average; a sample that
+ * completes blocks at many levels updates at most log2(P) + 6 of them (the levels from
+ * log2(P) + 5 up are deferred to the following samples, one each; tg8a_octave.c). Range 1..30: with
  * m <= 2^29 every block sum of int32 samples and every difference of them fits in int64, which is
  * what makes the differences exact.
  */
@@ -64,9 +65,10 @@
 
 /**
  * Temperature bins of the running statistics' bias-vs-temperature table (tg8a_runstats), 1..64.
- * RAM: 40 bytes per bin in tg8a_rs_t (a 64-bit count, two 96-bit sums, one 64-bit edge), so the
- * default 8 bins cost 320 bytes. Cycles: a binary search over the edges, log2(bins) + 1 integer
- * compares per sample.
+ * RAM: 36 bytes per bin in tg8a_rs_t (a 64-bit count, two 96-bit sums, one 32-bit edge), so the
+ * default 8 bins cost 288 bytes. Cycles: none per sample while the temperature stays in the bin of
+ * the open partial sum (tg8a_runstats.c); a binary search over the edges, log2(bins) + 1 integer
+ * compares, when it leaves it.
  */
 #ifndef TG8A_RS_TEMP_BINS
 #define TG8A_RS_TEMP_BINS 8

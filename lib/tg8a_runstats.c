@@ -24,7 +24,7 @@
 #define F_LEN_SHIFT 24u
 #define F_LOW_MASK 0xFFu
 
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define RS_INLINE inline __attribute__((always_inline))
 #else
 #define RS_INLINE inline
@@ -556,6 +556,36 @@ static void track_rate(tg8a_rs_t *s, int32_t rate)
 
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
  * Kept out of line so that the fast path below has few live values and no large frame. */
+/* Whether the main sums can take one more sample, checked on one scratch copy at a time: the
+ * careful path's all-or-nothing test without five copies in its frame (the sample path's
+ * stack). */
+static RS_NOINLINE bool main_fits(const tg8a_rs_t *s, int64_t dr, int64_t dt, uint64_t prod,
+                                  bool prod_neg)
+{
+    tg8a_u96_t v;
+    if (s->pr.n == UINT64_MAX) {
+        return false;
+    }
+    u96_copy(&v, &s->pr.sr);
+    if (!tg8a_s96_add(&v, dr)) {
+        return false;
+    }
+    u96_copy(&v, &s->pr.srr);
+    if (!tg8a_u96_add_square(&v, tg8a_abs64(dr))) {
+        return false;
+    }
+    u96_copy(&v, &s->st);
+    if (!tg8a_s96_add(&v, dt)) {
+        return false;
+    }
+    u96_copy(&v, &s->stt);
+    if (!tg8a_u96_add_square(&v, tg8a_abs64(dt))) {
+        return false;
+    }
+    u96_copy(&v, &s->srt);
+    return s96_add_mag(&v, prod, prod_neg);
+}
+
 static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
     set_refs(s, rate);
@@ -574,20 +604,12 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
 
     if ((s->flags & F_FROZEN) == 0u) {
         /* all five sums or none: the read-outs always describe one set of samples */
-        tg8a_u96_t sr, srr, t1, t2, rt;
-        u96_copy(&sr, &s->pr.sr);
-        u96_copy(&srr, &s->pr.srr);
-        u96_copy(&t1, &s->st);
-        u96_copy(&t2, &s->stt);
-        u96_copy(&rt, &s->srt);
-        if (s->pr.n != UINT64_MAX && tg8a_s96_add(&sr, dr) &&
-            tg8a_u96_add_square(&srr, tg8a_abs64(dr)) && tg8a_s96_add(&t1, dt) &&
-            tg8a_u96_add_square(&t2, tg8a_abs64(dt)) && s96_add_mag(&rt, prod, prod_neg)) {
-            u96_copy(&s->pr.sr, &sr);
-            u96_copy(&s->pr.srr, &srr);
-            u96_copy(&s->st, &t1);
-            u96_copy(&s->stt, &t2);
-            u96_copy(&s->srt, &rt);
+        if (main_fits(s, dr, dt, prod, prod_neg)) {
+            (void)tg8a_s96_add(&s->pr.sr, dr); /* each certain to fit now */
+            (void)tg8a_u96_add_square(&s->pr.srr, tg8a_abs64(dr));
+            (void)tg8a_s96_add(&s->st, dt);
+            (void)tg8a_u96_add_square(&s->stt, tg8a_abs64(dt));
+            (void)s96_add_mag(&s->srt, prod, prod_neg);
             s->pr.n++;
             track_rate(s, rate);
             if (temp < s->tmin) {
@@ -626,8 +648,8 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
 RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
     if (part_open(s, rate, temp)) {
-        /* inside the windows just set around it: the fast half takes it, no second slow call */
-        return tg8a_rs__add(s, rate, temp);
+        tg8a_rs__take(s, rate, temp); /* inside the windows just set around it */
+        return TG8A_OK;
     }
     tg8a_status_t st = add_one_careful(s, rate, temp);
     (void)part_open(s, rate, temp); /* the sample is in the extremes now: they do not change */
@@ -660,6 +682,14 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
     }
     track_rate(s, rate);
     return TG8A_OK;
+}
+
+tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s)
+{
+    if (s == NULL) {
+        return TG8A_E_NULL;
+    }
+    return s->magic == RS_MAGIC ? TG8A_OK : TG8A_E_STATE;
 }
 
 tg8a_status_t tg8a_rs_add(tg8a_rs_t *s, int32_t rate, int32_t temp)

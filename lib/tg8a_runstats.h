@@ -249,26 +249,25 @@ tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *ou
  */
 tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp);
 
+/** \brief Library-internal, not part of the API: TG8A_OK for an initialised state, else
+ *         TG8A_E_NULL / TG8A_E_STATE. */
+tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s);
+
 /** \brief Library-internal, not part of the API: a full partial into the wide sums, the next one
  *         opened in the same windows. */
 void tg8a_rs__next(tg8a_rs_t *s);
 
 /**
- * \brief Library-internal, not part of the API: tg8a_rs_add() without the pointer and state
- *        checks, inline so that the block entries (tg8a_rs_add_block, tg8a_sample_add_block) run
- *        the common sample without a call. The common sample is inside the open partial's windows
- *        (rate within rmin..rmax, temperature within wlo..whi: no new extreme, the same bin),
- *        where every difference is below 2^30 and the partial's length keeps its 32- and 64-bit
- *        sums from overflowing (the proof is in tg8a_runstats.c); anything else goes the slow way.
+ * \brief Library-internal, not part of the API: adds a sample that is inside the open partial's
+ *        windows (rate within rmin..rmax, temperature within wlo..whi: no new extreme, the same
+ *        bin) to the partial sums. There every difference is below 2^30 and the partial's length
+ *        keeps its 32- and 64-bit sums from overflowing (the proof is in tg8a_runstats.c).
  */
-#if defined(__GNUC__)
-__attribute__((always_inline))
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+__attribute__((always_inline)) /* built for size, the compiler decides */
 #endif
-static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+static inline void tg8a_rs__take(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    if (temp < s->wlo || temp > s->whi || rate < s->rmin || rate > s->rmax) {
-        return tg8a_rs__slow(s, rate, temp);
-    }
     /* |differences| < 2^30 inside the windows: plain int32 arithmetic is exact */
     int32_t dr = rate - s->r0;
     int32_t dt = temp - s->t0;
@@ -280,6 +279,22 @@ static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t tem
     if (--s->p_left == 0u) {
         tg8a_rs__next(s);
     }
+}
+
+/**
+ * \brief Library-internal, not part of the API: tg8a_rs_add() without the pointer and state
+ *        checks, inline so that the block entries (tg8a_rs_add_block, tg8a_sample_add_block) run
+ *        the common sample without a call; anything outside the windows goes the slow way.
+ */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+__attribute__((always_inline))
+#endif
+static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    if (temp < s->wlo || temp > s->whi || rate < s->rmin || rate > s->rmax) {
+        return tg8a_rs__slow(s, rate, temp);
+    }
+    tg8a_rs__take(s, rate, temp);
     return TG8A_OK;
 }
 

@@ -7,11 +7,11 @@ tg8a_status_t tg8a_sample_add_block(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_
     if (oct == NULL || rs == NULL || (rate == NULL && n != 0u)) {
         return TG8A_E_NULL;
     }
-    /* Each module checks its own state (an empty block adds nothing): once per buffer, not per
-     * sample, and without this file knowing their private markers. */
-    tg8a_status_t st = tg8a_oct_add_block(oct, rate, 0u);
+    /* Each module checks its own state: once per buffer, not per sample, and without this file
+     * knowing their private markers. */
+    tg8a_status_t st = tg8a_oct__check(oct);
     if (st == TG8A_OK) {
-        st = tg8a_rs_add_block(rs, rate, temp, 0u);
+        st = tg8a_rs__check(rs);
     }
     if (st != TG8A_OK) {
         return st;
@@ -21,6 +21,7 @@ tg8a_status_t tg8a_sample_add_block(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_
             if (tg8a_oct__add_valid(oct, rate[i]) != TG8A_OK && st == TG8A_OK) {
                 st = TG8A_REJECTED;
             }
+            tg8a_oct__pend(oct);
             if (tg8a_rs_add_rate(rs, rate[i]) != TG8A_OK) {
                 st = TG8A_E_OVERFLOW;
             }
@@ -32,6 +33,7 @@ tg8a_status_t tg8a_sample_add_block(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_
         if (tg8a_oct__add_valid(oct, r) != TG8A_OK && st == TG8A_OK) {
             st = TG8A_REJECTED;
         }
+        tg8a_oct__pend(oct);
         if (tg8a_rs__add(rs, r, temp[i]) != TG8A_OK) {
             st = TG8A_E_OVERFLOW;
         }
