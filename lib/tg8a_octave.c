@@ -430,7 +430,10 @@ done:
 void tg8a_oct__pend(tg8a_oct_t *s)
 {
 #if NLEV > TG8A_OCT_DEFER_LEVEL
-    if (s->pend != 0u) {
+    /* not in the sample that started the chain (it did its own levels 0 .. DEFER - 1 already,
+     * the most any sample does); the chain then has 31 samples for its at most 25 levels. Its
+     * position is a multiple of 32 >= 2^DEFER, so it equals seg_pos only in that sample. */
+    if (s->pend != 0u && (s->pend & ~31u) != s->seg_pos) {
         (void)pend_step(s, s->careful);
     }
 #else
