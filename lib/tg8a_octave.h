@@ -26,9 +26,12 @@
  * n_terms / phases for the P-phase ones (which ignores what overlap gains, so the interval is
  * conservative there). The host tool computes edf-based chi-squared intervals instead.
  *
- * Work per sample: about log2(P) + 2 level updates on average; the worst single sample (one that
- * completes a block at every level) updates TG8A_OCT_LEVELS levels. Instruction counts per core
- * are in target/report.txt.
+ * Work per sample: about log2(P) + 2 level updates on average. A sample that completes blocks at
+ * many levels updates levels 0 .. log2(P) + 4 at once and leaves the levels above to the
+ * following samples, one per sample (the deferred chain; at most one is ever pending, see
+ * tg8a_octave.c), so no sample does more than log2(P) + 6 level updates. The read-outs include
+ * the deferred updates (they compute them without changing the state), so every value is exact
+ * at every moment. Instruction counts per core are in target/report.txt.
  */
 #ifndef TG8A_OCTAVE_H
 #define TG8A_OCTAVE_H
@@ -106,6 +109,14 @@ typedef struct {
 #endif
 } tg8a_oct_level_t;
 
+/** Accumulators per level at the current options (the fields of tg8a_oct_level_t). */
+#define TG8A_OCT_NACC                                                                          \
+    (1u + (TG8A_OCT_PHASES > 1) + (TG8A_OCT_HADAMARD ? 1u + (TG8A_OCT_PHASES > 1) : 0u) +       \
+     (TG8A_OCT_HAAR ? 1u : 0u))
+
+/** First level whose updates may be deferred to later samples (see tg8a_octave.c). */
+#define TG8A_OCT_DEFER_LEVEL (TG8A_OCT_LOG2P + 5)
+
 /**
  * State of the octave cascade. Caller-owned (static, stack or inside another struct); all fields
  * are private: use the functions below. sizeof(tg8a_oct_t) == TG8A_OCT_STATE_BYTES on every ABI
@@ -113,16 +124,19 @@ typedef struct {
  */
 typedef struct {
     tg8a_oct_cfg_t cfg;
-    uint32_t seg_pos;    /* samples in the current segment, mod 2^32 (for the block schedule) */
-    uint32_t seg_fill;   /* the same, saturating at 2^31 (for "enough samples yet" tests) */
+    uint32_t seg_pos;    /* samples in the current segment; past 2^31 the low 31 bits count on
+                            and the top bit stays set (see add_valid) */
+    uint32_t n_segments; /* segments that received at least one sample */
     uint64_t n_valid;    /* valid samples since reset */
     uint64_t n_invalid;  /* invalid samples since reset */
-    uint32_t n_segments; /* segments that received at least one sample */
     uint32_t magic;      /* set by init; catches use of an uninitialised struct */
     float inv_scale_f;   /* 1/scale for the float front-end */
     uint32_t careful;    /* bit k: level k takes the checked path (see tg8a_octave.c) */
-    uint32_t frozen[5];  /* per estimator, bit k: level k overflowed and stopped */
-    uint32_t reserved;   /* keeps what follows 8-byte aligned */
+    uint32_t pend;       /* a deferred chain of level updates: its segment position | its next
+                            level (the position is a multiple of 32 there), 0 if none */
+    int64_t pend_b;      /* the deferred chain's block sum at that level */
+    uint32_t frozen[(TG8A_OCT_NACC + 1u) / 2u * 2u]; /* per stored accumulator, bit k: level k
+                                                       overflowed and stopped */
     tg8a_oct_level_t lv[TG8A_OCT_LEVELS];
     int64_t blk[TG8A_OCT_HIST]; /* per level: its last block sums, slot = point index mod length */
 #if TG8A_OCT_HADAMARD
@@ -131,9 +145,7 @@ typedef struct {
 } tg8a_oct_t;
 
 /** Bytes of one level's accumulators at the current options. */
-#define TG8A_OCT_LEVEL_BYTES                                                                   \
-    (16u * (1u + (TG8A_OCT_PHASES > 1) + (TG8A_OCT_HADAMARD ? 1u + (TG8A_OCT_PHASES > 1) : 0u) +  \
-            (TG8A_OCT_HAAR ? 1u : 0u)))
+#define TG8A_OCT_LEVEL_BYTES (16u * TG8A_OCT_NACC)
 
 /**
  * Size of tg8a_oct_t in bytes, as a constant expression, so a linker script, a static pool or a
@@ -141,7 +153,7 @@ typedef struct {
  *     static uint8_t pool[TG8A_OCT_STATE_BYTES] __attribute__((aligned(8)));
  */
 #define TG8A_OCT_STATE_BYTES                                                                   \
-    (88u + TG8A_OCT_LEVELS * TG8A_OCT_LEVEL_BYTES +                                          \
+    (72u + 8u * ((TG8A_OCT_NACC + 1u) / 2u) + TG8A_OCT_LEVELS * TG8A_OCT_LEVEL_BYTES +         \
      8u * TG8A_OCT_HIST * (TG8A_OCT_HADAMARD ? 2u : 1u))
 
 /** One read-out: everything about one estimator at one octave. */
@@ -158,7 +170,10 @@ typedef struct {
     tg8a_oct_estimator_t estimator; /**< which estimator this is */
     tg8a_status_t status; /**< TG8A_OK; TG8A_E_NODATA (no term yet); TG8A_E_OVERFLOW: a sum or
                                the term count would have overflowed, so the value is the one over
-                               the samples before that moment and no longer follows new data */
+                               the samples before that moment and no longer follows new data;
+                               TG8A_E_RANGE: the variance in units^2 (scale^2 times the count
+                               variance) or tau is not a normal double (overflow, or a nonzero
+                               value below 2^-1022), so var, dev and the interval are 0 */
 } tg8a_oct_point_t;
 
 /** Sample and segment counters. */
@@ -203,8 +218,9 @@ tg8a_status_t tg8a_oct_gap(tg8a_oct_t *s);
 
 /**
  * \brief Reads one estimator at one level.
- * \return TG8A_OK; TG8A_E_NODATA / TG8A_E_OVERFLOW (also in out->status, with out->m, tau and
- *         n_terms filled); TG8A_E_ARG for a level or an estimator not compiled in; TG8A_E_NULL.
+ * \return TG8A_OK; TG8A_E_NODATA / TG8A_E_OVERFLOW / TG8A_E_RANGE (also in out->status, with
+ *         out->m, tau and n_terms filled); TG8A_E_ARG for a level or an estimator not compiled in;
+ *         TG8A_E_NULL.
  */
 tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_oct_point_t *out);
@@ -215,6 +231,9 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
  * \param out array of at least TG8A_OCT_LEVELS points (or cap, if smaller: TG8A_E_SIZE when more
  *        levels have data than fit; the first cap are written).
  * \param n_out number of points written.
+ * \return TG8A_OK; TG8A_E_RANGE if any point's value is out of the double range, else
+ *         TG8A_E_OVERFLOW if any point is frozen (each point's status says which); TG8A_E_SIZE,
+ *         TG8A_E_ARG, TG8A_E_NULL, TG8A_E_STATE.
  */
 tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
                                tg8a_oct_point_t *out, size_t cap, size_t *n_out);
@@ -241,10 +260,27 @@ tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
  * \param end_lag samples between the end of the window and the latest sample; may be NULL
  * \return TG8A_OK; TG8A_E_NODATA until the current segment holds a point 2^level samples
  *         after its start (then *mean and *end_lag are left unchanged); TG8A_E_ARG for a level >=
- *         TG8A_OCT_LEVELS; TG8A_E_NULL; TG8A_E_STATE for an uninitialised state.
+ *         TG8A_OCT_LEVELS; TG8A_E_RANGE when the mean in units overflows or a nonzero mean
+ *         underflows the normal double range (*mean, *end_lag unchanged); TG8A_E_NULL;
+ *         TG8A_E_STATE for an uninitialised state.
  */
 tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *mean,
                                    uint64_t *end_lag);
+
+/**
+ * \brief Library-internal, not part of the API: the per-sample path behind tg8a_oct_add() without
+ *        the pointer and state checks, for the library's own block entries (tg8a_sample.h). The
+ *        caller guarantees an initialised state.
+ */
+tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t counts);
+
+/** \brief Library-internal, not part of the API: one level of the deferred chain, which every
+ *         entry point runs after tg8a_oct__add_valid() (valid sample or not). */
+void tg8a_oct__pend(tg8a_oct_t *s);
+
+/** \brief Library-internal, not part of the API: TG8A_OK for an initialised state, else
+ *         TG8A_E_NULL / TG8A_E_STATE (the block entries' one check per buffer). */
+tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s);
 
 #ifdef __cplusplus
 }

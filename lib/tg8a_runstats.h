@@ -29,8 +29,11 @@
  * are converted to temperature counts at init, so binning a sample costs a few integer compares.
  * Samples below the first or at/above the last edge are counted as under/overflow.
  *
- * Cycles per sample (tg8a_rs_add): about ten 32x32->64 multiplies and a dozen 96-bit adds, plus a
- * binary search over the bin edges; no floating point, no division; under 200 bytes of stack.
+ * Cycles per sample (tg8a_rs_add): the common sample (no new extreme, the same temperature bin)
+ * costs four compares, two subtractions, two 32-bit adds and three 32x32->64 multiply-accumulates
+ * into partial sums; every 2^16 samples at most (fewer when the differences are large), at a new
+ * extreme or a bin change, the partial is added to the wide sums (the bounded slow path). No
+ * floating point, no division; under 200 bytes of stack.
  * The read-outs form 416-bit intermediate products and need about 1.1 KB of stack (Cortex-M4F):
  * call them from the main loop, not from the sample ISR.
  */
@@ -79,26 +82,46 @@ typedef struct {
 } tg8a_rs_bin_t;
 
 /**
- * State. Caller-owned; all fields private (use the functions). 224 bytes plus 40 per bin (544
- * bytes with the default 8 bins on a 32-bit core).
+ * State. Caller-owned; all fields private (use the functions). 544 bytes with the default 8
+ * bins on a 32-bit core and on x86-64 (about 36 per bin and 256 more).
+ *
+ * Per sample the fast path adds only to the partial sums p_*: 32-bit sums of the differences and
+ * 64-bit sums of their squares and products, over at most 2^min(16, 31 - B) samples where every
+ * difference from the references is below 2^B in magnitude (B <= 30, see tg8a_runstats.c). Those
+ * cannot overflow, and the wide sums are checked to have room for a whole partial before one is
+ * started, so flushing a partial gives exactly the sums a sample-by-sample update would have.
  */
 typedef struct {
     tg8a_rs_cfg_t cfg;
-    int64_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending */
     tg8a_rs_rsum_t pr;    /* rate sums of the samples that came with a temperature */
-    tg8a_u96_t st;        /* sum of (t - t0) over those samples, signed */
-    tg8a_u96_t stt;       /* sum of (t - t0)^2 */
-    tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
     tg8a_rs_rsum_t ro;    /* rate sums of the samples without temperature */
     uint64_t n_invalid;   /* samples counted by tg8a_rs_add_invalid() */
     uint64_t n_under;     /* temperatures below the first bin edge */
     uint64_t n_over;      /* temperatures at or above the last bin edge */
-    int32_t r0, t0;       /* references: first valid rate and first temperature */
-    int32_t rmin, rmax;   /* rate extremes (counts) over every sample in the sums */
-    int32_t tmin, tmax;   /* temperature extremes (counts) */
-    uint32_t flags;       /* have r0 / have t0 / main sums frozen */
-    uint32_t magic;       /* set by init; catches use of an uninitialised struct */
+    uint64_t p_srr;       /* partial: sum of (r - r0)^2 */
+    uint64_t p_stt;       /* partial: sum of (t - t0)^2 */
+    int64_t p_srt;        /* partial: sum of (r - r0) (t - t0) */
+#if TG8A_RS_TEMP_BINS > 32
     uint64_t bin_frozen;  /* bit b: bin b overflowed and stopped */
+#endif
+    tg8a_u96_t st;        /* sum of (t - t0) over the paired samples, signed */
+    tg8a_u96_t stt;       /* sum of (t - t0)^2 */
+    tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
+    int32_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending, clamped
+                                            to int32; those from edge_big on are above INT32_MAX */
+    int32_t wlo, whi;     /* the fast path's temperature window: the current bin within tmin..tmax
+                             (empty, wlo > whi, while the fast path is off) */
+    int32_t rmin, rmax;   /* rate extremes (counts) over every sample in the sums */
+    int32_t r0, t0;       /* references: first valid rate and first temperature */
+    int32_t p_sr, p_st;   /* partial: sums of (r - r0) and (t - t0) */
+    int32_t tmin, tmax;   /* temperature extremes (counts) */
+    uint32_t p_left;      /* samples the partial can still take */
+    uint32_t flags;       /* have r0 / have t0 / main sums frozen; the partial's bin, length and
+                             edge_big in the upper bytes (tg8a_runstats.c) */
+    uint32_t magic;       /* set by init; catches use of an uninitialised struct */
+#if TG8A_RS_TEMP_BINS <= 32
+    uint32_t bin_frozen;  /* bit b: bin b overflowed and stopped */
+#endif
     tg8a_rs_bin_t bin[TG8A_RS_TEMP_BINS];
 } tg8a_rs_t;
 
@@ -109,7 +132,9 @@ typedef struct {
     double std;    /**< sample standard deviation (n - 1 in the denominator); NaN when n < 2 */
     double min;    /**< smallest sample; 0 when n == 0 */
     double max;    /**< largest sample; 0 when n == 0 */
-    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (n == 0) or TG8A_E_OVERFLOW (frozen) */
+    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (n == 0), TG8A_E_OVERFLOW (frozen) or
+                               TG8A_E_RANGE (mean, std, min or max in units not a normal double:
+                               they are then 0, std NaN) */
 } tg8a_rs_stat_t;
 
 /** Everything tg8a_rs_get() reads out. */
@@ -124,7 +149,9 @@ typedef struct {
     double r2;           /**< coefficient of determination, 0..1 (1 when the rate is constant) */
     double slope_se;     /**< standard error of the slope, units per deg C */
     tg8a_status_t fit_status; /**< TG8A_OK; TG8A_E_NODATA with fewer than 3 pairs or no
-                                   temperature spread (slope fields 0); TG8A_E_OVERFLOW (frozen) */
+                                   temperature spread (slope fields 0); TG8A_E_OVERFLOW (frozen);
+                                   TG8A_E_RANGE (slope, intercept or slope_se not a normal
+                                   double; all four fields 0) */
 } tg8a_rs_result_t;
 
 /** One row of the bias-vs-temperature table. */
@@ -134,7 +161,8 @@ typedef struct {
     uint64_t n;    /**< samples in the bin */
     double mean;   /**< mean rate, units (offset included); 0 when n == 0 */
     double std;    /**< standard deviation of the rate (n - 1); NaN when n < 2 */
-    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (empty) or TG8A_E_OVERFLOW (frozen) */
+    tg8a_status_t status; /**< TG8A_OK, TG8A_E_NODATA (empty), TG8A_E_OVERFLOW (frozen) or
+                               TG8A_E_RANGE (mean or std not a normal double) */
 } tg8a_rs_bin_result_t;
 
 /** The whole bias-vs-temperature table. */
@@ -191,18 +219,84 @@ tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s);
 /**
  * \brief Reads the bias, temperature and bias-temperature fit.
  * \return TG8A_OK; TG8A_E_NODATA when no valid sample has been added (the struct is still filled
- *         with zero counts); TG8A_E_OVERFLOW when the main sums froze; TG8A_E_NULL/TG8A_E_STATE.
+ *         with zero counts); TG8A_E_RANGE when a value in units overflows the double range or
+ *         a nonzero one underflows it (see the statuses inside); else TG8A_E_OVERFLOW when the
+ *         main sums froze; TG8A_E_NULL/TG8A_E_STATE.
  */
 tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out);
 
 /**
  * \brief Reads the bias-vs-temperature table.
- * \return TG8A_OK, or TG8A_E_OVERFLOW if any bin froze (see each bin's status).
+ * \return TG8A_OK; TG8A_E_RANGE if any bin's value is out of the double range, else
+ *         TG8A_E_OVERFLOW if any bin froze (see each bin's status).
  */
 tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out);
 
 /** \brief Copies the exact integer sums (see tg8a_rs_raw_t). */
 tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out);
+
+/**
+ * \brief Copies the exact integer sums of temperature bin b (differences from r0, as
+ *        tg8a_rs_raw_t's), for callers that check or combine bins without rounding.
+ * \return TG8A_OK; TG8A_E_OVERFLOW if the bin froze (the sums are those before); TG8A_E_ARG for
+ *         b >= TG8A_RS_TEMP_BINS; TG8A_E_NULL / TG8A_E_STATE.
+ */
+tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *out);
+
+/**
+ * \brief Library-internal, not part of the API: the sample path's slow half (a sample outside the
+ *        open partial's windows; see tg8a_runstats.c). The caller guarantees an initialised state.
+ */
+tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp);
+
+/** \brief Library-internal, not part of the API: TG8A_OK for an initialised state, else
+ *         TG8A_E_NULL / TG8A_E_STATE. */
+tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s);
+
+/** \brief Library-internal, not part of the API: a full partial into the wide sums, the next one
+ *         opened in the same windows. */
+void tg8a_rs__next(tg8a_rs_t *s);
+
+/**
+ * \brief Library-internal, not part of the API: adds a sample that is inside the open partial's
+ *        windows (rate within rmin..rmax, temperature within wlo..whi: no new extreme, the same
+ *        bin) to the partial sums. There every difference is below 2^30 and the partial's length
+ *        keeps its 32- and 64-bit sums from overflowing (the proof is in tg8a_runstats.c).
+ */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+__attribute__((always_inline)) /* built for size, the compiler decides */
+#endif
+static inline void tg8a_rs__take(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    /* |differences| < 2^30 inside the windows: plain int32 arithmetic is exact */
+    int32_t dr = rate - s->r0;
+    int32_t dt = temp - s->t0;
+    s->p_sr += dr;
+    s->p_st += dt;
+    s->p_srr += (uint64_t)((int64_t)dr * dr);
+    s->p_stt += (uint64_t)((int64_t)dt * dt);
+    s->p_srt += (int64_t)dr * dt;
+    if (--s->p_left == 0u) {
+        tg8a_rs__next(s);
+    }
+}
+
+/**
+ * \brief Library-internal, not part of the API: tg8a_rs_add() without the pointer and state
+ *        checks, inline so that the block entries (tg8a_rs_add_block, tg8a_sample_add_block) run
+ *        the common sample without a call; anything outside the windows goes the slow way.
+ */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+__attribute__((always_inline))
+#endif
+static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    if (temp < s->wlo || temp > s->whi || rate < s->rmin || rate > s->rmax) {
+        return tg8a_rs__slow(s, rate, temp);
+    }
+    tg8a_rs__take(s, rate, temp);
+    return TG8A_OK;
+}
 
 #ifdef __cplusplus
 }
