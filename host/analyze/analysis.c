@@ -649,6 +649,10 @@ size_t an_grid_values(const an_grid_t *g, const eng_t *e, eng_stat_t s, uint64_t
     return n;
 }
 
+/* The most m values --m all gives per statistic: its rows stay within a few MiB
+ * (16384 x 7 rows of eng_point_t), whatever the record's length. */
+#define AN_ALL_MAX 16384u
+
 /* ---- computing ------------------------------------------------------------------------------ */
 
 typedef struct {
@@ -724,6 +728,9 @@ int an_compute(an_data_t *d, const eng_stat_t *stats, size_t n_stats, const an_g
     size_t nm[ENG_NSTATS] = {0};
     int rc = -1;
     job_t *jobs = NULL;
+    uint64_t *gm = NULL;
+    unsigned *gmask = NULL;
+    eng_point_t *gpts = NULL;
     for (size_t i = 0; i < n_stats; i++) {
         eng_stat_t s = stats[i];
         if (wanted & ENG_BIT(s)) {
@@ -731,6 +738,14 @@ int an_compute(an_data_t *d, const eng_stat_t *stats, size_t n_stats, const an_g
         }
         wanted |= ENG_BIT(s);
         r->stats[r->n_stats++] = s;
+        if (g->kind == AN_GRID_ALL && max_m(&d->eng, s) > AN_ALL_MAX) {
+            snprintf(msg, msglen,
+                     "--m all: this record has %s values up to m = %llu, more than the %u that "
+                     "--m all computes (each m is a row held in memory and a term per sample, so "
+                     "both would grow with the record); use --m octave, --m decade or a list of m",
+                     eng_stat_name(s), (unsigned long long)max_m(&d->eng, s), AN_ALL_MAX);
+            goto out;
+        }
         nm[s] = an_grid_values(g, &d->eng, s, &ms[s]);
         if (nm[s] == (size_t)-1) {
             nm[s] = 0;
@@ -758,15 +773,28 @@ int an_compute(an_data_t *d, const eng_stat_t *stats, size_t n_stats, const an_g
         }
     }
     qsort(jobs, nj, sizeof *jobs, cmp_job);
+    /* the rows the library gives (adev/hdev at octaves), then every other row of every m from
+     * the engine in one call: it sweeps the record once per batch of m, not once per m */
+    size_t n_ms = 0;
+    for (size_t i = 0; i < nj; i++) {
+        n_ms += i == 0 || jobs[i].m != jobs[i - 1].m;
+    }
+    gm = malloc((n_ms ? n_ms : 1) * sizeof *gm);
+    gmask = malloc((n_ms ? n_ms : 1) * sizeof *gmask);
+    gpts = malloc((n_ms ? n_ms : 1) * ENG_NSTATS * sizeof *gpts);
+    if (gm == NULL || gmask == NULL || gpts == NULL) {
+        snprintf(msg, msglen, "out of memory (results)");
+        goto out;
+    }
+    size_t g_n = 0;
     for (size_t i = 0; i < nj;) {
         uint64_t m = jobs[i].m;
-        progress_report(&d->eng.progress, "statistics, one pass per m", i, nj);
         unsigned mask = 0;
         size_t j = i;
         for (; j < nj && jobs[j].m == m; j++) {
             mask |= ENG_BIT(jobs[j].stat);
         }
-        eng_point_t pts[ENG_NSTATS];
+        eng_point_t *pts = gpts + g_n * ENG_NSTATS;
         unsigned eng_mask = mask;
         static const eng_stat_t lib_stats[2] = {ENG_ADEV, ENG_HDEV};
         for (unsigned t = 0; t < 2; t++) {
@@ -775,15 +803,35 @@ int an_compute(an_data_t *d, const eng_stat_t *stats, size_t n_stats, const an_g
                 eng_mask &= ~ENG_BIT(s);
             }
         }
-        if (eng_mask != 0 && eng_compute(&d->eng, m, eng_mask, pts, msg, msglen) != 0) {
-            goto out;
-        }
+        gm[g_n] = m;
+        gmask[g_n] = eng_mask;
+        g_n++;
+        i = j;
+    }
+    progress_report(&d->eng.progress, "statistics, one pass per m", 0, 1);
+    eng_point_t *tmp = malloc((g_n ? g_n : 1) * ENG_NSTATS * sizeof *tmp);
+    if (tmp == NULL) {
+        snprintf(msg, msglen, "out of memory (results)");
+        goto out;
+    }
+    if (eng_compute_grid(&d->eng, g_n, gm, gmask, tmp, msg, msglen) != 0) {
+        free(tmp);
+        goto out;
+    }
+    for (size_t i = 0; i < g_n; i++) {
         for (unsigned s = 0; s < ENG_NSTATS; s++) {
-            if (mask & ENG_BIT(s)) {
-                r->rows[s][r->n_rows[s]++] = pts[s];
+            if (gmask[i] & ENG_BIT(s)) {
+                gpts[i * ENG_NSTATS + s] = tmp[i * ENG_NSTATS + s];
             }
         }
-        i = j;
+    }
+    free(tmp);
+    for (size_t i = 0, k = 0; i < nj; k++) {
+        uint64_t m = jobs[i].m;
+        for (; i < nj && jobs[i].m == m; i++) {
+            unsigned s = jobs[i].stat;
+            r->rows[s][r->n_rows[s]++] = gpts[k * ENG_NSTATS + s];
+        }
     }
     rc = 0;
 out:
@@ -792,6 +840,9 @@ out:
         free(ms[s]);
     }
     free(jobs);
+    free(gm);
+    free(gmask);
+    free(gpts);
     if (rc != 0) {
         an_result_free(r);
     }

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 const char *spool_tmpdir(const char *dir)
@@ -44,6 +45,8 @@ static int init_common(spool_t *s, int fd, const char *label, char *msg, size_t 
     snprintf(s->dir, sizeof s->dir, "%s", label);
     s->len = 0;
     s->size = 0;
+    s->map = NULL;
+    s->map_len = 0;
     s->buf = malloc(SPOOL_BUF);
     if (s->buf == NULL) {
         snprintf(msg, msglen, "out of memory");
@@ -58,6 +61,8 @@ int spool_create(spool_t *s, const char *dir, char *msg, size_t msglen)
 {
     s->fd = -1;
     s->buf = NULL;
+    s->map = NULL;
+    s->map_len = 0;
     char path[600];
     int n = snprintf(path, sizeof path, "%s/tg8a-spool-XXXXXX", dir);
     if (n < 0 || (size_t)n >= sizeof path) {
@@ -156,8 +161,40 @@ int spool_pread(const spool_t *s, void *p, size_t n, uint64_t off, char *msg, si
     return 0;
 }
 
+int spool_map(spool_t *s, const void **out, char *msg, size_t msglen)
+{
+    *out = NULL;
+    if (s->map != NULL || s->size == 0) {
+        *out = s->map;
+        return 0;
+    }
+    if (s->len != 0) {
+        snprintf(msg, msglen, "internal: the spool file in %s is mapped before it is flushed",
+                 s->dir);
+        return -1;
+    }
+    if (s->size > (uint64_t)SIZE_MAX) {
+        snprintf(msg, msglen, "the spool file in %s is too large to map here", s->dir);
+        return -1;
+    }
+    void *p = mmap(NULL, (size_t)s->size, PROT_READ, MAP_SHARED, s->fd, 0);
+    if (p == MAP_FAILED) {
+        snprintf(msg, msglen, "cannot map the spool file in %s: %s", s->dir, strerror(errno));
+        return -1;
+    }
+    s->map = p;
+    s->map_len = s->size;
+    *out = p;
+    return 0;
+}
+
 void spool_close(spool_t *s)
 {
+    if (s->map != NULL) {
+        munmap(s->map, (size_t)s->map_len);
+        s->map = NULL;
+        s->map_len = 0;
+    }
     if (s->fd >= 0) {
         close(s->fd);
     }

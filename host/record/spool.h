@@ -1,7 +1,11 @@
 /* Spool files: unlinked temporary files that hold a record between the passes of `tg8a analyze`,
  * so its memory stays constant however long the record is. Written once front to back through a
- * buffer, then read back sequentially (spool_reader_t) or at any offset (spool_pread). The file
- * is unlinked right after mkstemp, so nothing is left behind even after a crash.
+ * buffer, then read back sequentially (spool_reader_t), at any offset (spool_pread), or mapped
+ * read-only (spool_map) for readers that walk several places of it at once. The file is unlinked
+ * right after mkstemp, so nothing is left behind even after a crash.
+ *
+ * A mapped spool counts in the process's resident set as far as its pages are touched, so only
+ * readers of small spools map them (stats/engine.c says why the others read in chunks).
  */
 #ifndef HOST_RECORD_SPOOL_H
 #define HOST_RECORD_SPOOL_H
@@ -17,6 +21,8 @@ typedef struct {
     unsigned char *buf; /* write buffer, SPOOL_BUF bytes */
     size_t len;         /* bytes in buf */
     uint64_t size;      /* bytes written so far (flushed + buffered) */
+    void *map;          /* spool_map's read-only mapping of size bytes, or NULL */
+    uint64_t map_len;
 } spool_t;
 
 /**
@@ -45,7 +51,14 @@ int spool_flush(spool_t *s, char *msg, size_t msglen);
 /** \brief Reads exactly n bytes at off (after spool_flush). Returns 0 or -1 with a message. */
 int spool_pread(const spool_t *s, void *p, size_t n, uint64_t off, char *msg, size_t msglen);
 
-/** \brief Closes the file (its space is freed, it was unlinked) and the buffer. */
+/**
+ * \brief Maps the flushed spool read-only (after spool_flush; no more writes). *out points at its
+ *        size bytes (NULL for an empty spool); the mapping lives until spool_close. A second call
+ *        returns the same mapping. Returns 0, or -1 with a message.
+ */
+int spool_map(spool_t *s, const void **out, char *msg, size_t msglen);
+
+/** \brief Closes the file (its space is freed, it was unlinked), the mapping and the buffer. */
 void spool_close(spool_t *s);
 
 /** Sequential reader over a flushed spool. */

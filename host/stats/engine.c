@@ -2,12 +2,18 @@
 #include "stats/engine.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static const char *const stat_names[ENG_NSTATS] = {"adev", "oadev", "mdev", "tdev",
                                                    "hdev", "ohdev", "totdev"};
+
+/* Spools up to this many bytes are mapped and read in place; larger ones are read in chunks
+ * (see "reading the counts"). */
+#define ENG_MAP_MAX (8u << 20)
 
 /* Largest m any function accepts: 3m and 4m stay far from the uint64 range. */
 #define ENG_M_MAX ((uint64_t)1 << 62)
@@ -38,9 +44,9 @@ int eng_open(eng_t *e, const char *tmpdir, double scale, double tau0, char *msg,
     }
     e->scale = scale;
     e->tau0 = tau0;
-    for (unsigned i = 0; i < ENG_SLOTS; i++) {
-        e->slot[i].page = UINT64_MAX;
-    }
+    long nproc = sysconf(_SC_NPROCESSORS_ONLN);
+    eng_set_threads(e, nproc > 0 ? (unsigned)nproc : 1u);
+    e->map_max = ENG_MAP_MAX;
     e->wbuf = malloc(ENG_PAGE * sizeof *e->wbuf);
     if (e->wbuf == NULL) {
         snprintf(msg, msglen, "out of memory");
@@ -142,111 +148,17 @@ int eng_finish(eng_t *e, char *msg, size_t msglen)
     }
     free(e->wbuf);
     e->wbuf = NULL;
-    e->rbuf = malloc(ENG_PAGE * sizeof *e->rbuf);
-    if (e->rbuf == NULL) {
-        snprintf(msg, msglen, "out of memory");
-        return -1;
-    }
-    for (unsigned i = 0; i < ENG_SLOTS; i++) {
-        e->slot[i].x = malloc((ENG_PAGE + 1) * sizeof *e->slot[i].x);
-        if (e->slot[i].x == NULL) {
-            snprintf(msg, msglen, "out of memory");
+    /* small spools are read in place (see "reading the counts") */
+    if (e->spool.size <= e->map_max) {
+        const void *map;
+        if (spool_map(&e->spool, &map, msg, msglen) != 0) {
             return -1;
         }
+        e->cnt = map;
     }
     e->seg_open = 0;
     e->finished = 1;
     return 0;
-}
-
-/* ---- page cache and cursors ---------------------------------------------------------------- */
-
-static eng_slot_t *page_get(eng_t *e, uint64_t p)
-{
-    eng_slot_t *victim = NULL;
-    for (unsigned i = 0; i < ENG_SLOTS; i++) {
-        eng_slot_t *s = &e->slot[i];
-        if (s->page == p) {
-            s->tick = ++e->tick;
-            return s;
-        }
-        if (s->pins == 0 && (victim == NULL || s->tick < victim->tick)) {
-            victim = s;
-        }
-    }
-    /* ENG_SLOTS > ENG_CURSORS, so an unpinned slot always exists */
-    uint64_t base = p * ENG_PAGE;
-    uint64_t cnt = e->total - base;
-    if (cnt > ENG_PAGE) {
-        cnt = ENG_PAGE;
-    }
-    if (cnt > 0 && spool_pread(&e->spool, e->rbuf, (size_t)cnt * sizeof *e->rbuf,
-                               base * sizeof *e->rbuf, e->io_msg, sizeof e->io_msg) != 0) {
-        e->io_error = 1;
-        memset(e->rbuf, 0, ENG_PAGE * sizeof *e->rbuf);
-    }
-    uint64_t *x = victim->x;
-    x[0] = e->ckpt[p];
-    for (uint64_t i = 0; i < cnt; i++) {
-        x[i + 1] = x[i] + (uint64_t)(int64_t)e->rbuf[i];
-    }
-    victim->page = p;
-    victim->base = base;
-    victim->lim = (uint32_t)(p == e->total / ENG_PAGE ? cnt + 1 : cnt);
-    victim->tick = ++e->tick;
-    e->page_loads++;
-    return victim;
-}
-
-static void cur_load(eng_t *e, eng_cursor_t *c, uint64_t j)
-{
-    if (c->slot != NULL) {
-        c->slot->pins--;
-    }
-    if (j > e->total) {
-        /* a bug, never data: keep running on the last page and fail the computation */
-        e->io_error = 1;
-        snprintf(e->io_msg, sizeof e->io_msg, "internal: phase index %llu beyond the record",
-                 (unsigned long long)j);
-        j = e->total;
-    }
-    eng_slot_t *s = page_get(e, j / ENG_PAGE);
-    s->pins++;
-    c->slot = s;
-    c->base = s->base;
-    c->lim = s->lim;
-    c->x = s->x;
-}
-
-/* Pointer to X[j] and how many consecutive X values follow it in the page (including X[j]). */
-static inline const uint64_t *cur_at(eng_t *e, eng_cursor_t *c, uint64_t j, uint64_t *avail)
-{
-    uint64_t d = j - c->base; /* wraps to a huge value when j < base: reload */
-    if (c->slot == NULL || d >= c->lim) {
-        cur_load(e, c, j);
-        d = j - c->base;
-        if (d >= c->lim) { /* only after the internal error above */
-            d = c->lim - 1u;
-        }
-    }
-    *avail = c->lim - d;
-    return c->x + d;
-}
-
-static inline uint64_t cur_x(eng_t *e, eng_cursor_t *c, uint64_t j)
-{
-    uint64_t avail;
-    return *cur_at(e, c, j, &avail);
-}
-
-static void cursors_release(eng_t *e)
-{
-    for (unsigned i = 0; i < ENG_CURSORS; i++) {
-        if (e->cur[i].slot != NULL) {
-            e->cur[i].slot->pins--;
-            e->cur[i].slot = NULL;
-        }
-    }
 }
 
 static inline uint64_t min64(uint64_t a, uint64_t b)
@@ -254,204 +166,642 @@ static inline uint64_t min64(uint64_t a, uint64_t b)
     return a < b ? a : b;
 }
 
-/* ---- accumulation ---------------------------------------------------------------------------- */
+/* ---- reading the counts -------------------------------------------------------------------
+ *
+ * Small spools (up to ENG_MAP_MAX bytes) are mapped at eng_finish and read in place. Larger ones
+ * are read by each reader (a stream of the sweep, a walk of the totdev ends, ...) with pread in
+ * chunks of ENG_RD counts: a mapping would either hold the whole record in the resident set (its
+ * pages count there once touched) or have to give its pages back behind the readers, and every
+ * madvise(MADV_DONTNEED) flushes the TLB of each CPU the process ran on: measured on the 2-core
+ * VM this was written on, 8.4 s of kernel time per 1e7 samples, ten times the whole computation.
+ */
+
+#define ENG_RD 16384u /* counts per read (64 KiB) */
+
+typedef struct {
+    const int32_t *cb; /* counts pos .. pos + len - 1 (the mapping, or own) */
+    int32_t *own;      /* ENG_RD counts, when the spool is not mapped */
+    uint64_t pos, len;
+} rd_t;
+
+typedef struct {
+    const eng_t *e;
+    int failed;    /* 1 out of memory, 2 read error (msg) */
+    char msg[512];
+} rdctx_t;
+
+static int rd_init(const eng_t *e, rd_t *r)
+{
+    r->own = NULL;
+    if (e->cnt != NULL) {
+        r->cb = e->cnt;
+        r->pos = 0;
+        r->len = e->total;
+        return 0;
+    }
+    r->own = malloc(ENG_RD * sizeof *r->own);
+    r->cb = r->own;
+    r->pos = 0;
+    r->len = 0;
+    return r->own == NULL ? -1 : 0;
+}
+
+static void rd_free(rd_t *r)
+{
+    free(r->own);
+    r->own = NULL;
+    r->cb = NULL;
+}
+
+/* Loads the chunk holding spool index idx (idx < total): from idx on, or ending at idx (back). */
+static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx, int back)
+{
+    const eng_t *e = x->e;
+    uint64_t start = idx;
+    if (back) {
+        start = idx + 1 >= ENG_RD ? idx + 1 - ENG_RD : 0;
+    }
+    uint64_t n = min64(ENG_RD, e->total - start);
+    if (spool_pread(&e->spool, r->own, (size_t)n * sizeof *r->own, start * sizeof *r->own,
+                    x->msg, sizeof x->msg) != 0) {
+        x->failed = 2;
+        memset(r->own, 0, (size_t)n * sizeof *r->own);
+    }
+    r->pos = start;
+    r->len = n;
+}
+
+/* The counts from spool index idx on (idx < total); *avail >= 1 of them are in the buffer. */
+static inline const int32_t *rd_get(rdctx_t *x, rd_t *r, uint64_t idx, uint64_t *avail)
+{
+    if (idx - r->pos >= r->len) { /* also idx < pos: the difference wraps */
+        rd_load(x, r, idx, 0);
+    }
+    *avail = r->len - (idx - r->pos);
+    return r->cb + (idx - r->pos);
+}
+
+/* One count, read in chunks forward (back = 0) or backward. */
+static inline int64_t rd_one(rdctx_t *x, rd_t *r, uint64_t idx, int back)
+{
+    if (idx - r->pos >= r->len) {
+        rd_load(x, r, idx, back);
+    }
+    return r->cb[idx - r->pos];
+}
+
+/* Sum of the counts [i0, i1): at most m max|count| < 2^63 for the spans used (m checked). */
+static int64_t rd_sum(rdctx_t *x, rd_t *r, uint64_t i0, uint64_t i1)
+{
+    int64_t sum = 0;
+    while (i0 < i1) {
+        uint64_t av;
+        const int32_t *c = rd_get(x, r, i0, &av);
+        uint64_t k = min64(av, i1 - i0);
+        for (uint64_t i = 0; i < k; i++) {
+            sum += c[i];
+        }
+        i0 += k;
+    }
+    return sum;
+}
+
+/* X[j] from the checkpoint of its page and at most ENG_PAGE - 1 counts. */
+static uint64_t phase_at(rdctx_t *x, rd_t *r, uint64_t j)
+{
+    uint64_t p = j / ENG_PAGE;
+    return x->e->ckpt[p] + (uint64_t)rd_sum(x, r, p * ENG_PAGE, j);
+}
+
+/* X[a + q] from X[a] (known) or from the checkpoint, whichever needs fewer counts. */
+static uint64_t phase_from(rdctx_t *x, rd_t *r, uint64_t a, uint64_t xa, uint64_t q)
+{
+    if (q <= (a + q) % ENG_PAGE) {
+        return xa + (uint64_t)rd_sum(x, r, a, a + q);
+    }
+    return phase_at(x, r, a + q);
+}
+
+/* ---- the sweep ------------------------------------------------------------------------------
+ *
+ * Every m of a batch is advanced together along ONE walk over each segment. The walk position n
+ * runs over 0 .. L - 2m (the Allan terms of every m); at n every statistic of m takes its term
+ * from the phase at n - m, n, n + m and n + 2m:
+ *
+ *     D_n       = X[n+2m] - 2 X[n+m] + X[n]                      oadev, totdev's middle, adev
+ *     H_{n-m}   = X[n+2m] - 3 X[n+m] + 3 X[n] - X[n-m]  (n >= m)  ohdev, hdev
+ *     S_0       = D_0 + ... + D_{m-1}                  (n = m-1)  mdev, tdev
+ *     S_{n-m+1} = S_{n-m} + H_{n-m}                    (n >= m)
+ *
+ * so each sum gets exactly the terms, in exactly the order, of the textbook walk: H_j and S_j at
+ * n = j + m are the same integers (the sums of squares are exact, and mdev's long double
+ * continuation sees its terms in the same order), hence the same output bytes.
+ *
+ * The phase at an offset o of the walk is a "stream": a buffer of ENG_BLK values X[a+n0+o+i],
+ * filled block by block by a running sum over the mapped counts (one sequential read per
+ * stream). Offsets are shared between the m of a batch (an octave's 2m is the next octave's m),
+ * and all offsets in [-ENG_BLK, 2 ENG_BLK] come from one window of 4 ENG_BLK values that slides
+ * by ENG_BLK per block, so the octaves m <= ENG_BLK cost one stream together.
+ */
+
+#define ENG_BLK 4096u
+#define ENG_WIN (4u * ENG_BLK)
+
+typedef struct {
+    int64_t off;  /* offset from the walk position (the window: -ENG_BLK) */
+    int window;   /* 1: the sliding window of ENG_WIN values */
+    uint64_t *x;  /* ENG_BLK (window: ENG_WIN) values */
+    uint64_t q;   /* next segment position to produce */
+    uint64_t xq;  /* X[a + q] */
+    rd_t rd;      /* its counts */
+    int used;     /* read by an active m in the current segment */
+} stream_t;
+
+/* A buffer of phase values for one offset: stream st, from its element delta. */
+typedef struct {
+    unsigned st;
+    uint32_t delta;
+} sref_t;
 
 typedef struct {
     eng_u192_t s[ENG_NSTATS]; /* exact sums of squares (adev oadev hdev ohdev totdev) */
-    eng_s2_t md;          /* mdev */
-    unsigned ovf;         /* stats whose sum overflowed */
+    eng_s2_t md;              /* mdev */
+    unsigned ovf;             /* stats whose sum overflowed */
 } acc_t;
 
-
-static inline void add_s2(acc_t *A, s128_t S)
-{
-    eng_add_s2(&A->md, S);
-}
+typedef struct {
+    uint64_t m;
+    unsigned mask;
+    int d2, adev, hdev, ohdev, md, strided;
+    int ok_m, too_big;
+    int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
+    sref_t r[4];           /* offsets -m, 0, m, 2m */
+    acc_t A;
+    /* the current segment */
+    int active, md_seg;
+    uint64_t nend;         /* walk positions 0 .. nend - 1 */
+    uint64_t cd;           /* countdown to the next non-overlapped term */
+    s128_t S;              /* mdev inner sum */
+    eng_u192_t seg_d2;     /* this segment's sum of D^2 (oadev, and totdev's middle) */
+    unsigned seg_ovf;
+} job_t;
 
 typedef struct {
-    unsigned mask;
-    int d2, adev, hdev, ohdev, md;
-    uint64_t m;
-    uint64_t cd; /* countdown to the next non-overlapped term */
-    s128_t S;    /* mdev running inner sum */
-    eng_u192_t seg_d2; /* this segment's sum of D^2 (oadev, and totdev's middle) */
-    unsigned seg_ovf;
-} pass_t;
+    rdctx_t x;    /* the engine, and a read error */
+    rd_t rp;      /* reader for the phase at a point */
+    rd_t rw[3];   /* readers for the walks of totdev's ends and the strided terms */
+    const eng_t *e;
+    job_t *jobs;
+    size_t n_jobs;
+    stream_t *st;
+    size_t n_st;
+    int report; /* this worker reports progress */
+    uint64_t done, total;
+} worker_t;
 
-/* n in [n0, n1): X[n], X[n+m], X[n+2m], X[n+3m] all inside the segment. */
-static void loop4(eng_t *e, uint64_t a, uint64_t n0, uint64_t n1, pass_t *P, acc_t *A)
+/* Squared-difference bound tiers. A D term is at most 2 m max|count| in magnitude (the
+ * difference of two sums of m counts), an H term at most 4 m max|count|. With b the bound, a
+ * block of at most ENG_BLK terms sums below ENG_BLK b^2: for b < 2^58 that is below 2^128, so a
+ * block is summed in an unsigned 128-bit local without checks and added to the 192-bit sum once
+ * per block; larger bounds take the checked add per term. */
+static int needs_check(u128_t bound)
 {
-    const uint64_t m = P->m;
-    uint64_t n = n0;
-    while (n < n1) {
-        uint64_t v0, v1, v2, v3;
-        const uint64_t *p0 = cur_at(e, &e->cur[0], a + n, &v0);
-        const uint64_t *p1 = cur_at(e, &e->cur[1], a + n + m, &v1);
-        const uint64_t *p2 = cur_at(e, &e->cur[2], a + n + 2 * m, &v2);
-        const uint64_t *p3 = cur_at(e, &e->cur[3], a + n + 3 * m, &v3);
-        uint64_t run = min64(min64(n1 - n, v0), min64(min64(v1, v2), v3));
-        for (uint64_t i = 0; i < run; i++) {
-            uint64_t x0 = p0[i], x1 = p1[i], x2 = p2[i], x3 = p3[i];
-            int64_t d = (int64_t)(x2 - 2u * x1 + x0);
-            int64_t h = (int64_t)(x3 - 3u * x2 + 3u * x1 - x0);
-            if (P->d2) {
-                eng_add_sq(&P->seg_d2, d, &P->seg_ovf, ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV));
-            }
-            if (P->ohdev) {
-                eng_add_sq(&A->s[ENG_OHDEV], h, &A->ovf, ENG_BIT(ENG_OHDEV));
-            }
-            if (P->cd == 0) {
-                if (P->adev) {
-                    eng_add_sq(&A->s[ENG_ADEV], d, &A->ovf, ENG_BIT(ENG_ADEV));
+    return bound >= ((u128_t)1 << 58);
+}
+
+static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigned bits)
+{
+    eng_u192_t t = {v, 0};
+    eng_add_u192(acc, &t, ovf, bits);
+}
+
+/* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 (positions outside
+ * 0 .. L are left as 0: no term reads them). Positions are produced in increasing order only. */
+static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
+                        uint64_t *dst)
+{
+    size_t i = 0;
+    if (p0 < 0) {
+        size_t k = (uint64_t)(-p0) < n ? (size_t)(uint64_t)(-p0) : n;
+        memset(dst, 0, k * sizeof *dst);
+        i = k;
+    }
+    if (i < n) {
+        uint64_t p = (uint64_t)p0 + i;
+        if (p <= L) {
+            /* values at p .. p + k - 1; the counts between them are the next k - 1 (or k, when
+             * the last one is not X[a + L]) */
+            uint64_t k = min64(n - i, L - p + 1);
+            uint64_t adds = min64(k, L - p);
+            uint64_t x = s->xq;
+            uint64_t *d = dst + i;
+            for (uint64_t j = 0; j < adds;) {
+                uint64_t av;
+                const int32_t *c = rd_get(&w->x, &s->rd, a + p + j, &av);
+                uint64_t run = min64(av, adds - j);
+                for (uint64_t t = 0; t < run; t++) {
+                    d[j + t] = x;
+                    x += (uint64_t)(int64_t)c[t];
                 }
-                if (P->hdev) {
-                    eng_add_sq(&A->s[ENG_HDEV], h, &A->ovf, ENG_BIT(ENG_HDEV));
-                }
-                P->cd = m;
+                j += run;
             }
-            P->cd--;
-            if (P->md) {
-                add_s2(A, P->S);
-                P->S += h; /* S_{n+1} = S_n + D_{n+m} - D_n */
+            if (adds < k) {
+                d[adds] = x;
             }
+            s->xq = x;
+            s->q = p + adds;
+            i += (size_t)k;
         }
-        n += run;
+        if (i < n) {
+            memset(dst + i, 0, (n - i) * sizeof *dst);
+        }
     }
 }
 
-/* n in [n0, n1): X[n], X[n+m], X[n+2m] inside the segment (Allan terms only). */
-static void loop3(eng_t *e, uint64_t a, uint64_t n0, uint64_t n1, pass_t *P, acc_t *A)
+static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
 {
-    const uint64_t m = P->m;
-    uint64_t n = n0;
-    while (n < n1) {
-        uint64_t v0, v1, v2;
-        const uint64_t *p0 = cur_at(e, &e->cur[0], a + n, &v0);
-        const uint64_t *p1 = cur_at(e, &e->cur[1], a + n + m, &v1);
-        const uint64_t *p2 = cur_at(e, &e->cur[2], a + n + 2 * m, &v2);
-        uint64_t run = min64(min64(n1 - n, v0), min64(v1, v2));
-        for (uint64_t i = 0; i < run; i++) {
-            int64_t d = (int64_t)(p2[i] - 2u * p1[i] + p0[i]);
-            if (P->d2) {
-                eng_add_sq(&P->seg_d2, d, &P->seg_ovf, ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV));
+    return w->st[r.st].x + r.delta;
+}
+
+/* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i). */
+static void job_block(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
+{
+    const uint64_t m = J->m, cnt = n1 - n0;
+    const uint64_t *xm = sbuf(w, J->r[0]), *x0 = sbuf(w, J->r[1]), *x1 = sbuf(w, J->r[2]),
+                   *x2 = sbuf(w, J->r[3]);
+    const int d2 = J->d2, ohd = J->ohdev, nov = J->adev || J->hdev, md = J->md_seg;
+    const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
+    if (!nov && !md && !ohd && !J->chk_d) {
+        /* oadev / totdev alone: the plain loop (a block sum stays below 2^128: needs_check) */
+        u128_t s = 0;
+        for (uint64_t i = 0; i < cnt; i++) {
+            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+            s += (u128_t)((s128_t)d * d);
+        }
+        u192_add128(&J->seg_d2, s, &J->seg_ovf, bits_d2);
+        return;
+    }
+    u128_t sd = 0, sh = 0;
+    eng_s2_t mds = J->A.md; /* in locals: no store-to-load round trip per term */
+    s128_t S = J->S;
+    uint64_t cd = J->cd;
+    for (uint64_t i = 0; i < cnt; i++) {
+        const uint64_t n = n0 + i;
+        int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+        if (d2) {
+            if (J->chk_d) {
+                eng_add_sq(&J->seg_d2, d, &J->seg_ovf, bits_d2);
+            } else {
+                sd += (u128_t)((s128_t)d * d);
             }
-            if (P->cd == 0) {
-                if (P->adev) {
-                    eng_add_sq(&A->s[ENG_ADEV], d, &A->ovf, ENG_BIT(ENG_ADEV));
+        }
+        int64_t h = 0;
+        if (n >= m) {
+            h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
+            if (ohd) {
+                if (J->chk_h) {
+                    eng_add_sq(&J->A.s[ENG_OHDEV], h, &J->A.ovf, ENG_BIT(ENG_OHDEV));
+                } else {
+                    sh += (u128_t)((s128_t)h * h);
                 }
-                P->cd = m;
             }
-            P->cd--;
         }
-        n += run;
+        if (cd == 0) {
+            if (J->adev) {
+                eng_add_sq(&J->A.s[ENG_ADEV], d, &J->A.ovf, ENG_BIT(ENG_ADEV));
+            }
+            if (J->hdev && n >= m) {
+                eng_add_sq(&J->A.s[ENG_HDEV], h, &J->A.ovf, ENG_BIT(ENG_HDEV));
+            }
+            cd = m;
+        }
+        cd--;
+        if (md) {
+            if (n < m) {
+                S += d;
+                if (n == m - 1) {
+                    eng_add_s2(&mds, S); /* S_0 */
+                }
+            } else {
+                S += h;
+                eng_add_s2(&mds, S); /* S_{n-m+1} */
+            }
+        }
+    }
+    J->A.md = mds;
+    J->S = S;
+    J->cd = cd;
+    if (d2 && !J->chk_d) {
+        u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
+    }
+    if (ohd && !J->chk_h) {
+        u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
     }
 }
 
-/* Sum of D_i for i in [0, m): the first inner sum of mdev. */
-static s128_t first_inner_sum(eng_t *e, uint64_t a, uint64_t m)
+/* Only non-overlapped terms (adev, hdev): the phase at n, n+m, n+2m, n+3m, stepped by m. */
+static void job_strided(worker_t *w, job_t *J, uint64_t a, uint64_t L)
 {
-    s128_t S = 0;
-    uint64_t n = 0;
-    while (n < m) {
-        uint64_t v0, v1, v2;
-        const uint64_t *p0 = cur_at(e, &e->cur[0], a + n, &v0);
-        const uint64_t *p1 = cur_at(e, &e->cur[1], a + n + m, &v1);
-        const uint64_t *p2 = cur_at(e, &e->cur[2], a + n + 2 * m, &v2);
-        uint64_t run = min64(min64(m - n, v0), min64(v1, v2));
-        for (uint64_t i = 0; i < run; i++) {
-            S += (int64_t)(p2[i] - 2u * p1[i] + p0[i]);
-        }
-        n += run;
+    const uint64_t m = J->m;
+    uint64_t x[4];
+    x[0] = phase_at(&w->x, &w->rp, a);
+    for (unsigned k = 1; k < 4; k++) {
+        x[k] = k * m <= L ? phase_from(&w->x, &w->rp, a, x[0], k * m) : 0;
     }
-    return S;
-}
-
-/* Only non-overlapped terms: jump m at a time. */
-static void strided(eng_t *e, uint64_t a, uint64_t L, pass_t *P, acc_t *A)
-{
-    const uint64_t m = P->m;
     for (uint64_t n = 0; n + 2 * m <= L; n += m) {
-        uint64_t x0 = cur_x(e, &e->cur[0], a + n);
-        uint64_t x1 = cur_x(e, &e->cur[1], a + n + m);
-        uint64_t x2 = cur_x(e, &e->cur[2], a + n + 2 * m);
-        int64_t d = (int64_t)(x2 - 2u * x1 + x0);
-        if (P->adev) {
-            eng_add_sq(&A->s[ENG_ADEV], d, &A->ovf, ENG_BIT(ENG_ADEV));
+        int64_t d = (int64_t)(x[2] - 2u * x[1] + x[0]);
+        if (J->adev) {
+            eng_add_sq(&J->A.s[ENG_ADEV], d, &J->A.ovf, ENG_BIT(ENG_ADEV));
         }
-        if (P->hdev && n + 3 * m <= L) {
-            uint64_t x3 = cur_x(e, &e->cur[3], a + n + 3 * m);
-            int64_t h = (int64_t)(x3 - 3u * x2 + 3u * x1 - x0);
-            eng_add_sq(&A->s[ENG_HDEV], h, &A->ovf, ENG_BIT(ENG_HDEV));
+        int has3 = n + 3 * m <= L;
+        if (J->hdev && has3) {
+            int64_t h = (int64_t)(x[3] - 3u * x[2] + 3u * x[1] - x[0]);
+            eng_add_sq(&J->A.s[ENG_HDEV], h, &J->A.ovf, ENG_BIT(ENG_HDEV));
         }
+        if (!has3) {
+            break;
+        }
+        /* next: X[n+4m] = X[n+3m] + the m counts after it (unused past the segment's end) */
+        uint64_t nx = x[3];
+        if (n + 4 * m <= L) {
+            nx += (uint64_t)rd_sum(&w->x, &w->rw[0], a + n + 3 * m, a + n + 4 * m);
+        }
+        x[0] = x[1];
+        x[1] = x[2];
+        x[2] = x[3];
+        x[3] = nx;
     }
 }
 
 /* totdev's reflected terms at both ends of a segment (i = 1..m-1 and i = L-m+1..L-1; the middle
- * ones are D_n). Phase reflection: x*[-j] = 2 x[0] - x[j], x*[L+j] = 2 x[L] - x[L-j]. */
-static eng_u192_t totdev_edges(eng_t *e, uint64_t a, uint64_t L, uint64_t m, unsigned *ovf)
+ * ones are D_n). Phase reflection: x*[-j] = 2 x[0] - x[j], x*[L+j] = 2 x[L] - x[L-j]. Every
+ * phase is walked by one count per step, forward or backward, from where it starts. */
+static eng_u192_t totdev_edges(worker_t *w, uint64_t a, uint64_t L, uint64_t m, unsigned *ovf)
 {
     eng_u192_t s = {0, 0};
     if (m < 2) {
         return s;
     }
-    uint64_t x0 = cur_x(e, &e->cur[0], a);
+    rdctx_t *x = &w->x;
+    rd_t *r0 = &w->rw[0], *r1 = &w->rw[1], *r2 = &w->rw[2];
+    uint64_t x0 = phase_at(x, &w->rp, a);
+    uint64_t xr = phase_from(x, &w->rp, a, x0, m - 1);  /* X[a + m - i] */
+    uint64_t xi = x0 + (uint64_t)rd_one(x, r1, a, 0);  /* X[a + i] */
+    uint64_t xim = phase_from(x, &w->rp, a, x0, m + 1); /* X[a + i + m] */
     for (uint64_t i = 1; i < m; i++) {
-        uint64_t xr = cur_x(e, &e->cur[4], a + m - i); /* walks backward */
-        uint64_t xi = cur_x(e, &e->cur[0], a + i);
-        uint64_t xim = cur_x(e, &e->cur[1], a + i + m);
         eng_add_sq(&s, (int64_t)(2u * x0 - xr - 2u * xi + xim), ovf, ENG_BIT(ENG_TOTDEV));
+        xr -= (uint64_t)rd_one(x, r0, a + m - i - 1, 1);
+        xi += (uint64_t)rd_one(x, r1, a + i, 0);
+        xim += (uint64_t)rd_one(x, r2, a + i + m, 0);
     }
-    uint64_t xL = cur_x(e, &e->cur[2], a + L);
-    for (uint64_t i = L - m + 1; i < L; i++) {
-        uint64_t xi_m = cur_x(e, &e->cur[0], a + i - m);
-        uint64_t xi = cur_x(e, &e->cur[1], a + i);
-        uint64_t xr = cur_x(e, &e->cur[4], a + 2 * L - i - m); /* walks backward */
-        eng_add_sq(&s, (int64_t)(xi_m - 2u * xi + 2u * xL - xr), ovf, ENG_BIT(ENG_TOTDEV));
+    uint64_t xL = phase_from(x, &w->rp, a, x0, L);
+    uint64_t i0 = L - m + 1;
+    uint64_t xi_m = phase_from(x, &w->rp, a, x0, i0 - m); /* X[a + i - m] */
+    uint64_t xj = phase_from(x, &w->rp, a, x0, i0);       /* X[a + i] */
+    uint64_t xb = phase_from(x, &w->rp, a, x0, L - 1);    /* X[a + 2L - i - m] */
+    for (uint64_t i = i0; i < L; i++) {
+        eng_add_sq(&s, (int64_t)(xi_m - 2u * xj + 2u * xL - xb), ovf, ENG_BIT(ENG_TOTDEV));
+        if (i + 1 < L) {
+            xi_m += (uint64_t)rd_one(x, r0, a + i - m, 0);
+            xj += (uint64_t)rd_one(x, r1, a + i, 0);
+            xb -= (uint64_t)rd_one(x, r2, a + 2 * L - i - m - 1, 1);
+        }
     }
     return s;
 }
 
-static void do_segment(eng_t *e, const eng_seg_t *g, pass_t *P, acc_t *A)
+static void job_seg_end(worker_t *w, job_t *J, uint64_t a, uint64_t L)
 {
-    const uint64_t L = g->len, a = g->start, m = P->m;
-    if (L < 2 * m) {
-        return; /* every statistic needs at least 2m samples (mdev 3m - 1 >= 2m) */
+    /* (mdev: nothing left, its last S was added at n = L - 2m) */
+    J->A.ovf |= J->seg_ovf;
+    if (J->mask & ENG_BIT(ENG_OADEV)) {
+        eng_add_u192(&J->A.s[ENG_OADEV], &J->seg_d2, &J->A.ovf, ENG_BIT(ENG_OADEV));
     }
-    const unsigned over = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_MDEV) | ENG_BIT(ENG_TDEV) |
-                          ENG_BIT(ENG_OHDEV) | ENG_BIT(ENG_TOTDEV);
-    P->cd = 0;
-    if ((P->mask & over) == 0) {
-        strided(e, a, L, P, A);
-        return;
-    }
-    const unsigned need3 = ENG_BIT(ENG_HDEV) | ENG_BIT(ENG_OHDEV) | ENG_BIT(ENG_MDEV) |
-                           ENG_BIT(ENG_TDEV);
-    uint64_t nA = ((P->mask & need3) != 0 && L >= 3 * m) ? L - 3 * m + 1 : 0;
-    int md = P->md && L + 1 >= 3 * m;
-    int md_saved = P->md;
-    P->md = md;
-    P->S = md ? first_inner_sum(e, a, m) : 0;
-    P->seg_d2.lo = 0;
-    P->seg_d2.hi = 0;
-    P->seg_ovf = 0;
-    loop4(e, a, 0, nA, P, A);
-    loop3(e, a, nA, L - 2 * m + 1, P, A);
-    if (md) {
-        add_s2(A, P->S); /* the last term, j = L - 3m + 1 */
-    }
-    P->md = md_saved;
-    A->ovf |= P->seg_ovf;
-    if (P->mask & ENG_BIT(ENG_OADEV)) {
-        eng_add_u192(&A->s[ENG_OADEV], &P->seg_d2, &A->ovf, ENG_BIT(ENG_OADEV));
-    }
-    if ((P->mask & ENG_BIT(ENG_TOTDEV)) && L >= 2) {
+    if ((J->mask & ENG_BIT(ENG_TOTDEV)) && L >= 2) {
         unsigned o = 0;
-        eng_u192_t t = totdev_edges(e, a, L, m, &o);
-        eng_add_u192(&t, &P->seg_d2, &o, ENG_BIT(ENG_TOTDEV));
-        eng_add_u192(&A->s[ENG_TOTDEV], &t, &A->ovf, ENG_BIT(ENG_TOTDEV));
-        A->ovf |= o;
+        eng_u192_t t = totdev_edges(w, a, L, J->m, &o);
+        eng_add_u192(&t, &J->seg_d2, &o, ENG_BIT(ENG_TOTDEV));
+        eng_add_u192(&J->A.s[ENG_TOTDEV], &t, &J->A.ovf, ENG_BIT(ENG_TOTDEV));
+        J->A.ovf |= o;
     }
 }
+
+/* One segment: every active m of the batch along one walk. */
+static void sweep_segment(worker_t *w, const eng_seg_t *g)
+{
+    const eng_t *e = w->e;
+    const uint64_t a = g->start, L = g->len;
+    uint64_t nmax = 0;
+    for (size_t s = 0; s < w->n_st; s++) {
+        w->st[s].used = 0;
+    }
+    for (size_t j = 0; j < w->n_jobs; j++) {
+        job_t *J = &w->jobs[j];
+        const uint64_t m = J->m;
+        J->active = J->ok_m && !J->too_big && J->mask != 0 && L >= 2 * m;
+        if (!J->active) {
+            continue;
+        }
+        if (J->strided) {
+            job_strided(w, J, a, L);
+            J->active = 0;
+            continue;
+        }
+        J->md_seg = J->md && L + 1 >= 3 * m;
+        J->nend = L - 2 * m + 1;
+        J->cd = 0;
+        J->S = 0;
+        J->seg_d2.lo = 0;
+        J->seg_d2.hi = 0;
+        J->seg_ovf = 0;
+        nmax = J->nend > nmax ? J->nend : nmax;
+        for (unsigned k = 0; k < 4; k++) {
+            w->st[J->r[k].st].used = 1;
+        }
+    }
+    if (nmax > 0) {
+        const uint64_t x0 = phase_at(&w->x, &w->rp, a);
+        for (size_t s = 0; s < w->n_st; s++) {
+            stream_t *S = &w->st[s];
+            if (!S->used) {
+                continue;
+            }
+            uint64_t q = S->off < 0 ? 0 : (uint64_t)S->off;
+            S->q = q;
+            S->xq = q <= L ? phase_from(&w->x, &w->rp, a, x0, q) : 0;
+        }
+        for (uint64_t n0 = 0; n0 < nmax; n0 += ENG_BLK) {
+            for (size_t s = 0; s < w->n_st; s++) {
+                stream_t *S = &w->st[s];
+                if (!S->used) {
+                    continue;
+                }
+                if (S->window && n0 > 0) {
+                    memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
+                    stream_fill(w, S, a, L, (int64_t)(n0 + 2 * ENG_BLK), ENG_BLK,
+                                S->x + (ENG_WIN - ENG_BLK));
+                } else if (S->window) {
+                    stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, S->x);
+                } else {
+                    stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, S->x);
+                }
+            }
+            for (size_t j = 0; j < w->n_jobs; j++) {
+                job_t *J = &w->jobs[j];
+                if (J->active && n0 < J->nend) {
+                    job_block(w, J, n0, min64(n0 + ENG_BLK, J->nend));
+                }
+            }
+            if (w->report) {
+                w->done += min64(ENG_BLK, nmax - n0);
+                if ((n0 / ENG_BLK) % 64u == 0) {
+                    progress_report(&e->progress, "statistics, one pass per m", w->done,
+                                    w->total);
+                }
+            }
+        }
+    }
+    for (size_t j = 0; j < w->n_jobs; j++) {
+        job_t *J = &w->jobs[j];
+        if (J->active) {
+            job_seg_end(w, J, a, L);
+        }
+    }
+}
+
+/* Sets up the streams of a batch: the window for offsets in [-ENG_BLK, 2 ENG_BLK], one stream
+ * per other distinct offset. Returns 0 or -1 (out of memory). */
+static int worker_streams(worker_t *w)
+{
+    w->n_st = 0;
+    /* at most 1 + 3 per job */
+    w->st = calloc(1 + 3 * w->n_jobs, sizeof *w->st);
+    if (w->st == NULL) {
+        return -1;
+    }
+    int have_window = 0;
+    for (size_t j = 0; j < w->n_jobs; j++) {
+        job_t *J = &w->jobs[j];
+        const int64_t m = (int64_t)J->m;
+        const int64_t offs[4] = {-m, 0, m, 2 * m};
+        for (unsigned k = 0; k < 4; k++) {
+            int64_t o = offs[k];
+            if (J->strided || !J->ok_m || J->too_big) {
+                J->r[k].st = 0;
+                J->r[k].delta = 0;
+                continue;
+            }
+            if (o >= -(int64_t)ENG_BLK && o <= 2 * (int64_t)ENG_BLK) {
+                if (!have_window) {
+                    stream_t *S = &w->st[w->n_st];
+                    S->off = -(int64_t)ENG_BLK;
+                    S->window = 1;
+                    have_window = 1;
+                    w->n_st++;
+                }
+                size_t wi = 0;
+                while (!w->st[wi].window) {
+                    wi++;
+                }
+                J->r[k].st = (unsigned)wi;
+                J->r[k].delta = (uint32_t)(o + (int64_t)ENG_BLK);
+                continue;
+            }
+            size_t i = 0;
+            while (i < w->n_st && (w->st[i].window || w->st[i].off != o)) {
+                i++;
+            }
+            if (i == w->n_st) {
+                w->st[i].off = o;
+                w->st[i].window = 0;
+                w->n_st++;
+            }
+            J->r[k].st = (unsigned)i;
+            J->r[k].delta = 0;
+        }
+    }
+    if (w->n_st == 0) {
+        /* every job strided or without terms: a dummy stream keeps the references valid */
+        w->st[0].off = 0;
+        w->n_st = 1;
+    }
+    for (size_t s = 0; s < w->n_st; s++) {
+        size_t len = w->st[s].window ? ENG_WIN : ENG_BLK;
+        w->st[s].x = calloc(len, sizeof *w->st[s].x);
+        if (w->st[s].x == NULL || rd_init(w->e, &w->st[s].rd) != 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static void worker_free_streams(worker_t *w)
+{
+    if (w->st != NULL) {
+        for (size_t s = 0; s < w->n_st; s++) {
+            free(w->st[s].x);
+            rd_free(&w->st[s].rd);
+        }
+        free(w->st);
+    }
+    w->st = NULL;
+    w->n_st = 0;
+}
+
+/* The jobs of one thread, run in batches of ENG_BATCH m, one sweep per batch. */
+typedef struct {
+    const eng_t *e;
+    job_t *jobs;
+    size_t n_jobs;
+    int report;
+    int failed; /* 1 out of memory, 2 read error (msg) */
+    char msg[512];
+} task_t;
+
+static void *task_run(void *arg)
+{
+    task_t *t = arg;
+    worker_t w;
+    memset(&w, 0, sizeof w);
+    w.e = t->e;
+    w.x.e = t->e;
+    w.report = t->report;
+    t->failed = 0;
+    int ok = rd_init(t->e, &w.rp) == 0;
+    for (unsigned i = 0; i < 3; i++) {
+        ok = rd_init(t->e, &w.rw[i]) == 0 && ok;
+    }
+    size_t nb = (t->n_jobs + ENG_BATCH - 1) / ENG_BATCH;
+    for (size_t i = 0; i < t->e->n_seg; i++) {
+        w.total += t->e->seg[i].len;
+    }
+    w.total *= nb;
+    for (size_t b = 0; ok && b < t->n_jobs && !w.x.failed; b += ENG_BATCH) {
+        w.jobs = t->jobs + b;
+        w.n_jobs = min64(ENG_BATCH, t->n_jobs - b);
+        if (worker_streams(&w) != 0) {
+            ok = 0;
+        }
+        for (size_t i = 0; ok && i < t->e->n_seg && !w.x.failed; i++) {
+            sweep_segment(&w, &t->e->seg[i]);
+        }
+        worker_free_streams(&w);
+    }
+    rd_free(&w.rp);
+    for (unsigned i = 0; i < 3; i++) {
+        rd_free(&w.rw[i]);
+    }
+    if (!ok) {
+        t->failed = 1;
+        snprintf(t->msg, sizeof t->msg, "out of memory (engine streams)");
+    } else if (w.x.failed) {
+        t->failed = 2;
+        snprintf(t->msg, sizeof t->msg, "%s", w.x.msg);
+    }
+    return NULL;
+}
+
+/* ---- results --------------------------------------------------------------------------------- */
 
 uint64_t eng_seg_terms(eng_stat_t s, uint64_t m, uint64_t L)
 {
@@ -486,44 +836,38 @@ uint64_t eng_terms(const eng_t *e, eng_stat_t s, uint64_t m)
     return n;
 }
 
-int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS], char *msg,
-                size_t msglen)
+static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
 {
+    memset(J, 0, sizeof *J);
     mask &= ENG_ALL;
-    if (!e->finished) {
-        snprintf(msg, msglen, "internal: engine used before eng_finish");
-        return -1;
-    }
-    acc_t A;
-    memset(&A, 0, sizeof A);
-    int ok_m = m >= 1 && m <= ENG_M_MAX;
+    J->m = m;
+    J->mask = mask;
+    J->ok_m = m >= 1 && m <= ENG_M_MAX;
     /* every difference is bounded by 4 m max|count| (the third difference of block sums); it
      * must fit in int64 for the wrapping phase arithmetic to be exact */
-    int too_big = ok_m && (u128_t)e->maxabs * 4u * m > (u128_t)INT64_MAX;
-    if (ok_m && !too_big && mask != 0) {
-        pass_t P;
-        memset(&P, 0, sizeof P);
-        P.mask = mask;
-        P.m = m;
-        P.d2 = (mask & (ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV))) != 0;
-        P.adev = (mask & ENG_BIT(ENG_ADEV)) != 0;
-        P.hdev = (mask & ENG_BIT(ENG_HDEV)) != 0;
-        P.ohdev = (mask & ENG_BIT(ENG_OHDEV)) != 0;
-        P.md = (mask & (ENG_BIT(ENG_MDEV) | ENG_BIT(ENG_TDEV))) != 0;
-        for (size_t i = 0; i < e->n_seg; i++) {
-            do_segment(e, &e->seg[i], &P, &A);
-        }
-        cursors_release(e);
+    J->too_big = J->ok_m && (u128_t)e->maxabs * 4u * m > (u128_t)INT64_MAX;
+    J->d2 = (mask & (ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV))) != 0;
+    J->adev = (mask & ENG_BIT(ENG_ADEV)) != 0;
+    J->hdev = (mask & ENG_BIT(ENG_HDEV)) != 0;
+    J->ohdev = (mask & ENG_BIT(ENG_OHDEV)) != 0;
+    J->md = (mask & (ENG_BIT(ENG_MDEV) | ENG_BIT(ENG_TDEV))) != 0;
+    const unsigned over = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_MDEV) | ENG_BIT(ENG_TDEV) |
+                          ENG_BIT(ENG_OHDEV) | ENG_BIT(ENG_TOTDEV);
+    J->strided = (mask & over) == 0;
+    if (J->ok_m && !J->too_big) {
+        J->chk_d = e->all_checked || needs_check((u128_t)e->maxabs * 2u * m);
+        J->chk_h = e->all_checked || needs_check((u128_t)e->maxabs * 4u * m);
     }
-    if (e->io_error) {
-        snprintf(msg, msglen, "%s", e->io_msg);
-        return -1;
-    }
+}
+
+static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
+{
+    const uint64_t m = J->m;
     const long double md = (long double)m;
     const long double sc2 = (long double)e->scale * (long double)e->scale;
     const long double tau = md * (long double)e->tau0;
     for (unsigned s = 0; s < ENG_NSTATS; s++) {
-        if (!(mask & ENG_BIT(s))) {
+        if (!(J->mask & ENG_BIT(s))) {
             continue;
         }
         eng_point_t *p = &out[s];
@@ -538,18 +882,18 @@ int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS]
         p->ci_hi = NAN;
         p->alpha = 0;
         p->alpha_method = 0;
-        p->n_terms = ok_m ? eng_terms(e, (eng_stat_t)s, m) : 0;
+        p->n_terms = J->ok_m ? eng_terms(e, (eng_stat_t)s, m) : 0;
         if (s == ENG_MDEV || s == ENG_TDEV) {
             p->sum.lo = 0;
             p->sum.hi = 0;
         } else {
-            p->sum = A.s[s];
+            p->sum = J->A.s[s];
         }
         if (p->n_terms == 0) {
             p->status = ENG_NODATA;
             continue;
         }
-        if (too_big || (A.ovf & ENG_BIT(s))) {
+        if (J->too_big || (J->A.ovf & ENG_BIT(s))) {
             p->status = ENG_OVERFLOW;
             continue;
         }
@@ -558,22 +902,131 @@ int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS]
         switch (s) {
         case ENG_HDEV:
         case ENG_OHDEV:
-            var = eng_u192_value(&A.s[s]) / (6.0L * md * md * n) * sc2;
+            var = eng_u192_value(&J->A.s[s]) / (6.0L * md * md * n) * sc2;
             break;
         case ENG_MDEV:
         case ENG_TDEV:
-            var = eng_s2_value(&A.md) / (2.0L * md * md * md * md * n) * sc2;
+            var = eng_s2_value(&J->A.md) / (2.0L * md * md * md * md * n) * sc2;
             if (s == ENG_TDEV) {
                 var = var * tau * tau / 3.0L;
             }
             break;
         default: /* adev, oadev, totdev */
-            var = eng_u192_value(&A.s[s]) / (2.0L * md * md * n) * sc2;
+            var = eng_u192_value(&J->A.s[s]) / (2.0L * md * md * n) * sc2;
             break;
         }
         p->var = (double)var;
         p->dev = (double)sqrtl(var);
         p->status = ENG_OK;
+    }
+}
+
+/* The relative cost of one m in a sweep: its terms (about the same for every m), plus a stream
+ * of its own beyond the window. */
+static unsigned job_cost(const job_t *J)
+{
+    if (J->strided || !J->ok_m || J->too_big) {
+        return 1;
+    }
+    return J->m > ENG_BLK ? 6 : 4;
+}
+
+void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
+{
+    e->map_max = map_max;
+    e->all_checked = all_checked != 0;
+}
+
+void eng_set_threads(eng_t *e, unsigned n)
+{
+    e->threads = n < 1 ? 1 : (n > ENG_MAX_THREADS ? ENG_MAX_THREADS : n);
+}
+
+int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *masks,
+                     eng_point_t *out, char *msg, size_t msglen)
+{
+    if (!e->finished) {
+        snprintf(msg, msglen, "internal: engine used before eng_finish");
+        return -1;
+    }
+    if (n_m == 0) {
+        return 0;
+    }
+    job_t *jobs = malloc(n_m * sizeof *jobs);
+    if (jobs == NULL) {
+        snprintf(msg, msglen, "out of memory (engine)");
+        return -1;
+    }
+    uint64_t cost = 0;
+    for (size_t i = 0; i < n_m; i++) {
+        job_init(e, &jobs[i], ms[i], masks[i]);
+        cost += job_cost(&jobs[i]);
+    }
+    /* threads over contiguous runs of m of about equal cost: each thread walks the record for
+     * its own m, so no sum is shared and every value is the single-threaded one */
+    unsigned nt = e->threads < 1 ? 1 : e->threads;
+    if (nt > n_m) {
+        nt = (unsigned)n_m;
+    }
+    task_t task[ENG_MAX_THREADS];
+    pthread_t tid[ENG_MAX_THREADS];
+    int started[ENG_MAX_THREADS] = {0};
+    size_t at = 0;
+    uint64_t acc = 0;
+    for (unsigned t = 0; t < nt; t++) {
+        size_t from = at;
+        uint64_t goal = cost * (t + 1) / nt;
+        while (at < n_m && (acc < goal || at == from) && n_m - at > nt - t - 1) {
+            acc += job_cost(&jobs[at]);
+            at++;
+        }
+        if (t == nt - 1) {
+            at = n_m;
+        }
+        task[t].e = e;
+        task[t].jobs = jobs + from;
+        task[t].n_jobs = at - from;
+        task[t].report = t == 0;
+        task[t].failed = 0;
+    }
+    for (unsigned t = 1; t < nt; t++) {
+        if (task[t].n_jobs > 0 && pthread_create(&tid[t], NULL, task_run, &task[t]) == 0) {
+            started[t] = 1;
+        }
+    }
+    task_run(&task[0]);
+    for (unsigned t = 1; t < nt; t++) {
+        if (started[t]) {
+            pthread_join(tid[t], NULL);
+        } else if (task[t].n_jobs > 0) {
+            task_run(&task[t]); /* no thread: run it here */
+        }
+    }
+    for (unsigned t = 0; t < nt; t++) {
+        if (task[t].failed) {
+            snprintf(msg, msglen, "%s", task[t].msg);
+            free(jobs);
+            return -1;
+        }
+    }
+    for (size_t i = 0; i < n_m; i++) {
+        job_out(e, &jobs[i], out + i * ENG_NSTATS);
+    }
+    free(jobs);
+    return 0;
+}
+
+int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS], char *msg,
+                size_t msglen)
+{
+    eng_point_t tmp[ENG_NSTATS];
+    if (eng_compute_grid(e, 1, &m, &mask, tmp, msg, msglen) != 0) {
+        return -1;
+    }
+    for (unsigned s = 0; s < ENG_NSTATS; s++) {
+        if (mask & ENG_BIT(s)) {
+            out[s] = tmp[s];
+        }
     }
     return 0;
 }
@@ -615,16 +1068,11 @@ const eng_seg_t *eng_segments(const eng_t *e, size_t *n)
 void eng_close(eng_t *e)
 {
     spool_close(&e->spool);
+    e->cnt = NULL;
     free(e->wbuf);
-    free(e->rbuf);
     free(e->ckpt);
     free(e->seg);
-    for (unsigned i = 0; i < ENG_SLOTS; i++) {
-        free(e->slot[i].x);
-        e->slot[i].x = NULL;
-    }
     e->wbuf = NULL;
-    e->rbuf = NULL;
     e->ckpt = NULL;
     e->seg = NULL;
     e->n_seg = 0;

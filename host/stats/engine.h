@@ -4,17 +4,27 @@
  * Rate samples enter as int32 counts (units per count = scale, sampling interval tau0) through
  * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file; every
  * ENG_PAGE counts the phase X (the running sum of counts, mod 2^64: differences of it are exact)
- * is checkpointed in memory. Phase points X[j] are then read through cursors over a small shared
- * cache of pages (pread of the spool, prefix-summed from the checkpoint), forward or backward.
+ * is checkpointed in memory. eng_finish() maps the spool read-only.
  *
- * eng_compute() makes ONE pass per segment for one m and computes every statistic asked for:
+ * eng_compute_grid() advances every statistic asked for, at every m of a batch (ENG_BATCH m),
+ * along ONE sweep over each segment (engine.c, "the sweep"). At walk position n each m reads
+ * the phase at n - m, n, n + m, n + 2m from "streams": block buffers of phase values built by a
+ * running sum over the mapped counts, one per distinct offset (an octave's 2m is the next one's
+ * m) and one sliding window for all offsets up to 2 x 4096. The terms:
  *     D_n = X[n+2m] - 2 X[n+m] + X[n]                    (int64; Allan)
- *     H_n = D_{n+m} - D_n                                 (int64; Hadamard)
+ *     H_n = D_{n+m} - D_n                                 (int64; Hadamard, formed at n + m)
  *     S_j = sum_{i=j}^{j+m-1} D_i, S_{j+1} = S_j + H_j   (int128; modified Allan)
  * Sums of D^2 and H^2 are unsigned 192-bit integers (exact for any record: see eng_u192_t; an
- * overflow would be reported for that value, never wrapped). Sums of S^2 are exact while each S
- * is below 2^64 and continue in long double beyond. totdev (NIST SP 1065) reflects each segment's phase at both ends; its middle
- * terms are the oadev terms, the m - 1 terms at each end come from a backward cursor.
+ * overflow would be reported for that value, never wrapped); a block of 4096 squares is summed
+ * in 128 bits first when the a-priori bound 2m max|count| (D) or 4m max|count| (H) is below
+ * 2^58, which keeps that block sum below 2^128. Sums of S^2 are exact while each S is below 2^64
+ * and continue in long double beyond, term by term in the textbook order. totdev (NIST SP 1065)
+ * reflects each segment's phase at both ends; its middle terms are the oadev terms, the m - 1
+ * terms at each end are walked from the mapped counts. The batches are split over threads
+ * (contiguous runs of m, each with its own sums): results do not depend on the thread count.
+ * Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the streams (at most
+ * (1 + 3 ENG_BATCH) x 32 KiB per thread); the mapped spool is given back behind every stream
+ * (spool_release) once it exceeds 8 MiB, so the resident set does not grow with the record.
  *
  * Terms per segment of L rate samples (N = L + 1 phase points); a segment contributes only a
  * positive count, and the totals are sums over segments:
@@ -172,33 +182,18 @@ typedef struct {
     int alpha_method;
 } eng_point_t;
 
-/** Counts per page, and the number of cached pages shared by the cursors. */
+/** Counts per checkpoint of the phase. */
 #define ENG_PAGE 4096u
-#define ENG_SLOTS 16u
-#define ENG_CURSORS 5u
+/** Averaging factors advanced together by one sweep (bounds the sweep's buffers: at most
+ *  1 + 3 ENG_BATCH streams of 32 KiB per thread). */
+#define ENG_BATCH 32u
+/** Most threads eng_compute_grid uses. */
+#define ENG_MAX_THREADS 8u
 
 typedef struct {
     uint64_t start; /* index of the segment's first count in the spool */
     uint64_t len;   /* rate samples (counts) in it */
 } eng_seg_t;
-
-/* A cached page (private): X[base .. base + lim - 1] as prefix sums. */
-typedef struct {
-    uint64_t page; /* page index, UINT64_MAX when empty */
-    uint64_t base; /* page * ENG_PAGE */
-    uint32_t lim;  /* X entries served: cnt, or cnt + 1 on the last page (X[total]) */
-    uint32_t pins; /* cursors on it */
-    uint64_t tick; /* last use, for LRU replacement */
-    uint64_t *x;   /* ENG_PAGE + 1 entries */
-} eng_slot_t;
-
-/* A cursor (private): the page it reads from. */
-typedef struct {
-    eng_slot_t *slot;
-    uint64_t base;
-    uint32_t lim;
-    const uint64_t *x;
-} eng_cursor_t;
 
 /** Result rows of several statistics: per requested statistic, its rows in increasing m. */
 typedef struct {
@@ -225,13 +220,10 @@ typedef struct {
     uint64_t n_invalid;
     uint64_t maxabs; /* largest |count|: bounds every difference, checked before each m */
     int finished;
-    int io_error;
-    char io_msg[512];
-    int32_t *rbuf; /* page read buffer */
-    eng_slot_t slot[ENG_SLOTS];
-    uint64_t tick;
-    eng_cursor_t cur[ENG_CURSORS];
-    uint64_t page_loads; /* statistics: pages read from the spool */
+    const int32_t *cnt; /* the spool mapped (after eng_finish): every count of the record */
+    unsigned threads;   /* eng_compute_grid's threads (eng_set_threads) */
+    uint64_t map_max;   /* spools up to this many bytes are mapped (eng_set_read_mode) */
+    int all_checked;    /* every square takes the checked add (eng_set_read_mode) */
     progress_t progress; /* where the passes over the record report (zeroed: nowhere) */
 } eng_t;
 
@@ -263,6 +255,29 @@ uint64_t eng_terms(const eng_t *e, eng_stat_t s, uint64_t m);
  */
 int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS], char *msg,
                 size_t msglen);
+
+/**
+ * \brief Computes, for each i < n_m, the statistics masks[i] (ENG_BIT(...) bits) at ms[i]:
+ *        out[i * ENG_NSTATS + stat] is filled as eng_compute(ms[i], masks[i]) fills it, byte for
+ *        byte. All m of a batch of ENG_BATCH advance together in one sweep over each segment;
+ *        the batches are split over the engine's threads (contiguous runs of m, each thread with
+ *        its own sums: no sum is shared or merged).
+ * \return 0, or -1 with a message (out of memory).
+ */
+int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *masks,
+                     eng_point_t *out, char *msg, size_t msglen);
+
+/** \brief Sets the threads eng_compute_grid uses (1 .. ENG_MAX_THREADS; eng_open sets the number
+ *         of online CPUs). Results never depend on it. */
+void eng_set_threads(eng_t *e, unsigned n);
+
+/**
+ * \brief How the engine reads, for tests of every path (results never depend on it): spools of
+ *        up to map_max bytes are mapped at eng_finish (default 8 MiB), larger ones read in
+ *        chunks; all_checked = 1 makes every square take the per-term checked add instead of
+ *        the block sums. Call before eng_finish.
+ */
+void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked);
 
 /**
  * \brief Reads the counts [start, start + n) of the record (after eng_finish) into buf.

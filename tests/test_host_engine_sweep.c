@@ -1,0 +1,405 @@
+/* The engine's sweep (host/stats/engine.c): eng_compute_grid, which advances every m of a batch
+ * along one walk over each segment, split over threads, reading the spool mapped or in chunks,
+ * against a direct evaluation written here from the formulas, and against itself under every
+ * thread count, read mode and accumulation path (results must not depend on any of them, byte
+ * for byte). The records have gaps, segments of every edge length, values at the int32 limits,
+ * and m around the sweep's block (4096) and window (2 x 4096) and near the segment lengths. */
+#include "tg8a_test.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "stats/engine.h"
+
+/* ---- a direct evaluation: one segment's phase in memory ---------------------------------- */
+
+typedef struct {
+    eng_u192_t s;   /* exact sum of squares (not mdev/tdev) */
+    long double md; /* mdev: sum of S^2 in long double (compared to 1e-12) */
+    uint64_t n;
+    unsigned ovf;
+} ref_t;
+
+static void ref_add(ref_t *r, s128_t v)
+{
+    /* |v| < 2^63 for the statistics summed exactly here */
+    eng_add_sq(&r->s, (int64_t)v, &r->ovf, 1u);
+    r->n++;
+}
+
+/* One segment of L counts c: adds the terms of statistic st at m to r. */
+static void ref_segment(const int32_t *c, uint64_t L, eng_stat_t st, uint64_t m, ref_t *r)
+{
+    int64_t *x = malloc((L + 1) * sizeof *x);
+    x[0] = 0;
+    for (uint64_t i = 0; i < L; i++) {
+        x[i + 1] = x[i] + c[i];
+    }
+    switch (st) {
+    case ENG_ADEV:
+    case ENG_OADEV:
+        for (uint64_t i = 0; i + 2 * m <= L; i += st == ENG_ADEV ? m : 1) {
+            ref_add(r, (s128_t)x[i + 2 * m] - 2 * (s128_t)x[i + m] + x[i]);
+        }
+        break;
+    case ENG_HDEV:
+    case ENG_OHDEV:
+        for (uint64_t i = 0; i + 3 * m <= L; i += st == ENG_HDEV ? m : 1) {
+            ref_add(r, (s128_t)x[i + 3 * m] - 3 * (s128_t)x[i + 2 * m] + 3 * (s128_t)x[i + m] -
+                           x[i]);
+        }
+        break;
+    case ENG_MDEV:
+    case ENG_TDEV:
+        /* S_j = sum_{i=j}^{j+m-1} D_i from the second integral of the phase (P), not from
+         * the running form the engine uses */
+        {
+            s128_t *P = malloc((L + 2) * sizeof *P);
+            P[0] = 0;
+            for (uint64_t i = 0; i <= L; i++) {
+                P[i + 1] = P[i] + x[i];
+            }
+            for (uint64_t j = 0; j + 3 * m <= L + 1; j++) {
+                s128_t S = (P[j + 3 * m] - P[j + 2 * m]) - 2 * (P[j + 2 * m] - P[j + m]) +
+                           (P[j + m] - P[j]);
+                /* every S here is below 2^63 (the records' values keep it there); converted from
+                 * int64, since valgrind's emulation gets negative __int128 -> long double wrong */
+                assert_true(S < ((s128_t)1 << 62) && S > -((s128_t)1 << 62));
+                long double f = (long double)(int64_t)S;
+                r->md += f * f;
+                r->n++;
+            }
+            free(P);
+        }
+        break;
+    case ENG_TOTDEV:
+        if (L >= 2 && 2 * m <= L) {
+            /* x*(j) for j in [-(L-1), 2L-1]: reflections about both ends (SP 1065) */
+            for (uint64_t i = 1; i < L; i++) {
+                int64_t k = (int64_t)i, mm = (int64_t)m, LL = (int64_t)L;
+                int64_t idx[3] = {k - mm, k, k + mm};
+                s128_t v[3];
+                for (int t = 0; t < 3; t++) {
+                    int64_t j = idx[t];
+                    if (j < 0) {
+                        v[t] = 2 * (s128_t)x[0] - x[-j];
+                    } else if (j > LL) {
+                        v[t] = 2 * (s128_t)x[L] - x[2 * LL - j];
+                    } else {
+                        v[t] = x[j];
+                    }
+                }
+                ref_add(r, v[0] - 2 * v[1] + v[2]);
+            }
+        }
+        break;
+    default:
+        break;
+    }
+    free(x);
+}
+
+/* ---- records -------------------------------------------------------------------------------- */
+
+static uint64_t rng_state;
+
+static uint64_t rnd(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return rng_state;
+}
+
+typedef struct {
+    int32_t *c;
+    uint64_t *len;
+    size_t n_seg;
+    uint64_t total;
+} rec_t;
+
+/* Segments of the given lengths; kind 0: a random walk plus white noise in int16 range, 1:
+ * values at and near the int32 limits (INT32_MIN included), 2: a constant. */
+static rec_t make_record(const uint64_t *len, size_t n_seg, int kind, uint64_t seed)
+{
+    rec_t r;
+    rng_state = seed;
+    r.n_seg = n_seg;
+    r.len = malloc(n_seg * sizeof *r.len);
+    r.total = 0;
+    for (size_t g = 0; g < n_seg; g++) {
+        r.len[g] = len[g];
+        r.total += len[g];
+    }
+    r.c = malloc((r.total ? r.total : 1) * sizeof *r.c);
+    int64_t walk = 0;
+    for (uint64_t i = 0; i < r.total; i++) {
+        if (kind == 0) {
+            walk += (int64_t)(rnd() % 7) - 3;
+            if (walk > 20000 || walk < -20000) {
+                walk /= 2;
+            }
+            r.c[i] = (int32_t)(walk + (int64_t)(rnd() % 2001) - 1000);
+        } else if (kind == 1) {
+            uint64_t u = rnd();
+            r.c[i] = (u & 1) ? INT32_MIN + (int32_t)(u >> 60) : INT32_MAX - (int32_t)(u >> 61);
+        } else {
+            r.c[i] = 12345;
+        }
+    }
+    return r;
+}
+
+static void free_record(rec_t *r)
+{
+    free(r->c);
+    free(r->len);
+}
+
+/* An engine over the record: a gap between segments, an invalid sample after every other. */
+static void load(eng_t *e, const rec_t *r, uint64_t map_max, int checked)
+{
+    char msg[256];
+    assert_int_equal(eng_open(e, spool_tmpdir(NULL), 0.5, 0.01, msg, sizeof msg), 0);
+    eng_set_read_mode(e, map_max, checked);
+    uint64_t at = 0;
+    for (size_t g = 0; g < r->n_seg; g++) {
+        if (g > 0) {
+            if (g % 2) {
+                eng_gap(e);
+            } else {
+                eng_invalid(e);
+            }
+        }
+        for (uint64_t i = 0; i < r->len[g]; i++) {
+            assert_int_equal(eng_add(e, r->c[at++], msg, sizeof msg), 0);
+        }
+    }
+    assert_int_equal(eng_finish(e, msg, sizeof msg), 0);
+}
+
+/* The rows of every statistic at every m in ms, in one call. */
+static eng_point_t *grid(eng_t *e, const uint64_t *ms, size_t n_m, unsigned threads)
+{
+    char msg[256];
+    unsigned *masks = malloc(n_m * sizeof *masks);
+    for (size_t i = 0; i < n_m; i++) {
+        masks[i] = ENG_ALL;
+    }
+    eng_point_t *out = calloc(n_m * ENG_NSTATS, sizeof *out);
+    eng_set_threads(e, threads);
+    assert_int_equal(eng_compute_grid(e, n_m, ms, masks, out, msg, sizeof msg), 0);
+    free(masks);
+    return out;
+}
+
+/* The fields that reach the output, compared byte for byte. */
+static void assert_same_rows(const eng_point_t *a, const eng_point_t *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (a[i].status != b[i].status || a[i].n_terms != b[i].n_terms ||
+            memcmp(&a[i].var, &b[i].var, sizeof a[i].var) != 0 ||
+            memcmp(&a[i].dev, &b[i].dev, sizeof a[i].dev) != 0 || a[i].sum.lo != b[i].sum.lo ||
+            a[i].sum.hi != b[i].sum.hi || a[i].m != b[i].m) {
+            fail_msg("row %zu (%s m=%llu) differs: %.17g %.17g, terms %llu %llu, status %d %d", i,
+                     eng_stat_name(a[i].stat), (unsigned long long)a[i].m, a[i].dev, b[i].dev,
+                     (unsigned long long)a[i].n_terms, (unsigned long long)b[i].n_terms,
+                     (int)a[i].status, (int)b[i].status);
+        }
+    }
+}
+
+/* Every row against the direct evaluation: exact sums and term counts, values to 1e-12. */
+static void assert_reference(const rec_t *r, const eng_point_t *out, const uint64_t *ms, size_t n_m)
+{
+    for (size_t i = 0; i < n_m; i++) {
+        for (unsigned s = 0; s < ENG_NSTATS; s++) {
+            const eng_point_t *p = &out[i * ENG_NSTATS + s];
+            ref_t rf;
+            memset(&rf, 0, sizeof rf);
+            uint64_t at = 0;
+            for (size_t g = 0; g < r->n_seg; g++) {
+                ref_segment(r->c + at, r->len[g], (eng_stat_t)s, ms[i], &rf);
+                at += r->len[g];
+            }
+            assert_true(p->m == ms[i]);
+            if (p->n_terms != rf.n) {
+                fail_msg("%s m=%llu: %llu terms, expected %llu", eng_stat_name((eng_stat_t)s),
+                         (unsigned long long)ms[i], (unsigned long long)p->n_terms,
+                         (unsigned long long)rf.n);
+            }
+            if (rf.n == 0) {
+                assert_int_equal(p->status, ENG_NODATA);
+                continue;
+            }
+            assert_int_equal(p->status, ENG_OK);
+            long double md = (long double)ms[i], n = (long double)rf.n, var;
+            if (s == ENG_MDEV || s == ENG_TDEV) {
+                var = rf.md / (2.0L * md * md * md * md * n) * 0.25L;
+                if (s == ENG_TDEV) {
+                    long double tau = md * 0.01L;
+                    var = var * tau * tau / 3.0L;
+                }
+            } else {
+                if (p->sum.lo != rf.s.lo || p->sum.hi != rf.s.hi) {
+                    fail_msg("%s m=%llu: the exact sum differs", eng_stat_name((eng_stat_t)s),
+                             (unsigned long long)ms[i]);
+                }
+                long double k = (s == ENG_HDEV || s == ENG_OHDEV) ? 6.0L : 2.0L;
+                var = eng_u192_value(&rf.s) / (k * md * md * n) * 0.25L;
+            }
+            if (!(fabs(p->var - (double)var) <= 1e-12 * fabs((double)var))) {
+                fail_msg("%s m=%llu: variance %.17g, expected %.17g",
+                         eng_stat_name((eng_stat_t)s), (unsigned long long)ms[i], p->var,
+                         (double)var);
+            }
+        }
+    }
+}
+
+/* ---- tests ------------------------------------------------------------------------------- */
+
+/* m around the block (4096) and window (8192) edges, small m, and m near the segment lengths. */
+static const uint64_t long_ms[] = {1,    2,    3,    5,    7,    64,   4095, 4096, 4097,
+                                   5000, 8191, 8192, 8193, 8194, 9000, 11000, 13332, 13333,
+                                   13334, 20000};
+
+static void sweep_matches_the_formulas(void **state)
+{
+    (void)state;
+    /* 40000 (m up to 20000 = L/2), 40001 = 3 x 13333 + 2, short segments of 1, 2, 3 and 7 */
+    const uint64_t len[] = {40000, 1, 40001, 2, 3, 7, 26666};
+    rec_t r = make_record(len, sizeof len / sizeof *len, 0, 0x9e3779b97f4a7c15ull);
+    eng_t e;
+    load(&e, &r, 0, 0); /* read in chunks (16384 counts: segments cross chunk edges) */
+    size_t n_m = sizeof long_ms / sizeof *long_ms;
+    eng_point_t *out = grid(&e, long_ms, n_m, 1);
+    assert_reference(&r, out, long_ms, n_m);
+    free(out);
+    eng_close(&e);
+    free_record(&r);
+}
+
+static void threads_read_modes_and_paths_agree(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {30001, 5, 17000, 8193, 1, 16386};
+    rec_t r = make_record(len, sizeof len / sizeof *len, 0, 12345);
+    size_t n_m = sizeof long_ms / sizeof *long_ms;
+    eng_t e;
+    load(&e, &r, UINT64_MAX, 0); /* mapped */
+    eng_point_t *base = grid(&e, long_ms, n_m, 1);
+    for (unsigned t = 2; t <= 4; t++) {
+        eng_point_t *o = grid(&e, long_ms, n_m, t);
+        assert_same_rows(base, o, n_m * ENG_NSTATS);
+        free(o);
+    }
+    /* one m at a time gives the same rows as the batch */
+    for (size_t i = 0; i < n_m; i++) {
+        eng_point_t p[ENG_NSTATS];
+        char msg[256];
+        assert_int_equal(eng_compute(&e, long_ms[i], ENG_ALL, p, msg, sizeof msg), 0);
+        assert_same_rows(base + i * ENG_NSTATS, p, ENG_NSTATS);
+    }
+    eng_close(&e);
+    load(&e, &r, 0, 1); /* in chunks, every square checked */
+    eng_point_t *o = grid(&e, long_ms, n_m, 2);
+    assert_same_rows(base, o, n_m * ENG_NSTATS);
+    free(o);
+    eng_close(&e);
+    free(base);
+    free_record(&r);
+}
+
+static void many_batches_and_mixed_masks(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {3000, 4, 2500};
+    rec_t r = make_record(len, sizeof len / sizeof *len, 0, 777);
+    eng_t e;
+    load(&e, &r, 0, 0);
+    /* every m from 1 to 3 * ENG_BATCH + 5 (four batches), and some beyond every segment */
+    size_t n_m = 3 * ENG_BATCH + 5 + 3;
+    uint64_t *ms = malloc(n_m * sizeof *ms);
+    for (size_t i = 0; i < n_m - 3; i++) {
+        ms[i] = i + 1;
+    }
+    ms[n_m - 3] = 1250;
+    ms[n_m - 2] = 1501;
+    ms[n_m - 1] = 100000;
+    eng_point_t *out = grid(&e, ms, n_m, 3);
+    assert_reference(&r, out, ms, n_m);
+    /* each statistic alone (the strided path for adev and hdev alone), on two threads */
+    unsigned *masks = malloc(n_m * sizeof *masks);
+    eng_point_t *one = calloc(n_m * ENG_NSTATS, sizeof *one);
+    char msg[256];
+    for (unsigned s = 0; s < ENG_NSTATS; s++) {
+        for (size_t i = 0; i < n_m; i++) {
+            masks[i] = ENG_BIT(s) | (i % 3 == 0 ? ENG_BIT(ENG_ADEV) : 0u);
+        }
+        eng_set_threads(&e, 2);
+        assert_int_equal(eng_compute_grid(&e, n_m, ms, masks, one, msg, sizeof msg), 0);
+        for (size_t i = 0; i < n_m; i++) {
+            assert_same_rows(&out[i * ENG_NSTATS + s], &one[i * ENG_NSTATS + s], 1);
+        }
+    }
+    free(masks);
+    free(one);
+    free(out);
+    free(ms);
+    eng_close(&e);
+    free_record(&r);
+}
+
+static void int32_limits_stay_exact(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {20000, 3, 9000};
+    rec_t r = make_record(len, sizeof len / sizeof *len, 1, 4242);
+    const uint64_t ms[] = {1, 2, 3, 1000, 3000, 4096, 4097, 8192, 8193, 10000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, n_m, 2);
+    assert_reference(&r, out, ms, n_m);
+    eng_close(&e);
+    load(&e, &r, UINT64_MAX, 1);
+    eng_point_t *chk = grid(&e, ms, n_m, 1);
+    assert_same_rows(out, chk, n_m * ENG_NSTATS);
+    free(chk);
+    free(out);
+    eng_close(&e);
+    free_record(&r);
+}
+
+static void constant_and_tiny_records(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {1, 2, 3, 4, 5, 6};
+    rec_t r = make_record(len, sizeof len / sizeof *len, 2, 1);
+    const uint64_t ms[] = {1, 2, 3, 4};
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, 4, 2);
+    assert_reference(&r, out, ms, 4);
+    for (size_t i = 0; i < 4 * ENG_NSTATS; i++) {
+        assert_true(out[i].status == ENG_NODATA || out[i].var == 0.0);
+    }
+    free(out);
+    eng_close(&e);
+    free_record(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(sweep_matches_the_formulas),
+        cmocka_unit_test(threads_read_modes_and_paths_agree),
+        cmocka_unit_test(many_batches_and_mixed_masks),
+        cmocka_unit_test(int32_limits_stay_exact),
+        cmocka_unit_test(constant_and_tiny_records),
+    };
+    return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
+}
