@@ -12,6 +12,7 @@
 #                              worst-case sample needs 25 million samples per configuration)
 #   make target-report-update  the same, copied to target/report.json and target/report.txt
 #   make bench                 host throughput benchmarks (never part of make test)
+#   make bench-long            tg8a analyze on 1e9 samples (peak RSS; never part of make test)
 #   make firmware-demo         the example firmware (target/firmware/) under QEMU, its frames
 #                              decoded by tg8a dump
 #
@@ -73,7 +74,8 @@ TARGET_HDRS   := target/io.h target/runner/pack_rd.h $(LIB_HDRS)
 TARGET_VECS   := $(sort $(wildcard tests/vectors/*.vec))
 
 .PHONY: target target-test target-test-build target-test-build-all target-report \
-        target-report-update target-report-build target-report-build-all target-cfg bench
+        target-report-update target-report-build target-report-build-all target-cfg bench \
+        bench-long
 
 # Per core and opt: the objects every image shares ($(3) = their directory).
 define target_common
@@ -323,3 +325,9 @@ $(foreach p,$(TARGET_PHASES),$(eval $(call target_bench,$(p))))
 bench: $(TARGET_BENCH_BINS) $(TG8A)
 	@$(TARGET_PY) target/bench/bench.py --build $(BUILD) --phases '$(TARGET_PHASES)' \
 	    --json $(BUILD)/bench.json
+
+# One 1e9-sample run of tg8a analyze (oadev, then all seven): peak RSS and time; never in CI
+# (a 2 GB input and a 4 GB spool in build/bench).
+bench-long: $(TG8A)
+	@$(TARGET_PY) target/bench/bench.py --build $(BUILD) --long-only 1000000000 \
+	    --json $(BUILD)/bench-long.json

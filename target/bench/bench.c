@@ -3,7 +3,8 @@
  *     bench FILE CHANNELS CHANNEL [REPEATS]
  *
  * Reads little-endian int16 samples (CHANNELS interleaved, CHANNEL selected) into an int32
- * buffer, then times, best of REPEATS (default 3) with CLOCK_MONOTONIC:
+ * buffer, then times, best of REPEATS (default 3) in thread CPU time (CLOCK_THREAD_CPUTIME_ID: the
+ * machine is shared, and the CPU time of this one thread is what other processes disturb least):
  *   sum        a plain summation loop over the buffer (what reading the samples costs at least)
  *   add_block  tg8a_oct_init + tg8a_oct_add_block over the buffer in DMA-sized blocks of 4096
  *   add        tg8a_oct_init + one tg8a_oct_add call per sample
@@ -22,7 +23,7 @@
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 

@@ -11,8 +11,17 @@
              over the octave grid (its numpy path forms the terms vectorised and sums their
              squares as exact Python integers; minutes), and, for scale, a plain vectorised
              float64 oavar in numpy (cumsum, slices, dot); both timed without the file read.
-  analyze    `tg8a analyze --stat oadev --m octave --csv` on 1e7 and 1e8 samples: wall time and
-             peak memory, when `tg8a analyze --help` succeeds; otherwise "not available". The
+  analyze    `tg8a analyze --m octave --csv` on 1e7 and 1e8 samples of white + random-walk rate
+             (int16 counts), for oadev alone and for all seven statistics (every row with its
+             confidence interval, which the CSV always carries): CPU time (user + sys of the
+             process, all its threads: the machine is shared, so wall time says little; wall is
+             printed too), best of --repeats runs (--repeats-long at 1e8), and peak memory, when
+             `tg8a analyze --help` succeeds; otherwise "not available". Next to each, NumPy
+             float64 computes the same rows (the same statistics at the m the tool printed,
+             vectorised, the record in RAM; thread CPU time, best of the same number of runs),
+             with the ratio of the CPU times and the largest relative difference of the values
+             (all seven at 1e8 in NumPy needs about 10 GB: only with --numpy-long-all). The
+             issue 11 figures are printed with met / not met. The
              peak RSS comes from GNU time (/usr/bin/time, Debian package "time"), which starts
              the tool from its own small process: a child forked from this Python process would
              inherit its footprint in ru_maxrss (Linux counts the pre-exec memory, over 1 GiB
@@ -74,7 +83,7 @@ def numpy_ref(root, path, n):
     sys.path.insert(0, os.path.join(root, "ref"))
     import allan_ref as ar
     y = load_i16(path, n)
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     seg = ar._as_segments([y])
     values = {}
     m = 1
@@ -82,7 +91,7 @@ def numpy_ref(root, path, n):
         s, k = ar.stats(seg, m, ["oavar"])["oavar"]
         values[m] = ar.variance_from_sum("oavar", m, s, k)
         m *= 2
-    dt = time.perf_counter() - t0
+    dt = time.thread_time() - t0
     return {"samples": n, "octaves": len(values), "seconds": dt, "sps": n / dt,
             "oavar": values}
 
@@ -91,7 +100,7 @@ def numpy_float(path, n):
     """A plain vectorised float64 oavar in numpy at every octave."""
     import numpy as np
     y = load_i16(path, n)
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     x = np.concatenate(([0.0], np.cumsum(y, dtype=np.float64)))
     values = {}
     m = 1
@@ -99,7 +108,7 @@ def numpy_float(path, n):
         d = x[2 * m:] - 2.0 * x[m:-m] + x[:-2 * m]
         values[m] = float(np.dot(d, d)) / (2.0 * m * m * d.size)
         m *= 2
-    dt = time.perf_counter() - t0
+    dt = time.thread_time() - t0
     return {"samples": n, "octaves": len(values), "seconds": dt, "sps": n / dt,
             "oavar": values}
 
@@ -141,16 +150,40 @@ def analyze_available(tg8a):
 
 
 GNU_TIME = "/usr/bin/time"
+ALL7 = ["adev", "oadev", "mdev", "tdev", "hdev", "ohdev", "totdev"]
+RATE_HZ = 100.0
 
 
-def run_analyze(tg8a, path, tmpdir):
-    """Wall time and peak RSS (KiB, from GNU time) of one tg8a analyze run, and its oadev per m
-    from the CSV."""
-    cmd = [tg8a, "analyze", path, "--rate", "100", "--format", "i16le", "--stat", "oadev",
-           "--m", "octave", "--csv", "--tmpdir", tmpdir]
+def write_wrw(path, n, seed):
+    """n int16 samples of white noise (sd 300 counts) plus a random walk (steps sd 0.5), clipped
+    to int16, little-endian; reused if present."""
+    if os.path.exists(path) and os.path.getsize(path) == 2 * n:
+        return
+    import numpy as np
+    rng = np.random.default_rng(seed)
+    tmp = path + ".tmp"
+    walk = 0.0
+    with open(tmp, "wb") as f:
+        left = n
+        while left:
+            k = min(left, 1 << 24)
+            rw = walk + np.cumsum(rng.normal(0.0, 0.5, k))
+            walk = float(rw[-1])
+            v = np.clip(np.round(rng.normal(0.0, 300.0, k) + rw), -32768, 32767)
+            f.write(v.astype("<i2").tobytes())
+            left -= k
+    os.replace(tmp, path)
+
+
+def run_analyze(tg8a, path, tmpdir, stats):
+    """One tg8a analyze run: wall and CPU time (user + sys, from GNU time), peak RSS (KiB), and
+    its values per statistic and m from the CSV."""
+    cmd = [tg8a, "analyze", path, "--rate", "%g" % RATE_HZ, "--format", "i16le", "--stat",
+           ",".join(stats), "--m", "octave", "--csv", "--tmpdir", tmpdir]
     rss_path = path + ".rss"
-    if os.path.exists(GNU_TIME):
-        cmd = [GNU_TIME, "-f", "%M", "-o", rss_path] + cmd
+    gnu = os.path.exists(GNU_TIME)
+    if gnu:
+        cmd = [GNU_TIME, "-f", "%M %U %S", "-o", rss_path] + cmd
     out_path = path + ".csv"
     with open(out_path, "wb") as out:
         t0 = time.perf_counter()
@@ -159,17 +192,93 @@ def run_analyze(tg8a, path, tmpdir):
         dt = time.perf_counter() - t0
     if p.returncode != 0:
         return {"error": "exit %d: %s" % (p.returncode, p.stderr.decode(errors="replace")[-300:])}
-    rss = None
-    if os.path.exists(GNU_TIME):
+    rss = cpu = None
+    if gnu:
         with open(rss_path, encoding="ascii") as f:
-            rss = int(f.read().split()[-1])
-    dev = {}
+            fields = f.read().split()[-3:]
+        rss = int(fields[0])
+        cpu = float(fields[1]) + float(fields[2])
+    rows = {}
     with open(out_path, encoding="utf-8") as f:
         for row in f.read().splitlines()[1:]:
             c = row.split(",")
-            if len(c) >= 4 and c[0] == "oadev" and c[3]:
-                dev[int(c[1])] = float(c[3])
-    return {"seconds": dt, "sps": None, "peak_rss_kib": rss, "oadev": dev}
+            if len(c) >= 4 and c[3]:
+                rows.setdefault(c[0], {})[int(c[1])] = float(c[3])
+    return {"seconds": dt, "cpu_seconds": cpu, "peak_rss_kib": rss, "rows": rows}
+
+
+def best_analyze(tg8a, path, tmpdir, stats, repeats):
+    """Best of repeats runs (least CPU time, or wall time without GNU time)."""
+    best = None
+    for _ in range(repeats):
+        r = run_analyze(tg8a, path, tmpdir, stats)
+        if "error" in r:
+            return r
+        key = r["cpu_seconds"] if r["cpu_seconds"] is not None else r["seconds"]
+        if best is None or key < best["_key"]:
+            best = dict(r, _key=key)
+        best["wall_best"] = min(best.get("wall_best", r["seconds"]), r["seconds"])
+    best.pop("_key")
+    return best
+
+
+def numpy_rows(path, n, want, repeats):
+    """The rows want (statistic -> list of m) in NumPy float64, vectorised, the record in RAM:
+    values per statistic and m, and the thread CPU time, best of repeats."""
+    import numpy as np
+    y = np.fromfile(path, dtype="<i2", count=n).astype(np.float64)
+    tau0 = 1.0 / RATE_HZ
+    best = None
+    vals = {}
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        vals = {}
+        x = np.concatenate(([0.0], np.cumsum(y)))
+        L = n
+        xs = None
+        if "totdev" in want:
+            # the phase reflected about both ends (NIST SP 1065): x*[-j], x, x*[L+j]
+            xs = np.concatenate((2.0 * x[0] - x[L - 1:0:-1], x, 2.0 * x[L] - x[L - 1:0:-1]))
+        for st, ms in want.items():
+            out = {}
+            for m in ms:
+                if st in ("adev", "oadev", "mdev", "tdev"):
+                    d = x[2 * m:] - 2.0 * x[m:-m] + x[:-2 * m]
+                    if st == "adev":
+                        d = d[::m]
+                    if st in ("adev", "oadev"):
+                        var = float(np.dot(d, d)) / (2.0 * m * m * d.size)
+                    else:
+                        c = np.concatenate(([0.0], np.cumsum(d)))
+                        s = c[m:] - c[:-m]
+                        var = float(np.dot(s, s)) / (2.0 * m ** 4 * s.size)
+                        if st == "tdev":
+                            tau = m * tau0
+                            var *= tau * tau / 3.0
+                elif st in ("hdev", "ohdev"):
+                    h = x[3 * m:] - 3.0 * x[2 * m:-m] + 3.0 * x[m:-2 * m] - x[:-3 * m]
+                    if st == "hdev":
+                        h = h[::m]
+                    var = float(np.dot(h, h)) / (6.0 * m * m * h.size)
+                else:  # totdev: terms i = 1 .. L-1, x[i] at xs[L - 1 + i]
+                    d = (xs[L - m:2 * L - 1 - m] - 2.0 * xs[L:2 * L - 1] +
+                         xs[L + m:2 * L - 1 + m])
+                    var = float(np.dot(d, d)) / (2.0 * m * m * (L - 1))
+                out[m] = var ** 0.5
+            vals[st] = out
+        dt = time.thread_time() - t0
+        best = dt if best is None else min(best, dt)
+    return {"cpu_seconds": best, "rows": vals}
+
+
+def max_rel_rows(a, b):
+    """Largest relative difference over the rows both have."""
+    worst = 0.0
+    for st, ms in b.items():
+        for m, v in ms.items():
+            if st in a and m in a[st] and v > 0:
+                worst = max(worst, abs(a[st][m] - v) / v)
+    return worst
 
 
 def main(argv):
@@ -182,6 +291,13 @@ def main(argv):
                     help="samples for ref/allan_ref.py, the first of the 1e7 record (exact "
                     "Python sums: minutes; 0 skips it)")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats-long", type=int, default=2,
+                    help="runs of each 1e8 job (best of them)")
+    ap.add_argument("--long-only", type=int, default=0, metavar="N",
+                    help="only tg8a analyze on N samples, once per job, no NumPy (make "
+                    "bench-long: N = 1e9, the spool takes 4 GB of --tmpdir)")
+    ap.add_argument("--numpy-long-all", action="store_true",
+                    help="also all seven statistics in NumPy at 1e8 samples (about 10 GB)")
     ap.add_argument("--gyro", default=os.environ.get("TG8A_BENCH_GYRO", GYRO_DEFAULT),
                     help="local i16le 3-axis gyro record to benchmark on too, if it exists")
     a = ap.parse_args(argv)
@@ -190,6 +306,10 @@ def main(argv):
     os.makedirs(bdir, exist_ok=True)
     phases = [int(p) for p in a.phases.split()]
     res = {"host": host_info(), "library": [], "gyro": [], "numpy": {}, "analyze": []}
+    if a.long_only > 0:
+        phases = []
+        a.gyro = None
+        a.ref_samples = 0
 
     # one 1e7-sample record for the library, numpy and analyze; a 1e8 one for analyze
     white = os.path.join(bdir, "white-%d.i16" % a.samples)
@@ -203,29 +323,54 @@ def main(argv):
             v = run_bench(os.path.join(bdir, "bench-p%d" % p), a.gyro, 3, 0, a.repeats)
             v["data"] = "gyro X, local file"
             res["gyro"].append(v)
+    # the references run on the record analyze reads (white + random walk)
+    wrw = os.path.join(bdir, "wrw-%d.i16" % a.samples)
     try:
-        res["numpy"]["numpy_float64_oavar"] = numpy_float(white, a.samples)
+        if a.long_only > 0:
+            raise ImportError("not run with --long-only")
+        write_wrw(wrw, a.samples, 11)
+        res["numpy"]["numpy_float64_oavar"] = numpy_float(wrw, a.samples)
         if a.ref_samples > 0:
-            res["numpy"]["allan_ref_oavar"] = numpy_ref(root, white, min(a.ref_samples,
-                                                                         a.samples))
+            res["numpy"]["allan_ref_oavar"] = numpy_ref(root, wrw, min(a.ref_samples,
+                                                                       a.samples))
     except ImportError as e:
         res["numpy"] = {"error": "numpy not available: %s" % e}
 
     tg8a = os.path.join(a.build, "host", "tg8a")
     if analyze_available(tg8a):
-        for n, path, seed in ((a.samples, white, 1),
-                              (10 * a.samples, os.path.join(bdir, "white-%d.i16" %
-                                                            (10 * a.samples)), 3)):
-            write_white(path, n, seed)
-            r = run_analyze(tg8a, path, bdir)
-            r["samples"] = n
-            if "seconds" in r:
-                r["sps"] = n / r["seconds"]
-                if n == a.samples and "error" not in res["numpy"]:
-                    for key, v in res["numpy"].items():
-                        if v["samples"] == n:
-                            r["max_rel_diff_" + key] = max_rel_diff(r["oadev"], v["oavar"])
-            res["analyze"].append(r)
+        jobs = ((a.samples, 11, a.repeats), (10 * a.samples, 13, a.repeats_long))
+        if a.long_only > 0:
+            jobs = ((a.long_only, 17, 1),)
+        for n, seed, reps in jobs:
+            path = os.path.join(bdir, "wrw-%d.i16" % n)
+            write_wrw(path, n, seed)
+            for stats in (["oadev"], ALL7):
+                r = best_analyze(tg8a, path, bdir, stats, reps)
+                r["samples"] = n
+                r["stats"] = stats
+                if "error" not in r:
+                    t = r["cpu_seconds"] if r["cpu_seconds"] is not None else r["seconds"]
+                    r["sps"] = n / t
+                    if n == a.samples and "error" not in res["numpy"]:
+                        for key, v in res["numpy"].items():
+                            if v["samples"] == n and stats == ["oadev"]:
+                                r["max_rel_diff_" + key] = max_rel_diff(r["rows"]["oadev"],
+                                                                        v["oavar"])
+                    if a.long_only == 0 and (len(stats) == 1 or n == a.samples or
+                                             a.numpy_long_all):
+                        try:
+                            want = {st: sorted(r["rows"].get(st, {})) for st in stats}
+                            r["numpy"] = numpy_rows(path, n, want, reps)
+                            r["numpy"]["max_rel_diff"] = max_rel_rows(r["rows"],
+                                                                      r["numpy"]["rows"])
+                            r["numpy"]["ratio"] = r["numpy"]["cpu_seconds"] / t
+                            for key in ("max_rel_diff_allan_ref_oavar",
+                                        "max_rel_diff_numpy_float64_oavar"):
+                                if key in r:
+                                    r["numpy"][key] = r[key]
+                        except (ImportError, MemoryError) as e:
+                            r["numpy"] = {"error": str(e)}
+                res["analyze"].append(r)
     else:
         res["analyze"] = "not available (build/host/tg8a analyze --help failed)"
 
@@ -261,28 +406,65 @@ def table(res, a):
     if "error" in np_:
         lines.append("numpy: " + np_["error"])
     else:
-        for key, label in (("allan_ref_oavar", "ref/allan_ref.py (exact integer sums)"),
-                           ("numpy_float64_oavar", "numpy float64 (vectorised)")):
+        for key, label in (("allan_ref_oavar", "ref/allan_ref.py exact sums, wrw (CPU s)"),
+                           ("numpy_float64_oavar", "numpy float64 vectorised, wrw (CPU s)")):
             v = np_.get(key)
             if v is not None:
                 lines.append("%-46s %9d %12.2f %12s" % (label, v["samples"], v["seconds"],
                                                         msps(v["sps"])))
     if isinstance(res["analyze"], str):
         lines.append("%-46s %9s %12s" % ("tg8a analyze", "", res["analyze"]))
-    else:
-        for r in res["analyze"]:
-            if "error" in r:
-                lines.append("%-46s %9d failed: %s" % ("tg8a analyze", r["samples"], r["error"]))
-                continue
-            note = ("peak RSS %.1f MiB" % (r["peak_rss_kib"] / 1024.0)
-                    if r["peak_rss_kib"] is not None else "peak RSS not measured (no GNU time)")
-            for key, label in (("max_rel_diff_allan_ref_oavar", "vs exact ref"),
-                               ("max_rel_diff_numpy_float64_oavar", "vs numpy float64")):
-                if key in r:
-                    note += "; %s %.1e" % (label, r[key])
-            lines.append("%-46s %9d %12.2f %12s  %s" % (
-                "tg8a analyze --stat oadev --m octave", r["samples"], r["seconds"],
-                msps(r["sps"]), note))
+        return "\n".join(lines)
+    lines += ["", "tg8a analyze --m octave --csv (values with confidence intervals), white + random-walk "
+              "int16 counts; CPU = user + sys of all threads, best of the runs; NumPy float64 on "
+              "the same rows, thread CPU time", ""]
+    head = "%-22s %9s %9s %9s %12s %10s %10s %8s %10s" % (
+        "job", "samples", "CPU s", "wall s", "rate (CPU)", "peak RSS", "NumPy s", "NumPy/x",
+        "agreement")
+    lines += [head, "-" * len(head)]
+    figures = []
+    for r in res["analyze"]:
+        name = "oadev" if r.get("stats") == ["oadev"] else "all seven"
+        if "error" in r:
+            lines.append("%-22s %9d failed: %s" % (name, r["samples"], r["error"]))
+            continue
+        cpu = r["cpu_seconds"] if r["cpu_seconds"] is not None else r["seconds"]
+        rss = ("%.1f MiB" % (r["peak_rss_kib"] / 1024.0)) if r["peak_rss_kib"] else "?"
+        npv = r.get("numpy", {})
+        if "cpu_seconds" in npv:
+            nps, ratio, agr = ("%.2f" % npv["cpu_seconds"], "%.2f" % npv["ratio"],
+                               "%.1e" % npv["max_rel_diff"])
+        else:
+            nps, ratio, agr = npv.get("error", "not run")[:10], "", ""
+        lines.append("%-22s %9d %9.2f %9.2f %12s %10s %10s %8s %10s" % (
+            name, r["samples"], cpu, r.get("wall_best", r["seconds"]), msps(r["sps"]), rss,
+            nps, ratio, agr))
+        n = r["samples"]
+        if name == "oadev":
+            figures.append(("oadev, %.0e: >= 100 M samples/s" % n, r["sps"] >= 100e6,
+                            msps(r["sps"])))
+            if "ratio" in npv:
+                figures.append(("oadev, %.0e: >= 20x NumPy float64" % n, npv["ratio"] >= 20,
+                                "%.2fx" % npv["ratio"]))
+        else:
+            figures.append(("all seven with intervals, %.0e: >= 20 M samples/s" % n,
+                            r["sps"] >= 20e6, msps(r["sps"])))
+        if r["peak_rss_kib"]:
+            figures.append(("peak RSS <= 20 MB, %s %.0e" % (name, n),
+                            r["peak_rss_kib"] * 1024 <= 20e6, rss))
+    for v in res["library"]:
+        if v["phases"] == 1:
+            figures.append(("library add_block, P = 1: >= 150 M samples/s",
+                            v["add_block_sps"] >= 150e6, msps(v["add_block_sps"])))
+    for r in res["analyze"]:
+        for key, label in (("max_rel_diff_allan_ref_oavar", "the exact reference"),
+                           ("max_rel_diff_numpy_float64_oavar", "the NumPy float64 oavar")):
+            if key in r:
+                lines.append("oadev %.0e agrees with %s to %.1e (relative, worst octave)"
+                             % (r["samples"], label, r[key]))
+    lines += ["", "issue 11 figures (CPU time; the ratio is NumPy's CPU time over the tool's):"]
+    for what, ok, val in figures:
+        lines.append("  %-58s %-10s %s" % (what, val, "met" if ok else "NOT met"))
     return "\n".join(lines)
 
 
