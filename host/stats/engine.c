@@ -334,7 +334,8 @@ typedef struct {
     unsigned mask;
     int d2, adev, hdev, ohdev, md, strided;
     int ok_m, too_big;
-    int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
+    int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
+    int fast;              /* none of them: job_block_fast */
     sref_t r[4];           /* offsets -m, 0, m, 2m */
     acc_t A;
     /* the current segment */
@@ -423,24 +424,15 @@ static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
     return w->st[r.st].x + r.delta;
 }
 
-/* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i). */
-static void job_block(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
+/* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i): every
+ * statistic term by term, each square with the add its bound needs (the general path). */
+static void job_block_general(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
 {
     const uint64_t m = J->m, cnt = n1 - n0;
     const uint64_t *xm = sbuf(w, J->r[0]), *x0 = sbuf(w, J->r[1]), *x1 = sbuf(w, J->r[2]),
                    *x2 = sbuf(w, J->r[3]);
-    const int d2 = J->d2, ohd = J->ohdev, nov = J->adev || J->hdev, md = J->md_seg;
+    const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
     const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
-    if (!nov && !md && !ohd && !J->chk_d) {
-        /* oadev / totdev alone: the plain loop (a block sum stays below 2^128: needs_check) */
-        u128_t s = 0;
-        for (uint64_t i = 0; i < cnt; i++) {
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            s += (u128_t)((s128_t)d * d);
-        }
-        u192_add128(&J->seg_d2, s, &J->seg_ovf, bits_d2);
-        return;
-    }
     u128_t sd = 0, sh = 0;
     eng_s2_t mds = J->A.md; /* in locals: no store-to-load round trip per term */
     s128_t S = J->S;
@@ -496,6 +488,88 @@ static void job_block(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
     }
     if (ohd && !J->chk_h) {
         u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
+    }
+}
+
+/* The walk positions [n0, n1) of one m when every bound allows block sums (no chk_* set): the
+ * non-overlapped terms first (every m-th position), then one loop for the overlapped sums, whose
+ * squares go to 128-bit block sums. mdev's inner sums are below 2m^2 max|count| < 2^58 here, so
+ * they are int64 and no S^2 would have continued in long double: the exact block sum added to
+ * the exact part is the value the term-by-term adds give. */
+static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
+{
+    const uint64_t m = J->m;
+    const uint64_t *xm = sbuf(w, J->r[0]), *x0 = sbuf(w, J->r[1]), *x1 = sbuf(w, J->r[2]),
+                   *x2 = sbuf(w, J->r[3]);
+    const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
+    if (J->adev || J->hdev) {
+        uint64_t n = n0 + J->cd;
+        for (; n < n1; n += m) {
+            const uint64_t i = n - n0;
+            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+            if (J->adev) {
+                eng_add_sq(&J->A.s[ENG_ADEV], d, &J->A.ovf, ENG_BIT(ENG_ADEV));
+            }
+            if (J->hdev && n >= m) {
+                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                eng_add_sq(&J->A.s[ENG_HDEV], h, &J->A.ovf, ENG_BIT(ENG_HDEV));
+            }
+        }
+        J->cd = n - n1;
+    }
+    const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
+    if (!md && !ohd) {
+        if (d2) {
+            u128_t sd = 0;
+            for (uint64_t i = 0; i < n1 - n0; i++) {
+                int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+                sd += (u128_t)((s128_t)d * d);
+            }
+            u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
+        }
+        return;
+    }
+    u128_t sd = 0, sh = 0, ss = 0;
+    int64_t S = (int64_t)J->S;
+    uint64_t i = 0;
+    /* n < m: the first inner sum is being formed */
+    for (; n0 + i < n1 && n0 + i < m; i++) {
+        int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+        sd += (u128_t)((s128_t)d * d);
+        if (md) {
+            S += d;
+            if (n0 + i == m - 1) {
+                ss += (u128_t)((s128_t)S * S); /* S_0 */
+            }
+        }
+    }
+    if (md) {
+        for (; i < n1 - n0; i++) {
+            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+            int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
+            sd += (u128_t)((s128_t)d * d);
+            sh += (u128_t)((s128_t)h * h);
+            S += h;
+            ss += (u128_t)((s128_t)S * S); /* S_{n-m+1} */
+        }
+    } else {
+        for (; i < n1 - n0; i++) {
+            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+            int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+            sd += (u128_t)((s128_t)d * d);
+            sh += (u128_t)((s128_t)h * h);
+        }
+    }
+    J->S = S;
+    if (d2) {
+        u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
+    }
+    if (ohd) {
+        u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
+    }
+    if (md) {
+        unsigned o = 0;
+        u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
     }
 }
 
@@ -649,7 +723,11 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
             for (size_t j = 0; j < w->n_jobs; j++) {
                 job_t *J = &w->jobs[j];
                 if (J->active && n0 < J->nend) {
-                    job_block(w, J, n0, min64(n0 + ENG_BLK, J->nend));
+                    if (J->fast) {
+                        job_block_fast(w, J, n0, min64(n0 + ENG_BLK, J->nend));
+                    } else {
+                        job_block_general(w, J, n0, min64(n0 + ENG_BLK, J->nend));
+                    }
                 }
             }
             if (w->report) {
@@ -857,7 +935,12 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     if (J->ok_m && !J->too_big) {
         J->chk_d = e->all_checked || needs_check((u128_t)e->maxabs * 2u * m);
         J->chk_h = e->all_checked || needs_check((u128_t)e->maxabs * 4u * m);
+        /* |S_j| <= m * 2m max|count|; needs_check's 2^58 also keeps S in int64 and a block of
+         * S^2 below 2^128, and fewer than 2^63 blocks of it below 2^192 */
+        u128_t bs = (u128_t)e->maxabs * 2u * m;
+        J->chk_s = e->all_checked || bs >= ((u128_t)1 << 58) || needs_check(bs * m);
     }
+    J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
 }
 
 static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
