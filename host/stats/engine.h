@@ -4,12 +4,12 @@
  * Rate samples enter as int32 counts (units per count = scale, sampling interval tau0) through
  * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file; every
  * ENG_PAGE counts the phase X (the running sum of counts, mod 2^64: differences of it are exact)
- * is checkpointed in memory. eng_finish() maps the spool read-only.
+ * is checkpointed in memory. eng_finish() maps a small spool read-only.
  *
  * eng_compute_grid() advances every statistic asked for, at every m of a batch (ENG_BATCH m),
  * along ONE sweep over each segment (engine.c, "the sweep"). At walk position n each m reads
  * the phase at n - m, n, n + m, n + 2m from "streams": block buffers of phase values built by a
- * running sum over the mapped counts, one per distinct offset (an octave's 2m is the next one's
+ * running sum over the counts, one per distinct offset (an octave's 2m is the next one's
  * m) and one sliding window for all offsets up to 2 x 4096. The terms:
  *     D_n = X[n+2m] - 2 X[n+m] + X[n]                    (int64; Allan)
  *     H_n = D_{n+m} - D_n                                 (int64; Hadamard, formed at n + m)
@@ -20,11 +20,12 @@
  * 2^58, which keeps that block sum below 2^128. Sums of S^2 are exact while each S is below 2^64
  * and continue in long double beyond, term by term in the textbook order. totdev (NIST SP 1065)
  * reflects each segment's phase at both ends; its middle terms are the oadev terms, the m - 1
- * terms at each end are walked from the mapped counts. The batches are split over threads
+ * terms at each end are walked count by count. The batches are split over threads
  * (contiguous runs of m, each with its own sums): results do not depend on the thread count.
  * Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the streams (at most
- * (1 + 3 ENG_BATCH) x 32 KiB per thread); the mapped spool is given back behind every stream
- * (spool_release) once it exceeds 8 MiB, so the resident set does not grow with the record.
+ * 1 + 3 ENG_BATCH buffers of 32 KiB per thread, each with a 64 KiB read chunk); a spool of up
+ * to 8 MiB is mapped and read in place, a larger one read by the streams with pread, so the
+ * resident set does not grow with the record (engine.c, "reading the counts", says why).
  *
  * Terms per segment of L rate samples (N = L + 1 phase points); a segment contributes only a
  * positive count, and the totals are sums over segments:
@@ -220,7 +221,7 @@ typedef struct {
     uint64_t n_invalid;
     uint64_t maxabs; /* largest |count|: bounds every difference, checked before each m */
     int finished;
-    const int32_t *cnt; /* the spool mapped (after eng_finish): every count of the record */
+    const int32_t *cnt; /* a small spool mapped (after eng_finish), else NULL */
     unsigned threads;   /* eng_compute_grid's threads (eng_set_threads) */
     uint64_t map_max;   /* spools up to this many bytes are mapped (eng_set_read_mode) */
     int all_checked;    /* every square takes the checked add (eng_set_read_mode) */
