@@ -809,23 +809,10 @@ int an_compute(an_data_t *d, const eng_stat_t *stats, size_t n_stats, const an_g
         i = j;
     }
     progress_report(&d->eng.progress, "statistics, one pass per m", 0, 1);
-    eng_point_t *tmp = malloc((g_n ? g_n : 1) * ENG_NSTATS * sizeof *tmp);
-    if (tmp == NULL) {
-        snprintf(msg, msglen, "out of memory (results)");
+    /* fills only the statistics of gmask[i]: the library's rows stay */
+    if (eng_compute_grid(&d->eng, g_n, gm, gmask, gpts, msg, msglen) != 0) {
         goto out;
     }
-    if (eng_compute_grid(&d->eng, g_n, gm, gmask, tmp, msg, msglen) != 0) {
-        free(tmp);
-        goto out;
-    }
-    for (size_t i = 0; i < g_n; i++) {
-        for (unsigned s = 0; s < ENG_NSTATS; s++) {
-            if (gmask[i] & ENG_BIT(s)) {
-                gpts[i * ENG_NSTATS + s] = tmp[i * ENG_NSTATS + s];
-            }
-        }
-    }
-    free(tmp);
     for (size_t i = 0, k = 0; i < nj; k++) {
         uint64_t m = jobs[i].m;
         for (; i < nj && jobs[i].m == m; i++) {

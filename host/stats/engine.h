@@ -260,10 +260,11 @@ int eng_compute(eng_t *e, uint64_t m, unsigned mask, eng_point_t out[ENG_NSTATS]
 /**
  * \brief Computes, for each i < n_m, the statistics masks[i] (ENG_BIT(...) bits) at ms[i]:
  *        out[i * ENG_NSTATS + stat] is filled as eng_compute(ms[i], masks[i]) fills it, byte for
- *        byte. All m of a batch of ENG_BATCH advance together in one sweep over each segment;
- *        the batches are split over the engine's threads (contiguous runs of m, each thread with
- *        its own sums: no sum is shared or merged).
- * \return 0, or -1 with a message (out of memory).
+ *        byte (stats not in masks[i] are left untouched). All m of a batch of ENG_BATCH
+ *        advance together in one sweep over each segment; the batches are split over the
+ *        engine's threads (contiguous runs of m, each thread with its own sums: no sum is
+ *        shared or merged).
+ * \return 0, or -1 with a message (out of memory, a spool read error).
  */
 int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *masks,
                      eng_point_t *out, char *msg, size_t msglen);

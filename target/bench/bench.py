@@ -281,7 +281,58 @@ def max_rel_rows(a, b):
     return worst
 
 
+def en(n):
+    """1e7 for 10000000; other counts as they are."""
+    k = len(str(n)) - 1
+    return "1e%d" % k if n == 10 ** k else str(n)
+
+
+def markdown(res):
+    """The README's benchmark table from a bench.json (bench.py --markdown build/bench.json)."""
+    h = res["host"]
+    out = ["Measured %s with `make bench` on %s (%s), %d CPUs, Python %s; every other engineer's "
+           "build ran on the same machine, so times are CPU times (tg8a: user + sys of all its "
+           "threads; NumPy and the library: thread CPU time), best of the runs "
+           "(`build/bench.json`)." % (h["date"], h["cpu_model"], h["machine"], h["cpus"],
+                                     h["python"]), "",
+           "| what | samples | CPU time | rate | peak RSS | NumPy float64, same rows | tool vs NumPy | agreement |",
+           "|---|---|---|---|---|---|---|---|"]
+    for v in res["library"]:
+        out.append("| library `tg8a_oct_add_block`, P = %d (host -O2) | %s | %.3f s | %s | | | | |"
+                   % (v["phases"], en(v["samples"]), v["add_block_s"], msps(v["add_block_sps"])))
+    if not isinstance(res["analyze"], str):
+        for r in res["analyze"]:
+            if "error" in r:
+                continue
+            name = ("`tg8a analyze --stat oadev`" if r["stats"] == ["oadev"] else
+                    "`tg8a analyze`, all seven statistics")
+            cpu = r["cpu_seconds"] if r["cpu_seconds"] is not None else r["seconds"]
+            rss = ("%.1f MiB" % (r["peak_rss_kib"] / 1024.0)) if r["peak_rss_kib"] else ""
+            npv = r.get("numpy", {})
+            if "cpu_seconds" in npv:
+                nps = "%.2f s" % npv["cpu_seconds"]
+                ratio = "%.2fx" % npv["ratio"]
+                agr = "%.1e" % npv["max_rel_diff"]
+            else:
+                nps, ratio, agr = "not run (about 10 GB)", "", ""
+            out.append("| %s, octaves, with intervals (wall %.2f s) | %s | %.2f s | %s | %s | %s | %s | %s |"
+                       % (name, r.get("wall_best", r["seconds"]), en(r["samples"]), cpu,
+                          msps(r["sps"]), rss, nps, ratio, agr))
+    np_ = res.get("numpy", {})
+    for key, label in (("allan_ref_oavar", "ref/allan_ref.py exact oadev, octaves"),
+                       ("numpy_float64_oavar", "NumPy float64 oadev, octaves")):
+        v = np_.get(key)
+        if isinstance(v, dict) and "seconds" in v:
+            out.append("| %s | %s | %.2f s | %s | | | | |" % (label, en(v["samples"]), v["seconds"],
+                                                               msps(v["sps"])))
+    return "\n".join(out)
+
+
 def main(argv):
+    if len(argv) == 2 and argv[0] == "--markdown":
+        with open(argv[1], encoding="utf-8") as f:
+            print(markdown(json.load(f)))
+        return 0
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", default="build")
     ap.add_argument("--phases", default="1 4 16")
