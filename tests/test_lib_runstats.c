@@ -557,8 +557,8 @@ static void partial_sums_exact(void **state)
     tg8a_rs_t s;
     tg8a_rs_cfg_t cfg = {0x1p-14, 0.0, 0.5, 0.0, 0.0, 0.0}; /* bins of 15.6 degC = 31 counts */
     assert_int_equal(tg8a_rs_init(&s, &cfg), TG8A_OK);
-    sim_rng_t g;
-    sim_rng_seed(&g, 12);
+    rng_t g;
+    rng_seed(&g, 12);
     int have = 0;
     int32_t r0 = 0, t0 = 0;
     sv_i128_t sr = 0, srr = 0, st = 0, stt = 0, srt = 0, ro_sr = 0, ro_srr = 0;
@@ -568,7 +568,7 @@ static void partial_sums_exact(void **state)
     int32_t br[BLK], bt[BLK];
     int nb = 0, checks = 0;
     for (int i = 0; i < 300000; i++) {
-        uint64_t u = sim_rng_u64(&g);
+        uint64_t u = rng_next(&g);
         /* the temperature: a slow random walk over -60..200 counts (bins from -80) */
         if ((u & 0xFFu) == 0u) {
             temp += ((u >> 8) & 1u) ? 1 : -1;

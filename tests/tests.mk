@@ -99,7 +99,7 @@ TEST_ENV := TG8A=$(abspath $(TG8A_SAN)) TESTS=$(abspath tests) BUILD_DIR=$(abspa
 # The fuzz targets (tests/fuzz/fuzz.mk): make test builds them and runs their smoke suite.
 include tests/fuzz/fuzz.mk
 
-.PHONY: test-build test-full test-extra test-extra-build memcheck
+.PHONY: test-build test-full test-extra memcheck
 # Parallel build of the test binaries (and parallel suite runs in tests/run.sh).
 TEST_JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # (the empty recipes keep make from saying "Nothing to be done" when all is built)
@@ -149,10 +149,8 @@ test-full: deps
 
 # `make test-extra`: only what make test-full adds (CI runs make test, then this).
 test-extra: deps
-	@$(MAKE) --no-print-directory -j$(TEST_JOBS) test-extra-build
+	@$(MAKE) --no-print-directory -j$(TEST_JOBS) test-build $(TARGET_TEST_BUILD) $(TARGET_FULL_BUILD)
 	@$(TEST_RUN) $(TEST_SUITES_FULL)
-test-extra-build: $(TG8A) $(TARGET_FULL_BUILD)
-	@:
 
 memcheck: $(TEST_BINS_vg)
 	@bash tests/run.sh $(foreach b,$(TEST_BINS_vg),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)")

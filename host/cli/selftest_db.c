@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/json.h"
 #include "base/sha256.h"
 #include "base/util.h"
 #include "db/db_out.h"
@@ -128,24 +129,24 @@ void stdb_json(FILE *f, const stdb_t *s)
     for (int i = 0; i < 4; i++) {
         fprintf(f, ",\n  \"%s\": ", k[i]);
         if (v[i] != NULL) {
-            dbo_json_string(f, v[i]);
+            json_write_string(f, v[i]);
         } else {
             fputs("null", f);
         }
     }
     fputs(",\n  \"limits_sha256\": ", f);
-    dbo_json_string(f, s->limits_sha256);
+    json_write_string(f, s->limits_sha256);
     if (s->have_rec) {
         fputs(",\n  \"utc\": ", f);
-        dbo_json_string(f, s->rec.utc);
+        json_write_string(f, s->rec.utc);
         fputs(",\n  \"tool\": ", f);
-        dbo_json_string(f, s->rec.tool);
+        json_write_string(f, s->rec.tool);
         fputs(",\n  \"record_uuid\": ", f);
-        dbo_json_string(f, s->rec.uuid);
+        json_write_string(f, s->rec.uuid);
     }
     if (s->stored[0] != '\0') {
         fputs(",\n  \"stored\": ", f);
-        dbo_json_string(f, s->stored);
+        json_write_string(f, s->stored);
     }
 }
 
@@ -177,7 +178,7 @@ int stdb_check_limits(const char *limits, double rate_hz, int json)
     int bad = stfit_check(&lim, rate_hz, 0.0, &fit);
     if (json) {
         printf("{\n  \"limits\": ");
-        dbo_json_string(stdout, limits);
+        json_write_string(stdout, limits);
         printf(",\n  \"rate_hz\": %.17g,\n  \"duration_min_s\": %.17g,\n  \"margin\": %.17g,\n"
                "  \"keys\": [", rate_hz, fit.duration, fit.margin);
         int first = 1;

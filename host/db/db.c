@@ -13,24 +13,7 @@
 
 #include "base/util.h"
 #include "db/db_impl.h"
-
-const char *const db_check_name[TG8A_ST_N_CHECKS] = {
-    "duration", "bias", "arw", "bias_instability", "temperature", "invalid", "saturation",
-    "frame_errors"};
-
-const char *db_reason_name(int64_t r)
-{
-    switch (r) {
-    case TG8A_ST_REASON_NONE: return "none";
-    case TG8A_ST_REASON_ABOVE_MAX: return "above_max";
-    case TG8A_ST_REASON_BELOW_MIN: return "below_min";
-    case TG8A_ST_REASON_OUTSIDE: return "outside";
-    case TG8A_ST_REASON_NO_DATA: return "no_data";
-    case TG8A_ST_REASON_OVERFLOW: return "overflow";
-    case TG8A_ST_REASON_NOT_FINISHED: return "not_finished";
-    default: return "unknown";
-    }
-}
+#include "selftest/st_names.h"
 
 #define TXT(f) {#f, DB_T_TEXT, offsetof(db_rec_t, f), sizeof(((db_rec_t *)0)->f)}
 #define INT(f) {#f, DB_T_INT, offsetof(db_rec_t, f), sizeof(int64_t)}
@@ -127,22 +110,6 @@ static int utc_now(char out[32], char *msg, size_t msglen)
     return 0;
 }
 
-static double check_value(const tg8a_selftest_result_t *r, int c)
-{
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION: return r->duration_s;
-    case TG8A_ST_CHECK_BIAS: return r->bias;
-    case TG8A_ST_CHECK_ARW: return r->arw_hi;
-    case TG8A_ST_CHECK_BIAS_INSTABILITY:
-        return r->bi_kind == TG8A_ST_BI_NONE ? (double)NAN
-                                             : r->bias_instability + r->bias_instability_unc;
-    case TG8A_ST_CHECK_TEMPERATURE: return r->n_temp > 0 ? r->temp_mean : (double)NAN;
-    case TG8A_ST_CHECK_INVALID: return r->invalid_fraction;
-    case TG8A_ST_CHECK_SATURATION: return (double)r->n_saturated;
-    default: return (double)r->frame_errors + (double)r->counter_errors;
-    }
-}
-
 int db_rec_from_result(db_rec_t *rec, const tg8a_selftest_result_t *r, const char *serial,
                        const char *station, const char *operator_id, const char *lot,
                        const char *limits_path, const char *limits_sha256, const char *input,
@@ -205,7 +172,7 @@ int db_rec_from_result(db_rec_t *rec, const tg8a_selftest_result_t *r, const cha
         k->enabled = (r->checked >> c) & 1u;
         k->failed = (r->failed >> c) & 1u;
         k->reason = r->reason[c];
-        k->value = check_value(r, c);
+        k->value = st_check_value(r, c);
         k->limit_lo = (double)NAN;
         k->limit_hi = (double)NAN;
         if (k->enabled) {
@@ -402,7 +369,7 @@ int db_insert(db_t *db, const db_rec_t *rec, char *msg, size_t msglen)
         for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
             const db_check_t *k = &rec->check[c];
             db_val_t q[9] = {{DB_T_TEXT, 0, rec->uuid, 0, 0.0}, int_val(c),
-                             {DB_T_TEXT, 0, db_check_name[c], 0, 0.0}, int_val(k->enabled),
+                             {DB_T_TEXT, 0, st_check_name[c], 0, 0.0}, int_val(k->enabled),
                              int_val(k->failed), int_val(k->reason), real_val(k->value),
                              real_val(k->limit_lo), real_val(k->limit_hi)};
             if (db->ops->run(db,

@@ -20,6 +20,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "selftest/st_names.h"
 #include "tg8a_selftest.h"
 
 /** Schema version this tool writes and reads. */
@@ -59,10 +60,7 @@ typedef struct {
     db_check_t check[TG8A_ST_N_CHECKS];
 } db_rec_t;
 
-/** Names of the checks, in tg8a_selftest_check_t order ("duration", "bias", ...). */
-extern const char *const db_check_name[TG8A_ST_N_CHECKS];
-/** \brief Name of a reason code ("above_max", ...). */
-const char *db_reason_name(int64_t reason);
+/* The checks' and reasons' names are selftest/st_names.h's (st_check_name, st_reason_name). */
 
 /* ---- the columns of st_test, in one table that drives SQL, the spool and CSV ---- */
 typedef enum { DB_T_TEXT, DB_T_INT, DB_T_REAL } db_type_t;

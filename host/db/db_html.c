@@ -306,7 +306,7 @@ void dbh_report(FILE *f, const db_rows_t *rows, const dby_t *y, const char *titl
             continue;
         }
         fprintf(f, "<tr><td>%s</td><td class='n'>%zu</td><td class='n'>%zu</td>",
-                db_check_name[c], d->n, d->n_failed);
+                st_check_name[c], d->n, d->n_failed);
         num_cell(f, d->mean);
         num_cell(f, d->std);
         num_cell(f, d->min);
@@ -331,7 +331,7 @@ void dbh_report(FILE *f, const db_rows_t *rows, const dby_t *y, const char *titl
           "</tr>\n", f);
     for (size_t i = 0; i < y->n_reasons; i++) {
         fprintf(f, "<tr><td>%s</td><td>%s</td><td class='n'>%zu</td></tr>\n",
-                db_check_name[y->reasons[i].check], db_reason_name(y->reasons[i].reason),
+                st_check_name[y->reasons[i].check], st_reason_name(y->reasons[i].reason),
                 y->reasons[i].count);
     }
     if (y->n_reasons == 0) {
@@ -437,8 +437,8 @@ void dbh_report(FILE *f, const db_rows_t *rows, const dby_t *y, const char *titl
             for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
                 const db_check_t *k = &r->check[c];
                 if (k->enabled) {
-                    fprintf(f, "%s: %s (%.4g)<br>", db_check_name[c],
-                            k->failed ? db_reason_name(k->reason) : "pass", k->value);
+                    fprintf(f, "%s: %s (%.4g)<br>", st_check_name[c],
+                            k->failed ? st_reason_name(k->reason) : "pass", k->value);
                 }
             }
             fputs("input ", f);

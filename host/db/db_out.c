@@ -6,20 +6,7 @@
 #include <math.h>
 #include <string.h>
 
-void dbo_json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p != '\0'; p++) {
-        if (*p == '"' || *p == '\\') {
-            fprintf(f, "\\%c", *p);
-        } else if (*p < 0x20) {
-            fprintf(f, "\\u%04x", *p);
-        } else {
-            fputc(*p, f);
-        }
-    }
-    fputc('"', f);
-}
+#include "base/json.h"
 
 void dbo_json_num(FILE *f, double v)
 {
@@ -36,7 +23,7 @@ void dbo_failed_names(const db_rec_t *r, char *buf, size_t cap)
     buf[0] = '\0';
     for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
         if (r->check[c].failed && at < cap) {
-            at += (size_t)snprintf(buf + at, cap - at, "%s%s", at ? ", " : "", db_check_name[c]);
+            at += (size_t)snprintf(buf + at, cap - at, "%s%s", at ? ", " : "", st_check_name[c]);
         }
     }
     if (at == 0) {
@@ -53,13 +40,13 @@ static void json_rec_summary(FILE *f, const db_rec_t *r, int close)
     fputc('{', f);
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
         fprintf(f, "%s\"%s\": ", i ? ", " : "", keys[i]);
-        dbo_json_string(f, vals[i]);
+        json_write_string(f, vals[i]);
     }
     fprintf(f, ", \"passed\": %s, \"failed_checks\": [", r->passed ? "true" : "false");
     int first = 1;
     for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
         if (r->check[c].failed) {
-            fprintf(f, "%s\"%s\"", first ? "" : ", ", db_check_name[c]);
+            fprintf(f, "%s\"%s\"", first ? "" : ", ", st_check_name[c]);
             first = 0;
         }
     }
@@ -111,9 +98,9 @@ void dbo_show(FILE *f, const db_rows_t *rows, int json)
             for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
                 const db_check_t *k = &r->check[c];
                 fprintf(f, "%s{\"name\": \"%s\", \"result\": \"%s\", \"reason\": \"%s\", \"value\": ",
-                        c ? ", " : "", db_check_name[c],
+                        c ? ", " : "", st_check_name[c],
                         !k->enabled ? "off" : k->failed ? "fail" : "pass",
-                        db_reason_name(k->reason));
+                        st_reason_name(k->reason));
                 dbo_json_num(f, k->value);
                 fputs(", \"limit_lo\": ", f);
                 dbo_json_num(f, k->limit_lo);
@@ -122,7 +109,7 @@ void dbo_show(FILE *f, const db_rows_t *rows, int json)
                 fputc('}', f);
             }
             fputs("], \"record_hex\": ", f);
-            dbo_json_string(f, r->record_hex);
+            json_write_string(f, r->record_hex);
             fputc('}', f);
         }
         fputs(rows->n ? "\n]\n" : "]\n", f);
@@ -152,8 +139,8 @@ void dbo_show(FILE *f, const db_rows_t *rows, int json)
             } else {
                 snprintf(lim, sizeof lim, "<= %.6g", k->limit_hi);
             }
-            fprintf(f, "    %-17s %-14.6g %-24s %s%s%s\n", db_check_name[c], k->value, lim,
-                    k->failed ? "FAIL (" : "PASS", k->failed ? db_reason_name(k->reason) : "",
+            fprintf(f, "    %-17s %-14.6g %-24s %s%s%s\n", st_check_name[c], k->value, lim,
+                    k->failed ? "FAIL (" : "PASS", k->failed ? st_reason_name(k->reason) : "",
                     k->failed ? ")" : "");
         }
         fprintf(f, "  record %s\n", r->uuid);
@@ -190,8 +177,8 @@ void dbo_csv(FILE *f, const db_rows_t *rows)
         fprintf(f, "%s%s", i ? "," : "", db_fields[i].name);
     }
     for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
-        fprintf(f, ",%s_result,%s_reason,%s_value,%s_limit_lo,%s_limit_hi", db_check_name[c],
-                db_check_name[c], db_check_name[c], db_check_name[c], db_check_name[c]);
+        fprintf(f, ",%s_result,%s_reason,%s_value,%s_limit_lo,%s_limit_hi", st_check_name[c],
+                st_check_name[c], st_check_name[c], st_check_name[c], st_check_name[c]);
     }
     fputc('\n', f);
     for (size_t j = 0; j < rows->n; j++) {
@@ -217,7 +204,7 @@ void dbo_csv(FILE *f, const db_rows_t *rows)
         for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
             const db_check_t *k = &r->check[c];
             fprintf(f, ",%s,%s,", !k->enabled ? "off" : k->failed ? "fail" : "pass",
-                    db_reason_name(k->reason));
+                    st_reason_name(k->reason));
             csv_num(f, k->value);
             fputc(',', f);
             csv_num(f, k->limit_lo);
@@ -247,7 +234,7 @@ static void groups_json(FILE *f, const char *name, const dby_group_t *g, size_t 
     fprintf(f, ",\n  \"%s\": [", name);
     for (size_t i = 0; i < n; i++) {
         fprintf(f, "%s{\"key\": ", i ? ", " : "");
-        dbo_json_string(f, g[i].key);
+        json_write_string(f, g[i].key);
         fprintf(f, ", \"tests\": %zu, \"passed\": %zu, \"yield\": ", g[i].tests, g[i].passed);
         dbo_json_num(f, pct(g[i].passed, g[i].tests) / 100.0);
         fputc('}', f);
@@ -274,7 +261,7 @@ void dbo_yield(FILE *f, const dby_t *y, int json)
                 continue;
             }
             fprintf(f, "%s\n    \"%s\": {\"n\": %zu, \"failed\": %zu", first ? "" : ",",
-                    db_check_name[c], d->n, d->n_failed);
+                    st_check_name[c], d->n, d->n_failed);
             first = 0;
             const char *k[] = {"mean", "std", "min", "max", "lsl", "usl", "cpk"};
             const double v[] = {d->mean, d->std, d->min, d->max, d->lsl, d->usl, d->cpk};
@@ -287,7 +274,7 @@ void dbo_yield(FILE *f, const dby_t *y, int json)
         fputs("\n  },\n  \"failure_reasons\": [", f);
         for (size_t i = 0; i < y->n_reasons; i++) {
             fprintf(f, "%s{\"check\": \"%s\", \"reason\": \"%s\", \"count\": %zu}", i ? ", " : "",
-                    db_check_name[y->reasons[i].check], db_reason_name(y->reasons[i].reason),
+                    st_check_name[y->reasons[i].check], st_reason_name(y->reasons[i].reason),
                     y->reasons[i].count);
         }
         fputs("]\n}\n", f);
@@ -311,7 +298,7 @@ void dbo_yield(FILE *f, const dby_t *y, int json)
         if (d->n == 0 && d->n_failed == 0) {
             continue;
         }
-        fprintf(f, "%-17s %5zu %6zu %12.5g %12.5g %12.5g %12.5g %7.3g\n", db_check_name[c], d->n,
+        fprintf(f, "%-17s %5zu %6zu %12.5g %12.5g %12.5g %12.5g %7.3g\n", st_check_name[c], d->n,
                 d->n_failed, d->mean, d->std, d->lsl, d->usl, d->cpk);
     }
     fputs("\nfailure reasons (most frequent first)\n", f);
@@ -319,7 +306,7 @@ void dbo_yield(FILE *f, const dby_t *y, int json)
         fputs("  none\n", f);
     }
     for (size_t i = 0; i < y->n_reasons; i++) {
-        fprintf(f, "  %-17s %-13s %zu\n", db_check_name[y->reasons[i].check],
-                db_reason_name(y->reasons[i].reason), y->reasons[i].count);
+        fprintf(f, "  %-17s %-13s %zu\n", st_check_name[y->reasons[i].check],
+                st_reason_name(y->reasons[i].reason), y->reasons[i].count);
     }
 }

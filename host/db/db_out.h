@@ -19,8 +19,6 @@ void dbo_csv(FILE *f, const db_rows_t *rows);
 /** \brief The yield report (or JSON). Nothing in it depends on the backend. */
 void dbo_yield(FILE *f, const dby_t *y, int json);
 
-/** \brief A JSON string literal (quotes and escapes). */
-void dbo_json_string(FILE *f, const char *s);
 
 /** \brief A number for JSON: %.17g, or null when not finite. */
 void dbo_json_num(FILE *f, double v);

@@ -13,75 +13,13 @@
 #include <unistd.h>
 
 #include "tg8a_crc32.h"
+#include "tg8a_le.h"
 #include "tg8a_types.h"
 #include "base/util.h"
 
 /* ---------------------------------------------------------------------------------------------
- * Little-endian fields
+ * Fields are little-endian through lib/tg8a_le.h, the one copy the library uses too.
  */
-
-static void put16(uint8_t *p, uint16_t v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)(v >> 8);
-}
-
-static void put32(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++) {
-        p[i] = (uint8_t)((v >> (8 * i)) & 0xFFu);
-    }
-}
-
-static void put64(uint8_t *p, uint64_t v)
-{
-    for (int i = 0; i < 8; i++) {
-        p[i] = (uint8_t)((v >> (8 * i)) & 0xFFu);
-    }
-}
-
-static uint16_t get16(const uint8_t *p)
-{
-    return (uint16_t)((unsigned)p[0] | ((unsigned)p[1] << 8));
-}
-
-static uint32_t get32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-}
-
-static uint64_t get64(const uint8_t *p)
-{
-    return (uint64_t)get32(p) | ((uint64_t)get32(p + 4) << 32);
-}
-
-static uint32_t f32_bits(float f)
-{
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
-
-static float bits_f32(uint32_t u)
-{
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
-
-static uint64_t f64_bits(double d)
-{
-    uint64_t u;
-    memcpy(&u, &d, sizeof u);
-    return u;
-}
-
-static double bits_f64(uint64_t u)
-{
-    double d;
-    memcpy(&d, &u, sizeof d);
-    return d;
-}
 
 static size_t value_size(int kind)
 {
@@ -97,13 +35,13 @@ static size_t sample_size_of(int kind)
 static void rec_head(uint8_t *p, uint32_t seq, int type, int kind, uint32_t count, uint64_t first,
                      uint32_t len)
 {
-    put32(p, LOGFILE_REC_MAGIC);
-    put32(p + 4, seq);
+    tg8a_le_put_u32(p, LOGFILE_REC_MAGIC);
+    tg8a_le_put_u32(p + 4, seq);
     p[8] = (uint8_t)type;
     p[9] = (uint8_t)kind;
-    put16(p + 10, (uint16_t)count);
-    put32(p + 12, len);
-    put64(p + 16, first);
+    tg8a_le_put_u16(p + 10, (uint16_t)count);
+    tg8a_le_put_u32(p + 12, len);
+    tg8a_le_put_u64(p + 16, first);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -304,7 +242,7 @@ static int write_record(logfile_w_t *w, int type, int kind, uint32_t count, uint
     if (len > 0) {
         memcpy(b + LOGFILE_REC_HEAD, payload, len);
     }
-    put32(b + LOGFILE_REC_HEAD + len, tg8a_crc32(b, LOGFILE_REC_HEAD + len));
+    tg8a_le_put_u32(b + LOGFILE_REC_HEAD + len, tg8a_crc32(b, LOGFILE_REC_HEAD + len));
     int r = write_whole(w, b, total);
     if (b != stackbuf) {
         free(b);
@@ -418,7 +356,7 @@ int logfile_w_flush(logfile_w_t *w)
     size_t len = (size_t)w->pending * w->sample_size;
     rec_head(w->rec, w->seq, LOGFILE_REC_SAMPLES, w->info.value_kind, w->pending, w->pending_first,
              (uint32_t)len);
-    put32(w->rec + LOGFILE_REC_HEAD + len, tg8a_crc32(w->rec, LOGFILE_REC_HEAD + len));
+    tg8a_le_put_u32(w->rec + LOGFILE_REC_HEAD + len, tg8a_crc32(w->rec, LOGFILE_REC_HEAD + len));
     if (write_whole(w, w->rec, LOGFILE_REC_HEAD + len + 4u) != 0) {
         return -1;
     }
@@ -447,22 +385,22 @@ int logfile_w_sample(logfile_w_t *w, const sample_t *s, int64_t now_ms)
     uint8_t *p = w->rec + LOGFILE_REC_HEAD + (size_t)w->pending * w->sample_size;
     switch (w->info.value_kind) {
     case SAMPLE_VK_I32:
-        put32(p, (uint32_t)s->rate_counts);
-        put32(p + 4, (uint32_t)s->temp_counts);
+        tg8a_le_put_u32(p, (uint32_t)s->rate_counts);
+        tg8a_le_put_u32(p + 4, (uint32_t)s->temp_counts);
         p += 8;
         break;
     case SAMPLE_VK_F32:
-        put32(p, f32_bits(s->rate_f));
-        put32(p + 4, f32_bits(s->temp_f));
+        tg8a_le_put_f32(p, s->rate_f);
+        tg8a_le_put_f32(p + 4, s->temp_f);
         p += 8;
         break;
     default:
-        put64(p, f64_bits(s->rate));
-        put64(p + 8, f64_bits(s->temp));
+        tg8a_le_put_f64(p, s->rate);
+        tg8a_le_put_f64(p + 8, s->temp);
         p += 16;
         break;
     }
-    put16(p, s->status);
+    tg8a_le_put_u16(p, s->status);
     p[2] = s->flags;
     p[3] = 0;
     w->pending++;
@@ -484,10 +422,10 @@ int logfile_w_gap(logfile_w_t *w, uint64_t first_missing, uint64_t count, int re
     if (tl > 256u) {
         tl = 256u;
     }
-    put64(b, count);
+    tg8a_le_put_u64(b, count);
     b[8] = (uint8_t)reason;
     b[9] = (uint8_t)flags;
-    put16(b + 10, 0);
+    tg8a_le_put_u16(b + 10, 0);
     if (tl > 0) {
         memcpy(b + 12, text, tl);
     }
@@ -731,12 +669,12 @@ static int next_any(logfile_r_t *r, logfile_rec_t *rec)
         }
         const uint8_t *p = r->buf + r->start;
         r->st.bytes_examined++;
-        if (get32(p) != LOGFILE_REC_MAGIC) {
+        if (tg8a_le_get_u32(p) != LOGFILE_REC_MAGIC) {
             begin_skip(r);
             r->start++;
             continue;
         }
-        uint32_t len = get32(p + 12);
+        uint32_t len = tg8a_le_get_u32(p + 12);
         if (len > LOGFILE_PAYLOAD_MAX) {
             begin_skip(r);
             r->start++;
@@ -748,7 +686,7 @@ static int next_any(logfile_r_t *r, logfile_rec_t *rec)
             return -1;
         }
         p = r->buf + r->start;
-        if (f == 0 || get32(p + LOGFILE_REC_HEAD + len) !=
+        if (f == 0 || tg8a_le_get_u32(p + LOGFILE_REC_HEAD + len) !=
                           crc_range(r, r->start, r->start + LOGFILE_REC_HEAD + (size_t)len)) {
             if (f != 0) {
                 r->st.bad_crc++;
@@ -762,12 +700,12 @@ static int next_any(logfile_r_t *r, logfile_rec_t *rec)
             r->st.bytes_skipped += r->base + r->start - r->skip_start;
             r->skipping = 0;
         }
-        rec->seq = get32(p + 4);
+        rec->seq = tg8a_le_get_u32(p + 4);
         rec->type = p[8];
         rec->kind = p[9];
-        rec->count = get16(p + 10);
+        rec->count = tg8a_le_get_u16(p + 10);
         rec->length = len;
-        rec->first_index = get64(p + 16);
+        rec->first_index = tg8a_le_get_u64(p + 16);
         rec->payload = p + LOGFILE_REC_HEAD;
         rec->offset = r->base + r->start;
         r->start += total;
@@ -858,26 +796,26 @@ void logfile_r_sample(const logfile_r_t *r, const logfile_rec_t *rec, uint32_t i
     s->index = rec->first_index + i;
     switch (r->info.value_kind) {
     case SAMPLE_VK_I32:
-        s->rate_counts = (int32_t)get32(p);
-        s->temp_counts = (int32_t)get32(p + 4);
+        s->rate_counts = (int32_t)tg8a_le_get_u32(p);
+        s->temp_counts = (int32_t)tg8a_le_get_u32(p + 4);
         s->rate = (double)s->rate_counts * r->info.rate_scale;
         s->temp = (double)s->temp_counts * r->info.temp_scale;
         p += 8;
         break;
     case SAMPLE_VK_F32:
-        s->rate_f = bits_f32(get32(p));
-        s->temp_f = bits_f32(get32(p + 4));
+        s->rate_f = tg8a_le_get_f32(p);
+        s->temp_f = tg8a_le_get_f32(p + 4);
         s->rate = (double)s->rate_f;
         s->temp = (double)s->temp_f;
         p += 8;
         break;
     default:
-        s->rate = bits_f64(get64(p));
-        s->temp = bits_f64(get64(p + 8));
+        s->rate = tg8a_le_get_f64(p);
+        s->temp = tg8a_le_get_f64(p + 8);
         p += 16;
         break;
     }
-    s->status = get16(p);
+    s->status = tg8a_le_get_u16(p);
     s->flags = p[2];
 }
 
@@ -887,7 +825,7 @@ int logfile_r_gap(const logfile_rec_t *rec, uint64_t *count, int *reason, int *f
     if (rec->type != LOGFILE_REC_GAP || rec->length < 12u) {
         return -1;
     }
-    *count = get64(rec->payload);
+    *count = tg8a_le_get_u64(rec->payload);
     *reason = rec->payload[8];
     *flags = rec->payload[9];
     *text = (const char *)rec->payload + 12;

@@ -6,46 +6,7 @@
 #include <string.h>
 
 #include "base/json.h"
-
-static const char *const check_name[TG8A_ST_N_CHECKS] = {
-    "duration", "bias", "arw", "bias_instability", "temperature", "invalid", "saturation",
-    "frame_errors"};
-
-static const char *reason_key(unsigned r)
-{
-    switch (r) {
-    case TG8A_ST_REASON_NONE: return "none";
-    case TG8A_ST_REASON_ABOVE_MAX: return "above_max";
-    case TG8A_ST_REASON_BELOW_MIN: return "below_min";
-    case TG8A_ST_REASON_OUTSIDE: return "outside";
-    case TG8A_ST_REASON_NO_DATA: return "no_data";
-    case TG8A_ST_REASON_OVERFLOW: return "overflow";
-    case TG8A_ST_REASON_NOT_FINISHED: return "not_finished";
-    default: return "unknown";
-    }
-}
-
-static const char *state_key(tg8a_selftest_state_t s)
-{
-    return s == TG8A_ST_WARMUP ? "warmup" : s == TG8A_ST_MEASURING ? "measuring" : "done";
-}
-
-/* The measured value of a check (the number compared with its limit), NaN if none. */
-static double check_value(const tg8a_selftest_result_t *r, int c)
-{
-    switch (c) {
-    case TG8A_ST_CHECK_DURATION: return r->duration_s;
-    case TG8A_ST_CHECK_BIAS: return r->bias;
-    case TG8A_ST_CHECK_ARW: return r->arw_hi;
-    case TG8A_ST_CHECK_BIAS_INSTABILITY:
-        return r->bi_kind == TG8A_ST_BI_NONE ? (double)NAN
-                                             : r->bias_instability + r->bias_instability_unc;
-    case TG8A_ST_CHECK_TEMPERATURE: return r->n_temp > 0 ? r->temp_mean : (double)NAN;
-    case TG8A_ST_CHECK_INVALID: return r->invalid_fraction;
-    case TG8A_ST_CHECK_SATURATION: return (double)r->n_saturated;
-    default: return (double)r->frame_errors + (double)r->counter_errors;
-    }
-}
+#include "selftest/st_names.h"
 
 static void measured_text(const tg8a_selftest_result_t *r, int c, const char *u, char *b, size_t n)
 {
@@ -125,7 +86,7 @@ void report_selftest_table(FILE *f, const report_selftest_input_t *in, const cha
     fprintf(f, "limits      %s\n", limits);
     fprintf(f, "run         %s: %" PRIu64 " samples measured (%" PRIu64 " valid) after %" PRIu64
                " warm-up samples\n",
-            state_key(r->state), r->n_samples, r->n_valid, r->n_warmup);
+            st_state_name(r->state), r->n_samples, r->n_valid, r->n_warmup);
     fprintf(f, "\n%-17s %-40s %-24s %s\n", "check", "measured", "limit", "result");
     for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
         char m[96], l[64], res[48];
@@ -134,18 +95,18 @@ void report_selftest_table(FILE *f, const report_selftest_input_t *in, const cha
         if (!(r->checked & (1u << c))) {
             snprintf(res, sizeof res, "off");
         } else if (r->failed & (1u << c)) {
-            snprintf(res, sizeof res, "FAIL (%s)", reason_key(r->reason[c]));
+            snprintf(res, sizeof res, "FAIL (%s)", st_reason_name(r->reason[c]));
         } else {
             snprintf(res, sizeof res, "PASS");
         }
-        fprintf(f, "%-17s %-40s %-24s %s\n", check_name[c], m, l, res);
+        fprintf(f, "%-17s %-40s %-24s %s\n", st_check_name[c], m, l, res);
     }
     fprintf(f, "\nverdict     %s", r->passed ? "PASS" : "FAIL");
     if (!r->passed) {
         int first = 1;
         for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
             if (r->failed & (1u << c)) {
-                fprintf(f, "%s%s", first ? ": " : ", ", check_name[c]);
+                fprintf(f, "%s%s", first ? ": " : ", ", st_check_name[c]);
                 first = 0;
             }
         }
@@ -201,11 +162,11 @@ void report_selftest_json(FILE *f, const report_selftest_input_t *in, const char
     for (int c = 0; c < TG8A_ST_N_CHECKS; c++) {
         int on = (r.checked >> c) & 1u, bad = (r.failed >> c) & 1u;
         json_object(j, JSON_INLINE);
-        json_key_string(j, "name", check_name[c]);
+        json_key_string(j, "name", st_check_name[c]);
         json_key_bool(j, "enabled", on);
         json_key_string(j, "result", !on ? "off" : bad ? "fail" : "pass");
-        json_key_string(j, "reason", reason_key(r.reason[c]));
-        json_key_number(j, "value", check_value(&r, c));
+        json_key_string(j, "reason", st_reason_name(r.reason[c]));
+        json_key_number(j, "value", st_check_value(&r, c));
         json_key_number(j, "limit_lo", r.limit_lo[c]);
         json_key_number(j, "limit_hi", r.limit_hi[c]);
         json_end(j);
@@ -213,7 +174,7 @@ void report_selftest_json(FILE *f, const report_selftest_input_t *in, const char
     json_end(j);
     json_key(j, "record");
     json_object(j, JSON_INLINE);
-    json_key_string(j, "state", state_key(r.state));
+    json_key_string(j, "state", st_state_name(r.state));
     json_key_bool(j, "passed", r.passed);
     json_key_uint(j, "checked", r.checked);
     json_key_uint(j, "failed", r.failed);
