@@ -725,13 +725,7 @@ int cmd_log(int argc, char **argv)
             c->temp_index = (int)u;
             break;
         case 'B':
-            if (strcmp(optarg, "auto") == 0) {
-                c->backend = TRANSPORT_AUTO;
-            } else if (strcmp(optarg, "fd") == 0) {
-                c->backend = TRANSPORT_FD;
-            } else if (strcmp(optarg, "serialport") == 0) {
-                c->backend = TRANSPORT_SERIALPORT;
-            } else {
+            if (transport_backend_parse(optarg, &c->backend) != 0) {
                 fprintf(stderr, "tg8a log: --backend: '%s' is not auto, fd or serialport\n", optarg);
                 goto done;
             }

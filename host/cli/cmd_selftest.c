@@ -549,13 +549,7 @@ static int selftest_parse(int argc, char **argv, st_opts_t *o)
             o->baud = (long)u;
             break;
         case O_BACKEND:
-            if (strcmp(a, "auto") == 0) {
-                o->backend = TRANSPORT_AUTO;
-            } else if (strcmp(a, "fd") == 0) {
-                o->backend = TRANSPORT_FD;
-            } else if (strcmp(a, "serialport") == 0) {
-                o->backend = TRANSPORT_SERIALPORT;
-            } else {
+            if (transport_backend_parse(a, &o->backend) != 0) {
                 return fail("--backend: '%s' is not auto, fd or serialport", a);
             }
             break;

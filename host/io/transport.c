@@ -82,6 +82,21 @@ const char *transport_error(const transport_t *t)
     return t != NULL ? t->err : "no port";
 }
 
+int transport_backend_parse(const char *name, transport_backend_t *out)
+{
+    static const struct {
+        const char *name;
+        transport_backend_t backend;
+    } names[] = {{"auto", TRANSPORT_AUTO}, {"fd", TRANSPORT_FD}, {"serialport", TRANSPORT_SERIALPORT}};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        if (strcmp(name, names[i].name) == 0) {
+            *out = names[i].backend;
+            return 0;
+        }
+    }
+    return -1;
+}
+
 const char *transport_backend_name(const transport_t *t)
 {
     return t != NULL ? t->ops->name : "none";

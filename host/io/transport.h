@@ -38,6 +38,9 @@ typedef struct transport transport_t;
 #define TRANSPORT_PATH_MAX 4096
 #define TRANSPORT_ERR_MAX 512
 
+/** \brief Parses a backend name ("auto", "fd", "serialport"); 0, or -1 for another name. */
+int transport_backend_parse(const char *name, transport_backend_t *out);
+
 /** \brief The backend TRANSPORT_AUTO chooses for a device name, with a one-line reason in why. */
 transport_backend_t transport_pick(const char *dev, char *why, size_t why_len);
 
