@@ -37,12 +37,21 @@ else
     echo "not ok $n - folders without a layer:${unknown:- none}; loose files: $(ls host/*.[ch] 2>/dev/null | tr '\n' ' ')"
     fail=1
 fi
+# every quoted include of host/, as "file:header" lines, read by one awk (one process for the
+# whole tree instead of one per file)
+declare -A incs=()
+while IFS= read -r line; do
+    f=${line%%:*}
+    incs[$f]+="${line#*:} "
+done < <(awk '/^[ \t]*#[ \t]*include[ \t]*"/ {
+                  s = $0; sub(/^[^"]*"/, "", s); sub(/".*$/, "", s); print FILENAME ":" s }' \
+             host/*/*.[ch])
 for layer in $order; do
     n=$((n + 1))
     bad=""
     for f in host/"$layer"/*.[ch]; do
         [ -e "$f" ] || continue
-        while IFS= read -r inc; do
+        for inc in ${incs[$f]:-}; do
             case "$inc" in
             */*)
                 dir=${inc%%/*}
@@ -56,7 +65,7 @@ for layer in $order; do
                 [ -f "lib/$inc" ] || bad="$bad $f:$inc"
                 ;;
             esac
-        done < <(sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\)".*/\1/p' "$f")
+        done
     done
     if [ -z "$bad" ]; then
         echo "ok $n - $layer includes only ${below[$layer]:-nothing} below it and lib/"

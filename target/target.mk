@@ -68,7 +68,11 @@ TARGET_VFLAGS = $(filter-out -DTG8A_VARIANT=%,$(VARIANT_$(1)))
 tdir          = $(TGT)/$(1)-$(2)$(if $(filter $(TARGET_DEFAULT_VARIANT),$(3)),,-$(3))
 tboard        = $(TARGET_BOARD_$(1))
 tkind         = $(if $(filter microbit,$(call tboard,$(1))),microbit,mps2)
-TARGET_CFLAGS = $(WARN) $(MCU_$(1)) $(LIB_FREESTANDING) -$(2) -g $(call TARGET_VFLAGS,$(3))
+# TARGET_DEBUG: nothing here reads the images' debug information (sizes come from the sections,
+# counts from QEMU, stacks from -fstack-usage) and -g does not change the code; -g1 (line tables)
+# compiles about 20 % faster than -g. make TARGET_DEBUG=-g for gdb with variables under QEMU.
+TARGET_DEBUG ?= -g1
+TARGET_CFLAGS = $(WARN) $(MCU_$(1)) $(LIB_FREESTANDING) -$(2) $(TARGET_DEBUG) $(call TARGET_VFLAGS,$(3))
 TARGET_LINK   = $(TARGET_CC) $(MCU_$(1)) -nostdlib -T target/cm.ld -Wl,--gc-sections \
                 -Wl,-z,noexecstack $(TARGET_LD_$(call tboard,$(1)))
 TARGET_OBJS   = $(patsubst lib/%.c,$(1)/lib/%.o,$(LIB_SRCS))
@@ -204,10 +208,15 @@ $(TGT)/vectors/stats.bin: $(TARGET_STATS_VECS) target/runner/statspack.py
 	@mkdir -p $(@D)
 	$(Q)$(TARGET_PY) target/runner/statspack.py --out $@ $(TARGET_STATS_VECS)
 
+# The host build of the library (lib/lib.mk: $(CFLAGS) and the freestanding flags, the archive the
+# tool links): the host programs below link it instead of compiling lib/ again each.
+TARGET_HOST_LIB   := $(BUILD)/host/libtg8a.a
+target_host_lib    = $(if $(call TARGET_VFLAGS,$(1)),$(LIB_SRCS),$(TARGET_HOST_LIB))
+
 # The statistics runner on the host: the reference of its bit comparison.
 $(TGT)/host-stats/statsrun: target/runner/statsrun.c target/io_fmt.c target/io_host.c \
         target/runner/pack.S target/firmware/gyro_model.c target/firmware/gyro_model.h \
-        $(TGT)/vectors/stats.bin $(LIB_SRCS) $(TARGET_HDRS)
+        $(TGT)/vectors/stats.bin $(TARGET_HOST_LIB) $(TARGET_HDRS)
 	@mkdir -p $(@D)
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget -Itarget/firmware \
 	    -c target/runner/statsrun.c -o $@-statsrun.o
@@ -217,12 +226,12 @@ $(TGT)/host-stats/statsrun: target/runner/statsrun.c target/io_fmt.c target/io_h
 	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $@-io_host.o
 	$(Q)$(CC) -c -DPACK_FILE='"$(TGT)/vectors/stats.bin"' target/runner/pack.S -o $@-pack.o
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-statsrun.o $@-gyro.o $@-io_fmt.o \
-	    $@-io_host.o $@-pack.o $(LIB_SRCS) -o $@
+	    $@-io_host.o $@-pack.o $(TARGET_HOST_LIB) -o $@
 TARGET_HOST_RUNNERS += $(TGT)/host-stats/statsrun $(TGT)/host-stats/xcheck
 
 # The self-test cross-check on the host (tests/test_target_selftest_xcheck.sh compares it).
 $(TGT)/host-stats/xcheck: target/xcheck/xcheck.c target/xcheck/xcheck_host.c target/xcheck/xcheck.h \
-        target/io_fmt.c target/io_host.c $(LIB_SRCS) $(TARGET_HDRS)
+        target/io_fmt.c target/io_host.c $(TARGET_HOST_LIB) $(TARGET_HDRS)
 	@mkdir -p $(@D)
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib -Itarget -c target/xcheck/xcheck.c \
 	    -o $@-xcheck.o
@@ -230,14 +239,15 @@ $(TGT)/host-stats/xcheck: target/xcheck/xcheck.c target/xcheck/xcheck_host.c tar
 	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $@-io_host.o
 	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -Itarget/xcheck -c target/xcheck/xcheck_host.c -o $@-main.o
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $@-xcheck.o $@-io_fmt.o $@-io_host.o \
-	    $@-main.o $(LIB_SRCS) -o $@
+	    $@-main.o $(TARGET_HOST_LIB) -o $@
 TARGET_SUITES_HOST  += "target:host-stats=$(abspath $(TGT)/host-stats/statsrun)"
 
 # The same runner on the host against the host build of the library (lib/lib.mk's host flags):
-# the reference of the bit comparison.
+# the reference of the bit comparison. The default variant links that build itself, the archive
+# the tool links; the other variants compile the library with their options.
 define target_host_runner
 $(TGT)/host-$(1)/runner: target/runner/runner.c target/io_fmt.c target/io_host.c \
-        target/runner/pack.S $(TGT)/vectors/pack-mps2.bin $(LIB_SRCS) $(TARGET_HDRS)
+        target/runner/pack.S $(TGT)/vectors/pack-mps2.bin $(call target_host_lib,$(1)) $(TARGET_HDRS)
 	@mkdir -p $$(@D)
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(call TARGET_VFLAGS,$(1)) -Ilib -Itarget \
 	    -c target/runner/runner.c -o $$@-runner.o
@@ -245,7 +255,7 @@ $(TGT)/host-$(1)/runner: target/runner/runner.c target/io_fmt.c target/io_host.c
 	$(Q)$(CC) $(WARN) $(CFLAGS) -Itarget -c target/io_host.c -o $$@-io_host.o
 	$(Q)$(CC) -c -DPACK_FILE='"$(TGT)/vectors/pack-mps2.bin"' target/runner/pack.S -o $$@-pack.o
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(call TARGET_VFLAGS,$(1)) -Ilib \
-	    $$@-runner.o $$@-io_fmt.o $$@-io_host.o $$@-pack.o $(LIB_SRCS) -o $$@
+	    $$@-runner.o $$@-io_fmt.o $$@-io_host.o $$@-pack.o $(call target_host_lib,$(1)) -o $$@
 TARGET_HOST_RUNNERS += $(TGT)/host-$(1)/runner
 TARGET_SUITES_HOST  += "target:host-$(1)=$(abspath $(TGT)/host-$(1)/runner)"
 endef

@@ -39,9 +39,12 @@ HOST_LIB_SRCS   := $(filter-out host/cli/main.c,$(HOST_SRCS))
 suite_ldflags_file = $(wildcard tests/$(1).ldflags)
 suite_ldflags      = $(if $(call suite_ldflags_file,$(1)),$(shell sed -e 's/#.*//' $(call suite_ldflags_file,$(1))))
 
-# $(1) = san or vg, the flags of that build
-TEST_MODE_san := -O1 -g $(SANITIZE)
-TEST_MODE_vg  := -O1 -g
+# $(1) = san or vg, the flags of that build. TEST_DEBUG: -g1 (line tables) is what a sanitizer or
+# valgrind report needs for file:line in its stack, and compiles about 25 % faster than -g (the
+# variables and types, which only a debugger reads); make TEST_DEBUG=-g for a gdb session.
+TEST_DEBUG    ?= -g1
+TEST_MODE_san := -O1 $(TEST_DEBUG) $(SANITIZE)
+TEST_MODE_vg  := -O1 $(TEST_DEBUG)
 
 # Objects are compiled once per build mode (san, vg) and library variant, then every suite links
 # them: the lib and support sources for each variant, the host sources (default options) once.

@@ -30,7 +30,7 @@ $(FW_ELF): $(FW_OBJS) $(FW_LIBDIR)/obj/io_fmt.o $(FW_LIBDIR)/obj/startup.o \
 
 # The application on the host: $(1) the program, $(2) its defines, $(3) more prerequisites.
 define fw_host_build
-$(1): $(FW_SRCS) target/firmware/board_host.c $(FW_HDRS) $(LIB_SRCS) $(LIB_HDRS) $(3)
+$(1): $(FW_SRCS) target/firmware/board_host.c $(FW_HDRS) $(TARGET_HOST_LIB) $(LIB_HDRS) $(3)
 	@mkdir -p $$(@D)
 	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) $(2) -Ilib -Itarget/firmware \
 	    -c target/firmware/fw.c -o $$@-fw.o
@@ -38,7 +38,7 @@ $(1): $(FW_SRCS) target/firmware/board_host.c $(FW_HDRS) $(LIB_SRCS) $(LIB_HDRS)
 	    -o $$@-gyro.o
 	$(Q)$(CC) $(WARN) $(CFLAGS) $(2) -Ilib -Itarget/firmware -c target/firmware/board_host.c \
 	    -o $$@-board.o
-	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $$@-fw.o $$@-gyro.o $$@-board.o $(LIB_SRCS) \
+	$(Q)$(CC) $(WARN) $(LIB_FREESTANDING) $(CFLAGS) -Ilib $$@-fw.o $$@-gyro.o $$@-board.o $(TARGET_HOST_LIB) \
 	    -o $$@
 endef
 $(eval $(call fw_host_build,$(FW_HOST),,))

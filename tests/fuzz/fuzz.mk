@@ -22,7 +22,8 @@ FUZZ_SMOKE_SECONDS ?= 0
 FUZZ_FULL_SECONDS  ?= 10
 FUZZ_DIR           := $(BUILD)/fuzz
 FUZZ_SAN           := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-FUZZ_CFLAGS        := -g -O1 $(FUZZ_SAN)
+# (-g1: line tables for the sanitizer's stack, as in tests/tests.mk's TEST_DEBUG)
+FUZZ_CFLAGS        := $(or $(TEST_DEBUG),-g1) -O1 $(FUZZ_SAN)
 FUZZ_SRCS          := $(sort $(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_NAMES         := $(FUZZ_SRCS:tests/fuzz/%.c=%)
 FUZZ_BINS          := $(FUZZ_NAMES:%=$(FUZZ_DIR)/%)

@@ -35,13 +35,15 @@ for name in "$@"; do
     rc=0 bad_seeds=()
     : >"$log"
     if [ "$mode" = smoke ]; then
-        # every seed once, each on its own, so that the report names every seed that fails
-        for s in "$seeds"/*; do
-            if ! "$bin" "${common[@]}" "$s" >>"$log" 2>&1; then
-                rc=1
-                bad_seeds+=("$s")
-            fi
-        done
+        # every seed once, all in one process (a sanitizer build takes about 0.2 s to start);
+        # libFuzzer stops at the first failing input, so after a failure each seed runs on its own
+        # and the report names every seed that fails
+        if ! "$bin" "${common[@]}" "$seeds"/* >>"$log" 2>&1; then
+            rc=1
+            for s in "$seeds"/*; do
+                "$bin" "${common[@]}" "$s" >>"$log" 2>&1 || bad_seeds+=("$s")
+            done
+        fi
     fi
     # SECONDS 0: the seeds alone (libFuzzer would read -max_total_time=0 as no limit)
     if [ "$rc" -eq 0 ] && [ "$secs" -gt 0 ]; then
