@@ -113,15 +113,23 @@ TEST_VG_QUICK  := $(filter-out %/test_lib_noise7_p4,\
                   $(filter $(TEST_DIR)/vg/test_lib_%_p4,$(TEST_BINS_vg)))
 TEST_VG_FULL   := $(filter-out $(TEST_VG_QUICK),$(TEST_BINS_vg))
 
+# The noise-fit suites (five- and seven-term) of the p1, p16 and haar variants run in make
+# test-full: they are make test's slowest library suites (6-10 CPU-seconds each under the
+# sanitizers, 47 together) and the fit code they run is the same in every variant (lib/tg8a_noise
+# has no variant option): only the cascade that makes their curves differs, and each variant's
+# cascade keeps its own suites (octave, vectors, numeric, published) in make test.
+TEST_SAN_FULL  := $(foreach v,p1 p16 haar,$(TEST_DIR)/san/test_lib_noise_$(v) $(TEST_DIR)/san/test_lib_noise7_$(v))
+TEST_SAN_QUICK := $(filter-out $(TEST_SAN_FULL),$(TEST_BINS_san))
+
 .PHONY: test-build test-build-full test-full test-extra memcheck
 # Parallel build of the test binaries (and parallel suite runs in tests/run.sh).
 TEST_JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # (the empty recipes keep make from saying "Nothing to be done" when all is built)
-test-build: $(TEST_BINS_san) $(filter-out $(TEST_VG_FULL),$(TEST_BINS_vg)) $(TG8A_SAN) $(TG8A) \
+test-build: $(TEST_SAN_QUICK) $(filter-out $(TEST_VG_FULL),$(TEST_BINS_vg)) $(TG8A_SAN) $(TG8A) \
     $(FUZZ_TEST_BUILD)
 	@:
 # What make test-full and make test-extra build beside test-build.
-test-build-full: $(TEST_VG_FULL)
+test-build-full: $(TEST_VG_FULL) $(TEST_SAN_FULL)
 	@:
 
 VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite
@@ -129,7 +137,8 @@ VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-
 # What make test-full adds to make test (make test stays under 5 minutes on two CPUs): suites that
 # check what rarely changes and take long. The two regeneration suites rebuild the committed
 # vectors with NumPy/SciPy and compare them (about 45 s and 20 s: only ref/ and tests/vectors/
-# change their result); valgrind over the library suites of three variants (above);
+# change their result); valgrind over the library suites of three variants and the noise fits of
+# those variants under the sanitizers (above);
 # test_install.sh fresh installs twice from a copy of the working tree built from nothing;
 # test_cli_db.sh:batch50 puts the issue's 50-unit batch through SQLite and PostgreSQL (about a
 # minute; make test runs 20 units); the target fragment adds its report regression and the
@@ -137,6 +146,7 @@ VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-
 TEST_SH_FULL   := tests/test_ref_vectors.sh tests/test_vectors_regen.sh
 TEST_SUITES_FULL = $(foreach s,$(TEST_SH_FULL),"$(notdir $(s))=bash $(s)") \
     $(foreach b,$(TEST_VG_FULL),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)") \
+    $(foreach b,$(TEST_SAN_FULL),"$(notdir $(b))=$(b)") \
     "test_install.sh:fresh=bash $(abspath tests/test_install.sh) fresh" \
     "test_cli_db.sh:batch50=TG8A_DB_BATCH=50 bash $(abspath tests/test_cli_db.sh)" \
     $(FUZZ_FULL_SUITES) $(TARGET_FULL_SUITES)
@@ -144,7 +154,7 @@ TEST_SUITES_FULL = $(foreach s,$(TEST_SH_FULL),"$(notdir $(s))=bash $(s)") \
 # make test's suites. tests/run.sh starts them longest first by the times of the last run
 # ($(TEST_DIR)/times); on a first run, in this order, which puts the long shell suites first.
 TEST_SUITES = $(foreach s,$(filter-out $(TEST_SH_FULL),$(TEST_SH)),"$(notdir $(s))=bash $(s)") \
-    $(foreach b,$(TEST_BINS_san),"$(notdir $(b))=$(b)") \
+    $(foreach b,$(TEST_SAN_QUICK),"$(notdir $(b))=$(b)") \
     $(foreach b,$(filter-out $(TEST_VG_FULL),$(TEST_BINS_vg)),"valgrind:$(notdir $(b))=$(VALGRIND) $(b)") \
     $(FUZZ_TEST_SUITES) $(TARGET_TEST_SUITES)
 
