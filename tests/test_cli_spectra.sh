@@ -170,9 +170,17 @@ ref gen ieee "$work/ieee.bin" 524288 2
 # values (measured 0.0494): 20 %
 check "PSD terms: angle random walk N = 0.05 recovered (5 %)" ref near "$work/ieee.json" psd.terms.arw.value 0.05 0.05
 check "PSD terms: rate random walk K = 0.05 recovered (20 %)" ref near "$work/ieee.json" psd.terms.rrw.value 0.05 0.2
-check "PSD terms carry the JSON noise units" sh -c "
-    test \"\$('$PY' '$work/ref.py' get '$work/ieee.json' psd.terms.arw.unit)\" = 'unit*sqrt(s)' &&
-    test \"\$('$PY' '$work/ref.py' get '$work/ieee.json' psd.terms.rrw.unit)\" = 'unit/sqrt(s)'"
+check "PSD terms carry the record's rate unit (deg/s by default)" sh -c "
+    test \"\$('$PY' '$work/ref.py' get '$work/ieee.json' psd.terms.arw.unit)\" = 'deg/s*sqrt(s)' &&
+    test \"\$('$PY' '$work/ref.py' get '$work/ieee.json' psd.terms.rrw.unit)\" = 'deg/s/sqrt(s)' &&
+    test \"\$('$PY' '$work/ref.py' get '$work/ieee.json' psd.unit)\" = '(deg/s)^2/Hz'"
+"$T" analyze "$work/ieee.bin" --format f64le --rate 100 --psd-nfft 8192 --acf-lags 100 --unit rad/s \
+    >"$work/ieee_rad.txt"
+check "--unit rad/s: the PSD, its terms and the autocorrelation in rad/s" sh -c "
+    grep -q '^PSD (Welch.*one-sided, (rad/s)^2/Hz)\$' '$work/ieee_rad.txt' &&
+    grep -Eq '^angle random walk N +[0-9.e-]+ rad/s\\*sqrt\\(s\\)\$' '$work/ieee_rad.txt' &&
+    grep -Eq '^rate random walk K +[0-9.e-]+ rad/s/sqrt\\(s\\)\$' '$work/ieee_rad.txt' &&
+    grep -q '^autocorrelation (100 lags .* removed; (rad/s)^2)\$' '$work/ieee_rad.txt'"
 ref gen gm "$work/gm.bin" 262144 3
 "$T" analyze "$work/gm.bin" --format f64le --rate 100 --acf-lags 2000 --json >"$work/gm.json"
 # T_c = 20 samples in 262144: over seeds 11..16 the estimate spreads 0.196 .. 0.207 s (sd ~2 %);

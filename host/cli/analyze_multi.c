@@ -166,7 +166,7 @@ out:
 static void channel_key(json_t *j, const void *ctx)
 {
     const entry_t *e = ctx;
-    const report_spectra_t none = {NULL, NULL};
+    const report_spectra_t none = {NULL, NULL, NULL};
     report_spectra_json(j, &none);
     report_input_json(j, &e->d);
     json_key_string(j, "channel", e->channel);

@@ -1056,12 +1056,12 @@ static int analyze_run(const analyze_args_t *a)
     if (a->csv) {
         report_csv(stdout, &res);
     } else if (a->json) {
-        report_spectra_t spectra = report_extras_spectra(&ex);
+        report_spectra_t spectra = report_extras_spectra(&ex, d.unit);
         json_extra_t jx = {&spectra, &d};
         report_json_with(stdout, &o, &d, &res, json_extra, &jx);
     } else {
         report_table(stdout, &o, &d, &res);
-        report_extras_table(stdout, &ex);
+        report_extras_table(stdout, &ex, d.unit);
         report_input_table(stdout, &d);
     }
     int rc = 0;

@@ -17,13 +17,13 @@ int report_extras_check(const an_extras_t *x, char *msg, size_t msglen)
     return 0;
 }
 
-void report_extras_table(FILE *f, const an_extras_t *x)
+void report_extras_table(FILE *f, const an_extras_t *x, const char *unit)
 {
     if (x->have_psd) {
-        report_psd_table(f, &x->psd_res);
+        report_psd_table(f, &x->psd_res, unit);
     }
     if (x->have_acf) {
-        report_acf_table(f, &x->acf_res);
+        report_acf_table(f, &x->acf_res, unit);
     }
 }
 
@@ -54,8 +54,9 @@ int report_extras_plots(const an_extras_t *x, const char *title, const an_opts_t
     return 0;
 }
 
-report_spectra_t report_extras_spectra(const an_extras_t *x)
+report_spectra_t report_extras_spectra(const an_extras_t *x, const char *unit)
 {
-    report_spectra_t s = {x->have_psd ? &x->psd_res : NULL, x->have_acf ? &x->acf_res : NULL};
+    report_spectra_t s = {x->have_psd ? &x->psd_res : NULL, x->have_acf ? &x->acf_res : NULL,
+                          unit};
     return s;
 }

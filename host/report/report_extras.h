@@ -12,15 +12,16 @@
 /** \brief Checks the plot options (file names); 0, or -1 with a message. */
 int report_extras_check(const an_extras_t *x, char *msg, size_t msglen);
 
-/** \brief The table sections of what was computed. */
-void report_extras_table(FILE *f, const an_extras_t *x);
+/** \brief The table sections of what was computed, in the rate unit (NULL: "rate units"). */
+void report_extras_table(FILE *f, const an_extras_t *x, const char *unit);
 
 /** \brief Writes the plots asked for (title above each; NULL: plot_default_title of o and d; the
  *         unit and the noise fit from d); 0, or -1 with a message. */
 int report_extras_plots(const an_extras_t *x, const char *title, const an_opts_t *o,
                         const an_data_t *d, const an_result_t *r, char *msg, size_t msglen);
 
-/** \brief The PSD and ACF sections for report_json_with (NULL members: not computed). */
-report_spectra_t report_extras_spectra(const an_extras_t *x);
+/** \brief The PSD and ACF sections for report_json_with (NULL members: not computed), their
+ *         units from the rate unit (NULL: "rate units"). */
+report_spectra_t report_extras_spectra(const an_extras_t *x, const char *unit);
 
 #endif

@@ -2,22 +2,45 @@
 #include "report/report_spectra.h"
 
 #include <math.h>
+#include <string.h>
 
+#include "base/units.h"
 #include "stats/lowpass.h"
 
 static const char *const term_key[PSD_NTERMS] = {"quantization", "arw", "bias_instability",
                                                  "rrw", "rate_ramp"};
-static const char *const term_unit[PSD_NTERMS] = {"unit*s", "unit*sqrt(s)", "unit",
-                                                  "unit/sqrt(s)", "unit/s"};
+/* The PSD's terms are the Allan model's Q, N, B, K, R, in the same order. */
+static const tg8a_noise_term_t term_kind[PSD_NTERMS] = {TG8A_NOISE_Q, TG8A_NOISE_N, TG8A_NOISE_B,
+                                                        TG8A_NOISE_K, TG8A_NOISE_R};
 static const char *const term_name[PSD_NTERMS] = {"quantization Q", "angle random walk N",
                                                   "bias instability B", "rate random walk K",
                                                   "rate ramp R"};
 
-void report_psd_table(FILE *f, const psd_result_t *p)
+/* "(deg/s)^2" + suffix: the square of the rate unit, for the PSD and the autocorrelation. */
+static void unit_squared(char *buf, size_t len, const char *unit, const char *suffix)
 {
+    if (unit == NULL || unit[0] == '\0') {
+        snprintf(buf, len, "rate units^2%s", suffix);
+    } else if (strpbrk(unit, "/*^") != NULL) {
+        snprintf(buf, len, "(%s)^2%s", unit, suffix);
+    } else {
+        snprintf(buf, len, "%s^2%s", unit, suffix);
+    }
+}
+
+/* The unit of a PSD term: the Allan model term's (base/units: units_term). */
+static void term_unit(char *buf, size_t len, const char *unit, int j)
+{
+    units_term(unit != NULL && unit[0] != '\0' ? unit : "rate units", term_kind[j], buf, len);
+}
+
+void report_psd_table(FILE *f, const psd_result_t *p, const char *unit)
+{
+    char u2[64];
+    unit_squared(u2, sizeof u2, unit, "/Hz");
     fprintf(f, "\nPSD (Welch: Hann window, nfft %zu, 50 %% overlap, %llu windows; one-sided, "
-               "rate units^2/Hz)\n",
-            p->nfft, (unsigned long long)p->n_windows);
+               "%s)\n",
+            p->nfft, (unsigned long long)p->n_windows, u2);
     fprintf(f, "%14s %14s\n", "f_hz", "psd");
     for (size_t i = 0; i < p->n_bins; i++) {
         fprintf(f, "%14.6g %14.6g\n", p->bin_f[i], p->bin_v[i]);
@@ -26,7 +49,9 @@ void report_psd_table(FILE *f, const psd_result_t *p)
             p->terms.f_lo, p->terms.f_hi);
     for (int j = 0; j < PSD_NTERMS; j++) {
         if (p->terms.observed[j]) {
-            fprintf(f, "%-22s %14.6g %s\n", term_name[j], p->terms.value[j], term_unit[j]);
+            char u[64];
+            term_unit(u, sizeof u, unit, j);
+            fprintf(f, "%-22s %14.6g %s\n", term_name[j], p->terms.value[j], u);
         } else {
             fprintf(f, "%-22s %14s\n", term_name[j], "not observed");
         }
@@ -35,10 +60,12 @@ void report_psd_table(FILE *f, const psd_result_t *p)
 
 static void report_acf_fits(FILE *f, const acf_result_t *a);
 
-void report_acf_table(FILE *f, const acf_result_t *a)
+void report_acf_table(FILE *f, const acf_result_t *a, const char *unit)
 {
-    fprintf(f, "\nautocorrelation (%zu lags of %.6g s, mean %.6g removed; rate units^2)\n",
-            a->n_lags, a->tau0, a->mean);
+    char u2[64];
+    unit_squared(u2, sizeof u2, unit, "");
+    fprintf(f, "\nautocorrelation (%zu lags of %.6g s, mean %.6g removed; %s)\n", a->n_lags,
+            a->tau0, a->mean, u2);
     fprintf(f, "%14s %14s %10s\n", "lag_s", "R", "R/R0");
     const size_t show[] = {0, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000,
                            20000, 50000, 100000, 200000, 500000, 1000000};
@@ -133,8 +160,10 @@ static void report_acf_fits(FILE *f, const acf_result_t *a)
             next - a->gof[a->preferred].aic);
 }
 
-static void psd_json(json_t *j, const psd_result_t *p)
+static void psd_json(json_t *j, const psd_result_t *p, const char *unit)
 {
+    char u2[64];
+    unit_squared(u2, sizeof u2, unit, "/Hz");
     json_object(j, JSON_INLINE);
     json_key_string(j, "method", "welch");
     json_key_string(j, "window", "hann");
@@ -142,7 +171,7 @@ static void psd_json(json_t *j, const psd_result_t *p)
     json_key_uint(j, "nfft", p->nfft);
     json_key_uint(j, "n_windows", p->n_windows);
     json_key_number(j, "df_hz", p->fs / (double)p->nfft);
-    json_key_string(j, "unit", "unit^2/Hz");
+    json_key_string(j, "unit", u2);
     json_key_string(j, "sided", "one");
     json_key_uint(j, "bins_per_decade", 10);
     json_break(j);
@@ -172,8 +201,10 @@ static void psd_json(json_t *j, const psd_result_t *p)
         json_key(j, term_key[k]);
         if (p->terms.observed[k]) {
             json_object(j, JSON_INLINE);
+            char u[64];
+            term_unit(u, sizeof u, unit, k);
             json_key_number(j, "value", p->terms.value[k]);
-            json_key_string(j, "unit", term_unit[k]);
+            json_key_string(j, "unit", u);
             json_end(j);
         } else {
             json_null(j);
@@ -266,14 +297,16 @@ static void acf_fits_json(json_t *j, const acf_result_t *a)
     }
 }
 
-static void acf_json(json_t *j, const acf_result_t *a)
+static void acf_json(json_t *j, const acf_result_t *a, const char *unit)
 {
+    char u2[64];
+    unit_squared(u2, sizeof u2, unit, "");
     json_object(j, JSON_INLINE);
     json_key_uint(j, "n_lags", a->n_lags);
     json_key_uint(j, "nfft", a->nfft);
     json_key_string(j, "estimator", "biased");
     json_key_number(j, "mean", a->mean);
-    json_key_string(j, "unit", "unit^2");
+    json_key_string(j, "unit", u2);
     json_break(j);
     json_key(j, "lags_s"); /* lag 0, then the log-thinned lags (the fits use fit_lags_s of them) */
     json_array(j, JSON_INLINE);
@@ -313,13 +346,13 @@ void report_spectra_json(json_t *j, const void *ctx)
     const report_spectra_t *s = ctx;
     json_key(j, "psd");
     if (s != NULL && s->psd != NULL) {
-        psd_json(j, s->psd);
+        psd_json(j, s->psd, s->unit);
     } else {
         json_null(j);
     }
     json_key(j, "autocorrelation");
     if (s != NULL && s->acf != NULL) {
-        acf_json(j, s->acf);
+        acf_json(j, s->acf, s->unit);
     } else {
         json_null(j);
     }

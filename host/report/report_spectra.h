@@ -12,13 +12,16 @@
 typedef struct {
     const psd_result_t *psd;
     const acf_result_t *acf;
+    const char *unit; /* the rate unit ("deg/s"); NULL: "rate units" */
 } report_spectra_t;
 
-/** \brief Table sections (after the deviation table): the PSD's log bins and IEEE 952 terms. */
-void report_psd_table(FILE *f, const psd_result_t *p);
+/** \brief Table sections (after the deviation table): the PSD's log bins and IEEE 952 terms,
+ *         in the rate unit (NULL: "rate units"). */
+void report_psd_table(FILE *f, const psd_result_t *p, const char *unit);
 
-/** \brief Table section: the Gauss-Markov fits and a short list of R(k). */
-void report_acf_table(FILE *f, const acf_result_t *a);
+/** \brief Table section: the Gauss-Markov fits and a short list of R(k), in the rate unit
+ *         (NULL: "rate units"). */
+void report_acf_table(FILE *f, const acf_result_t *a, const char *unit);
 
 /** \brief The JSON members "psd" and "autocorrelation" (ctx: report_spectra_t), written through
  *         j into the object it has open (report_json_with's extra). */
