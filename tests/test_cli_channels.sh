@@ -370,6 +370,7 @@ check "text: the tables are named by the header (a column number too)" sh -c "
     grep -q '^== .*named.csv, channel gx ==\$' '$work/named.txt'"
 fails_with "text: a name the header lacks lists the columns" "--channels gq: no such column (the header has: t, gx, GY, gz)" "$work/named.csv" --rate 10 --channels gx,gq
 fails_with "text: a name and a number of the same column" "'gz' and '3' are the same column 3" "$work/named.csv" --rate 10 --channels gz,3
+fails_with "text: --channels with a time column says it would lose the times (no silent --rate)" "--channels with text columns does not read a time column (--time-column)" "$work/named.csv" --rate 10 --time-column t --channels gx,gz
 fails_with "text: names without a header" "--channels gx names a column, but the first line is data" "$work/cols.txt" --rate 10 --channels gx,gy
 "$T" analyze "$work/two.f64" --format f64le --rate 10 --channels 2 --channel 1 --json >"$work/old.json" 2>/dev/null
 "$T" analyze "$work/two.f64" --format f64le --rate 10 --interleave 2 --channel 1 --json >"$work/new.json" 2>/dev/null

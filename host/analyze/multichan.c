@@ -285,6 +285,15 @@ static int split_text(const an_opts_t *o, const mc_sel_t *sel, mc_split_t *sp, l
                                "side by side: give a file, not stdin");
         return -1;
     }
+    if (o->src.want_time) {
+        /* the columns go to scratch logs, which hold sample indices, not times: the time
+         * column's rate, gaps and jitter (section 13.2) would be lost without a word */
+        util_errf(msg, msglen,
+                  "--channels with text columns does not read a time column (--time-column): "
+                  "analyse one column at a time with --column, or give --rate without "
+                  "--time-column");
+        return -1;
+    }
     if (!(o->rate_hz > 0.0)) {
         util_errf(msg, msglen,
                   "--rate HZ is required (the sampling rate; tau0 = 1/rate): %s does not record "
