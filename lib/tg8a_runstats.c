@@ -209,6 +209,12 @@ static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
  * limit no partial is opened. The temperature window lies inside one bin, so the partial's rate
  * sums are also that bin's. */
 
+/* The largest rate seen (rmin .. rmin + rspan are the extremes). */
+static int32_t rate_max(const tg8a_rs_t *s)
+{
+    return (int32_t)((uint32_t)s->rmin + s->rspan);
+}
+
 static uint32_t flag_field(const tg8a_rs_t *s, uint32_t shift)
 {
     return (s->flags >> shift) & F_LOW_MASK;
@@ -232,7 +238,7 @@ static RS_INLINE void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
 /* Samples in the open partial (0 if none). */
 static uint32_t part_n(const tg8a_rs_t *s)
 {
-    if (s->wlo > s->whi) {
+    if (s->tcnt == 0u) {
         return 0u; /* none open */
     }
     return ((uint32_t)1u << flag_field(s, F_LEN_SHIFT)) - s->p_left;
@@ -275,8 +281,7 @@ static RS_NOINLINE void part_flush(tg8a_rs_t *s)
 {
     part_drain(s);
     s->p_left = 0u;
-    s->wlo = INT32_MAX;
-    s->whi = INT32_MIN;
+    s->tcnt = 0u;
 }
 
 /* t >= edge j (edges from edge_big on are above every int32). */
@@ -372,7 +377,8 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
             n = 0u;
         }
     }
-    int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > s->rmax ? rate : s->rmax;
+    int32_t rmax0 = rate_max(s);
+    int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > rmax0 ? rate : rmax0;
     int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
     /* the temperature window: tmin..tmax within the bin [edge[b], edge[b + 1]) (edge[b + 1]
      * is above temp, so edge[b + 1] - 1 does not wrap) */
@@ -402,14 +408,14 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
         return false;
     }
     s->rmin = rmin;
-    s->rmax = rmax;
+    s->rspan = (uint32_t)rmax - (uint32_t)rmin;
     s->tmin = tmin;
     s->tmax = tmax;
     set_flag_field(s, F_CUR_SHIFT, cur);
     set_flag_field(s, F_LEN_SHIFT, lg);
     s->p_left = ((uint32_t)1u << lg) - n;
-    s->wlo = lo;
-    s->whi = hi;
+    s->tlo = lo;
+    s->tcnt = (uint32_t)hi - (uint32_t)lo + 1u;
     return true;
 }
 
@@ -434,7 +440,7 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     s->r0 = 0;
     s->t0 = 0;
     s->rmin = 0;
-    s->rmax = 0;
+    s->rspan = 0u;
     s->tmin = 0;
     s->tmax = 0;
     /* keep edge_big, which init derived from the configuration */
@@ -444,8 +450,8 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
         rsum_zero(&s->bin[b].s);
     }
     /* no partial (an empty window): part_flush only clears the partial sums */
-    s->wlo = INT32_MAX;
-    s->whi = INT32_MIN;
+    s->tlo = 0;
+    s->tcnt = 0u;
     part_flush(s);
     return TG8A_OK;
 }
@@ -539,29 +545,35 @@ static void set_refs(tg8a_rs_t *s, int32_t rate)
     if ((s->flags & F_R0) == 0u) {
         s->r0 = rate;
         s->rmin = rate;
-        s->rmax = rate;
+        s->rspan = 0u;
         s->flags |= F_R0;
     }
 }
 
+/* The rate extremes rmin .. rmin + rspan with one more sample. */
 static void track_rate(tg8a_rs_t *s, int32_t rate)
 {
+    uint32_t u = (uint32_t)rate - (uint32_t)s->rmin;
     if (rate < s->rmin) {
+        s->rspan -= u; /* u wrapped: rmin - rate = 2^32 - u */
         s->rmin = rate;
-    }
-    if (rate > s->rmax) {
-        s->rmax = rate;
+    } else if (u > s->rspan) {
+        s->rspan = u;
     }
 }
+
 
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
  * Kept out of line so that the fast path below has few live values and no large frame. */
 /* Whether the main sums can take one more sample, checked on one scratch copy at a time: the
  * careful path's all-or-nothing test without five copies in its frame (the sample path's
  * stack). */
-static RS_NOINLINE bool main_fits(const tg8a_rs_t *s, int64_t dr, int64_t dt, uint64_t prod,
-                                  bool prod_neg)
+static RS_NOINLINE bool main_fits(const tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
+    /* the differences again from the sample (not passed in: 64-bit arguments would go through
+     * the caller's frame) */
+    int64_t dr = (int64_t)rate - s->r0;
+    int64_t dt = (int64_t)temp - s->t0;
     tg8a_u96_t v;
     if (s->pr.n == UINT64_MAX) {
         return false;
@@ -583,7 +595,7 @@ static RS_NOINLINE bool main_fits(const tg8a_rs_t *s, int64_t dr, int64_t dt, ui
         return false;
     }
     u96_copy(&v, &s->srt);
-    return s96_add_mag(&v, prod, prod_neg);
+    return s96_add_mag(&v, tg8a_abs64(dr) * tg8a_abs64(dt), (dr < 0) != (dt < 0));
 }
 
 static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int32_t temp)
@@ -604,7 +616,7 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
 
     if ((s->flags & F_FROZEN) == 0u) {
         /* all five sums or none: the read-outs always describe one set of samples */
-        if (main_fits(s, dr, dt, prod, prod_neg)) {
+        if (main_fits(s, rate, temp)) {
             (void)tg8a_s96_add(&s->pr.sr, dr); /* each certain to fit now */
             (void)tg8a_u96_add_square(&s->pr.srr, tg8a_abs64(dr));
             (void)tg8a_s96_add(&s->st, dt);
@@ -668,7 +680,7 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
     }
     /* A new rate extreme widens the window the open partial's bound was derived from: close it
      * (the next paired sample opens another). */
-    if (rate < s->rmin || rate > s->rmax) {
+    if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan) {
         part_flush(s);
     }
     if (rsum_room(&s->ro)) {
@@ -714,6 +726,73 @@ tg8a_status_t tg8a_rs_add_rate(tg8a_rs_t *s, int32_t rate)
     return add_rate_one(s, rate);
 }
 
+/* Up to m samples (m <= p_left) into the open partial, as many as are inside its windows from
+ * the first on; returns how many. The partial's sums live in locals over the run: per sample
+ * two loads, four subtractions, two compares, two adds and three multiply-accumulates. Out of
+ * line: its registers are not in the frame under the slow path (the sample path's stack). */
+static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp,
+                                   size_t m)
+{
+    const uint32_t rmin = (uint32_t)s->rmin, rspan = s->rspan;
+    const uint32_t tlo = (uint32_t)s->tlo, tcnt = s->tcnt;
+    const int32_t r0 = s->r0, t0 = s->t0;
+    int32_t sr = s->p_sr, st = s->p_st;
+    uint64_t srr = s->p_srr, stt = s->p_stt;
+    int64_t srt = s->p_srt;
+    size_t i = 0;
+    for (; i < m; i++) {
+        int32_t r = rate[i], t = temp[i];
+        if ((uint32_t)r - rmin > rspan || (uint32_t)t - tlo >= tcnt) {
+            break;
+        }
+        int32_t dr = r - r0, dt = t - t0; /* below 2^30 in magnitude inside the windows */
+        sr += dr;
+        st += dt;
+        srr += (uint64_t)((int64_t)dr * dr);
+        stt += (uint64_t)((int64_t)dt * dt);
+        srt += (int64_t)dr * dt;
+    }
+    s->p_sr = sr;
+    s->p_st = st;
+    s->p_srr = srr;
+    s->p_stt = stt;
+    s->p_srt = srt;
+    s->p_left -= (uint32_t)i;
+    return i;
+}
+
+tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
+                                tg8a_status_t st)
+{
+    if (temp == NULL) {
+        for (size_t i = 0; i < n; i++) {
+            if (add_rate_one(s, rate[i]) != TG8A_OK) {
+                st = TG8A_E_OVERFLOW;
+            }
+        }
+        return st;
+    }
+    size_t i = 0;
+    while (i < n) {
+        /* the common samples in a run that the open partial can take whole, then the one
+         * that ends it: a full partial goes on (tg8a_rs__next), any other sample the slow way */
+        size_t m = n - i < s->p_left ? n - i : s->p_left;
+        size_t k = m != 0u ? fast_run(s, rate + i, temp + i, m) : 0u;
+        i += k;
+        if (k == m && m != 0u) {
+            if (s->p_left == 0u) {
+                tg8a_rs__next(s);
+            }
+            continue;
+        }
+        if (tg8a_rs__slow(s, rate[i], temp[i]) != TG8A_OK) {
+            st = TG8A_E_OVERFLOW;
+        }
+        i++;
+    }
+    return st;
+}
+
 tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n)
 {
     if (s == NULL || (rate == NULL && n != 0u)) {
@@ -722,23 +801,7 @@ tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t
     if (s->magic != RS_MAGIC) {
         return TG8A_E_STATE;
     }
-    tg8a_status_t st = TG8A_OK;
-    if (temp == NULL) {
-        for (size_t i = 0; i < n; i++) {
-            tg8a_status_t r = add_rate_one(s, rate[i]);
-            if (r != TG8A_OK) {
-                st = r;
-            }
-        }
-        return st;
-    }
-    for (size_t i = 0; i < n; i++) {
-        tg8a_status_t r = add_one(s, rate[i], temp[i]);
-        if (r != TG8A_OK) {
-            st = r;
-        }
-    }
-    return st;
+    return tg8a_rs__add_block(s, rate, temp, n, TG8A_OK);
 }
 
 tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s)
@@ -908,6 +971,17 @@ static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8
     u96_add_fast(&o->srr, s->p_srr);
 }
 
+/* The temperature and product sums with the open partial, likewise. */
+static void tsums_plus_part(tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt, const tg8a_rs_t *s)
+{
+    u96_copy(st, &s->st);
+    u96_copy(stt, &s->stt);
+    u96_copy(srt, &s->srt);
+    s96_add64_fast(st, s->p_st);
+    u96_add_fast(stt, s->p_stt);
+    s96_add64_fast(srt, s->p_srt);
+}
+
 /* The partial's bin as an index into bin[] (-1 below, NBIN above), when a partial is open. */
 static int part_bin(const tg8a_rs_t *s)
 {
@@ -923,17 +997,12 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
     rsum_plus_part(&g, &s->pr, s);
     moments_of(p, &g);
     mp_u64(&t->n, g.n);
-    tg8a_u96_t v;
-    u96_copy(&v, &s->st);
-    s96_add64_fast(&v, s->p_st);
-    mp_s96(&t->s1, &v);
-    u96_copy(&v, &s->stt);
-    u96_add_fast(&v, s->p_stt);
-    mp_u96(&t->s2, &v);
+    tg8a_u96_t vt, vtt, vrt;
+    tsums_plus_part(&vt, &vtt, &vrt, s);
+    mp_s96(&t->s1, &vt);
+    mp_u96(&t->s2, &vtt);
     if (srt != NULL) {
-        u96_copy(&v, &s->srt);
-        s96_add64_fast(&v, s->p_srt);
-        mp_s96(srt, &v);
+        mp_s96(srt, &vrt);
     }
 }
 
@@ -1063,7 +1132,7 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, s->rmax);
+    fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
     double np = (double)npr;
@@ -1163,17 +1232,12 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->have_t0 = (s->flags & F_T0) != 0u;
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
-    u96_copy(&out->st, &s->st);
-    u96_copy(&out->stt, &s->stt);
-    u96_copy(&out->srt, &s->srt);
-    s96_add64_fast(&out->st, s->p_st);
-    u96_add_fast(&out->stt, s->p_stt);
-    s96_add64_fast(&out->srt, s->p_srt);
+    tsums_plus_part(&out->st, &out->stt, &out->srt, s);
     out->rate_only.n = s->ro.n;
     u96_copy(&out->rate_only.sr, &s->ro.sr);
     u96_copy(&out->rate_only.srr, &s->ro.srr);
     out->rmin = s->rmin;
-    out->rmax = s->rmax;
+    out->rmax = rate_max(s);
     out->tmin = s->tmin;
     out->tmax = s->tmax;
     out->n_invalid = s->n_invalid;

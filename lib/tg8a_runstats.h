@@ -30,10 +30,12 @@
  * Samples below the first or at/above the last edge are counted as under/overflow.
  *
  * Cycles per sample (tg8a_rs_add): the common sample (no new extreme, the same temperature bin)
- * costs four compares, two subtractions, two 32-bit adds and three 32x32->64 multiply-accumulates
- * into partial sums; every 2^16 samples at most (fewer when the differences are large), at a new
- * extreme or a bin change, the partial is added to the wide sums (the bounded slow path). No
- * floating point, no division; under 200 bytes of stack.
+ * costs two window compares (each an unsigned offset from the window's lower edge against its
+ * span), two subtractions, two 32-bit adds and three 32x32->64 multiply-accumulates into partial
+ * sums; every 2^16 samples at most (fewer when the differences are large), at a new extreme or a
+ * bin change, the partial is added to the wide sums (the bounded slow path). tg8a_rs_add_block
+ * keeps the partial sums in registers over each run of common samples. No floating point, no
+ * division; under 200 bytes of stack.
  * The read-outs form 416-bit intermediate products and need about 1.1 KB of stack (Cortex-M4F):
  * call them from the main loop, not from the sample ISR.
  */
@@ -90,6 +92,8 @@ typedef struct {
  * difference from the references is below 2^B in magnitude (B <= 30, see tg8a_runstats.c). Those
  * cannot overflow, and the wide sums are checked to have room for a whole partial before one is
  * started, so flushing a partial gives exactly the sums a sample-by-sample update would have.
+ * The windows are kept as a lower edge and a span, so that one unsigned compare tests each (an
+ * offset below the edge wraps high); the fields the fast path reads are adjacent.
  */
 typedef struct {
     tg8a_rs_cfg_t cfg;
@@ -109,13 +113,14 @@ typedef struct {
     tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
     int32_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending, clamped
                                             to int32; those from edge_big on are above INT32_MAX */
-    int32_t wlo, whi;     /* the fast path's temperature window: the current bin within tmin..tmax
-                             (empty, wlo > whi, while the fast path is off) */
-    int32_t rmin, rmax;   /* rate extremes (counts) over every sample in the sums */
     int32_t r0, t0;       /* references: first valid rate and first temperature */
+    int32_t rmin;         /* rate extremes (counts) over every sample in the sums: rmin .. */
+    uint32_t rspan;       /* .. rmin + rspan; the fast path's rate window */
+    int32_t tlo;          /* the fast path's temperature window tlo .. tlo + tcnt - 1: the */
+    uint32_t tcnt;        /* current bin within tmin..tmax (tcnt = 0 while none is open) */
     int32_t p_sr, p_st;   /* partial: sums of (r - r0) and (t - t0) */
-    int32_t tmin, tmax;   /* temperature extremes (counts) */
     uint32_t p_left;      /* samples the partial can still take */
+    int32_t tmin, tmax;   /* temperature extremes (counts) */
     uint32_t flags;       /* have r0 / have t0 / main sums frozen; the partial's bin, length and
                              edge_big in the upper bytes (tg8a_runstats.c) */
     uint32_t magic;       /* set by init; catches use of an uninitialised struct */
@@ -253,15 +258,25 @@ tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp);
  *         TG8A_E_NULL / TG8A_E_STATE. */
 tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s);
 
+/**
+ * \brief Library-internal, not part of the API: tg8a_rs_add_block() without the pointer and state
+ *        checks (the caller has made them).
+ * \return TG8A_E_OVERFLOW if any sample hit a frozen accumulator, else st: a caller's own status
+ *         passed through, so that it can end with this call (no frame of its own under it).
+ */
+tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
+                                tg8a_status_t st);
+
 /** \brief Library-internal, not part of the API: a full partial into the wide sums, the next one
  *         opened in the same windows. */
 void tg8a_rs__next(tg8a_rs_t *s);
 
 /**
  * \brief Library-internal, not part of the API: adds a sample that is inside the open partial's
- *        windows (rate within rmin..rmax, temperature within wlo..whi: no new extreme, the same
- *        bin) to the partial sums. There every difference is below 2^30 and the partial's length
- *        keeps its 32- and 64-bit sums from overflowing (the proof is in tg8a_runstats.c).
+ *        windows (rate within rmin .. rmin + rspan, temperature within tlo .. tlo + tcnt - 1: no
+ *        new extreme, the same bin) to the partial sums. There every difference is below 2^30 and
+ *        the partial's length keeps its 32- and 64-bit sums from overflowing (the proof is in
+ *        tg8a_runstats.c).
  */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline)) /* built for size, the compiler decides */
@@ -283,15 +298,17 @@ static inline void tg8a_rs__take(tg8a_rs_t *s, int32_t rate, int32_t temp)
 
 /**
  * \brief Library-internal, not part of the API: tg8a_rs_add() without the pointer and state
- *        checks, inline so that the block entries (tg8a_rs_add_block, tg8a_sample_add_block) run
- *        the common sample without a call; anything outside the windows goes the slow way.
+ *        checks, inline so that tg8a_rs_add runs the common sample without a further call;
+ *        anything outside the windows (or with no partial open: tcnt = 0) goes the slow way.
+ *        Two unsigned compares test both windows: an offset below the lower edge wraps high.
  */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    if (temp < s->wlo || temp > s->whi || rate < s->rmin || rate > s->rmax) {
+    if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan ||
+        (uint32_t)temp - (uint32_t)s->tlo >= s->tcnt) {
         return tg8a_rs__slow(s, rate, temp);
     }
     tg8a_rs__take(s, rate, temp);

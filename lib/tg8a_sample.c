@@ -7,8 +7,8 @@ tg8a_status_t tg8a_sample_add_block(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_
     if (oct == NULL || rs == NULL || (rate == NULL && n != 0u)) {
         return TG8A_E_NULL;
     }
-    /* Each module checks its own state: once per buffer, not per sample, and without this file
-     * knowing their private markers. */
+    /* Both states are checked before either takes a sample, without this file knowing their
+     * private markers. */
     tg8a_status_t st = tg8a_oct__check(oct);
     if (st == TG8A_OK) {
         st = tg8a_rs__check(rs);
@@ -16,27 +16,9 @@ tg8a_status_t tg8a_sample_add_block(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_
     if (st != TG8A_OK) {
         return st;
     }
-    if (temp == NULL) {
-        for (size_t i = 0; i < n; i++) {
-            if (tg8a_oct__add_valid(oct, rate[i]) != TG8A_OK && st == TG8A_OK) {
-                st = TG8A_REJECTED;
-            }
-            tg8a_oct__pend(oct);
-            if (tg8a_rs_add_rate(rs, rate[i]) != TG8A_OK) {
-                st = TG8A_E_OVERFLOW;
-            }
-        }
-        return st;
-    }
-    for (size_t i = 0; i < n; i++) {
-        int32_t r = rate[i];
-        if (tg8a_oct__add_valid(oct, r) != TG8A_OK && st == TG8A_OK) {
-            st = TG8A_REJECTED;
-        }
-        tg8a_oct__pend(oct);
-        if (tg8a_rs__add(rs, r, temp[i]) != TG8A_OK) {
-            st = TG8A_E_OVERFLOW;
-        }
-    }
-    return st;
+    /* One module after the other over the buffer: each keeps its own state in registers over
+     * the whole block, which interleaving them per sample would not let either do. */
+    /* the running statistics' overflow wins over the cascade's TG8A_REJECTED; the last call is
+     * a tail call, so the sample path's stack is that of tg8a_rs_add_block alone */
+    return tg8a_rs__add_block(rs, rate, temp, n, tg8a_oct_add_block(oct, rate, n));
 }

@@ -4,11 +4,12 @@
  *        temperatures) into the octave cascade and the running statistics, in one pass.
  *
  * The product configuration feeds every sample to both modules (variance plus running
- * statistics). Calling tg8a_oct_add_block() and tg8a_rs_add_block() reads the buffer twice and
- * pays each module's per-call checks; this entry checks once and runs, per sample, the cascade's
- * per-sample path and the running statistics' inline fast path (tg8a_rs__add) back to back, so the
- * common sample costs no call into the running statistics at all. Every sum is the same as with
- * the single-sample calls in the same order, so every read-out is too.
+ * statistics). This entry checks both states before either takes a sample and then runs each
+ * module's block path over the buffer, the cascade's and then the running statistics' (which
+ * keeps its partial sums in registers over the block). Interleaving the two per sample would
+ * read the buffer once but cost more: neither module's state would stay in registers, and the
+ * second load of a sample from RAM is one instruction. The modules share no state, so every sum
+ * is the same as with the single-sample calls in the same order, and so is every read-out.
  */
 #ifndef TG8A_SAMPLE_H
 #define TG8A_SAMPLE_H

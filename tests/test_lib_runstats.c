@@ -364,7 +364,7 @@ static void overflow_past_2_32(void **state)
     set_u96(&s.st, st);
     set_u96(&s.stt, stt);
     set_u96(&s.srt, srt);
-    s.rmax = INT32_MAX;
+    s.rspan = UINT32_MAX; /* the extremes INT32_MIN .. INT32_MAX */
     s.tmin = INT32_MIN;
     tg8a_rs_result_t r;
     assert_int_equal(tg8a_rs_get(&s, &r), TG8A_OK);
