@@ -726,40 +726,65 @@ tg8a_status_t tg8a_rs_add_rate(tg8a_rs_t *s, int32_t rate)
     return add_rate_one(s, rate);
 }
 
+#if !defined(__OPTIMIZE_SIZE__)
+/* (Built for speed only: for size, tg8a_rs__add_block takes one sample at a time, which is the
+ * same arithmetic in less code.) */
+
+/* Adds a run of n samples of the open partial, given as sums of their offsets from the windows'
+ * lower edges (u = rate - rmin, v = temp - tlo), to the partial sums. With c = rmin - r0 and
+ * d = tlo - t0 (|c|, |d| < 2^30 inside the windows, n <= 2^16):
+ *   sum (r - r0) = Su + n c,   sum (r - r0)^2 = Suu + c (2 Su + n c),
+ *   sum (r - r0)(t - t0) = Suv + d Su + c (Sv + n d),  and likewise for t.
+ * Each is formed modulo 2^32 or 2^64; the true values (sums over part of the partial) are in the
+ * range of the partial's fields by its bound, so the wrapped results are exact. */
+static void run_add(tg8a_rs_t *s, uint32_t n, uint32_t su, uint32_t sv, uint64_t suu,
+                    uint64_t svv, uint64_t suv)
+{
+    int32_t c = (int32_t)((uint32_t)s->rmin - (uint32_t)s->r0);
+    int32_t d = (int32_t)((uint32_t)s->tlo - (uint32_t)s->t0);
+    int64_t nc = (int64_t)c * (int32_t)n, nd = (int64_t)d * (int32_t)n;
+    uint64_t cw = (uint64_t)(int64_t)c, dw = (uint64_t)(int64_t)d;
+    uint64_t svd = sv + (uint64_t)nd; /* sum (t - t0) of the run */
+    s->p_sr = (int32_t)((uint32_t)s->p_sr + su + (uint32_t)(uint64_t)nc);
+    s->p_st = (int32_t)((uint32_t)s->p_st + (uint32_t)svd);
+    s->p_srr += suu + cw * (2u * (uint64_t)su + (uint64_t)nc);
+    s->p_stt += svv + dw * (2u * (uint64_t)sv + (uint64_t)nd);
+    s->p_srt = (int64_t)((uint64_t)s->p_srt + suv + dw * su + cw * svd);
+}
+
 /* Up to m samples (m <= p_left) into the open partial, as many as are inside its windows from
- * the first on; returns how many. The partial's sums live in locals over the run: per sample
- * two loads, four subtractions, two compares, two adds and three multiply-accumulates. Out of
- * line: its registers are not in the frame under the slow path (the sample path's stack). */
+ * the first on; returns how many. Over the run the sums are of the offsets from the windows'
+ * lower edges, in locals (no reference to subtract, so fewer live values: per sample two loads,
+ * two subtractions and compares, two adds and three multiply-accumulates); run_add moves them to
+ * the references' terms once per run. Out of line: its registers are not in the frame under the
+ * slow path (the sample path's stack). */
 static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp,
                                    size_t m)
 {
     const uint32_t rmin = (uint32_t)s->rmin, rspan = s->rspan;
     const uint32_t tlo = (uint32_t)s->tlo, tcnt = s->tcnt;
-    const int32_t r0 = s->r0, t0 = s->t0;
-    int32_t sr = s->p_sr, st = s->p_st;
-    uint64_t srr = s->p_srr, stt = s->p_stt;
-    int64_t srt = s->p_srt;
+    uint32_t su = 0u, sv = 0u;
+    uint64_t suu = 0u, svv = 0u, suv = 0u;
     size_t i = 0;
     for (; i < m; i++) {
-        int32_t r = rate[i], t = temp[i];
-        if ((uint32_t)r - rmin > rspan || (uint32_t)t - tlo >= tcnt) {
+        uint32_t u = (uint32_t)rate[i] - rmin, v = (uint32_t)temp[i] - tlo;
+        if (u > rspan || v >= tcnt) {
             break;
         }
-        int32_t dr = r - r0, dt = t - t0; /* below 2^30 in magnitude inside the windows */
-        sr += dr;
-        st += dt;
-        srr += (uint64_t)((int64_t)dr * dr);
-        stt += (uint64_t)((int64_t)dt * dt);
-        srt += (int64_t)dr * dt;
+        su += u;
+        sv += v;
+        suu += (uint64_t)u * u;
+        svv += (uint64_t)v * v;
+        suv += (uint64_t)u * v;
     }
-    s->p_sr = sr;
-    s->p_st = st;
-    s->p_srr = srr;
-    s->p_stt = stt;
-    s->p_srt = srt;
-    s->p_left -= (uint32_t)i;
+    if (i != 0u) {
+        run_add(s, (uint32_t)i, su, sv, suu, svv, suv);
+        s->p_left -= (uint32_t)i;
+    }
     return i;
 }
+
+#endif
 
 tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
                                 tg8a_status_t st)
@@ -772,6 +797,17 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
         }
         return st;
     }
+#if defined(__OPTIMIZE_SIZE__)
+    /* the test written out (tg8a_rs__add may stay out of line: one frame more under the slow
+     * path) */
+    for (size_t i = 0; i < n; i++) {
+        if (tg8a_rs__inside(s, rate[i], temp[i])) {
+            tg8a_rs__take(s, rate[i], temp[i]);
+        } else if (tg8a_rs__slow(s, rate[i], temp[i]) != TG8A_OK) {
+            st = TG8A_E_OVERFLOW;
+        }
+    }
+#else
     size_t i = 0;
     while (i < n) {
         /* the common samples in a run that the open partial can take whole, then the one
@@ -790,6 +826,7 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
         }
         i++;
     }
+#endif
     return st;
 }
 

@@ -297,18 +297,27 @@ static inline void tg8a_rs__take(tg8a_rs_t *s, int32_t rate, int32_t temp)
 }
 
 /**
+ * \brief Library-internal, not part of the API: whether a sample is inside the open partial's
+ *        windows (false with none open: tcnt = 0). Two unsigned compares test both windows: an
+ *        offset below a window's lower edge wraps high.
+ */
+static inline bool tg8a_rs__inside(const tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    return (uint32_t)rate - (uint32_t)s->rmin <= s->rspan &&
+           (uint32_t)temp - (uint32_t)s->tlo < s->tcnt;
+}
+
+/**
  * \brief Library-internal, not part of the API: tg8a_rs_add() without the pointer and state
  *        checks, inline so that tg8a_rs_add runs the common sample without a further call;
- *        anything outside the windows (or with no partial open: tcnt = 0) goes the slow way.
- *        Two unsigned compares test both windows: an offset below the lower edge wraps high.
+ *        anything outside the windows goes the slow way.
  */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 __attribute__((always_inline))
 #endif
 static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan ||
-        (uint32_t)temp - (uint32_t)s->tlo >= s->tcnt) {
+    if (!tg8a_rs__inside(s, rate, temp)) {
         return tg8a_rs__slow(s, rate, temp);
     }
     tg8a_rs__take(s, rate, temp);

@@ -641,6 +641,66 @@ static void partial_sums_exact(void **state)
     assert_true(checks > 20);
 }
 
+/* The block path at the partial's bound: every difference from the references at +-(2^16 - 1),
+ * the largest magnitude of its class (B = 16: partials of 2^15 samples), so the windows span
+ * 2^17 - 2 counts and the block loop's offset sums come within 2^17 of 2^32 before they are
+ * moved to the references' terms (tg8a_runstats.c, run_add). The rate and the temperature jump
+ * between the window's two ends in a pattern whose square and product sums no shortcut gets
+ * right; blocks of odd lengths end runs anywhere in a partial. Sums exact, against 128-bit ones
+ * kept here. */
+static void block_runs_at_the_bound(void **state)
+{
+    (void)state;
+    tg8a_rs_t s;
+    tg8a_rs_cfg_t cfg = {1.0, 0.0, 1e-9, 0.0, 0.0, 0.0}; /* +-2^16 counts: one bin */
+    assert_int_equal(tg8a_rs_init(&s, &cfg), TG8A_OK);
+    const int32_t D = 65535, R0 = -123456, T0 = 7777;
+    int32_t br[61], bt[61];
+    sv_i128_t sr = 0, srr = 0, st = 0, stt = 0, srt = 0;
+    uint64_t n = 0;
+    rng_t g;
+    rng_seed(&g, 99);
+    assert_int_equal(tg8a_rs_add(&s, R0, T0), TG8A_OK); /* the references */
+    n++;
+    for (int blk = 0; blk < 4000; blk++) {
+        size_t nb = 1u + (size_t)(rng_next(&g) % 61u);
+        for (size_t j = 0; j < nb; j++) {
+            uint64_t u = rng_next(&g);
+            int32_t dr = (u & 1u) ? D : -D, dt = (u & 2u) ? D : -D;
+            if ((u & 0x1Cu) == 0u) {
+                dr = (int32_t)((u >> 8) % (2u * (uint32_t)D + 1u)) - D; /* inside, anywhere */
+            }
+            br[j] = R0 + dr;
+            bt[j] = T0 + dt;
+            sr += dr;
+            srr += (sv_i128_t)dr * dr;
+            st += dt;
+            stt += (sv_i128_t)dt * dt;
+            srt += (sv_i128_t)dr * dt;
+            n++;
+        }
+        assert_int_equal(tg8a_rs_add_block(&s, br, bt, nb), TG8A_OK);
+    }
+    tg8a_rs_raw_t raw;
+    assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
+    assert_int_equal(raw.paired.n, n);
+    assert_true(s96_value(&raw.paired.sr) == sr && u96_value(&raw.paired.srr) == srr);
+    assert_true(s96_value(&raw.st) == st && u96_value(&raw.stt) == stt);
+    assert_true(s96_value(&raw.srt) == srt);
+    tg8a_rs_rsum_t b;
+    uint32_t bin = TG8A_RS_TEMP_BINS;
+    for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
+        assert_int_equal(tg8a_rs_raw_bin(&s, j, &b), TG8A_OK);
+        if (b.n != 0u) {
+            bin = j;
+        }
+    }
+    assert_true(bin < TG8A_RS_TEMP_BINS); /* all in one bin, with the same rate sums */
+    assert_int_equal(tg8a_rs_raw_bin(&s, bin, &b), TG8A_OK);
+    assert_int_equal(b.n, n);
+    assert_true(s96_value(&b.sr) == sr && u96_value(&b.srr) == srr);
+}
+
 static void bad_arguments(void **state)
 {
     (void)state;
@@ -809,6 +869,7 @@ int main(void)
         cmocka_unit_test(partial_sums_exact),
         cmocka_unit_test(window_mean_direct),
         cmocka_unit_test(window_mean_invalid),
+        cmocka_unit_test(block_runs_at_the_bound),
     };
     return cmocka_run_group_tests_name("runstats_" TG8A_VARIANT, tests, NULL, NULL);
 }
