@@ -546,6 +546,17 @@ static void range_errors(void **state)
     assert_true(mean == 3.0 * 1e-200);
 }
 
+/* The exact paired sums (open partial included) against the ones a test kept itself. */
+static void paired_sums_are(const tg8a_rs_t *s, tg8a_rs_raw_t *raw, uint64_t n, sv_i128_t sr,
+                            sv_i128_t srr, sv_i128_t st, sv_i128_t stt, sv_i128_t srt)
+{
+    assert_int_equal(tg8a_rs_raw(s, raw), TG8A_OK);
+    assert_int_equal(raw->paired.n, n);
+    assert_true(s96_value(&raw->paired.sr) == sr && u96_value(&raw->paired.srr) == srr);
+    assert_true(s96_value(&raw->st) == st && u96_value(&raw->stt) == stt);
+    assert_true(s96_value(&raw->srt) == srt);
+}
+
 /* The partial sums of the sample path (tg8a_runstats.c) against sums kept here sample by sample
  * in 128-bit integers: 300000 samples whose temperature wanders across bin edges and out of the
  * bins, whose rate makes rare large jumps (new extremes, differences up to 2^29, so partials of
@@ -618,11 +629,7 @@ static void partial_sums_exact(void **state)
                 nb = 0;
             }
             tg8a_rs_raw_t raw;
-            assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
-            assert_int_equal(raw.paired.n, npr);
-            assert_true(s96_value(&raw.paired.sr) == sr && u96_value(&raw.paired.srr) == srr);
-            assert_true(s96_value(&raw.st) == st && u96_value(&raw.stt) == stt);
-            assert_true(s96_value(&raw.srt) == srt);
+            paired_sums_are(&s, &raw, npr, sr, srr, st, stt, srt);
             assert_int_equal(raw.rate_only.n, nro);
             assert_true(s96_value(&raw.rate_only.sr) == ro_sr);
             assert_true(u96_value(&raw.rate_only.srr) == ro_srr);
@@ -682,11 +689,7 @@ static void block_runs_at_the_bound(void **state)
         assert_int_equal(tg8a_rs_add_block(&s, br, bt, nb), TG8A_OK);
     }
     tg8a_rs_raw_t raw;
-    assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
-    assert_int_equal(raw.paired.n, n);
-    assert_true(s96_value(&raw.paired.sr) == sr && u96_value(&raw.paired.srr) == srr);
-    assert_true(s96_value(&raw.st) == st && u96_value(&raw.stt) == stt);
-    assert_true(s96_value(&raw.srt) == srt);
+    paired_sums_are(&s, &raw, n, sr, srr, st, stt, srt);
     tg8a_rs_rsum_t b;
     uint32_t bin = TG8A_RS_TEMP_BINS;
     for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
