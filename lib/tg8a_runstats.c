@@ -177,20 +177,17 @@ static inline void rsum_add_fast(tg8a_rs_rsum_t *g, uint32_t mag, bool neg, uint
     g->n++;
 }
 
-/* Adds one rate difference to a group; all or nothing. */
+/* Adds one rate difference (|dr| < 2^32) to a group; all or nothing (a refused square undoes the
+ * sum's add by its exact inverse). */
 static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
 {
-    tg8a_u96_t sr, srr;
-    if (g->n == UINT64_MAX) {
+    if (g->n == UINT64_MAX || !tg8a_s96_add(&g->sr, dr)) {
         return false;
     }
-    u96_copy(&sr, &g->sr);
-    u96_copy(&srr, &g->srr);
-    if (!tg8a_s96_add(&sr, dr) || !tg8a_u96_add_square(&srr, tg8a_abs64(dr))) {
+    if (!tg8a_u96_add_square(&g->srr, tg8a_abs64(dr))) {
+        (void)tg8a_s96_add(&g->sr, -dr);
         return false;
     }
-    u96_copy(&g->sr, &sr);
-    u96_copy(&g->srr, &srr);
     g->n++;
     return true;
 }
@@ -565,37 +562,53 @@ static void track_rate(tg8a_rs_t *s, int32_t rate)
 
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
  * Kept out of line so that the fast path below has few live values and no large frame. */
-/* Whether the main sums can take one more sample, checked on one scratch copy at a time: the
- * careful path's all-or-nothing test without five copies in its frame (the sample path's
- * stack). */
-static RS_NOINLINE bool main_fits(const tg8a_rs_t *s, int32_t rate, int32_t temp)
+/* Undoes the first `step` adds of main_add by their exact inverses (each add that succeeded is
+ * reverted to the value before it). */
+static RS_NOINLINE void main_undo(tg8a_rs_t *s, int32_t rate, int32_t temp, int step)
 {
-    /* the differences again from the sample (not passed in: 64-bit arguments would go through
-     * the caller's frame) */
+    uint64_t ar = tg8a_abs64((int64_t)rate - s->r0), at = tg8a_abs64((int64_t)temp - s->t0);
+    if (step >= 4) {
+        u96_sub_fast(&s->stt, at * at);
+    }
+    if (step >= 3) {
+        (void)tg8a_s96_add(&s->st, (int64_t)s->t0 - temp);
+    }
+    if (step >= 2) {
+        u96_sub_fast(&s->pr.srr, ar * ar);
+    }
+    (void)tg8a_s96_add(&s->pr.sr, (int64_t)s->r0 - rate);
+}
+
+/* Adds one sample to the main sums, all five or none: each add is checked, and when one is refused
+ * the ones before it are undone by their exact inverses (nothing is copied: the sample path's
+ * stack). */
+static RS_NOINLINE bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    /* |r - r0| and |t - t0| are below 2^32: their squares and product fit in uint64. The
+     * differences are formed again where needed rather than kept: fewer 64-bit values live
+     * across the calls (the frame, on the Cortex-M0+ above all). */
     int64_t dr = (int64_t)rate - s->r0;
-    int64_t dt = (int64_t)temp - s->t0;
-    tg8a_u96_t v;
-    if (s->pr.n == UINT64_MAX) {
+    if (s->pr.n == UINT64_MAX || !tg8a_s96_add(&s->pr.sr, dr)) {
         return false;
     }
-    u96_copy(&v, &s->pr.sr);
-    if (!tg8a_s96_add(&v, dr)) {
-        return false;
+    int step = 1;
+    if (tg8a_u96_add_square(&s->pr.srr, tg8a_abs64(dr))) {
+        step = 2;
+        int64_t dt = (int64_t)temp - s->t0;
+        if (tg8a_s96_add(&s->st, dt)) {
+            step = 3;
+            if (tg8a_u96_add_square(&s->stt, tg8a_abs64(dt))) {
+                step = 4;
+                dr = (int64_t)rate - s->r0;
+                if (s96_add_mag(&s->srt, tg8a_abs64(dr) * tg8a_abs64(dt), (dr < 0) != (dt < 0))) {
+                    s->pr.n++;
+                    return true;
+                }
+            }
+        }
     }
-    u96_copy(&v, &s->pr.srr);
-    if (!tg8a_u96_add_square(&v, tg8a_abs64(dr))) {
-        return false;
-    }
-    u96_copy(&v, &s->st);
-    if (!tg8a_s96_add(&v, dt)) {
-        return false;
-    }
-    u96_copy(&v, &s->stt);
-    if (!tg8a_u96_add_square(&v, tg8a_abs64(dt))) {
-        return false;
-    }
-    u96_copy(&v, &s->srt);
-    return s96_add_mag(&v, tg8a_abs64(dr) * tg8a_abs64(dt), (dr < 0) != (dt < 0));
+    main_undo(s, rate, temp, step);
+    return false;
 }
 
 static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int32_t temp)
@@ -607,22 +620,11 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
         s->tmax = temp;
         s->flags |= F_T0;
     }
-    /* |r - r0| and |t - t0| are below 2^32, so their product fits in uint64 (not in int64). */
-    int64_t dr = (int64_t)rate - s->r0;
-    int64_t dt = (int64_t)temp - s->t0;
-    uint64_t prod = tg8a_abs64(dr) * tg8a_abs64(dt);
-    bool prod_neg = (dr < 0) != (dt < 0);
     tg8a_status_t st = TG8A_OK;
 
     if ((s->flags & F_FROZEN) == 0u) {
         /* all five sums or none: the read-outs always describe one set of samples */
-        if (main_fits(s, rate, temp)) {
-            (void)tg8a_s96_add(&s->pr.sr, dr); /* each certain to fit now */
-            (void)tg8a_u96_add_square(&s->pr.srr, tg8a_abs64(dr));
-            (void)tg8a_s96_add(&s->st, dt);
-            (void)tg8a_u96_add_square(&s->stt, tg8a_abs64(dt));
-            (void)s96_add_mag(&s->srt, prod, prod_neg);
-            s->pr.n++;
+        if (main_add(s, rate, temp)) {
             track_rate(s, rate);
             if (temp < s->tmin) {
                 s->tmin = temp;
@@ -644,7 +646,7 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
     } else if (b >= NBIN) {
         s->n_over++;
     } else {
-        if (bin_is_frozen(s, (uint32_t)b) || !rsum_add(&s->bin[b].s, dr)) {
+        if (bin_is_frozen(s, (uint32_t)b) || !rsum_add(&s->bin[b].s, (int64_t)rate - s->r0)) {
             bin_freeze(s, (uint32_t)b);
             st = TG8A_E_OVERFLOW;
         }

@@ -704,6 +704,36 @@ static void block_runs_at_the_bound(void **state)
     assert_true(s96_value(&b.sr) == sr && u96_value(&b.srr) == srr);
 }
 
+/* The careful path's all-or-nothing add when any one of the five main sums is the one that cannot
+ * take the sample: each is preloaded so that exactly the next full-scale sample overflows it, and
+ * the refused sample must leave all five sums (and the count) as they were, the ones added before
+ * the refusal undone. */
+static void refused_add_undone(void **state)
+{
+    (void)state;
+    const sv_i128_t D = ((sv_i128_t)1 << 32) - 1; /* the sample's differences: +D and -D */
+    const sv_i128_t lim = (sv_i128_t)1 << 96, slim = (sv_i128_t)1 << 95;
+    for (int which = 0; which < 5; which++) {
+        tg8a_rs_t s;
+        assert_int_equal(tg8a_rs_init(&s, NULL), TG8A_OK);
+        assert_int_equal(tg8a_rs_add(&s, INT32_MIN, INT32_MAX), TG8A_OK); /* the references */
+        /* the sample (INT32_MAX, INT32_MIN): dr = +D, dt = -D, product -D^2 */
+        tg8a_u96_t *acc[5] = {&s.pr.sr, &s.pr.srr, &s.st, &s.stt, &s.srt};
+        sv_i128_t edge[5] = {slim - D, lim - D * D, -slim + D - 1, lim - D * D, -slim + D * D - 1};
+        set_u96(acc[which], edge[which]);
+        tg8a_u96_t before[5];
+        for (int j = 0; j < 5; j++) {
+            before[j] = *acc[j];
+        }
+        uint64_t n = s.pr.n;
+        assert_int_equal(tg8a_rs_add(&s, INT32_MAX, INT32_MIN), TG8A_E_OVERFLOW);
+        for (int j = 0; j < 5; j++) {
+            assert_memory_equal(acc[j]->w, before[j].w, sizeof before[j].w);
+        }
+        assert_int_equal(s.pr.n, n);
+    }
+}
+
 static void bad_arguments(void **state)
 {
     (void)state;
@@ -873,6 +903,7 @@ int main(void)
         cmocka_unit_test(window_mean_direct),
         cmocka_unit_test(window_mean_invalid),
         cmocka_unit_test(block_runs_at_the_bound),
+        cmocka_unit_test(refused_add_undone),
     };
     return cmocka_run_group_tests_name("runstats_" TG8A_VARIANT, tests, NULL, NULL);
 }
