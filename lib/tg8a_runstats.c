@@ -453,19 +453,58 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     return TG8A_OK;
 }
 
+/* ceil(t) as an integer, clamped to +-4e18 (NaN: -4e18), from the double's bits: the library's
+ * other modules convert no double to an integer, so this keeps libgcc's conversion helpers (and
+ * tg8a_ceil) out of an image that links the variance and the running statistics. */
+static int64_t ceil_clamped(double t)
+{
+    const int64_t lim = 4000000000000000000; /* 4e18 < 2^62 */
+    union {
+        double d;
+        uint64_t u;
+    } b; /* union punning: C99's way to read the bits (see tg8a_math.c) */
+    b.d = t;
+    bool neg = (b.u >> 63) != 0u;
+    uint32_t ef = (uint32_t)(b.u >> 52) & 0x7FFu;
+    uint64_t frac_bits = b.u & 0xFFFFFFFFFFFFFu;
+    if (ef == 0x7FFu && frac_bits != 0u) {
+        return -lim; /* NaN */
+    }
+    uint64_t m = frac_bits | ((uint64_t)(ef != 0u) << 52);
+    int e = (int)ef - 1075; /* |t| = m 2^e */
+    if (e >= 10) {
+        return neg ? -lim : lim; /* |t| >= 2^62, or infinite */
+    }
+    uint64_t mag; /* |t| rounded toward zero */
+    bool frac;
+    if (e >= 0) {
+        mag = m << e;
+        frac = false;
+    } else if (e > -53) {
+        mag = m >> (uint32_t)-e;
+        frac = (m & (((uint64_t)1 << (uint32_t)-e) - 1u)) != 0u;
+    } else {
+        mag = 0u;
+        frac = m != 0u;
+    }
+    /* ceil: up by one for a positive non-integer; a negative one truncates toward zero */
+    int64_t v = neg ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
+    return v > lim ? lim : v < -lim ? -lim : v;
+}
+
 /* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width. Clamped
  * far outside the int32 range, where only the order of the edges matters. */
 static int64_t edge_counts(const tg8a_rs_cfg_t *c, uint32_t j)
 {
-    double t = (c->bin_lo + (double)j * c->bin_width - c->temp_offset) / c->temp_scale;
-    t = tg8a_ceil(t);
-    if (!(t > -4.0e18)) {
-        return -4000000000000000000;
-    }
-    if (t > 4.0e18) {
-        return 4000000000000000000;
-    }
-    return (int64_t)t;
+    return ceil_clamped((c->bin_lo + (double)j * c->bin_width - c->temp_offset) / c->temp_scale);
+}
+
+/* An int32 as a double without libgcc's int-to-double helper, which nothing else in the variance
+ * and running-statistics image needs: x + 2^31 fits a uint32 (its conversion is shared), and
+ * both steps are exact. */
+static double dbl_i32(int32_t x)
+{
+    return (double)((uint32_t)x ^ 0x80000000u) - 2147483648.0;
 }
 
 static bool finite_positive(double v)
@@ -1010,17 +1049,6 @@ static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8
     u96_add_fast(&o->srr, s->p_srr);
 }
 
-/* The temperature and product sums with the open partial, likewise. */
-static void tsums_plus_part(tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt, const tg8a_rs_t *s)
-{
-    u96_copy(st, &s->st);
-    u96_copy(stt, &s->stt);
-    u96_copy(srt, &s->srt);
-    s96_add64_fast(st, s->p_st);
-    u96_add_fast(stt, s->p_stt);
-    s96_add64_fast(srt, s->p_srt);
-}
-
 /* The partial's bin as an index into bin[] (-1 below, NBIN above), when a partial is open. */
 static int part_bin(const tg8a_rs_t *s)
 {
@@ -1036,12 +1064,17 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
     rsum_plus_part(&g, &s->pr, s);
     moments_of(p, &g);
     mp_u64(&t->n, g.n);
-    tg8a_u96_t vt, vtt, vrt;
-    tsums_plus_part(&vt, &vtt, &vrt, s);
-    mp_s96(&t->s1, &vt);
-    mp_u96(&t->s2, &vtt);
+    tg8a_u96_t v; /* one scratch sum at a time: the read-out's frame */
+    u96_copy(&v, &s->st);
+    s96_add64_fast(&v, s->p_st);
+    mp_s96(&t->s1, &v);
+    u96_copy(&v, &s->stt);
+    u96_add_fast(&v, s->p_stt);
+    mp_u96(&t->s2, &v);
     if (srt != NULL) {
-        mp_s96(srt, &vrt);
+        u96_copy(&v, &s->srt);
+        s96_add64_fast(&v, s->p_srt);
+        mp_s96(srt, &v);
     }
 }
 
@@ -1077,10 +1110,10 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t 
         return;
     }
     o->status = TG8A_OK;
-    double x = (double)ref + mp_to_double(&m->s1) / nd;
+    double x = dbl_i32(ref) + mp_to_double(&m->s1) / nd;
     o->mean = x * scale + offset;
-    o->min = (double)vmin * scale + offset;
-    o->max = (double)vmax * scale + offset;
+    o->min = dbl_i32(vmin) * scale + offset;
+    o->max = dbl_i32(vmax) * scale + offset;
     int ok = affine_ok(o->mean, x != 0.0, offset) && affine_ok(o->min, vmin != 0, offset) &&
              affine_ok(o->max, vmax != 0, offset);
     if (nd >= 2.0) {
@@ -1125,9 +1158,9 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             double ad = mp_to_double(&a), bd = mp_to_double(&b), cd = mp_to_double(&cc);
             double k = c->scale / c->temp_scale; /* counts/count -> units/deg C */
             out->slope = cd / ad * k;
-            double mean_r = ((double)s->r0 + mp_to_double(&p.s1) / np) * c->scale + c->offset;
+            double mean_r = (dbl_i32(s->r0) + mp_to_double(&p.s1) / np) * c->scale + c->offset;
             double mean_t =
-                ((double)s->t0 + mp_to_double(&t.s1) / np) * c->temp_scale + c->temp_offset;
+                (dbl_i32(s->t0) + mp_to_double(&t.s1) / np) * c->temp_scale + c->temp_offset;
             out->intercept = mean_r - out->slope * mean_t;
             /* residual numerator A B - C^2 >= 0, exact: r^2 near 1 keeps its digits */
             mp_t ab, c2, res;
@@ -1271,7 +1304,12 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->have_t0 = (s->flags & F_T0) != 0u;
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
-    tsums_plus_part(&out->st, &out->stt, &out->srt, s);
+    u96_copy(&out->st, &s->st);
+    u96_copy(&out->stt, &s->stt);
+    u96_copy(&out->srt, &s->srt);
+    s96_add64_fast(&out->st, s->p_st);
+    u96_add_fast(&out->stt, s->p_stt);
+    s96_add64_fast(&out->srt, s->p_srt);
     out->rate_only.n = s->ro.n;
     u96_copy(&out->rate_only.sr, &s->ro.sr);
     u96_copy(&out->rate_only.srr, &s->ro.srr);

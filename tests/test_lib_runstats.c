@@ -275,6 +275,53 @@ static void bin_edges(void **state)
     }
 }
 
+/* Bin edges at init (the smallest count whose temperature reaches the edge, formed from the
+ * double's bits, tg8a_runstats.c) against ceil() of libm, sample by sample on both sides of every
+ * edge: negative and fractional edges, and edges far outside the int32 range (a tiny temp_scale:
+ * all of int32 falls into one bin). */
+static void bin_edges_against_ceil(void **state)
+{
+    (void)state;
+    const tg8a_rs_cfg_t cfgs[] = {
+        {1.0, 0.0, 0.37, -3.3, -7.1, 1.13},
+        {1.0, 0.0, 1e-9, 0.0, -40.0, 15.625},
+        {1.0, 0.0, 3.0, 0.25, -1e3, 250.5},
+    };
+    for (size_t c = 0; c < sizeof cfgs / sizeof cfgs[0]; c++) {
+        const tg8a_rs_cfg_t *g = &cfgs[c];
+        tg8a_rs_t s;
+        assert_int_equal(tg8a_rs_init(&s, g), TG8A_OK);
+        double e[TG8A_RS_TEMP_BINS + 1];
+        for (int j = 0; j <= TG8A_RS_TEMP_BINS; j++) {
+            e[j] = ceil((g->bin_lo + (double)j * g->bin_width - g->temp_offset) / g->temp_scale);
+        }
+        uint64_t want[TG8A_RS_TEMP_BINS + 2] = {0}; /* under, the bins, over */
+        for (int j = 0; j <= TG8A_RS_TEMP_BINS; j++) {
+            for (int d = -1; d <= 1; d++) {
+                double tt = e[j] + d;
+                int32_t t = tt < (double)INT32_MIN ? INT32_MIN
+                            : tt > (double)INT32_MAX ? INT32_MAX
+                                                     : (int32_t)tt;
+                int k = 0; /* edges at or below t */
+                while (k <= TG8A_RS_TEMP_BINS && (double)t >= e[k]) {
+                    k++;
+                }
+                want[k]++;
+                assert_int_equal(tg8a_rs_add(&s, 0, t), TG8A_OK);
+            }
+        }
+        tg8a_rs_raw_t raw;
+        assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
+        assert_int_equal(raw.n_under, want[0]);
+        assert_int_equal(raw.n_over, want[TG8A_RS_TEMP_BINS + 1]);
+        for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
+            tg8a_rs_rsum_t b;
+            assert_int_equal(tg8a_rs_raw_bin(&s, j, &b), TG8A_OK);
+            assert_int_equal(b.n, want[j + 1]);
+        }
+    }
+}
+
 /* One sample, then none with temperature: the read-outs say which values exist. */
 static void nodata_and_small_n(void **state)
 {
@@ -893,6 +940,7 @@ int main(void)
         cmocka_unit_test(vectors_block_form),
         cmocka_unit_test(defaults),
         cmocka_unit_test(bin_edges),
+        cmocka_unit_test(bin_edges_against_ceil),
         cmocka_unit_test(nodata_and_small_n),
         cmocka_unit_test(no_cancellation),
         cmocka_unit_test(overflow_past_2_32),
