@@ -177,20 +177,17 @@ static inline void rsum_add_fast(tg8a_rs_rsum_t *g, uint32_t mag, bool neg, uint
     g->n++;
 }
 
-/* Adds one rate difference to a group; all or nothing. */
+/* Adds one rate difference (|dr| < 2^32) to a group; all or nothing (a refused square undoes the
+ * sum's add by its exact inverse). */
 static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
 {
-    tg8a_u96_t sr, srr;
-    if (g->n == UINT64_MAX) {
+    if (g->n == UINT64_MAX || !tg8a_s96_add(&g->sr, dr)) {
         return false;
     }
-    u96_copy(&sr, &g->sr);
-    u96_copy(&srr, &g->srr);
-    if (!tg8a_s96_add(&sr, dr) || !tg8a_u96_add_square(&srr, tg8a_abs64(dr))) {
+    if (!tg8a_u96_add_square(&g->srr, tg8a_abs64(dr))) {
+        (void)tg8a_s96_add(&g->sr, -dr);
         return false;
     }
-    u96_copy(&g->sr, &sr);
-    u96_copy(&g->srr, &srr);
     g->n++;
     return true;
 }
@@ -208,6 +205,12 @@ static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
  * have, and the all-or-nothing freeze near the limits (the careful path) is unchanged: near a
  * limit no partial is opened. The temperature window lies inside one bin, so the partial's rate
  * sums are also that bin's. */
+
+/* The largest rate seen (rmin .. rmin + rspan are the extremes). */
+static int32_t rate_max(const tg8a_rs_t *s)
+{
+    return (int32_t)((uint32_t)s->rmin + s->rspan);
+}
 
 static uint32_t flag_field(const tg8a_rs_t *s, uint32_t shift)
 {
@@ -232,7 +235,7 @@ static RS_INLINE void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
 /* Samples in the open partial (0 if none). */
 static uint32_t part_n(const tg8a_rs_t *s)
 {
-    if (s->wlo > s->whi) {
+    if (s->tcnt == 0u) {
         return 0u; /* none open */
     }
     return ((uint32_t)1u << flag_field(s, F_LEN_SHIFT)) - s->p_left;
@@ -275,8 +278,7 @@ static RS_NOINLINE void part_flush(tg8a_rs_t *s)
 {
     part_drain(s);
     s->p_left = 0u;
-    s->wlo = INT32_MAX;
-    s->whi = INT32_MIN;
+    s->tcnt = 0u;
 }
 
 /* t >= edge j (edges from edge_big on are above every int32). */
@@ -372,7 +374,8 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
             n = 0u;
         }
     }
-    int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > s->rmax ? rate : s->rmax;
+    int32_t rmax0 = rate_max(s);
+    int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > rmax0 ? rate : rmax0;
     int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
     /* the temperature window: tmin..tmax within the bin [edge[b], edge[b + 1]) (edge[b + 1]
      * is above temp, so edge[b + 1] - 1 does not wrap) */
@@ -402,14 +405,14 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
         return false;
     }
     s->rmin = rmin;
-    s->rmax = rmax;
+    s->rspan = (uint32_t)rmax - (uint32_t)rmin;
     s->tmin = tmin;
     s->tmax = tmax;
     set_flag_field(s, F_CUR_SHIFT, cur);
     set_flag_field(s, F_LEN_SHIFT, lg);
     s->p_left = ((uint32_t)1u << lg) - n;
-    s->wlo = lo;
-    s->whi = hi;
+    s->tlo = lo;
+    s->tcnt = (uint32_t)hi - (uint32_t)lo + 1u;
     return true;
 }
 
@@ -434,7 +437,7 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     s->r0 = 0;
     s->t0 = 0;
     s->rmin = 0;
-    s->rmax = 0;
+    s->rspan = 0u;
     s->tmin = 0;
     s->tmax = 0;
     /* keep edge_big, which init derived from the configuration */
@@ -444,25 +447,64 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
         rsum_zero(&s->bin[b].s);
     }
     /* no partial (an empty window): part_flush only clears the partial sums */
-    s->wlo = INT32_MAX;
-    s->whi = INT32_MIN;
+    s->tlo = 0;
+    s->tcnt = 0u;
     part_flush(s);
     return TG8A_OK;
+}
+
+/* ceil(t) as an integer, clamped to +-4e18 (NaN: -4e18), from the double's bits: the library's
+ * other modules convert no double to an integer, so this keeps libgcc's conversion helpers (and
+ * tg8a_ceil) out of an image that links the variance and the running statistics. */
+static int64_t ceil_clamped(double t)
+{
+    const int64_t lim = 4000000000000000000; /* 4e18 < 2^62 */
+    union {
+        double d;
+        uint64_t u;
+    } b; /* union punning: C99's way to read the bits (see tg8a_math.c) */
+    b.d = t;
+    bool neg = (b.u >> 63) != 0u;
+    uint32_t ef = (uint32_t)(b.u >> 52) & 0x7FFu;
+    uint64_t frac_bits = b.u & 0xFFFFFFFFFFFFFu;
+    if (ef == 0x7FFu && frac_bits != 0u) {
+        return -lim; /* NaN */
+    }
+    uint64_t m = frac_bits | ((uint64_t)(ef != 0u) << 52);
+    int e = (int)ef - 1075; /* |t| = m 2^e */
+    if (e >= 10) {
+        return neg ? -lim : lim; /* |t| >= 2^62, or infinite */
+    }
+    uint64_t mag; /* |t| rounded toward zero */
+    bool frac;
+    if (e >= 0) {
+        mag = m << e;
+        frac = false;
+    } else if (e > -53) {
+        mag = m >> (uint32_t)-e;
+        frac = (m & (((uint64_t)1 << (uint32_t)-e) - 1u)) != 0u;
+    } else {
+        mag = 0u;
+        frac = m != 0u;
+    }
+    /* ceil: up by one for a positive non-integer; a negative one truncates toward zero */
+    int64_t v = neg ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
+    return v > lim ? lim : v < -lim ? -lim : v;
 }
 
 /* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width. Clamped
  * far outside the int32 range, where only the order of the edges matters. */
 static int64_t edge_counts(const tg8a_rs_cfg_t *c, uint32_t j)
 {
-    double t = (c->bin_lo + (double)j * c->bin_width - c->temp_offset) / c->temp_scale;
-    t = tg8a_ceil(t);
-    if (!(t > -4.0e18)) {
-        return -4000000000000000000;
-    }
-    if (t > 4.0e18) {
-        return 4000000000000000000;
-    }
-    return (int64_t)t;
+    return ceil_clamped((c->bin_lo + (double)j * c->bin_width - c->temp_offset) / c->temp_scale);
+}
+
+/* An int32 as a double without libgcc's int-to-double helper, which nothing else in the variance
+ * and running-statistics image needs: x + 2^31 fits a uint32 (its conversion is shared), and
+ * both steps are exact. */
+static double dbl_i32(int32_t x)
+{
+    return (double)((uint32_t)x ^ 0x80000000u) - 2147483648.0;
 }
 
 static bool finite_positive(double v)
@@ -539,51 +581,73 @@ static void set_refs(tg8a_rs_t *s, int32_t rate)
     if ((s->flags & F_R0) == 0u) {
         s->r0 = rate;
         s->rmin = rate;
-        s->rmax = rate;
+        s->rspan = 0u;
         s->flags |= F_R0;
     }
 }
 
+/* The rate extremes rmin .. rmin + rspan with one more sample. */
 static void track_rate(tg8a_rs_t *s, int32_t rate)
 {
+    uint32_t u = (uint32_t)rate - (uint32_t)s->rmin;
     if (rate < s->rmin) {
+        s->rspan -= u; /* u wrapped: rmin - rate = 2^32 - u */
         s->rmin = rate;
-    }
-    if (rate > s->rmax) {
-        s->rmax = rate;
+    } else if (u > s->rspan) {
+        s->rspan = u;
     }
 }
 
+
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
  * Kept out of line so that the fast path below has few live values and no large frame. */
-/* Whether the main sums can take one more sample, checked on one scratch copy at a time: the
- * careful path's all-or-nothing test without five copies in its frame (the sample path's
- * stack). */
-static RS_NOINLINE bool main_fits(const tg8a_rs_t *s, int64_t dr, int64_t dt, uint64_t prod,
-                                  bool prod_neg)
+/* Undoes the first `step` adds of main_add by their exact inverses (each add that succeeded is
+ * reverted to the value before it). */
+static RS_NOINLINE void main_undo(tg8a_rs_t *s, int32_t rate, int32_t temp, int step)
 {
-    tg8a_u96_t v;
-    if (s->pr.n == UINT64_MAX) {
+    uint64_t ar = tg8a_abs64((int64_t)rate - s->r0), at = tg8a_abs64((int64_t)temp - s->t0);
+    if (step >= 4) {
+        u96_sub_fast(&s->stt, at * at);
+    }
+    if (step >= 3) {
+        (void)tg8a_s96_add(&s->st, (int64_t)s->t0 - temp);
+    }
+    if (step >= 2) {
+        u96_sub_fast(&s->pr.srr, ar * ar);
+    }
+    (void)tg8a_s96_add(&s->pr.sr, (int64_t)s->r0 - rate);
+}
+
+/* Adds one sample to the main sums, all five or none: each add is checked, and when one is refused
+ * the ones before it are undone by their exact inverses (nothing is copied: the sample path's
+ * stack). */
+static RS_NOINLINE bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    /* |r - r0| and |t - t0| are below 2^32: their squares and product fit in uint64. The
+     * differences are formed again where needed rather than kept: fewer 64-bit values live
+     * across the calls (the frame, on the Cortex-M0+ above all). */
+    int64_t dr = (int64_t)rate - s->r0;
+    if (s->pr.n == UINT64_MAX || !tg8a_s96_add(&s->pr.sr, dr)) {
         return false;
     }
-    u96_copy(&v, &s->pr.sr);
-    if (!tg8a_s96_add(&v, dr)) {
-        return false;
+    int step = 1;
+    if (tg8a_u96_add_square(&s->pr.srr, tg8a_abs64(dr))) {
+        step = 2;
+        int64_t dt = (int64_t)temp - s->t0;
+        if (tg8a_s96_add(&s->st, dt)) {
+            step = 3;
+            if (tg8a_u96_add_square(&s->stt, tg8a_abs64(dt))) {
+                step = 4;
+                dr = (int64_t)rate - s->r0;
+                if (s96_add_mag(&s->srt, tg8a_abs64(dr) * tg8a_abs64(dt), (dr < 0) != (dt < 0))) {
+                    s->pr.n++;
+                    return true;
+                }
+            }
+        }
     }
-    u96_copy(&v, &s->pr.srr);
-    if (!tg8a_u96_add_square(&v, tg8a_abs64(dr))) {
-        return false;
-    }
-    u96_copy(&v, &s->st);
-    if (!tg8a_s96_add(&v, dt)) {
-        return false;
-    }
-    u96_copy(&v, &s->stt);
-    if (!tg8a_u96_add_square(&v, tg8a_abs64(dt))) {
-        return false;
-    }
-    u96_copy(&v, &s->srt);
-    return s96_add_mag(&v, prod, prod_neg);
+    main_undo(s, rate, temp, step);
+    return false;
 }
 
 static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int32_t temp)
@@ -595,22 +659,11 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
         s->tmax = temp;
         s->flags |= F_T0;
     }
-    /* |r - r0| and |t - t0| are below 2^32, so their product fits in uint64 (not in int64). */
-    int64_t dr = (int64_t)rate - s->r0;
-    int64_t dt = (int64_t)temp - s->t0;
-    uint64_t prod = tg8a_abs64(dr) * tg8a_abs64(dt);
-    bool prod_neg = (dr < 0) != (dt < 0);
     tg8a_status_t st = TG8A_OK;
 
     if ((s->flags & F_FROZEN) == 0u) {
         /* all five sums or none: the read-outs always describe one set of samples */
-        if (main_fits(s, dr, dt, prod, prod_neg)) {
-            (void)tg8a_s96_add(&s->pr.sr, dr); /* each certain to fit now */
-            (void)tg8a_u96_add_square(&s->pr.srr, tg8a_abs64(dr));
-            (void)tg8a_s96_add(&s->st, dt);
-            (void)tg8a_u96_add_square(&s->stt, tg8a_abs64(dt));
-            (void)s96_add_mag(&s->srt, prod, prod_neg);
-            s->pr.n++;
+        if (main_add(s, rate, temp)) {
             track_rate(s, rate);
             if (temp < s->tmin) {
                 s->tmin = temp;
@@ -632,7 +685,7 @@ static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int
     } else if (b >= NBIN) {
         s->n_over++;
     } else {
-        if (bin_is_frozen(s, (uint32_t)b) || !rsum_add(&s->bin[b].s, dr)) {
+        if (bin_is_frozen(s, (uint32_t)b) || !rsum_add(&s->bin[b].s, (int64_t)rate - s->r0)) {
             bin_freeze(s, (uint32_t)b);
             st = TG8A_E_OVERFLOW;
         }
@@ -668,7 +721,7 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
     }
     /* A new rate extreme widens the window the open partial's bound was derived from: close it
      * (the next paired sample opens another). */
-    if (rate < s->rmin || rate > s->rmax) {
+    if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan) {
         part_flush(s);
     }
     if (rsum_room(&s->ro)) {
@@ -714,6 +767,110 @@ tg8a_status_t tg8a_rs_add_rate(tg8a_rs_t *s, int32_t rate)
     return add_rate_one(s, rate);
 }
 
+#if !defined(__OPTIMIZE_SIZE__)
+/* (Built for speed only: for size, tg8a_rs__add_block takes one sample at a time, which is the
+ * same arithmetic in less code.) */
+
+/* Adds a run of n samples of the open partial, given as sums of their offsets from the windows'
+ * lower edges (u = rate - rmin, v = temp - tlo), to the partial sums. With c = rmin - r0 and
+ * d = tlo - t0 (|c|, |d| < 2^30 inside the windows, n <= 2^16):
+ *   sum (r - r0) = Su + n c,   sum (r - r0)^2 = Suu + c (2 Su + n c),
+ *   sum (r - r0)(t - t0) = Suv + d Su + c (Sv + n d),  and likewise for t.
+ * Each is formed modulo 2^32 or 2^64; the true values (sums over part of the partial) are in the
+ * range of the partial's fields by its bound, so the wrapped results are exact. */
+static void run_add(tg8a_rs_t *s, uint32_t n, uint32_t su, uint32_t sv, uint64_t suu,
+                    uint64_t svv, uint64_t suv)
+{
+    int32_t c = (int32_t)((uint32_t)s->rmin - (uint32_t)s->r0);
+    int32_t d = (int32_t)((uint32_t)s->tlo - (uint32_t)s->t0);
+    int64_t nc = (int64_t)c * (int32_t)n, nd = (int64_t)d * (int32_t)n;
+    uint64_t cw = (uint64_t)(int64_t)c, dw = (uint64_t)(int64_t)d;
+    uint64_t svd = sv + (uint64_t)nd; /* sum (t - t0) of the run */
+    s->p_sr = (int32_t)((uint32_t)s->p_sr + su + (uint32_t)(uint64_t)nc);
+    s->p_st = (int32_t)((uint32_t)s->p_st + (uint32_t)svd);
+    s->p_srr += suu + cw * (2u * (uint64_t)su + (uint64_t)nc);
+    s->p_stt += svv + dw * (2u * (uint64_t)sv + (uint64_t)nd);
+    s->p_srt = (int64_t)((uint64_t)s->p_srt + suv + dw * su + cw * svd);
+}
+
+/* Up to m samples (m <= p_left) into the open partial, as many as are inside its windows from
+ * the first on; returns how many. Over the run the sums are of the offsets from the windows'
+ * lower edges, in locals (no reference to subtract, so fewer live values: per sample two loads,
+ * two subtractions and compares, two adds and three multiply-accumulates); run_add moves them to
+ * the references' terms once per run. Out of line: its registers are not in the frame under the
+ * slow path (the sample path's stack). */
+static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp,
+                                   size_t m)
+{
+    const uint32_t rmin = (uint32_t)s->rmin, rspan = s->rspan;
+    const uint32_t tlo = (uint32_t)s->tlo, tcnt = s->tcnt;
+    uint32_t su = 0u, sv = 0u;
+    uint64_t suu = 0u, svv = 0u, suv = 0u;
+    size_t i = 0;
+    for (; i < m; i++) {
+        uint32_t u = (uint32_t)rate[i] - rmin, v = (uint32_t)temp[i] - tlo;
+        if (u > rspan || v >= tcnt) {
+            break;
+        }
+        su += u;
+        sv += v;
+        suu += (uint64_t)u * u;
+        svv += (uint64_t)v * v;
+        suv += (uint64_t)u * v;
+    }
+    if (i != 0u) {
+        run_add(s, (uint32_t)i, su, sv, suu, svv, suv);
+        s->p_left -= (uint32_t)i;
+    }
+    return i;
+}
+
+#endif
+
+tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
+                                tg8a_status_t st)
+{
+    if (temp == NULL) {
+        for (size_t i = 0; i < n; i++) {
+            if (add_rate_one(s, rate[i]) != TG8A_OK) {
+                st = TG8A_E_OVERFLOW;
+            }
+        }
+        return st;
+    }
+#if defined(__OPTIMIZE_SIZE__)
+    /* the test written out (tg8a_rs__add may stay out of line: one frame more under the slow
+     * path) */
+    for (size_t i = 0; i < n; i++) {
+        if (tg8a_rs__inside(s, rate[i], temp[i])) {
+            tg8a_rs__take(s, rate[i], temp[i]);
+        } else if (tg8a_rs__slow(s, rate[i], temp[i]) != TG8A_OK) {
+            st = TG8A_E_OVERFLOW;
+        }
+    }
+#else
+    size_t i = 0;
+    while (i < n) {
+        /* the common samples in a run that the open partial can take whole, then the one
+         * that ends it: a full partial goes on (tg8a_rs__next), any other sample the slow way */
+        size_t m = n - i < s->p_left ? n - i : s->p_left;
+        size_t k = m != 0u ? fast_run(s, rate + i, temp + i, m) : 0u;
+        i += k;
+        if (k == m && m != 0u) {
+            if (s->p_left == 0u) {
+                tg8a_rs__next(s);
+            }
+            continue;
+        }
+        if (tg8a_rs__slow(s, rate[i], temp[i]) != TG8A_OK) {
+            st = TG8A_E_OVERFLOW;
+        }
+        i++;
+    }
+#endif
+    return st;
+}
+
 tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n)
 {
     if (s == NULL || (rate == NULL && n != 0u)) {
@@ -722,23 +879,7 @@ tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t
     if (s->magic != RS_MAGIC) {
         return TG8A_E_STATE;
     }
-    tg8a_status_t st = TG8A_OK;
-    if (temp == NULL) {
-        for (size_t i = 0; i < n; i++) {
-            tg8a_status_t r = add_rate_one(s, rate[i]);
-            if (r != TG8A_OK) {
-                st = r;
-            }
-        }
-        return st;
-    }
-    for (size_t i = 0; i < n; i++) {
-        tg8a_status_t r = add_one(s, rate[i], temp[i]);
-        if (r != TG8A_OK) {
-            st = r;
-        }
-    }
-    return st;
+    return tg8a_rs__add_block(s, rate, temp, n, TG8A_OK);
 }
 
 tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s)
@@ -923,7 +1064,7 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
     rsum_plus_part(&g, &s->pr, s);
     moments_of(p, &g);
     mp_u64(&t->n, g.n);
-    tg8a_u96_t v;
+    tg8a_u96_t v; /* one scratch sum at a time: the read-out's frame */
     u96_copy(&v, &s->st);
     s96_add64_fast(&v, s->p_st);
     mp_s96(&t->s1, &v);
@@ -969,10 +1110,10 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t 
         return;
     }
     o->status = TG8A_OK;
-    double x = (double)ref + mp_to_double(&m->s1) / nd;
+    double x = dbl_i32(ref) + mp_to_double(&m->s1) / nd;
     o->mean = x * scale + offset;
-    o->min = (double)vmin * scale + offset;
-    o->max = (double)vmax * scale + offset;
+    o->min = dbl_i32(vmin) * scale + offset;
+    o->max = dbl_i32(vmax) * scale + offset;
     int ok = affine_ok(o->mean, x != 0.0, offset) && affine_ok(o->min, vmin != 0, offset) &&
              affine_ok(o->max, vmax != 0, offset);
     if (nd >= 2.0) {
@@ -1017,9 +1158,9 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             double ad = mp_to_double(&a), bd = mp_to_double(&b), cd = mp_to_double(&cc);
             double k = c->scale / c->temp_scale; /* counts/count -> units/deg C */
             out->slope = cd / ad * k;
-            double mean_r = ((double)s->r0 + mp_to_double(&p.s1) / np) * c->scale + c->offset;
+            double mean_r = (dbl_i32(s->r0) + mp_to_double(&p.s1) / np) * c->scale + c->offset;
             double mean_t =
-                ((double)s->t0 + mp_to_double(&t.s1) / np) * c->temp_scale + c->temp_offset;
+                (dbl_i32(s->t0) + mp_to_double(&t.s1) / np) * c->temp_scale + c->temp_offset;
             out->intercept = mean_r - out->slope * mean_t;
             /* residual numerator A B - C^2 >= 0, exact: r^2 near 1 keeps its digits */
             mp_t ab, c2, res;
@@ -1063,7 +1204,7 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, s->rmax);
+    fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
     double np = (double)npr;
@@ -1173,7 +1314,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     u96_copy(&out->rate_only.sr, &s->ro.sr);
     u96_copy(&out->rate_only.srr, &s->ro.srr);
     out->rmin = s->rmin;
-    out->rmax = s->rmax;
+    out->rmax = rate_max(s);
     out->tmin = s->tmin;
     out->tmax = s->tmax;
     out->n_invalid = s->n_invalid;

@@ -275,6 +275,53 @@ static void bin_edges(void **state)
     }
 }
 
+/* Bin edges at init (the smallest count whose temperature reaches the edge, formed from the
+ * double's bits, tg8a_runstats.c) against ceil() of libm, sample by sample on both sides of every
+ * edge: negative and fractional edges, and edges far outside the int32 range (a tiny temp_scale:
+ * all of int32 falls into one bin). */
+static void bin_edges_against_ceil(void **state)
+{
+    (void)state;
+    const tg8a_rs_cfg_t cfgs[] = {
+        {1.0, 0.0, 0.37, -3.3, -7.1, 1.13},
+        {1.0, 0.0, 1e-9, 0.0, -40.0, 15.625},
+        {1.0, 0.0, 3.0, 0.25, -1e3, 250.5},
+    };
+    for (size_t c = 0; c < sizeof cfgs / sizeof cfgs[0]; c++) {
+        const tg8a_rs_cfg_t *g = &cfgs[c];
+        tg8a_rs_t s;
+        assert_int_equal(tg8a_rs_init(&s, g), TG8A_OK);
+        double e[TG8A_RS_TEMP_BINS + 1];
+        for (int j = 0; j <= TG8A_RS_TEMP_BINS; j++) {
+            e[j] = ceil((g->bin_lo + (double)j * g->bin_width - g->temp_offset) / g->temp_scale);
+        }
+        uint64_t want[TG8A_RS_TEMP_BINS + 2] = {0}; /* under, the bins, over */
+        for (int j = 0; j <= TG8A_RS_TEMP_BINS; j++) {
+            for (int d = -1; d <= 1; d++) {
+                double tt = e[j] + d;
+                int32_t t = tt < (double)INT32_MIN ? INT32_MIN
+                            : tt > (double)INT32_MAX ? INT32_MAX
+                                                     : (int32_t)tt;
+                int k = 0; /* edges at or below t */
+                while (k <= TG8A_RS_TEMP_BINS && (double)t >= e[k]) {
+                    k++;
+                }
+                want[k]++;
+                assert_int_equal(tg8a_rs_add(&s, 0, t), TG8A_OK);
+            }
+        }
+        tg8a_rs_raw_t raw;
+        assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
+        assert_int_equal(raw.n_under, want[0]);
+        assert_int_equal(raw.n_over, want[TG8A_RS_TEMP_BINS + 1]);
+        for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
+            tg8a_rs_rsum_t b;
+            assert_int_equal(tg8a_rs_raw_bin(&s, j, &b), TG8A_OK);
+            assert_int_equal(b.n, want[j + 1]);
+        }
+    }
+}
+
 /* One sample, then none with temperature: the read-outs say which values exist. */
 static void nodata_and_small_n(void **state)
 {
@@ -364,7 +411,7 @@ static void overflow_past_2_32(void **state)
     set_u96(&s.st, st);
     set_u96(&s.stt, stt);
     set_u96(&s.srt, srt);
-    s.rmax = INT32_MAX;
+    s.rspan = UINT32_MAX; /* the extremes INT32_MIN .. INT32_MAX */
     s.tmin = INT32_MIN;
     tg8a_rs_result_t r;
     assert_int_equal(tg8a_rs_get(&s, &r), TG8A_OK);
@@ -546,6 +593,17 @@ static void range_errors(void **state)
     assert_true(mean == 3.0 * 1e-200);
 }
 
+/* The exact paired sums (open partial included) against the ones a test kept itself. */
+static void paired_sums_are(const tg8a_rs_t *s, tg8a_rs_raw_t *raw, uint64_t n, sv_i128_t sr,
+                            sv_i128_t srr, sv_i128_t st, sv_i128_t stt, sv_i128_t srt)
+{
+    assert_int_equal(tg8a_rs_raw(s, raw), TG8A_OK);
+    assert_int_equal(raw->paired.n, n);
+    assert_true(s96_value(&raw->paired.sr) == sr && u96_value(&raw->paired.srr) == srr);
+    assert_true(s96_value(&raw->st) == st && u96_value(&raw->stt) == stt);
+    assert_true(s96_value(&raw->srt) == srt);
+}
+
 /* The partial sums of the sample path (tg8a_runstats.c) against sums kept here sample by sample
  * in 128-bit integers: 300000 samples whose temperature wanders across bin edges and out of the
  * bins, whose rate makes rare large jumps (new extremes, differences up to 2^29, so partials of
@@ -618,11 +676,7 @@ static void partial_sums_exact(void **state)
                 nb = 0;
             }
             tg8a_rs_raw_t raw;
-            assert_int_equal(tg8a_rs_raw(&s, &raw), TG8A_OK);
-            assert_int_equal(raw.paired.n, npr);
-            assert_true(s96_value(&raw.paired.sr) == sr && u96_value(&raw.paired.srr) == srr);
-            assert_true(s96_value(&raw.st) == st && u96_value(&raw.stt) == stt);
-            assert_true(s96_value(&raw.srt) == srt);
+            paired_sums_are(&s, &raw, npr, sr, srr, st, stt, srt);
             assert_int_equal(raw.rate_only.n, nro);
             assert_true(s96_value(&raw.rate_only.sr) == ro_sr);
             assert_true(u96_value(&raw.rate_only.srr) == ro_srr);
@@ -639,6 +693,92 @@ static void partial_sums_exact(void **state)
         }
     }
     assert_true(checks > 20);
+}
+
+/* The block path at the partial's bound: every difference from the references at +-(2^16 - 1),
+ * the largest magnitude of its class (B = 16: partials of 2^15 samples), so the windows span
+ * 2^17 - 2 counts and the block loop's offset sums come within 2^17 of 2^32 before they are
+ * moved to the references' terms (tg8a_runstats.c, run_add). The rate and the temperature jump
+ * between the window's two ends in a pattern whose square and product sums no shortcut gets
+ * right; blocks of odd lengths end runs anywhere in a partial. Sums exact, against 128-bit ones
+ * kept here. */
+static void block_runs_at_the_bound(void **state)
+{
+    (void)state;
+    tg8a_rs_t s;
+    tg8a_rs_cfg_t cfg = {1.0, 0.0, 1e-9, 0.0, 0.0, 0.0}; /* +-2^16 counts: one bin */
+    assert_int_equal(tg8a_rs_init(&s, &cfg), TG8A_OK);
+    const int32_t D = 65535, R0 = -123456, T0 = 7777;
+    int32_t br[61], bt[61];
+    sv_i128_t sr = 0, srr = 0, st = 0, stt = 0, srt = 0;
+    uint64_t n = 0;
+    rng_t g;
+    rng_seed(&g, 99);
+    assert_int_equal(tg8a_rs_add(&s, R0, T0), TG8A_OK); /* the references */
+    n++;
+    for (int blk = 0; blk < 4000; blk++) {
+        size_t nb = 1u + (size_t)(rng_next(&g) % 61u);
+        for (size_t j = 0; j < nb; j++) {
+            uint64_t u = rng_next(&g);
+            int32_t dr = (u & 1u) ? D : -D, dt = (u & 2u) ? D : -D;
+            if ((u & 0x1Cu) == 0u) {
+                dr = (int32_t)((u >> 8) % (2u * (uint32_t)D + 1u)) - D; /* inside, anywhere */
+            }
+            br[j] = R0 + dr;
+            bt[j] = T0 + dt;
+            sr += dr;
+            srr += (sv_i128_t)dr * dr;
+            st += dt;
+            stt += (sv_i128_t)dt * dt;
+            srt += (sv_i128_t)dr * dt;
+            n++;
+        }
+        assert_int_equal(tg8a_rs_add_block(&s, br, bt, nb), TG8A_OK);
+    }
+    tg8a_rs_raw_t raw;
+    paired_sums_are(&s, &raw, n, sr, srr, st, stt, srt);
+    tg8a_rs_rsum_t b;
+    uint32_t bin = TG8A_RS_TEMP_BINS;
+    for (uint32_t j = 0; j < TG8A_RS_TEMP_BINS; j++) {
+        assert_int_equal(tg8a_rs_raw_bin(&s, j, &b), TG8A_OK);
+        if (b.n != 0u) {
+            bin = j;
+        }
+    }
+    assert_true(bin < TG8A_RS_TEMP_BINS); /* all in one bin, with the same rate sums */
+    assert_int_equal(tg8a_rs_raw_bin(&s, bin, &b), TG8A_OK);
+    assert_int_equal(b.n, n);
+    assert_true(s96_value(&b.sr) == sr && u96_value(&b.srr) == srr);
+}
+
+/* The careful path's all-or-nothing add when any one of the five main sums is the one that cannot
+ * take the sample: each is preloaded so that exactly the next full-scale sample overflows it, and
+ * the refused sample must leave all five sums (and the count) as they were, the ones added before
+ * the refusal undone. */
+static void refused_add_undone(void **state)
+{
+    (void)state;
+    const sv_i128_t D = ((sv_i128_t)1 << 32) - 1; /* the sample's differences: +D and -D */
+    const sv_i128_t lim = (sv_i128_t)1 << 96, slim = (sv_i128_t)1 << 95;
+    for (int which = 0; which < 5; which++) {
+        tg8a_rs_t s;
+        assert_int_equal(tg8a_rs_init(&s, NULL), TG8A_OK);
+        assert_int_equal(tg8a_rs_add(&s, INT32_MIN, INT32_MAX), TG8A_OK); /* the references */
+        /* the sample (INT32_MAX, INT32_MIN): dr = +D, dt = -D, product -D^2 */
+        tg8a_u96_t *acc[5] = {&s.pr.sr, &s.pr.srr, &s.st, &s.stt, &s.srt};
+        sv_i128_t edge[5] = {slim - D, lim - D * D, -slim + D - 1, lim - D * D, -slim + D * D - 1};
+        set_u96(acc[which], edge[which]);
+        tg8a_u96_t before[5];
+        for (int j = 0; j < 5; j++) {
+            before[j] = *acc[j];
+        }
+        uint64_t n = s.pr.n;
+        assert_int_equal(tg8a_rs_add(&s, INT32_MAX, INT32_MIN), TG8A_E_OVERFLOW);
+        for (int j = 0; j < 5; j++) {
+            assert_memory_equal(acc[j]->w, before[j].w, sizeof before[j].w);
+        }
+        assert_int_equal(s.pr.n, n);
+    }
 }
 
 static void bad_arguments(void **state)
@@ -800,6 +940,7 @@ int main(void)
         cmocka_unit_test(vectors_block_form),
         cmocka_unit_test(defaults),
         cmocka_unit_test(bin_edges),
+        cmocka_unit_test(bin_edges_against_ceil),
         cmocka_unit_test(nodata_and_small_n),
         cmocka_unit_test(no_cancellation),
         cmocka_unit_test(overflow_past_2_32),
@@ -809,6 +950,8 @@ int main(void)
         cmocka_unit_test(partial_sums_exact),
         cmocka_unit_test(window_mean_direct),
         cmocka_unit_test(window_mean_invalid),
+        cmocka_unit_test(block_runs_at_the_bound),
+        cmocka_unit_test(refused_add_undone),
     };
     return cmocka_run_group_tests_name("runstats_" TG8A_VARIANT, tests, NULL, NULL);
 }
