@@ -31,6 +31,11 @@ $(HOST_DIR)/obj/%.o: host/%.c
 $(TG8A): $(HOST_OBJS) $(BUILD)/host/libtg8a.a
 	$(Q)$(CC) $(CFLAGS) $(LDFLAGS) $(HOST_OBJS) $(BUILD)/host/libtg8a.a $(HOST_LIBS) -o $@
 
+# The engine's exact squares are plain loops the compiler vectorises (stats/engine.c, "exact
+# squares, vectorised"): GCC's -O2 cost model leaves them scalar, -O3 does not. Generic x86-64
+# code: the binary runs on any x86-64.
+$(HOST_DIR)/obj/stats/engine.o: CFLAGS += -O3
+
 -include $(HOST_OBJS:.o=.d)
 
 # `make demo`: the Debian packages the demo needs (installed as root, else the apt-get line),

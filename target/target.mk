@@ -350,7 +350,14 @@ TARGET_BENCH_BINS += $(BUILD)/bench/bench-p$(1)
 endef
 $(foreach p,$(TARGET_PHASES),$(eval $(call target_bench,$(p))))
 
-bench: $(TARGET_BENCH_BINS) $(TG8A)
+# The host engine alone (target/bench/engine_bench.c), linked with the tool's objects.
+ENGINE_BENCH := $(BUILD)/bench/engine-bench
+$(ENGINE_BENCH): target/bench/engine_bench.c $(filter-out $(HOST_DIR)/obj/cli/main.o,$(HOST_OBJS)) $(BUILD)/host/libtg8a.a
+	@mkdir -p $(@D)
+	$(Q)$(CC) $(HOST_CFLAGS) $(CFLAGS) $< $(filter-out $(HOST_DIR)/obj/cli/main.o,$(HOST_OBJS)) \
+	    $(BUILD)/host/libtg8a.a $(HOST_LIBS) -lpthread -o $@
+
+bench: $(TARGET_BENCH_BINS) $(TG8A) $(ENGINE_BENCH)
 	@$(TARGET_PY) target/bench/bench.py --build $(BUILD) --phases '$(TARGET_PHASES)' \
 	    --json $(BUILD)/bench.json
 

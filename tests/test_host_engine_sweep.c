@@ -392,6 +392,88 @@ static void constant_and_tiny_records(void **state)
     free_record(&r);
 }
 
+/* The vectorised squares (engine.c, "exact squares, vectorised") take a term when its bound,
+ * 2 m max|count| for D and 4 m max|count| for H, is below 2^31. Square waves of amplitude
+ * A = 2^20 - 1 and half-period m reach those bounds: |D| = 2 m A at m = 1024 and |H| = 4 m A at
+ * m = 512 are 2^31 - 2^11, the largest terms the 32-bit path ever sees; m = 2048 (D) and 1024
+ * (H) are the first beyond it (the 128-bit path). A random +-A segment fills the lanes with
+ * mixed signs. Exact sums against the direct evaluation, and the same rows from every square
+ * checked, and from 1, 2 and 7 threads. */
+static void lane_bounds_at_the_tier_edge(void **state)
+{
+    (void)state;
+    const int32_t A = (1 << 20) - 1;
+    const uint64_t len[] = {3 * 4096 + 7, 2 * 4096 + 3, 9000};
+    const uint64_t half[] = {1024, 512, 0};
+    rec_t r = make_record(len, 3, 0, 99);
+    uint64_t at = 0;
+    for (size_t g = 0; g < 3; g++) {
+        for (uint64_t i = 0; i < len[g]; i++) {
+            if (half[g] > 0) {
+                r.c[at + i] = ((i / half[g]) % 2) ? -A : A;
+            } else {
+                r.c[at + i] = (rnd() & 1) ? -A : A;
+            }
+        }
+        at += len[g];
+    }
+    const uint64_t ms[] = {1, 2, 511, 512, 513, 1023, 1024, 1025, 2048, 3000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, n_m, 1);
+    assert_reference(&r, out, ms, n_m);
+    /* the terms did reach the bound: oadev at m = 1024 and ohdev at m = 512 have terms of
+     * magnitude 2^31 - 2^11 (the first segment's D at every multiple of 2048, the second's H
+     * at every multiple of 1024), so each sum is at least one such square */
+    const long double top = 0x1p31L - 0x1p11L;
+    const eng_point_t *p = &out[6 * ENG_NSTATS + ENG_OADEV];
+    assert_true(p->m == 1024 && p->status == ENG_OK);
+    assert_true(eng_u192_value(&p->sum) >= top * top);
+    p = &out[3 * ENG_NSTATS + ENG_OHDEV];
+    assert_true(p->m == 512 && p->status == ENG_OK);
+    assert_true(eng_u192_value(&p->sum) >= top * top);
+    for (unsigned t = 2; t <= 7; t += 5) {
+        eng_point_t *o = grid(&e, ms, n_m, t);
+        assert_same_rows(out, o, n_m * ENG_NSTATS);
+        free(o);
+    }
+    eng_close(&e);
+    load(&e, &r, UINT64_MAX, 1);
+    eng_point_t *chk = grid(&e, ms, n_m, 2);
+    assert_same_rows(out, chk, n_m * ENG_NSTATS);
+    free(chk);
+    eng_close(&e);
+    free(out);
+    free_record(&r);
+}
+
+/* An octave grid (the grid analyze uses most) on 1, 2 and 7 threads: the split over threads
+ * follows the estimated cost of each m, and the rows must not depend on it, byte for byte. */
+static void octave_grid_any_thread_count(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {70000, 3, 20001};
+    rec_t r = make_record(len, 3, 0, 2024);
+    uint64_t ms[17];
+    size_t n_m = 0;
+    for (uint64_t m = 1; m <= 65536; m *= 2) {
+        ms[n_m++] = m;
+    }
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *base = grid(&e, ms, n_m, 1);
+    assert_reference(&r, base, ms, n_m);
+    for (unsigned t = 2; t <= 7; t += 5) {
+        eng_point_t *o = grid(&e, ms, n_m, t);
+        assert_same_rows(base, o, n_m * ENG_NSTATS);
+        free(o);
+    }
+    eng_close(&e);
+    free(base);
+    free_record(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -400,6 +482,8 @@ int main(void)
         cmocka_unit_test(many_batches_and_mixed_masks),
         cmocka_unit_test(int32_limits_stay_exact),
         cmocka_unit_test(constant_and_tiny_records),
+        cmocka_unit_test(lane_bounds_at_the_tier_edge),
+        cmocka_unit_test(octave_grid_any_thread_count),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

@@ -311,10 +311,12 @@ typedef struct {
     int64_t off;  /* offset from the walk position (the window: -ENG_BLK) */
     int window;   /* 1: the sliding window of ENG_WIN values */
     uint64_t *x;  /* ENG_BLK (window: ENG_WIN) values */
+    uint32_t *x32; /* the same values mod 2^32 (the vectorised kernels, "exact squares") */
     uint64_t q;   /* next segment position to produce */
     uint64_t xq;  /* X[a + q] */
     rd_t rd;      /* its counts */
     int used;     /* read by an active m in the current segment */
+    int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */
@@ -336,6 +338,7 @@ typedef struct {
     int ok_m, too_big;
     int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
+    int t32d, t32h;        /* D (H) below 2^31: the vectorised squares (sq32_d, sq32_h) */
     sref_t r[4];           /* offsets -m, 0, m, 2m */
     acc_t A;
     /* the current segment */
@@ -376,15 +379,19 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
     eng_add_u192(acc, &t, ovf, bits);
 }
 
-/* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 (positions outside
- * 0 .. L are left as 0: no term reads them). Positions are produced in increasing order only. */
+/* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
+ * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
+ * are produced in increasing order only. */
 static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
-                        uint64_t *dst)
+                        size_t at)
 {
+    uint64_t *dst = s->x + at;
+    uint32_t *d32 = s->x32 + at;
     size_t i = 0;
     if (p0 < 0) {
         size_t k = (uint64_t)(-p0) < n ? (size_t)(uint64_t)(-p0) : n;
         memset(dst, 0, k * sizeof *dst);
+        memset(d32, 0, k * sizeof *d32);
         i = k;
     }
     if (i < n) {
@@ -396,18 +403,28 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
             uint64_t adds = min64(k, L - p);
             uint64_t x = s->xq;
             uint64_t *d = dst + i;
+            uint32_t *e = d32 + i;
             for (uint64_t j = 0; j < adds;) {
                 uint64_t av;
                 const int32_t *c = rd_get(&w->x, &s->rd, a + p + j, &av);
                 uint64_t run = min64(av, adds - j);
-                for (uint64_t t = 0; t < run; t++) {
-                    d[j + t] = x;
-                    x += (uint64_t)(int64_t)c[t];
+                if (s->need64) {
+                    for (uint64_t t = 0; t < run; t++) {
+                        d[j + t] = x;
+                        e[j + t] = (uint32_t)x;
+                        x += (uint64_t)(int64_t)c[t];
+                    }
+                } else {
+                    for (uint64_t t = 0; t < run; t++) {
+                        e[j + t] = (uint32_t)x;
+                        x += (uint64_t)(int64_t)c[t];
+                    }
                 }
                 j += run;
             }
             if (adds < k) {
                 d[adds] = x;
+                e[adds] = (uint32_t)x;
             }
             s->xq = x;
             s->q = p + adds;
@@ -415,6 +432,7 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
         }
         if (i < n) {
             memset(dst + i, 0, (n - i) * sizeof *dst);
+            memset(d32 + i, 0, (n - i) * sizeof *d32);
         }
     }
 }
@@ -422,6 +440,84 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
 {
     return w->st[r.st].x + r.delta;
+}
+
+static inline const uint32_t *sbuf32(const worker_t *w, sref_t r)
+{
+    return w->st[r.st].x32 + r.delta;
+}
+
+/* ---- exact squares, vectorised --------------------------------------------------------------
+ *
+ * When a term's a-priori bound is below 2^31 (ENG_T32: 2 m max|count| for D, 4 m max|count| for
+ * H), the term is its phase combination computed mod 2^32 from the streams' 32-bit copies: the
+ * wrapped value is the true one. Its magnitude u < 2^31 splits into 16-bit limbs, u = h 2^16 + l
+ * (l < 2^16, h < 2^15), and
+ *
+ *     u^2 = h^2 2^32 + 2 l h 2^16 + l^2,
+ *
+ * each limb product below 2^32, so it is exact in a 32-bit lane; the three products are summed
+ * in 64-bit lanes. A lane takes at most one term per element of a block of ENG_BLK = 2^12, so
+ * every lane sum stays below 2^12 x 2^32 = 2^44 (no carry out, whatever the vector width the
+ * compiler picks), and the block's sum of squares, below 2^12 x 2^62 = 2^74, is assembled
+ * exactly in 128 bits. The loops are plain C over arrays of uint32_t, without branches, so the
+ * compiler vectorises them (engine.c is built with -O3, host/host.mk); the sums are integers, so
+ * the result does not depend on how it does. */
+
+#define ENG_T32 ((u128_t)1 << 31)
+
+/* x86-64: one copy of each kernel for AVX2 (8 terms per instruction) beside the generic one
+ * (SSE2, 4), chosen once at load time by the CPU it runs on (GCC's target_clones, an ifunc);
+ * the binary still runs on any x86-64. Other machines: the generic build. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define ENG_VEC_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ENG_VEC_CLONES
+#endif
+
+/* The exact sum of squares from the three limb sums. */
+static inline u128_t limb_total(uint64_t ll, uint64_t lh, uint64_t hh)
+{
+    return ((u128_t)hh << 32) + ((u128_t)lh << 17) + ll;
+}
+
+/* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| < 2^31) */
+ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                     const uint32_t *restrict x2, size_t n)
+{
+    uint64_t ll = 0, lh = 0, hh = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t d = x2[i] - 2u * x1[i] + x0[i];
+        uint32_t u = (d >> 31) ? 0u - d : d;
+        uint32_t l = u & 0xFFFFu, h = u >> 16;
+        ll += l * l;
+        lh += l * h;
+        hh += h * h;
+    }
+    return limb_total(ll, lh, hh);
+}
+
+/* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| < 2^31) */
+ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t *restrict x0,
+                     const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
+{
+    uint64_t ll = 0, lh = 0, hh = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t d = x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
+        uint32_t u = (d >> 31) ? 0u - d : d;
+        uint32_t l = u & 0xFFFFu, h = u >> 16;
+        ll += l * l;
+        lh += l * h;
+        hh += h * h;
+    }
+    return limb_total(ll, lh, hh);
+}
+
+/* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
+static int job_reads64(const job_t *J)
+{
+    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d) ||
+           (J->ohdev && !J->t32h);
 }
 
 /* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i): every
@@ -518,59 +614,53 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         J->cd = n - n1;
     }
     const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
-    if (!md && !ohd) {
-        if (d2) {
-            u128_t sd = 0;
-            for (uint64_t i = 0; i < n1 - n0; i++) {
+    const uint64_t cnt = n1 - n0;
+    /* positions [0, i0) have n < m: no H yet, mdev's first inner sum is being formed */
+    const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
+    if (d2) {
+        u128_t sd = 0;
+        if (J->t32d) {
+            sd = sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
+                        (size_t)cnt);
+        } else {
+            for (uint64_t i = 0; i < cnt; i++) {
                 int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
                 sd += (u128_t)((s128_t)d * d);
             }
-            u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
         }
-        return;
-    }
-    u128_t sd = 0, sh = 0, ss = 0;
-    int64_t S = (int64_t)J->S;
-    uint64_t i = 0;
-    /* n < m: the first inner sum is being formed */
-    for (; n0 + i < n1 && n0 + i < m; i++) {
-        int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-        sd += (u128_t)((s128_t)d * d);
-        if (md) {
-            S += d;
-            if (n0 + i == m - 1) {
-                ss += (u128_t)((s128_t)S * S); /* S_0 */
-            }
-        }
-    }
-    if (md) {
-        for (; i < n1 - n0; i++) {
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
-            sd += (u128_t)((s128_t)d * d);
-            sh += (u128_t)((s128_t)h * h);
-            S += h;
-            ss += (u128_t)((s128_t)S * S); /* S_{n-m+1} */
-        }
-    } else {
-        for (; i < n1 - n0; i++) {
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
-            sd += (u128_t)((s128_t)d * d);
-            sh += (u128_t)((s128_t)h * h);
-        }
-    }
-    J->S = S;
-    if (d2) {
         u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
     }
-    if (ohd) {
+    if (ohd && i0 < cnt) {
+        u128_t sh = 0;
+        if (J->t32h) {
+            sh = sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
+                        sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
+        } else {
+            for (uint64_t i = i0; i < cnt; i++) {
+                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                sh += (u128_t)((s128_t)h * h);
+            }
+        }
         u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
     }
-    if (md) {
-        unsigned o = 0;
-        u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
+    if (!md) {
+        return;
     }
+    u128_t ss = 0;
+    int64_t S = (int64_t)J->S;
+    for (uint64_t i = 0; i < i0; i++) {
+        S += (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+        if (n0 + i == m - 1) {
+            ss += (u128_t)((s128_t)S * S); /* S_0 */
+        }
+    }
+    for (uint64_t i = i0; i < cnt; i++) {
+        S += (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
+        ss += (u128_t)((s128_t)S * S);                          /* S_{n-m+1} */
+    }
+    J->S = S;
+    unsigned o = 0;
+    u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
 }
 
 /* Only non-overlapped terms (adev, hdev): the phase at n, n+m, n+2m, n+3m, stepped by m. */
@@ -668,6 +758,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
     uint64_t nmax = 0;
     for (size_t s = 0; s < w->n_st; s++) {
         w->st[s].used = 0;
+        w->st[s].need64 = 0;
     }
     for (size_t j = 0; j < w->n_jobs; j++) {
         job_t *J = &w->jobs[j];
@@ -691,6 +782,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         nmax = J->nend > nmax ? J->nend : nmax;
         for (unsigned k = 0; k < 4; k++) {
             w->st[J->r[k].st].used = 1;
+            w->st[J->r[k].st].need64 |= job_reads64(J);
         }
     }
     if (nmax > 0) {
@@ -711,13 +803,16 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
                     continue;
                 }
                 if (S->window && n0 > 0) {
-                    memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
+                    if (S->need64) {
+                        memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
+                    }
+                    memmove(S->x32, S->x32 + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x32);
                     stream_fill(w, S, a, L, (int64_t)(n0 + 2 * ENG_BLK), ENG_BLK,
-                                S->x + (ENG_WIN - ENG_BLK));
+                                ENG_WIN - ENG_BLK);
                 } else if (S->window) {
-                    stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, S->x);
+                    stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, 0);
                 } else {
-                    stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, S->x);
+                    stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, 0);
                 }
             }
             for (size_t j = 0; j < w->n_jobs; j++) {
@@ -806,7 +901,8 @@ static int worker_streams(worker_t *w)
     for (size_t s = 0; s < w->n_st; s++) {
         size_t len = w->st[s].window ? ENG_WIN : ENG_BLK;
         w->st[s].x = calloc(len, sizeof *w->st[s].x);
-        if (w->st[s].x == NULL || rd_init(w->e, &w->st[s].rd) != 0) {
+        w->st[s].x32 = calloc(len, sizeof *w->st[s].x32);
+        if (w->st[s].x == NULL || w->st[s].x32 == NULL || rd_init(w->e, &w->st[s].rd) != 0) {
             return -1;
         }
     }
@@ -818,6 +914,7 @@ static void worker_free_streams(worker_t *w)
     if (w->st != NULL) {
         for (size_t s = 0; s < w->n_st; s++) {
             free(w->st[s].x);
+            free(w->st[s].x32);
             rd_free(&w->st[s].rd);
         }
         free(w->st);
@@ -941,6 +1038,8 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
         J->chk_s = e->all_checked || bs >= ((u128_t)1 << 58) || needs_check(bs * m);
     }
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
+    J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
+    J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
 }
 
 static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
@@ -1004,14 +1103,31 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
     }
 }
 
-/* The relative cost of one m in a sweep: its terms (about the same for every m), plus a stream
- * of its own beyond the window. */
-static unsigned job_cost(const job_t *J)
+/* The cost of one m in a sweep, in tenths of a nanosecond per walk position times its walk
+ * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread): a sum of
+ * squares takes 3 (vectorised, ENG_T32) or 10 (128-bit), mdev's running sum 15, and every
+ * stream beyond the window (offsets 2m, and -m for the Hadamard and modified statistics) 7.
+ * The split over threads only balances with it; the values never depend on it. */
+static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
     if (J->strided || !J->ok_m || J->too_big) {
         return 1;
     }
-    return J->m > ENG_BLK ? 6 : 4;
+    uint64_t c = 1;
+    if (!J->fast) {
+        c += 40;
+    } else {
+        c += J->d2 ? (J->t32d ? 3u : 15u) : 0u;
+        c += J->ohdev ? (J->t32h ? 3u : 15u) : 0u;
+        c += J->md ? 15u : 0u;
+    }
+    if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
+        c += 12;
+    }
+    if ((J->ohdev || J->hdev || J->md) && J->m > ENG_BLK) {
+        c += 12;
+    }
+    return c * (eng_terms(e, ENG_OADEV, J->m) + 1);
 }
 
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
@@ -1043,7 +1159,7 @@ int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *m
     uint64_t cost = 0;
     for (size_t i = 0; i < n_m; i++) {
         job_init(e, &jobs[i], ms[i], masks[i]);
-        cost += job_cost(&jobs[i]);
+        cost += job_cost(e, &jobs[i]);
     }
     /* threads over contiguous runs of m of about equal cost: each thread walks the record for
      * its own m, so no sum is shared and every value is the single-threaded one */
@@ -1060,7 +1176,7 @@ int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *m
         size_t from = at;
         uint64_t goal = cost * (t + 1) / nt;
         while (at < n_m && (acc < goal || at == from) && n_m - at > nt - t - 1) {
-            acc += job_cost(&jobs[at]);
+            acc += job_cost(e, &jobs[at]);
             at++;
         }
         if (t == nt - 1) {
