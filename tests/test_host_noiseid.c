@@ -253,6 +253,55 @@ static void streaming_matches_direct(void **state)
     }
 }
 
+/* Rate records are summed level by level, a chunk of 65536 counts at a time (noiseid.c, "rate
+ * records, level by level"): blocks of an odd base that straddle a chunk's end, and levels
+ * whose pairs do (m = 2^16 and beyond: one point per chunk), against the direct computation,
+ * in two segments longer than a chunk. */
+static void chunk_edges_match_direct(void **state)
+{
+    (void)state;
+    const size_t L[2] = {70001, 140003};
+    int32_t *seg[2];
+    double rw = 0;
+    for (size_t g = 0; g < 2; g++) {
+        seg[g] = malloc(L[g] * sizeof **seg);
+        for (size_t i = 0; i < L[g]; i++) {
+            rw += normal();
+            seg[g][i] = (int32_t)lround(200.0 * normal() + 3.0 * rw);
+        }
+    }
+    eng_t e;
+    make_engine(&e, seg, L, 2);
+    const uint64_t ms[] = {1, 3, 6, 5, 5120, 12288, 32768, 65536};
+    const size_t n_m = sizeof ms / sizeof ms[0];
+    nid_series_t out[sizeof ms / sizeof ms[0]];
+    char msg[256];
+    assert_int_equal(nid_run(&e, 0, 3, ms, n_m, out, msg, sizeof msg), 0);
+    for (size_t i = 0; i < n_m; i++) {
+        direct_t ref;
+        direct(seg, L, 2, ms[i], 0, 0.5, &ref);
+        assert_true(out[i].n_points == ref.n_points);
+        for (int d = 0; d < 4; d++) {
+            if (isnan(ref.r1[d]) && isnan(out[i].r1[d])) {
+                continue;
+            }
+            /* the tolerance of streaming_matches_direct (same algebra difference) */
+            if (!(fabs(out[i].r1[d] - ref.r1[d]) <= 1e-9)) {
+                print_error("m %llu d %d: r1 %.17g, direct %.17g\n", (unsigned long long)ms[i], d,
+                            out[i].r1[d], ref.r1[d]);
+                fail();
+            }
+        }
+        if (ref.n_points < NID_MIN_POINTS) {
+            assert_close(out[i].b1, ref.b1, 0.0, 1e-10);
+        }
+    }
+    eng_close(&e);
+    for (size_t g = 0; g < 2; g++) {
+        free(seg[g]);
+    }
+}
+
 /* White rate noise (alpha 0), its running sum (random walk rate, alpha -2) and its difference
  * (white phase noise in a rate record, alpha 2) are identified at every m with hundreds of
  * points, from rate and from angle records. */
@@ -367,6 +416,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(streaming_matches_direct),
+        cmocka_unit_test(chunk_edges_match_direct),
         cmocka_unit_test(synthetic_noises),
         cmocka_unit_test(b1_and_rn_rules),
     };

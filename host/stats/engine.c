@@ -475,6 +475,16 @@ static inline const uint32_t *sbuf32(const worker_t *w, sref_t r)
 #define ENG_VEC_CLONES
 #endif
 
+/* Adds the limb products of d^2 (d: a term mod 2^32, |d| < 2^31) to the three lane sums. */
+static inline void limb_add(uint32_t d, uint64_t *ll, uint64_t *lh, uint64_t *hh)
+{
+    uint32_t u = (d >> 31) ? 0u - d : d;
+    uint32_t l = u & 0xFFFFu, h = u >> 16;
+    *ll += l * l;
+    *lh += l * h;
+    *hh += h * h;
+}
+
 /* The exact sum of squares from the three limb sums. */
 static inline u128_t limb_total(uint64_t ll, uint64_t lh, uint64_t hh)
 {
@@ -487,12 +497,7 @@ ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t 
 {
     uint64_t ll = 0, lh = 0, hh = 0;
     for (size_t i = 0; i < n; i++) {
-        uint32_t d = x2[i] - 2u * x1[i] + x0[i];
-        uint32_t u = (d >> 31) ? 0u - d : d;
-        uint32_t l = u & 0xFFFFu, h = u >> 16;
-        ll += l * l;
-        lh += l * h;
-        hh += h * h;
+        limb_add(x2[i] - 2u * x1[i] + x0[i], &ll, &lh, &hh);
     }
     return limb_total(ll, lh, hh);
 }
@@ -503,12 +508,7 @@ ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t 
 {
     uint64_t ll = 0, lh = 0, hh = 0;
     for (size_t i = 0; i < n; i++) {
-        uint32_t d = x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
-        uint32_t u = (d >> 31) ? 0u - d : d;
-        uint32_t l = u & 0xFFFFu, h = u >> 16;
-        ll += l * l;
-        lh += l * h;
-        hh += h * h;
+        limb_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &ll, &lh, &hh);
     }
     return limb_total(ll, lh, hh);
 }

@@ -287,6 +287,177 @@ static void seg_fit(cascade_t *c)
     }
 }
 
+/* ---- rate records, level by level ------------------------------------------------------------
+ *
+ * The same sums as block() and point_freq(), point for point and operation for operation (so
+ * the same doubles, bit for bit), but a chunk of counts at a time and one level after the other:
+ * the level-0 block sums of the chunk in an array, each level's points in one loop with the
+ * sums in locals, the next level's points the pairwise sums of this one's (with the pending
+ * half carried between chunks, as block() carries it). Only the integer parts can be exact in
+ * any order; the doubles of pass B are added in the order of the points, as before. Used while
+ * every block sum fits int64 (m below 2^32: |sum| < 2^31 m); the first few points of a series
+ * (before its difference chain is full) and the B1 sums go through point_freq(). */
+
+/* Pass A, no B1 sums: ia0 = sum z', ia1 = sum z' (2j - n + 1), exact (see point_freq). */
+static void pts_a(level_t *l, const int64_t *y, size_t n)
+{
+    size_t i = 0;
+    if (n > 0 && l->j == 0) {
+        point_freq(l, 0, 0, y[0]);
+        i = 1;
+    }
+    const s128_t iz0 = l->iz0;
+    s128_t ia0 = l->ia0, ia1 = l->ia1;
+    int64_t t2 = (int64_t)(2 * l->j) - (int64_t)l->n_seg + 1;
+    l->j += n - i;
+    for (; i < n; i++, t2 += 2) {
+        s128_t zp = (s128_t)y[i] - iz0;
+        ia0 += zp;
+        ia1 += zp * t2;
+    }
+    l->ia0 = ia0;
+    l->ia1 = ia1;
+}
+
+/* Pass B with a full difference chain of 3 or 4 (four = 1) orders: the sums in scalar locals
+ * (the chain written out: GCC -O2 keeps a local array indexed in a loop in memory). */
+#define NID_STEP(d)                                                                            \
+    do {                                                                                       \
+        double prev = h##d;                                                                    \
+        s##d += w;                                                                             \
+        ss##d += w * w;                                                                        \
+        sp##d += prev * w;                                                                     \
+        spp##d += prev + w;                                                                    \
+        h##d = w;                                                                              \
+        w = w - prev;                                                                          \
+    } while (0)
+#define NID_LOAD(d)                                                                            \
+    double s##d = l->acc[d].s, ss##d = l->acc[d].ss, sp##d = l->acc[d].sp,                     \
+           spp##d = l->acc[d].spp, h##d = l->hist[d]
+#define NID_STORE(d)                                                                           \
+    do {                                                                                       \
+        l->acc[d].n += n;                                                                      \
+        l->acc[d].np += n;                                                                     \
+        l->acc[d].s = s##d;                                                                    \
+        l->acc[d].ss = ss##d;                                                                  \
+        l->acc[d].sp = sp##d;                                                                  \
+        l->acc[d].spp = spp##d;                                                                \
+        l->hist[d] = h##d;                                                                     \
+    } while (0)
+
+/* (always inlined: its two calls then have the chain's length constant, 1.9x faster) */
+static inline __attribute__((always_inline)) void pts_b_full(level_t *l, const int64_t *y,
+                                                             size_t n, const int four)
+{
+    NID_LOAD(0);
+    NID_LOAD(1);
+    NID_LOAD(2);
+    NID_LOAD(3);
+    const s128_t iz0 = l->iz0;
+    const double dc0 = l->dc0, dc1 = l->dc1;
+    int64_t t2 = (int64_t)(2 * l->j) - (int64_t)l->n_seg + 1;
+    for (size_t i = 0; i < n; i++, t2 += 2) {
+        s128_t zp = (s128_t)y[i] - iz0;
+        double zd = (zp >= INT64_MIN && zp <= INT64_MAX) ? (double)(int64_t)zp : (double)ld_of(zp);
+        double w = zd - (dc0 + dc1 * 0.5 * (double)t2);
+        NID_STEP(0);
+        NID_STEP(1);
+        NID_STEP(2);
+        if (four) {
+            NID_STEP(3);
+        }
+    }
+    NID_STORE(0);
+    NID_STORE(1);
+    NID_STORE(2);
+    if (four) {
+        NID_STORE(3);
+    }
+    l->j += n;
+}
+
+/* The points y[0 .. n) of level l in the current pass. */
+static void level_points(const cascade_t *c, level_t *l, const int64_t *y, size_t n)
+{
+    if (c->pass == 0) {
+        if (l->b1) {
+            for (size_t i = 0; i < n; i++) {
+                point_freq(l, 0, c->orders, y[i]);
+            }
+        } else {
+            pts_a(l, y, n);
+        }
+        return;
+    }
+    size_t i = 0;
+    for (; i < n && l->n_hist < c->orders; i++) {
+        point_freq(l, 1, c->orders, y[i]);
+    }
+    if (i < n) {
+        if (c->orders == 4) {
+            pts_b_full(l, y + i, n - i, 1);
+        } else {
+            pts_b_full(l, y + i, n - i, 0);
+        }
+        l->n_hist = 4;
+    }
+}
+
+/* feed() for rate records: ybuf holds 2 NID_CHUNK values. */
+static void feed_rate(cascade_t *c, const int32_t *v, size_t n, int64_t *ybuf)
+{
+    const uint64_t b = c->base;
+    int64_t *cur = ybuf, *nxt = ybuf + NID_CHUNK;
+    size_t nc = 0;
+    /* level 0: blocks of b counts, the partial block carried in c->cnt, c->sum */
+    if (b == 1) {
+        for (size_t i = 0; i < n; i++) {
+            cur[i] = v[i];
+        }
+        nc = n;
+    } else {
+        int64_t sum = (int64_t)c->sum;
+        uint64_t cnt = c->cnt;
+        for (size_t i = 0; i < n; i++) {
+            sum += v[i];
+            if (++cnt == b) {
+                cur[nc++] = sum;
+                cnt = 0;
+                sum = 0;
+            }
+        }
+        c->sum = sum;
+        c->cnt = cnt;
+    }
+    for (int k = 0; k <= c->top && nc > 0; k++) {
+        level_t *l = &c->lv[k];
+        if (l->wanted) {
+            level_points(c, l, cur, nc);
+        }
+        if (k == c->top) {
+            break;
+        }
+        /* the next level: pairs, the first of a pair possibly from the previous chunk */
+        size_t nn = 0, i = 0;
+        if (l->have_half) {
+            nxt[nn++] = cur[0] + (int64_t)l->half;
+            l->have_half = 0;
+            i = 1;
+        }
+        for (; i + 1 < nc; i += 2) {
+            nxt[nn++] = cur[i + 1] + cur[i];
+        }
+        if (i < nc) {
+            l->half = cur[i];
+            l->have_half = 1;
+        }
+        int64_t *t = cur;
+        cur = nxt;
+        nxt = t;
+        nc = nn;
+    }
+}
+
 static void feed(cascade_t *c, const int32_t *v, size_t n)
 {
     const uint64_t b = c->base;
@@ -319,8 +490,8 @@ static double r1_of(const lag_acc_t *a)
     return num / den;
 }
 
-static int run_base(eng_t *e, cascade_t *c, int32_t *buf, uint64_t *done, uint64_t total,
-                    char *msg, size_t msglen)
+static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_t *done,
+                    uint64_t total, char *msg, size_t msglen)
 {
     size_t n_seg;
     const eng_seg_t *seg = eng_segments(e, &n_seg);
@@ -343,7 +514,11 @@ static int run_base(eng_t *e, cascade_t *c, int32_t *buf, uint64_t *done, uint64
                 if (eng_read(e, a + off, buf, n, msg, msglen) != 0) {
                     return -1;
                 }
-                feed(c, buf, n);
+                if (ybuf != NULL) {
+                    feed_rate(c, buf, n, ybuf);
+                } else {
+                    feed(c, buf, n);
+                }
                 off += n;
                 *done += n;
                 progress_report(&e->progress, "noise identification", *done, total);
@@ -362,8 +537,9 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
     uint64_t *base = malloc((n_m ? n_m : 1) * sizeof *base);
     int32_t *buf = malloc(NID_CHUNK * sizeof *buf);
     cascade_t *c = malloc(sizeof *c);
+    int64_t *ybuf = phase ? NULL : malloc(2 * NID_CHUNK * sizeof *ybuf);
     int rc = -1;
-    if (base == NULL || buf == NULL || c == NULL) {
+    if (base == NULL || buf == NULL || c == NULL || (!phase && ybuf == NULL)) {
         snprintf(msg, msglen, "out of memory (noise identification)");
         goto out;
     }
@@ -417,7 +593,9 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
                 }
             }
         }
-        if (run_base(e, c, buf, &done, total, msg, msglen) != 0) {
+        /* block sums below 2^31 m fit int64 while m < 2^32: the level-by-level path */
+        const int fast = !phase && c->top >= 0 && c->lv[c->top].m < ((uint64_t)1 << 32);
+        if (run_base(e, c, buf, fast ? ybuf : NULL, &done, total, msg, msglen) != 0) {
             goto out;
         }
         for (size_t i = 0; i < n_m; i++) {
@@ -450,6 +628,7 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
 out:
     free(base);
     free(buf);
+    free(ybuf);
     free(c);
     return rc;
 }
