@@ -28,6 +28,11 @@
              here once numpy holds the record). Without GNU time the figure is left out. Its 1e7 results are compared with both numpy
              results (largest relative difference over the octaves): a timing of a wrong answer
              would be worthless.
+  engine     the host engine alone (target/bench/engine_bench.c, build/bench/engine-bench) on
+             --samples int16 counts in its spool: oadev and all seven statistics at every octave,
+             and the noise identification of the intervals (nid_run), CPU time, best of
+             --repeats, on one thread and on two; ns per term = CPU ns per walk position of the
+             sweep (the sum over the octaves of L - 2m + 1), the noise identification per sample.
   host       date, CPU model (/proc/cpuinfo), CPUs, Python: the table's heading.
 """
 
@@ -70,6 +75,22 @@ def run_bench(binary, path, channels, channel, repeats):
             vals[f[1]] = float(f[2])
     vals["ratio_block"] = vals["add_block_sps"] / vals["sum_sps"]
     vals["ratio_add"] = vals["add_sps"] / vals["sum_sps"]
+    return vals
+
+
+def run_engine(binary, n, repeats, threads):
+    """engine-bench's B lines (see target/bench/engine_bench.c), or an error."""
+    if not os.path.exists(binary):
+        return {"error": "%s not built" % binary}
+    out = subprocess.run([binary, str(n), str(repeats), str(threads)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, check=False)
+    if out.returncode != 0:
+        return {"error": out.stderr.decode(errors="replace")[-300:]}
+    vals = {}
+    for line in out.stdout.decode().splitlines():
+        f = line.split()
+        if len(f) == 3 and f[0] == "B":
+            vals[f[1]] = float(f[2])
     return vals
 
 
@@ -300,6 +321,16 @@ def markdown(res):
     for v in res["library"]:
         out.append("| library `tg8a_oct_add_block`, P = %d (host -O2) | %s | %.3f s | %s | | | | |"
                    % (v["phases"], en(v["samples"]), v["add_block_s"], msps(v["add_block_sps"])))
+    for v in res.get("engine", []):
+        if "error" in v:
+            continue
+        for key, label in (("oadev", "oadev"), ("all7", "all seven")):
+            out.append("| engine alone, %s at %d octaves, %d thread%s | %s | %.3f s | %.2f ns per term | | | | |"
+                       % (label, v["octaves"], v["threads"], "" if v["threads"] == 1 else "s",
+                          en(int(v["samples"])), v[key + "_cpu_s"], v[key + "_ns_term"]))
+        out.append("| engine alone, noise identification, %d thread%s | %s | %.3f s | %.1f ns per sample | | | | |"
+                   % (v["threads"], "" if v["threads"] == 1 else "s", en(int(v["samples"])),
+                      v["nid_cpu_s"], v["nid_ns_sample"]))
     if not isinstance(res["analyze"], str):
         for r in res["analyze"]:
             if "error" in r:
@@ -356,7 +387,8 @@ def main(argv):
     bdir = os.path.join(a.build, "bench")
     os.makedirs(bdir, exist_ok=True)
     phases = [int(p) for p in a.phases.split()]
-    res = {"host": host_info(), "library": [], "gyro": [], "numpy": {}, "analyze": []}
+    res = {"host": host_info(), "library": [], "gyro": [], "numpy": {}, "analyze": [],
+           "engine": []}
     if a.long_only > 0:
         phases = []
         a.gyro = None
@@ -374,6 +406,11 @@ def main(argv):
             v = run_bench(os.path.join(bdir, "bench-p%d" % p), a.gyro, 3, 0, a.repeats)
             v["data"] = "gyro X, local file"
             res["gyro"].append(v)
+    if a.long_only == 0:
+        for threads in (1, 2):
+            v = run_engine(os.path.join(bdir, "engine-bench"), a.samples, a.repeats, threads)
+            v["threads"] = threads
+            res["engine"].append(v)
     # the references run on the record analyze reads (white + random walk)
     wrw = os.path.join(bdir, "wrw-%d.i16" % a.samples)
     try:
@@ -451,6 +488,22 @@ def table(res, a):
         lines.append("%-46s %9d %12s %12s %12s %8.3f %8.3f" % (
             name, v["samples"], msps(v["sum_sps"]), msps(v["add_block_sps"]),
             msps(v["add_sps"]), v["ratio_block"], v["ratio_add"]))
+    if res.get("engine"):
+        lines += ["", "engine alone (engine-bench: int16 white + random walk in the spool, every "
+                  "octave; CPU time of all threads, best of the runs)", ""]
+        head = "%-30s %9s %8s %9s %9s %12s" % ("job", "samples", "threads", "CPU s", "wall s",
+                                              "ns per term")
+        lines += [head, "-" * len(head)]
+        for v in res["engine"]:
+            if "error" in v:
+                lines.append("engine-bench: " + v["error"])
+                continue
+            for key, label, unit in (("oadev", "oadev", "ns_term"),
+                                     ("all7", "all seven", "ns_term"),
+                                     ("nid", "noise identification", "ns_sample")):
+                lines.append("%-30s %9d %8d %9.3f %9.3f %12s" % (
+                    label, v["samples"], v["threads"], v[key + "_cpu_s"], v[key + "_wall_s"],
+                    "%.3f%s" % (v[key + "_" + unit], "" if unit == "ns_term" else " /sample")))
     lines += ["", "%-46s %9s %12s %12s  %s" % ("reference / tool (oadev, octaves)", "samples",
                                               "seconds", "samples/s", "notes"), "-" * 100]
     np_ = res["numpy"]
