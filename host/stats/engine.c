@@ -312,6 +312,8 @@ typedef struct {
     int window;   /* 1: the sliding window of ENG_WIN values */
     uint64_t *x;  /* ENG_BLK (window: ENG_WIN) values */
     uint32_t *x32; /* the same values mod 2^32 (the vectorised kernels, "exact squares") */
+    uint32_t *y32; /* the window only: Y[p] = X[a] + ... + X[a+p] mod 2^32 (mdev, ENG_T32) */
+    uint32_t yq;   /* Y at the last position produced */
     uint64_t q;   /* next segment position to produce */
     uint64_t xq;  /* X[a + q] */
     rd_t rd;      /* its counts */
@@ -339,6 +341,7 @@ typedef struct {
     int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
     int t32d, t32h;        /* D (H) below 2^31: the vectorised squares (sq32_d, sq32_h) */
+    int t32s;              /* mdev's S below 2^31 and m in the window: sq32_h over Y */
     sref_t r[4];           /* offsets -m, 0, m, 2m */
     acc_t A;
     /* the current segment */
@@ -387,11 +390,15 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
 {
     uint64_t *dst = s->x + at;
     uint32_t *d32 = s->x32 + at;
+    uint32_t *y32 = s->y32 != NULL ? s->y32 + at : NULL;
     size_t i = 0;
     if (p0 < 0) {
         size_t k = (uint64_t)(-p0) < n ? (size_t)(uint64_t)(-p0) : n;
         memset(dst, 0, k * sizeof *dst);
         memset(d32, 0, k * sizeof *d32);
+        if (y32 != NULL) {
+            memset(y32, 0, k * sizeof *y32); /* Y[-1] = 0: mdev's first inner sum */
+        }
         i = k;
     }
     if (i < n) {
@@ -408,7 +415,17 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
                 uint64_t av;
                 const int32_t *c = rd_get(&w->x, &s->rd, a + p + j, &av);
                 uint64_t run = min64(av, adds - j);
-                if (s->need64) {
+                if (y32 != NULL) {
+                    uint32_t y = s->yq, *f = y32 + i;
+                    for (uint64_t t = 0; t < run; t++) {
+                        d[j + t] = x;
+                        e[j + t] = (uint32_t)x;
+                        y += (uint32_t)x;
+                        f[j + t] = y;
+                        x += (uint64_t)(int64_t)c[t];
+                    }
+                    s->yq = y;
+                } else if (s->need64) {
                     for (uint64_t t = 0; t < run; t++) {
                         d[j + t] = x;
                         e[j + t] = (uint32_t)x;
@@ -425,6 +442,10 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
             if (adds < k) {
                 d[adds] = x;
                 e[adds] = (uint32_t)x;
+                if (y32 != NULL) {
+                    s->yq += (uint32_t)x;
+                    y32[i + adds] = s->yq;
+                }
             }
             s->xq = x;
             s->q = p + adds;
@@ -433,6 +454,9 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
         if (i < n) {
             memset(dst + i, 0, (n - i) * sizeof *dst);
             memset(d32 + i, 0, (n - i) * sizeof *d32);
+            if (y32 != NULL) {
+                memset(y32 + i, 0, (n - i) * sizeof *y32);
+            }
         }
     }
 }
@@ -647,6 +671,20 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         return;
     }
     u128_t ss = 0;
+    if (J->t32s) {
+        /* S_{n-m+1} = Y[n+2m] - 3 Y[n+m] + 3 Y[n] - Y[n-m] for n >= m - 1 (Y the running sum of
+         * the phase, Y[-1] = 0): the second integral form of the inner sum, from the window */
+        const uint64_t is = n0 + 1 < m ? min64(m - 1 - n0, cnt) : 0;
+        if (is < cnt) {
+            const stream_t *win = &w->st[J->r[1].st];
+            ss = sq32_h(win->y32 + J->r[0].delta + is, win->y32 + J->r[1].delta + is,
+                        win->y32 + J->r[2].delta + is, win->y32 + J->r[3].delta + is,
+                        (size_t)(cnt - is));
+        }
+        unsigned o = 0;
+        u192_add128(&J->A.md.exact, ss, &o, 1u);
+        return;
+    }
     int64_t S = (int64_t)J->S;
     for (uint64_t i = 0; i < i0; i++) {
         S += (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
@@ -795,6 +833,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
             uint64_t q = S->off < 0 ? 0 : (uint64_t)S->off;
             S->q = q;
             S->xq = q <= L ? phase_from(&w->x, &w->rp, a, x0, q) : 0;
+            S->yq = 0; /* the window starts at position 0 (Y[-1] = 0) */
         }
         for (uint64_t n0 = 0; n0 < nmax; n0 += ENG_BLK) {
             for (size_t s = 0; s < w->n_st; s++) {
@@ -807,6 +846,10 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
                         memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
                     }
                     memmove(S->x32, S->x32 + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x32);
+                    if (S->y32 != NULL) {
+                        memmove(S->y32, S->y32 + ENG_BLK,
+                                (ENG_WIN - ENG_BLK) * sizeof *S->y32);
+                    }
                     stream_fill(w, S, a, L, (int64_t)(n0 + 2 * ENG_BLK), ENG_BLK,
                                 ENG_WIN - ENG_BLK);
                 } else if (S->window) {
@@ -893,6 +936,10 @@ static int worker_streams(worker_t *w)
             J->r[k].delta = 0;
         }
     }
+    int want_y = 0;
+    for (size_t j = 0; j < w->n_jobs; j++) {
+        want_y |= w->jobs[j].t32s;
+    }
     if (w->n_st == 0) {
         /* every job strided or without terms: a dummy stream keeps the references valid */
         w->st[0].off = 0;
@@ -902,6 +949,13 @@ static int worker_streams(worker_t *w)
         size_t len = w->st[s].window ? ENG_WIN : ENG_BLK;
         w->st[s].x = calloc(len, sizeof *w->st[s].x);
         w->st[s].x32 = calloc(len, sizeof *w->st[s].x32);
+        w->st[s].y32 = NULL;
+        if (w->st[s].window && want_y) {
+            w->st[s].y32 = calloc(len, sizeof *w->st[s].y32);
+            if (w->st[s].y32 == NULL) {
+                return -1;
+            }
+        }
         if (w->st[s].x == NULL || w->st[s].x32 == NULL || rd_init(w->e, &w->st[s].rd) != 0) {
             return -1;
         }
@@ -915,6 +969,7 @@ static void worker_free_streams(worker_t *w)
         for (size_t s = 0; s < w->n_st; s++) {
             free(w->st[s].x);
             free(w->st[s].x32);
+            free(w->st[s].y32);
             rd_free(&w->st[s].rd);
         }
         free(w->st);
@@ -1040,6 +1095,8 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
+    /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
+    J->t32s = J->fast && J->md && m <= ENG_BLK && (u128_t)e->maxabs * 2u * m * m < ENG_T32;
 }
 
 static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
