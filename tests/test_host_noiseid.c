@@ -256,7 +256,7 @@ static void streaming_matches_direct(void **state)
 /* Rate records are summed level by level, a chunk of 65536 counts at a time (noiseid.c, "rate
  * records, level by level"): blocks of an odd base that straddle a chunk's end, and levels
  * whose pairs do (m = 2^16 and beyond: one point per chunk), against the direct computation,
- * in two segments longer than a chunk. */
+ * in two segments longer than a chunk; and the same sums from one thread and from two. */
 static void chunk_edges_match_direct(void **state)
 {
     (void)state;
@@ -295,6 +295,18 @@ static void chunk_edges_match_direct(void **state)
         if (ref.n_points < NID_MIN_POINTS) {
             assert_close(out[i].b1, ref.b1, 0.0, 1e-10);
         }
+    }
+    /* the levels are split over two threads when the engine has two: the sums, bit for bit,
+     * do not depend on it (rate and angle) */
+    for (int phase = 0; phase <= 1; phase++) {
+        nid_series_t one[sizeof ms / sizeof ms[0]], two[sizeof ms / sizeof ms[0]];
+        memset(one, 0, sizeof one);
+        memset(two, 0, sizeof two);
+        eng_set_threads(&e, 1);
+        assert_int_equal(nid_run(&e, phase, 3, ms, n_m, one, msg, sizeof msg), 0);
+        eng_set_threads(&e, 2);
+        assert_int_equal(nid_run(&e, phase, 3, ms, n_m, two, msg, sizeof msg), 0);
+        assert_memory_equal(one, two, sizeof one);
     }
     eng_close(&e);
     for (size_t g = 0; g < 2; g++) {

@@ -1193,6 +1193,11 @@ void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
     e->all_checked = all_checked != 0;
 }
 
+unsigned eng_threads(const eng_t *e)
+{
+    return e->threads;
+}
+
 void eng_set_threads(eng_t *e, unsigned n)
 {
     e->threads = n < 1 ? 1 : (n > ENG_MAX_THREADS ? ENG_MAX_THREADS : n);

@@ -18,12 +18,16 @@
  * overflow would be reported for that value, never wrapped); a block of 4096 squares is summed
  * in 128 bits first when the a-priori bound 2m max|count| (D) or 4m max|count| (H) is below
  * 2^58, which keeps that block sum below 2^128. Sums of S^2 are exact while each S is below 2^64
- * and continue in long double beyond, term by term in the textbook order. totdev (NIST SP 1065)
+ * and continue in long double beyond, term by term in the textbook order. Terms whose bound is
+ * below 2^31 are formed mod 2^32 from 32-bit copies of the streams and squared in 16-bit limbs
+ * in vectorised loops (engine.c, "exact squares, vectorised"; mdev's S there from the window's
+ * running sum of the phase, without the running form). totdev (NIST SP 1065)
  * reflects each segment's phase at both ends; its middle terms are the oadev terms, the m - 1
  * terms at each end are walked count by count. The batches are split over threads
- * (contiguous runs of m, each with its own sums): results do not depend on the thread count.
- * Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the streams (at most
- * 1 + 3 ENG_BATCH buffers of 32 KiB per thread, each with a 64 KiB read chunk); a spool of up
+ * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
+ * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
+ * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, each with a 64 KiB read
+ * chunk); a spool of up
  * to 8 MiB is mapped and read in place, a larger one read by the streams with pread, so the
  * resident set does not grow with the record (engine.c, "reading the counts", says why).
  *
@@ -186,7 +190,7 @@ typedef struct {
 /** Counts per checkpoint of the phase. */
 #define ENG_PAGE 4096u
 /** Averaging factors advanced together by one sweep (bounds the sweep's buffers: at most
- *  1 + 3 ENG_BATCH streams of 32 KiB per thread). */
+ *  1 + 3 ENG_BATCH streams of 48 KiB per thread). */
 #define ENG_BATCH 32u
 /** Most threads eng_compute_grid uses. */
 #define ENG_MAX_THREADS 8u
@@ -272,6 +276,9 @@ int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *m
 /** \brief Sets the threads eng_compute_grid uses (1 .. ENG_MAX_THREADS; eng_open sets the number
  *         of online CPUs). Results never depend on it. */
 void eng_set_threads(eng_t *e, unsigned n);
+
+/** \brief The threads eng_compute_grid uses (and the noise identification: noiseid.h). */
+unsigned eng_threads(const eng_t *e);
 
 /**
  * \brief How the engine reads, for tests of every path (results never depend on it): spools of

@@ -2,6 +2,7 @@
 #include "stats/noiseid.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -491,7 +492,7 @@ static double r1_of(const lag_acc_t *a)
 }
 
 static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_t *done,
-                    uint64_t total, char *msg, size_t msglen)
+                    uint64_t total, int report, char *msg, size_t msglen)
 {
     size_t n_seg;
     const eng_seg_t *seg = eng_segments(e, &n_seg);
@@ -521,7 +522,9 @@ static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_
                 }
                 off += n;
                 *done += n;
-                progress_report(&e->progress, "noise identification", *done, total);
+                if (report) {
+                    progress_report(&e->progress, "noise identification", *done, total);
+                }
             }
             if (pass == 0) {
                 seg_fit(c);
@@ -529,6 +532,32 @@ static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_
         }
     }
     return 0;
+}
+
+/* The upper levels of a cascade on a second thread (nid_run): its own buffers, no progress. */
+typedef struct {
+    eng_t *e;
+    cascade_t *c;
+    int rate;
+    int rc;
+    char msg[512];
+} upper_t;
+
+static void *upper_run(void *arg)
+{
+    upper_t *u = arg;
+    int32_t *buf = malloc(NID_CHUNK * sizeof *buf);
+    int64_t *ybuf = u->rate ? malloc(2 * NID_CHUNK * sizeof *ybuf) : NULL;
+    uint64_t done = 0;
+    u->rc = -1;
+    if (buf == NULL || (u->rate && ybuf == NULL)) {
+        snprintf(u->msg, sizeof u->msg, "out of memory (noise identification)");
+    } else {
+        u->rc = run_base(u->e, u->c, buf, ybuf, &done, 0, 0, u->msg, sizeof u->msg);
+    }
+    free(buf);
+    free(ybuf);
+    return NULL;
 }
 
 int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_series_t *out,
@@ -595,7 +624,54 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
         }
         /* block sums below 2^31 m fit int64 while m < 2^32: the level-by-level path */
         const int fast = !phase && c->top >= 0 && c->lv[c->top].m < ((uint64_t)1 << 32);
-        if (run_base(e, c, buf, fast ? ybuf : NULL, &done, total, msg, msglen) != 0) {
+        /* two threads: the lowest wanted level here (about half the points), the others on a
+         * second cascade of their own; each level's sums are its own, so the values do not
+         * depend on the split */
+        int k_lo = 0;
+        while (k_lo <= c->top && !c->lv[k_lo].wanted) {
+            k_lo++;
+        }
+        upper_t up;
+        pthread_t tid;
+        int split = eng_threads(e) >= 2 && k_lo < c->top, started = 0;
+        if (split) {
+            up.c = malloc(sizeof *up.c);
+            if (up.c == NULL) {
+                split = 0;
+            }
+        }
+        if (split) {
+            *up.c = *c;
+            up.c->lv[k_lo].wanted = 0;
+            for (int k = k_lo + 1; k <= c->top; k++) {
+                c->lv[k].wanted = 0;
+            }
+            c->top = k_lo;
+            up.e = e;
+            up.rate = fast;
+            up.rc = -1;
+            started = pthread_create(&tid, NULL, upper_run, &up) == 0;
+        }
+        int rc_lo = run_base(e, c, buf, fast ? ybuf : NULL, &done, total, 1, msg, msglen);
+        if (split) {
+            if (started) {
+                pthread_join(tid, NULL);
+            } else {
+                upper_run(&up);
+            }
+            for (int k = 0; k <= up.c->top; k++) {
+                if (up.c->lv[k].wanted) {
+                    c->lv[k] = up.c->lv[k];
+                }
+            }
+            c->top = up.c->top;
+            if (rc_lo == 0 && up.rc != 0) {
+                snprintf(msg, msglen, "%s", up.msg);
+                rc_lo = -1;
+            }
+            free(up.c);
+        }
+        if (rc_lo != 0) {
             goto out;
         }
         for (size_t i = 0; i < n_m; i++) {

@@ -29,7 +29,8 @@
  * over the record's counts, read from the spool twice per segment (pass A: the trend fit and
  * the B1 sums; pass B: the residuals and the lag-1 sums of their differences of order 0..3),
  * so memory is constant and an octave grid costs two sequential reads of the record whatever
- * its length. Segments (gaps, invalid samples) are detrended separately; no difference or lag
+ * its length (rate records level by level, a chunk at a time, with the same doubles; with two
+ * engine threads the lowest wanted level and the others on two threads, the same values). Segments (gaps, invalid samples) are detrended separately; no difference or lag
  * spans two of them, and the sums are pooled.
  */
 #ifndef HOST_STATS_NOISEID_H
