@@ -396,28 +396,32 @@ static void constant_and_tiny_records(void **state)
  * 2 m max|count| for D and 4 m max|count| for H, is below 2^31. Square waves of amplitude
  * A = 2^20 - 1 and half-period m reach those bounds: |D| = 2 m A at m = 1024 and |H| = 4 m A at
  * m = 512 are 2^31 - 2^11, the largest terms the 32-bit path ever sees; m = 2048 (D) and 1024
- * (H) are the first beyond it (the 128-bit path). A random +-A segment fills the lanes with
- * mixed signs. Exact sums against the direct evaluation, and the same rows from every square
- * checked, and from 1, 2 and 7 threads. */
+ * (H) are the first beyond it (the 128-bit path, unless a block's terms are all within 2^31:
+ * checked per block). Square waves of half-period 4096 and amplitude 2^18 (2^18 + 1) have
+ * |D| = 2^31 (2^31 + 2^13) at m = 4096, where only that check lets a block take the 32-bit path:
+ * -2^31 and 2^31 are the edge. A random +-A segment fills the lanes with mixed signs. Exact sums
+ * against the direct evaluation, and the same rows from every square checked, and from 1, 2 and
+ * 7 threads. */
 static void lane_bounds_at_the_tier_edge(void **state)
 {
     (void)state;
     const int32_t A = (1 << 20) - 1;
-    const uint64_t len[] = {3 * 4096 + 7, 2 * 4096 + 3, 9000};
-    const uint64_t half[] = {1024, 512, 0};
-    rec_t r = make_record(len, 3, 0, 99);
+    const uint64_t len[] = {3 * 4096 + 7, 2 * 4096 + 3, 9000, 5 * 4096 + 5, 4 * 4096 + 1};
+    const uint64_t half[] = {1024, 512, 0, 4096, 4096};
+    const int32_t amp[] = {A, A, A, 1 << 18, (1 << 18) + 1};
+    rec_t r = make_record(len, 5, 0, 99);
     uint64_t at = 0;
-    for (size_t g = 0; g < 3; g++) {
+    for (size_t g = 0; g < 5; g++) {
         for (uint64_t i = 0; i < len[g]; i++) {
             if (half[g] > 0) {
-                r.c[at + i] = ((i / half[g]) % 2) ? -A : A;
+                r.c[at + i] = ((i / half[g]) % 2) ? -amp[g] : amp[g];
             } else {
                 r.c[at + i] = (rnd() & 1) ? -A : A;
             }
         }
         at += len[g];
     }
-    const uint64_t ms[] = {1, 2, 511, 512, 513, 1023, 1024, 1025, 2048, 3000};
+    const uint64_t ms[] = {1, 2, 511, 512, 513, 1023, 1024, 1025, 2048, 3000, 4096};
     size_t n_m = sizeof ms / sizeof *ms;
     eng_t e;
     load(&e, &r, 0, 0);

@@ -509,6 +509,36 @@ static inline void limb_add(uint32_t d, uint64_t *ll, uint64_t *lh, uint64_t *hh
     *hh += h * h;
 }
 
+/* Every |D| of a block below 2^31? (the 64-bit terms; D <-> ~D for negative D, |D| <= OR + 1:
+ * with the OR below 2^31 every |D| is at most 2^31, whose square the 32-bit path also gets
+ * right, as +-2^31 wrap to the same 32-bit value.) Lets a block whose a-priori bound is too
+ * large take the vectorised squares when its terms are small, as they mostly are. */
+ENG_VEC_CLONES static int small_d(const uint64_t *restrict x0, const uint64_t *restrict x1,
+                                  const uint64_t *restrict x2, size_t n)
+{
+    uint64_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t d = x2[i] - 2u * x1[i] + x0[i];
+        uint64_t neg = (int64_t)d < 0 ? UINT64_MAX : 0u;
+        acc |= d ^ neg;
+    }
+    return (acc >> 31) == 0;
+}
+
+/* The same for H. */
+ENG_VEC_CLONES static int small_h(const uint64_t *restrict xm, const uint64_t *restrict x0,
+                                  const uint64_t *restrict x1, const uint64_t *restrict x2,
+                                  size_t n)
+{
+    uint64_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t d = x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
+        uint64_t neg = (int64_t)d < 0 ? UINT64_MAX : 0u;
+        acc |= d ^ neg;
+    }
+    return (acc >> 31) == 0;
+}
+
 /* The exact sum of squares from the three limb sums. */
 static inline u128_t limb_total(uint64_t ll, uint64_t lh, uint64_t hh)
 {
@@ -643,7 +673,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
     if (d2) {
         u128_t sd = 0;
-        if (J->t32d) {
+        if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
             sd = sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
                         (size_t)cnt);
         } else {
@@ -656,7 +686,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     }
     if (ohd && i0 < cnt) {
         u128_t sh = 0;
-        if (J->t32h) {
+        if (J->t32h || small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0))) {
             sh = sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {
