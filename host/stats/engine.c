@@ -311,10 +311,14 @@ typedef struct {
     int64_t off;  /* offset from the walk position (the window: -ENG_BLK) */
     int window;   /* 1: the sliding window of ENG_WIN values */
     uint64_t *x;  /* ENG_BLK (window: ENG_WIN) values */
+    uint32_t *x32; /* the same values mod 2^32 (the vectorised kernels, "exact squares") */
+    uint32_t *y32; /* the window only: Y[p] = X[a] + ... + X[a+p] mod 2^32 (mdev, ENG_T32) */
+    uint32_t yq;   /* Y at the last position produced */
     uint64_t q;   /* next segment position to produce */
     uint64_t xq;  /* X[a + q] */
     rd_t rd;      /* its counts */
     int used;     /* read by an active m in the current segment */
+    int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */
@@ -336,6 +340,8 @@ typedef struct {
     int ok_m, too_big;
     int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
+    int t32d, t32h;        /* D (H) below 2^31: the vectorised squares (sq32_d, sq32_h) */
+    int t32s;              /* mdev's S below 2^31 and m in the window: sq32_h over Y */
     sref_t r[4];           /* offsets -m, 0, m, 2m */
     acc_t A;
     /* the current segment */
@@ -376,15 +382,23 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
     eng_add_u192(acc, &t, ovf, bits);
 }
 
-/* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 (positions outside
- * 0 .. L are left as 0: no term reads them). Positions are produced in increasing order only. */
+/* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
+ * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
+ * are produced in increasing order only. */
 static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
-                        uint64_t *dst)
+                        size_t at)
 {
+    uint64_t *dst = s->x + at;
+    uint32_t *d32 = s->x32 + at;
+    uint32_t *y32 = s->y32 != NULL ? s->y32 + at : NULL;
     size_t i = 0;
     if (p0 < 0) {
         size_t k = (uint64_t)(-p0) < n ? (size_t)(uint64_t)(-p0) : n;
         memset(dst, 0, k * sizeof *dst);
+        memset(d32, 0, k * sizeof *d32);
+        if (y32 != NULL) {
+            memset(y32, 0, k * sizeof *y32); /* Y[-1] = 0: mdev's first inner sum */
+        }
         i = k;
     }
     if (i < n) {
@@ -396,18 +410,42 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
             uint64_t adds = min64(k, L - p);
             uint64_t x = s->xq;
             uint64_t *d = dst + i;
+            uint32_t *e = d32 + i;
             for (uint64_t j = 0; j < adds;) {
                 uint64_t av;
                 const int32_t *c = rd_get(&w->x, &s->rd, a + p + j, &av);
                 uint64_t run = min64(av, adds - j);
-                for (uint64_t t = 0; t < run; t++) {
-                    d[j + t] = x;
-                    x += (uint64_t)(int64_t)c[t];
+                if (y32 != NULL) {
+                    uint32_t y = s->yq, *f = y32 + i;
+                    for (uint64_t t = 0; t < run; t++) {
+                        d[j + t] = x;
+                        e[j + t] = (uint32_t)x;
+                        y += (uint32_t)x;
+                        f[j + t] = y;
+                        x += (uint64_t)(int64_t)c[t];
+                    }
+                    s->yq = y;
+                } else if (s->need64) {
+                    for (uint64_t t = 0; t < run; t++) {
+                        d[j + t] = x;
+                        e[j + t] = (uint32_t)x;
+                        x += (uint64_t)(int64_t)c[t];
+                    }
+                } else {
+                    for (uint64_t t = 0; t < run; t++) {
+                        e[j + t] = (uint32_t)x;
+                        x += (uint64_t)(int64_t)c[t];
+                    }
                 }
                 j += run;
             }
             if (adds < k) {
                 d[adds] = x;
+                e[adds] = (uint32_t)x;
+                if (y32 != NULL) {
+                    s->yq += (uint32_t)x;
+                    y32[i + adds] = s->yq;
+                }
             }
             s->xq = x;
             s->q = p + adds;
@@ -415,6 +453,10 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
         }
         if (i < n) {
             memset(dst + i, 0, (n - i) * sizeof *dst);
+            memset(d32 + i, 0, (n - i) * sizeof *d32);
+            if (y32 != NULL) {
+                memset(y32 + i, 0, (n - i) * sizeof *y32);
+            }
         }
     }
 }
@@ -422,6 +464,114 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
 {
     return w->st[r.st].x + r.delta;
+}
+
+static inline const uint32_t *sbuf32(const worker_t *w, sref_t r)
+{
+    return w->st[r.st].x32 + r.delta;
+}
+
+/* ---- exact squares, vectorised --------------------------------------------------------------
+ *
+ * When a term's a-priori bound is below 2^31 (ENG_T32: 2 m max|count| for D, 4 m max|count| for
+ * H), the term is its phase combination computed mod 2^32 from the streams' 32-bit copies: the
+ * wrapped value is the true one. Its magnitude u < 2^31 splits into 16-bit limbs, u = h 2^16 + l
+ * (l < 2^16, h < 2^15), and
+ *
+ *     u^2 = h^2 2^32 + 2 l h 2^16 + l^2,
+ *
+ * each limb product below 2^32, so it is exact in a 32-bit lane; the three products are summed
+ * in 64-bit lanes. A lane takes at most one term per element of a block of ENG_BLK = 2^12, so
+ * every lane sum stays below 2^12 x 2^32 = 2^44 (no carry out, whatever the vector width the
+ * compiler picks), and the block's sum of squares, below 2^12 x 2^62 = 2^74, is assembled
+ * exactly in 128 bits. The loops are plain C over arrays of uint32_t, without branches, so the
+ * compiler vectorises them (engine.c is built with -O3, host/host.mk); the sums are integers, so
+ * the result does not depend on how it does. */
+
+#define ENG_T32 ((u128_t)1 << 31)
+
+/* x86-64: one copy of each kernel for AVX2 (8 terms per instruction) beside the generic one
+ * (SSE2, 4), chosen once at load time by the CPU it runs on (GCC's target_clones, an ifunc);
+ * the binary still runs on any x86-64. Other machines: the generic build. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define ENG_VEC_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ENG_VEC_CLONES
+#endif
+
+/* Adds the limb products of d^2 (d: a term mod 2^32, |d| < 2^31) to the three lane sums. */
+static inline void limb_add(uint32_t d, uint64_t *ll, uint64_t *lh, uint64_t *hh)
+{
+    uint32_t u = (d >> 31) ? 0u - d : d;
+    uint32_t l = u & 0xFFFFu, h = u >> 16;
+    *ll += l * l;
+    *lh += l * h;
+    *hh += h * h;
+}
+
+/* Every |D| of a block below 2^31? (the 64-bit terms; D <-> ~D for negative D, |D| <= OR + 1:
+ * with the OR below 2^31 every |D| is at most 2^31, whose square the 32-bit path also gets
+ * right, as +-2^31 wrap to the same 32-bit value.) Lets a block whose a-priori bound is too
+ * large take the vectorised squares when its terms are small, as they mostly are. */
+ENG_VEC_CLONES static int small_d(const uint64_t *restrict x0, const uint64_t *restrict x1,
+                                  const uint64_t *restrict x2, size_t n)
+{
+    uint64_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t d = x2[i] - 2u * x1[i] + x0[i];
+        uint64_t neg = (int64_t)d < 0 ? UINT64_MAX : 0u;
+        acc |= d ^ neg;
+    }
+    return (acc >> 31) == 0;
+}
+
+/* The same for H. */
+ENG_VEC_CLONES static int small_h(const uint64_t *restrict xm, const uint64_t *restrict x0,
+                                  const uint64_t *restrict x1, const uint64_t *restrict x2,
+                                  size_t n)
+{
+    uint64_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t d = x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
+        uint64_t neg = (int64_t)d < 0 ? UINT64_MAX : 0u;
+        acc |= d ^ neg;
+    }
+    return (acc >> 31) == 0;
+}
+
+/* The exact sum of squares from the three limb sums. */
+static inline u128_t limb_total(uint64_t ll, uint64_t lh, uint64_t hh)
+{
+    return ((u128_t)hh << 32) + ((u128_t)lh << 17) + ll;
+}
+
+/* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| < 2^31) */
+ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                     const uint32_t *restrict x2, size_t n)
+{
+    uint64_t ll = 0, lh = 0, hh = 0;
+    for (size_t i = 0; i < n; i++) {
+        limb_add(x2[i] - 2u * x1[i] + x0[i], &ll, &lh, &hh);
+    }
+    return limb_total(ll, lh, hh);
+}
+
+/* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| < 2^31) */
+ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t *restrict x0,
+                     const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
+{
+    uint64_t ll = 0, lh = 0, hh = 0;
+    for (size_t i = 0; i < n; i++) {
+        limb_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &ll, &lh, &hh);
+    }
+    return limb_total(ll, lh, hh);
+}
+
+/* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
+static int job_reads64(const job_t *J)
+{
+    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d) ||
+           (J->ohdev && !J->t32h);
 }
 
 /* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i): every
@@ -518,59 +668,67 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         J->cd = n - n1;
     }
     const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
-    if (!md && !ohd) {
-        if (d2) {
-            u128_t sd = 0;
-            for (uint64_t i = 0; i < n1 - n0; i++) {
+    const uint64_t cnt = n1 - n0;
+    /* positions [0, i0) have n < m: no H yet, mdev's first inner sum is being formed */
+    const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
+    if (d2) {
+        u128_t sd = 0;
+        if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
+            sd = sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
+                        (size_t)cnt);
+        } else {
+            for (uint64_t i = 0; i < cnt; i++) {
                 int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
                 sd += (u128_t)((s128_t)d * d);
             }
-            u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
         }
-        return;
-    }
-    u128_t sd = 0, sh = 0, ss = 0;
-    int64_t S = (int64_t)J->S;
-    uint64_t i = 0;
-    /* n < m: the first inner sum is being formed */
-    for (; n0 + i < n1 && n0 + i < m; i++) {
-        int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-        sd += (u128_t)((s128_t)d * d);
-        if (md) {
-            S += d;
-            if (n0 + i == m - 1) {
-                ss += (u128_t)((s128_t)S * S); /* S_0 */
-            }
-        }
-    }
-    if (md) {
-        for (; i < n1 - n0; i++) {
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
-            sd += (u128_t)((s128_t)d * d);
-            sh += (u128_t)((s128_t)h * h);
-            S += h;
-            ss += (u128_t)((s128_t)S * S); /* S_{n-m+1} */
-        }
-    } else {
-        for (; i < n1 - n0; i++) {
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
-            sd += (u128_t)((s128_t)d * d);
-            sh += (u128_t)((s128_t)h * h);
-        }
-    }
-    J->S = S;
-    if (d2) {
         u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
     }
-    if (ohd) {
+    if (ohd && i0 < cnt) {
+        u128_t sh = 0;
+        if (J->t32h || small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0))) {
+            sh = sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
+                        sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
+        } else {
+            for (uint64_t i = i0; i < cnt; i++) {
+                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                sh += (u128_t)((s128_t)h * h);
+            }
+        }
         u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
     }
-    if (md) {
-        unsigned o = 0;
-        u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
+    if (!md) {
+        return;
     }
+    u128_t ss = 0;
+    if (J->t32s) {
+        /* S_{n-m+1} = Y[n+2m] - 3 Y[n+m] + 3 Y[n] - Y[n-m] for n >= m - 1 (Y the running sum of
+         * the phase, Y[-1] = 0): the second integral form of the inner sum, from the window */
+        const uint64_t is = n0 + 1 < m ? min64(m - 1 - n0, cnt) : 0;
+        if (is < cnt) {
+            const stream_t *win = &w->st[J->r[1].st];
+            ss = sq32_h(win->y32 + J->r[0].delta + is, win->y32 + J->r[1].delta + is,
+                        win->y32 + J->r[2].delta + is, win->y32 + J->r[3].delta + is,
+                        (size_t)(cnt - is));
+        }
+        unsigned o = 0;
+        u192_add128(&J->A.md.exact, ss, &o, 1u);
+        return;
+    }
+    int64_t S = (int64_t)J->S;
+    for (uint64_t i = 0; i < i0; i++) {
+        S += (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+        if (n0 + i == m - 1) {
+            ss += (u128_t)((s128_t)S * S); /* S_0 */
+        }
+    }
+    for (uint64_t i = i0; i < cnt; i++) {
+        S += (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
+        ss += (u128_t)((s128_t)S * S);                          /* S_{n-m+1} */
+    }
+    J->S = S;
+    unsigned o = 0;
+    u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
 }
 
 /* Only non-overlapped terms (adev, hdev): the phase at n, n+m, n+2m, n+3m, stepped by m. */
@@ -668,6 +826,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
     uint64_t nmax = 0;
     for (size_t s = 0; s < w->n_st; s++) {
         w->st[s].used = 0;
+        w->st[s].need64 = 0;
     }
     for (size_t j = 0; j < w->n_jobs; j++) {
         job_t *J = &w->jobs[j];
@@ -691,6 +850,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         nmax = J->nend > nmax ? J->nend : nmax;
         for (unsigned k = 0; k < 4; k++) {
             w->st[J->r[k].st].used = 1;
+            w->st[J->r[k].st].need64 |= job_reads64(J);
         }
     }
     if (nmax > 0) {
@@ -703,6 +863,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
             uint64_t q = S->off < 0 ? 0 : (uint64_t)S->off;
             S->q = q;
             S->xq = q <= L ? phase_from(&w->x, &w->rp, a, x0, q) : 0;
+            S->yq = 0; /* the window starts at position 0 (Y[-1] = 0) */
         }
         for (uint64_t n0 = 0; n0 < nmax; n0 += ENG_BLK) {
             for (size_t s = 0; s < w->n_st; s++) {
@@ -711,13 +872,20 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
                     continue;
                 }
                 if (S->window && n0 > 0) {
-                    memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
+                    if (S->need64) {
+                        memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
+                    }
+                    memmove(S->x32, S->x32 + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x32);
+                    if (S->y32 != NULL) {
+                        memmove(S->y32, S->y32 + ENG_BLK,
+                                (ENG_WIN - ENG_BLK) * sizeof *S->y32);
+                    }
                     stream_fill(w, S, a, L, (int64_t)(n0 + 2 * ENG_BLK), ENG_BLK,
-                                S->x + (ENG_WIN - ENG_BLK));
+                                ENG_WIN - ENG_BLK);
                 } else if (S->window) {
-                    stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, S->x);
+                    stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, 0);
                 } else {
-                    stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, S->x);
+                    stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, 0);
                 }
             }
             for (size_t j = 0; j < w->n_jobs; j++) {
@@ -798,6 +966,10 @@ static int worker_streams(worker_t *w)
             J->r[k].delta = 0;
         }
     }
+    int want_y = 0;
+    for (size_t j = 0; j < w->n_jobs; j++) {
+        want_y |= w->jobs[j].t32s;
+    }
     if (w->n_st == 0) {
         /* every job strided or without terms: a dummy stream keeps the references valid */
         w->st[0].off = 0;
@@ -806,7 +978,15 @@ static int worker_streams(worker_t *w)
     for (size_t s = 0; s < w->n_st; s++) {
         size_t len = w->st[s].window ? ENG_WIN : ENG_BLK;
         w->st[s].x = calloc(len, sizeof *w->st[s].x);
-        if (w->st[s].x == NULL || rd_init(w->e, &w->st[s].rd) != 0) {
+        w->st[s].x32 = calloc(len, sizeof *w->st[s].x32);
+        w->st[s].y32 = NULL;
+        if (w->st[s].window && want_y) {
+            w->st[s].y32 = calloc(len, sizeof *w->st[s].y32);
+            if (w->st[s].y32 == NULL) {
+                return -1;
+            }
+        }
+        if (w->st[s].x == NULL || w->st[s].x32 == NULL || rd_init(w->e, &w->st[s].rd) != 0) {
             return -1;
         }
     }
@@ -818,6 +998,8 @@ static void worker_free_streams(worker_t *w)
     if (w->st != NULL) {
         for (size_t s = 0; s < w->n_st; s++) {
             free(w->st[s].x);
+            free(w->st[s].x32);
+            free(w->st[s].y32);
             rd_free(&w->st[s].rd);
         }
         free(w->st);
@@ -941,6 +1123,10 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
         J->chk_s = e->all_checked || bs >= ((u128_t)1 << 58) || needs_check(bs * m);
     }
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
+    J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
+    J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
+    /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
+    J->t32s = J->fast && J->md && m <= ENG_BLK && (u128_t)e->maxabs * 2u * m * m < ENG_T32;
 }
 
 static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
@@ -1004,20 +1190,42 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
     }
 }
 
-/* The relative cost of one m in a sweep: its terms (about the same for every m), plus a stream
- * of its own beyond the window. */
-static unsigned job_cost(const job_t *J)
+/* The cost of one m in a sweep, in tenths of a nanosecond per walk position times its walk
+ * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread): a sum of
+ * squares takes 3 (vectorised, ENG_T32) or 10 (128-bit), mdev's running sum 15, and every
+ * stream beyond the window (offsets 2m, and -m for the Hadamard and modified statistics) 7.
+ * The split over threads only balances with it; the values never depend on it. */
+static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
     if (J->strided || !J->ok_m || J->too_big) {
         return 1;
     }
-    return J->m > ENG_BLK ? 6 : 4;
+    uint64_t c = 1;
+    if (!J->fast) {
+        c += 40;
+    } else {
+        c += J->d2 ? (J->t32d ? 3u : 15u) : 0u;
+        c += J->ohdev ? (J->t32h ? 3u : 15u) : 0u;
+        c += J->md ? 15u : 0u;
+    }
+    if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
+        c += 12;
+    }
+    if ((J->ohdev || J->hdev || J->md) && J->m > ENG_BLK) {
+        c += 12;
+    }
+    return c * (eng_terms(e, ENG_OADEV, J->m) + 1);
 }
 
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
 {
     e->map_max = map_max;
     e->all_checked = all_checked != 0;
+}
+
+unsigned eng_threads(const eng_t *e)
+{
+    return e->threads;
 }
 
 void eng_set_threads(eng_t *e, unsigned n)
@@ -1043,7 +1251,7 @@ int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *m
     uint64_t cost = 0;
     for (size_t i = 0; i < n_m; i++) {
         job_init(e, &jobs[i], ms[i], masks[i]);
-        cost += job_cost(&jobs[i]);
+        cost += job_cost(e, &jobs[i]);
     }
     /* threads over contiguous runs of m of about equal cost: each thread walks the record for
      * its own m, so no sum is shared and every value is the single-threaded one */
@@ -1060,7 +1268,7 @@ int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *m
         size_t from = at;
         uint64_t goal = cost * (t + 1) / nt;
         while (at < n_m && (acc < goal || at == from) && n_m - at > nt - t - 1) {
-            acc += job_cost(&jobs[at]);
+            acc += job_cost(e, &jobs[at]);
             at++;
         }
         if (t == nt - 1) {
