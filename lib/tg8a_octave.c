@@ -24,6 +24,12 @@
 #else
 #define NO_INLINE
 #endif
+/* The sample path (add_sample): inlined into each entry point for speed, one copy for size. */
+#if OCT_UNROLL
+#define SAMPLE_INLINE HOT_INLINE
+#else
+#define SAMPLE_INLINE NO_INLINE
+#endif
 #define LOG2P TG8A_OCT_LOG2P
 #define NP TG8A_OCT_PHASES
 #define NLEV TG8A_OCT_LEVELS
@@ -124,6 +130,36 @@ static HOT_INLINE int fits_int32(int64_t v)
 {
     uint64_t u = (uint64_t)v;
     return (uint32_t)((uint32_t)(u >> 32) + ((uint32_t)u >> 31)) == 0u;
+}
+
+/* Two's complement reinterpretations written so that C99 defines them (GCC compiles them to
+ * nothing): the level-0 slot packs a sample and a counter into one 64-bit word (see below). */
+static HOT_INLINE int32_t s32_of_u32(uint32_t u)
+{
+    return u <= (uint32_t)INT32_MAX ? (int32_t)u : -(int32_t)(~u) - 1;
+}
+
+static HOT_INLINE int64_t s64_of_u64(uint64_t u)
+{
+    return u <= (uint64_t)INT64_MAX ? (int64_t)u : -(int64_t)(~u) - 1;
+}
+
+/* Level 0's history slot blk[0] holds the last sample (a level-0 block sum is one int32 sample)
+ * in its low word and the fast path's down-counter (see FAST_TOP) in its high word: one 64-bit
+ * load gives the fast path both, and the state keeps its size. */
+static HOT_INLINE int32_t lvl0_last(const tg8a_oct_t *s)
+{
+    return s32_of_u32((uint32_t)(uint64_t)s->blk[0]);
+}
+
+static HOT_INLINE uint32_t lvl0_left(const tg8a_oct_t *s)
+{
+    return (uint32_t)((uint64_t)s->blk[0] >> 32);
+}
+
+static HOT_INLINE void lvl0_set(tg8a_oct_t *s, int32_t last, uint32_t left)
+{
+    s->blk[0] = s64_of_u64(((uint64_t)left << 32) | (uint32_t)last);
 }
 
 /* First history entry of level k: levels below log2(P) hold 2^k entries, the others P. */
@@ -261,6 +297,7 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
 static inline void close_segment(tg8a_oct_t *s)
 {
     s->seg_pos = 0u;
+    lvl0_set(s, lvl0_last(s), 0u); /* the fast path needs a running segment */
 }
 
 static inline tg8a_status_t reject(tg8a_oct_t *s)
@@ -279,8 +316,16 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
                                   uint32_t c, uint32_t careful, int64_t *b)
 {
     int64_t bk = *b;
-    int64_t b_back = s->blk[idx];
-    s->blk[idx] = bk;
+    int64_t b_back;
+    if (k == 0u) {
+        /* the sample and a zero counter: a sample that comes here stops the fast path until
+         * fast_arm starts it again */
+        b_back = lvl0_last(s);
+        lvl0_set(s, (int32_t)bk, 0u);
+    } else {
+        b_back = s->blk[idx];
+        s->blk[idx] = bk;
+    }
     *b = bk + b_back;
     if (blocks < 2u) {
         return;
@@ -373,11 +418,147 @@ static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 }
 #endif
 
-NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
+/* The fast path of the every-sample levels 0 .. FAST_TOP. In the steady state (the segment long
+ * enough that every one of these levels has all its terms, no big term seen, the samples small)
+ * nothing there can overflow or take a branch, so none of it is checked per sample: a down-
+ * counter (lvl0_left) says for how many more samples that is proven, and each of those samples
+ * only checks its own range. The proof, made by fast_arm at the end of a checked sample c:
+ *   - a sample in [-2^R, 2^R) (R = FAST_R) and history slots of level k holding block sums of
+ *     magnitude <= 2^(R+k) and Allan terms <= 2^(R+k+1) (checked slot by slot) give block sums
+ *     <= 2^(R+k), Allan terms <= 2^(R+k+1) and Hadamard terms <= 2^(R+k+2) <= 2^30 at every
+ *     fast level, which fit int32, and the slots they leave keep the bounds (induction);
+ *   - the low 64 bits of each fast accumulator have room for `left` more such squares, so
+ *     there is no carry into the third word (headroom = (2^64 - 1 - low) >> bits of the term);
+ *   - the careful bits of the fast levels are clear (no frozen or big-sum accumulator), and
+ *     n_valid stays below 2^32 - 1 for `left` more samples, so the careful trigger and every
+ *     term count (each <= n_valid) cannot fire or overflow inside the interval;
+ *   - c + 1 >= 3 2^FAST_TOP, so every fast level has its Allan and Hadamard terms.
+ * A sample out of range, a segment end (close_segment) or the end of the interval sends the
+ * sample through the checked path, whose level-0 step zeroes the counter; fast_arm runs again at
+ * the next odd position (one doing no level above log2 P, so arming adds nothing to the worst
+ * sample). The fast path does exactly the additions of the checked path, so every sum is the
+ * same. */
+#define FAST_TOP SHARED_TOP
+#define FAST_R (FAST_TOP <= 5u ? 23u : 28u - FAST_TOP)
+#define FAST_LIM ((uint32_t)1u << FAST_R)
+/* at most this many samples per interval (any bound works; a longer one arms less often) */
+#define FAST_MAX 65536u
+
+/* the square of d, |d| <= 2^30, into the low 64 bits of a, which have room (see fast_arm) */
+static HOT_INLINE void acc_nc(tg8a_oct_acc_t *a, int32_t d)
 {
-    if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
-        return reject(s);
+    uint64_t sq;
+#if defined(__ARM_ARCH_6M__)
+    if ((uint32_t)d + 46340u <= 92680u) { /* ARMv6-M: a 32-bit square, no libgcc call */
+        sq = (uint32_t)(d * d);
+    } else {
+        sq = (uint64_t)((int64_t)d * d);
     }
+#else
+    sq = (uint64_t)((int64_t)d * d);
+#endif
+    uint64_t lo = (((uint64_t)a->sum.w[1] << 32) | a->sum.w[0]) + sq;
+    a->sum.w[0] = (uint32_t)lo;
+    a->sum.w[1] = (uint32_t)(lo >> 32);
+    a->n++;
+}
+
+/* |v| <= lim for a 64-bit v */
+static NO_INLINE int within(int64_t v, uint64_t lim)
+{
+    return (uint64_t)v + lim <= 2u * lim;
+}
+
+/* How many more squares of at most 2^bits fit in the low 64 bits of a. */
+static NO_INLINE uint32_t room(const tg8a_oct_acc_t *a, uint32_t bits, uint32_t left)
+{
+    uint64_t free64 = ~((((uint64_t)a->sum.w[1] << 32) | a->sum.w[0]));
+    uint64_t r = free64 >> bits;
+    return r < left ? (uint32_t)r : left;
+}
+
+/* The proof of the fast path's interval after sample c (see FAST_TOP): the counter it allows,
+ * 0 if the state does not allow one. Bounded work: the 2^(FAST_TOP+1) - 1 slots of the fast
+ * levels and their accumulators. */
+static NO_INLINE void fast_arm(tg8a_oct_t *s, uint32_t c)
+{
+    uint32_t left = FAST_MAX;
+    uint32_t nv = (uint32_t)s->n_valid;
+    /* careful clear at the fast levels implies n_valid < 2^32 - 1 (the trigger sets them all) */
+    if ((s->careful & ((2u << FAST_TOP) - 1u)) != 0u || c < (3u << FAST_TOP) - 1u) {
+        return;
+    }
+    if (UINT32_MAX - 1u - nv < left) {
+        left = UINT32_MAX - 1u - nv;
+    }
+    for (uint32_t k = 0; k <= FAST_TOP && left != 0u; k++) {
+        uint64_t lim_b = (uint64_t)FAST_LIM << k;
+        uint32_t off = hist_off(k);
+        for (uint32_t j = 0; j < ((uint32_t)1u << k); j++) {
+            int64_t bk = k == 0u ? lvl0_last(s) : s->blk[off + j];
+            if (!within(bk, lim_b)) {
+                left = 0u;
+            }
+#if TG8A_OCT_HADAMARD
+            if (!within(s->dif[off + j], 2u * lim_b)) {
+                left = 0u;
+            }
+#endif
+        }
+        uint32_t bits_a = 2u * (FAST_R + k + 1u);
+        const tg8a_oct_level_t *lv = &s->lv[k];
+        left = room(&lv->avar_p, bits_a, left);
+#if TG8A_OCT_PHASES > 1
+        left = room(&lv->avar, bits_a, left);
+#endif
+#if TG8A_OCT_HAAR
+        left = room(&lv->haar, bits_a, left);
+#endif
+#if TG8A_OCT_HADAMARD
+        left = room(&lv->hvar_p, bits_a + 2u, left);
+#if TG8A_OCT_PHASES > 1
+        left = room(&lv->hvar, bits_a + 2u, left);
+#endif
+#endif
+    }
+    lvl0_set(s, lvl0_last(s), left);
+}
+
+/* The levels above the every-sample ones for sample c, whose block sum at level SHARED_TOP + 1
+ * is b. Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
+ * level for which c is not a point or the segment is shorter than a block, which bounds the
+ * average work (levels above have neither); from DEFER on the chain is deferred. */
+static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b)
+{
+    uint32_t careful = s->careful;
+    for (uint32_t k = SHARED_TOP + 1u; k < NLEV; k++) {
+        uint32_t shift = k - LOG2P;
+        if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || (c >> k) == 0u) {
+            break;
+        }
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+        if (k >= DEFER) {
+            /* no chain is pending here: the one before had 32 or more samples for its at most
+             * 25 levels (see DEFER) */
+            s->pend = c | k;
+            s->pend_b = b;
+            break;
+        }
+#endif
+        level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
+    }
+}
+
+/* Whether sample c has work above the every-sample levels (level SHARED_TOP + 1 has a point). */
+static HOT_INLINE int has_upper(uint32_t c)
+{
+    /* there is such a level only when SHARED_TOP = log2 P; its points are every 2 samples */
+    return NLEV > SHARED_TOP + 1u && (c & 1u) == 0u;
+}
+
+/* The checked path of a sample: every level with every check. */
+static NO_INLINE tg8a_status_t add_checked(tg8a_oct_t *s, int32_t v)
+{
     /* The segment position. Past 2^31 samples the low 31 bits count on (the schedule needs the
      * low TG8A_OCT_LEVELS + 1 bits only) and the top bit stays set, so c >> k, the blocks of
      * level k so far, stays >= 2^(31 - k): the same decisions (< 2, >= 3) as the exact count. */
@@ -402,31 +583,91 @@ NO_INLINE tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
 #endif
     for (uint32_t k = 0; k <= SHARED_TOP; k++) {
         if ((c >> k) == 0u) {
-            goto done;
+            return TG8A_OK;
         }
         level_step(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c >> k, c, careful >> k, &b);
     }
-    /* Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
-     * level for which c is not a point or the segment is shorter than a block, which bounds the
-     * average work (levels above have neither); from DEFER on the chain is deferred. */
-    for (uint32_t k = SHARED_TOP + 1u; k < NLEV; k++) {
-        uint32_t shift = k - LOG2P;
-        if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || (c >> k) == 0u) {
-            break;
-        }
-#if NLEV > TG8A_OCT_DEFER_LEVEL
-        if (k >= DEFER) {
-            /* no chain is pending here: the one before had 32 or more samples for its at most
-             * 25 levels (see DEFER) */
-            s->pend = c | k;
-            s->pend_b = b;
-            break;
+    if ((c & 1u) != 0u) {
+        fast_arm(s, c); /* an odd position has no level above log2 P (has_upper) */
+    } else if (has_upper(c)) {
+        upper_levels(s, c, b);
+    }
+    return TG8A_OK;
+}
+
+/* One valid-or-saturated sample: the fast path of the every-sample levels when its interval
+ * allows (see FAST_TOP), else the checked path; the levels above follow. Inlined into each entry
+ * point at -O2 (it is short); the checked path and the upper levels exist once. */
+static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
+{
+    if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
+        return reject(s);
+    }
+    uint32_t left = lvl0_left(s);
+    if (left == 0u || (uint32_t)v + FAST_LIM >= 2u * FAST_LIM) {
+        return add_checked(s, v);
+    }
+    uint32_t c = s->seg_pos; /* >= 1: close_segment zeroes the counter */
+    c = (c + 1u) | (c & 0x80000000u);
+    s->seg_pos = c;
+    s->n_valid++; /* below 2^32 - 1 inside the interval: no careful trigger */
+    int32_t last = lvl0_last(s);
+    int32_t a = v - last;
+    lvl0_set(s, v, left - 1u);
+    acc_nc(&s->lv[0].avar_p, a);
+#if TG8A_OCT_HAAR
+    if ((c & 1u) == 0u) {
+        acc_nc(&s->lv[0].haar, a);
+    }
+#endif
+#if TG8A_OCT_HADAMARD
+    int32_t h = a - (int32_t)s->dif[0];
+    s->dif[0] = a;
+    acc_nc(&s->lv[0].hvar_p, h);
+#endif
+    int32_t b = v + last; /* B_1(c) */
+#if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 8
+#endif
+    for (uint32_t k = 1u; k <= FAST_TOP; k++) {
+        uint32_t idx = hist_off(k) + (c & ((1u << k) - 1u));
+        int32_t back = (int32_t)s->blk[idx];
+        s->blk[idx] = b;
+        int32_t ak = b - back;
+        tg8a_oct_level_t *lv = &s->lv[k];
+        acc_nc(&lv->avar_p, ak);
+#if TG8A_OCT_PHASES > 1
+        int aligned = (c & ((1u << k) - 1u)) == 0u;
+        if (aligned) {
+            acc_nc(&lv->avar, ak);
         }
 #endif
-        level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
+#if TG8A_OCT_HAAR
+        if ((c & ((2u << k) - 1u)) == 0u) {
+            acc_nc(&lv->haar, ak);
+        }
+#endif
+#if TG8A_OCT_HADAMARD
+        int32_t hk = ak - (int32_t)s->dif[idx];
+        s->dif[idx] = ak;
+        acc_nc(&lv->hvar_p, hk);
+#if TG8A_OCT_PHASES > 1
+        if (aligned) {
+            acc_nc(&lv->hvar, hk);
+        }
+#endif
+#endif
+        b += back;
     }
-done:
+    if (has_upper(c)) {
+        upper_levels(s, c, b);
+    }
     return TG8A_OK;
+}
+
+tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
+{
+    return add_sample(s, v);
 }
 
 /* One level of the pending chain, after the sample's own levels: every entry point calls it after
@@ -831,7 +1072,7 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
     if (c == 0u || c - lag < ((uint32_t)1u << level)) {
         return TG8A_E_NODATA;
     }
-    int64_t sum = s->blk[hist_off(level) + idx];
+    int64_t sum = level == 0u ? lvl0_last(s) : s->blk[hist_off(level) + idx];
     pend_view_t pv;
     if (pend_at(s, level, &pv) && pv.c == c - lag) {
         sum = pv.bk; /* that point's update is still pending: its block sum is the chain's */
