@@ -78,8 +78,8 @@ static void acc_clear(tg8a_oct_acc_t *a)
 
 /* The checked path: adds d^2 unless the estimator is frozen; on overflow of the sum or the count
  * the accumulator keeps its last exact value and the level is marked frozen for that estimator. */
-static void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est, uint32_t level,
-                    int64_t d)
+static HOT_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est,
+                               uint32_t level, int64_t d)
 {
     uint32_t bit = (uint32_t)1u << level;
     uint32_t *fz = &s->frozen[fslot(est)];
@@ -145,14 +145,30 @@ static HOT_INLINE int64_t s64_of_u64(uint64_t u)
 }
 
 /* Level 0's history slot blk[0] holds the last sample (a level-0 block sum is one int32 sample)
- * in its low word and the fast path's down-counter (see FAST_TOP) in its high word: one 64-bit
- * load gives the fast path both, and the state keeps its size. */
+ * in its low word and the fast path's word (see FAST_TOP) in its high word: one 64-bit load
+ * gives the fast path both, and the state keeps its size. The word is the fast interval's
+ * down-counter while it runs (1 .. 2^31 - 1), 0 when one has just run out, and CLEAN_FLAG plus
+ * the number of samples since the last one outside the fast range (capped) otherwise. */
+#define CLEAN_FLAG 0x80000000u
+/* The fast levels 0 .. FAST_TOP, the fast range [-2^FAST_R, 2^FAST_R) and the clean run that
+ * proves their history slots bounded (see FAST_TOP below). */
+#define OCT_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define FAST_TOP OCT_MIN(LOG2P > 5 ? LOG2P : OCT_MIN(LOG2P + 3, 5), NLEV - 1)
+/* R + FAST_TOP <= 26: the Hadamard terms of the top fast level are then <= 2^28, their squares
+ * <= 2^56, so a fast interval is only refused while a sum's low 64 bits are within 2^56 of a
+ * carry (1/256 of the time between carries) */
+#define FAST_R (FAST_TOP <= 3 ? 23u : 26u - (uint32_t)FAST_TOP)
+#define FAST_LIM ((uint32_t)1u << FAST_R)
+/* at most this many samples per interval (any bound works; a longer one arms less often) */
+#define FAST_MAX 65536u
+/* every history slot of a fast level depends on the last 3 2^FAST_TOP samples at most */
+#define CLEAN_OK (3u << FAST_TOP)
 static HOT_INLINE int32_t lvl0_last(const tg8a_oct_t *s)
 {
     return s32_of_u32((uint32_t)(uint64_t)s->blk[0]);
 }
 
-static HOT_INLINE uint32_t lvl0_left(const tg8a_oct_t *s)
+static HOT_INLINE uint32_t lvl0_word(const tg8a_oct_t *s)
 {
     return (uint32_t)((uint64_t)s->blk[0] >> 32);
 }
@@ -251,6 +267,7 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
         s->dif[i] = 0;
 #endif
     }
+    lvl0_set(s, 0, CLEAN_FLAG); /* no clean run yet */
     return TG8A_OK;
 }
 
@@ -297,7 +314,7 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
 static inline void close_segment(tg8a_oct_t *s)
 {
     s->seg_pos = 0u;
-    lvl0_set(s, lvl0_last(s), 0u); /* the fast path needs a running segment */
+    lvl0_set(s, lvl0_last(s), CLEAN_FLAG); /* the fast path needs a running segment */
 }
 
 static inline tg8a_status_t reject(tg8a_oct_t *s)
@@ -318,10 +335,15 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
     int64_t bk = *b;
     int64_t b_back;
     if (k == 0u) {
-        /* the sample and a zero counter: a sample that comes here stops the fast path until
-         * fast_arm starts it again */
+        /* a sample that comes here stops the fast path until fast_arm starts it again; it
+         * counts the clean run (a word below CLEAN_FLAG: a fast interval, all in range) */
         b_back = lvl0_last(s);
-        lvl0_set(s, (int32_t)bk, 0u);
+        uint32_t w = lvl0_word(s), clean = 0u;
+        if ((uint32_t)bk + FAST_LIM < 2u * FAST_LIM) {
+            clean = w >= CLEAN_FLAG ? w - CLEAN_FLAG : CLEAN_OK;
+            clean += clean < CLEAN_OK;
+        }
+        lvl0_set(s, (int32_t)bk, CLEAN_FLAG | clean);
     } else {
         b_back = s->blk[idx];
         s->blk[idx] = bk;
@@ -418,120 +440,127 @@ static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 }
 #endif
 
-/* The fast path of the every-sample levels 0 .. FAST_TOP. In the steady state (the segment long
- * enough that every one of these levels has all its terms, no big term seen, the samples small)
- * nothing there can overflow or take a branch, so none of it is checked per sample: a down-
- * counter (lvl0_left) says for how many more samples that is proven, and each of those samples
- * only checks its own range. The proof, made by fast_arm at the end of a checked sample c:
- *   - a sample in [-2^R, 2^R) (R = FAST_R) and history slots of level k holding block sums of
- *     magnitude <= 2^(R+k) and Allan terms <= 2^(R+k+1) (checked slot by slot) give block sums
- *     <= 2^(R+k), Allan terms <= 2^(R+k+1) and Hadamard terms <= 2^(R+k+2) <= 2^30 at every
- *     fast level, which fit int32, and the slots they leave keep the bounds (induction);
- *   - the low 64 bits of each fast accumulator have room for `left` more such squares, so
- *     there is no carry into the third word (headroom = (2^64 - 1 - low) >> bits of the term);
+/* The fast path of the low levels 0 .. FAST_TOP (those with a point at every sample, and up to
+ * level 5 the next few). In the steady state (the segment long enough that every one of these
+ * levels has all its terms, no big term seen, the samples small) nothing there can overflow, so
+ * none of it is checked per sample: a down-counter (lvl0_left) says for how many more samples
+ * that is proven, and each of those samples only checks its own range. The proof, made by
+ * fast_arm at the end of a checked sample c:
+ *   - the last CLEAN_OK = 3 2^FAST_TOP samples of the segment were in [-2^R, 2^R) (R = FAST_R;
+ *     the clean run counted in lvl0_word), and every history slot of a fast level depends on
+ *     those only (a slot of level k holds a block sum or an Allan term ending at most
+ *     2^(k - log2 P) - 1 samples back and spanning at most 2^(k+1) samples), so its block sums
+ *     are <= 2^(R+k) and its Allan terms <= 2^(R+k+1); with a new sample in that range, block
+ *     sums stay <= 2^(R+k), Allan terms <= 2^(R+k+1) and Hadamard terms <= 2^(R+k+2) <= 2^28 at
+ *     every fast level (R + FAST_TOP <= 26), which fit int32, and the slots they leave keep
+ *     the bounds (induction);
+ *   - the low 64 bits of each fast accumulator have room for the squares the next `left`
+ *     samples can bring (level k has a point every 2^s samples, s = max(0, k - log2 P), so at
+ *     most (left >> s) + 1 of them; room = (2^64 - 1 - low) >> bits of the term), so there is no
+ *     carry into the third word;
  *   - the careful bits of the fast levels are clear (no frozen or big-sum accumulator), and
  *     n_valid stays below 2^32 - 1 for `left` more samples, so the careful trigger and every
  *     term count (each <= n_valid) cannot fire or overflow inside the interval;
- *   - c + 1 >= 3 2^FAST_TOP, so every fast level has its Allan and Hadamard terms.
+ *   - c >= CLEAN_OK (the clean run lies in the segment), so every point of a fast level has its
+ *     Allan and Hadamard terms.
  * A sample out of range, a segment end (close_segment) or the end of the interval sends the
  * sample through the checked path, whose level-0 step zeroes the counter; fast_arm runs again at
  * the next odd position (one doing no level above log2 P, so arming adds nothing to the worst
- * sample). The fast path does exactly the additions of the checked path, so every sum is the
- * same. */
-#define FAST_TOP SHARED_TOP
-#define FAST_R (FAST_TOP <= 5u ? 23u : 28u - FAST_TOP)
-#define FAST_LIM ((uint32_t)1u << FAST_R)
-/* at most this many samples per interval (any bound works; a longer one arms less often) */
-#define FAST_MAX 65536u
+ * sample). The fast path does exactly the additions of the checked path in the same order, so
+ * every sum is the same. FAST_TOP stays below DEFER (those levels are the deferred chain's). */
+
+/* d^2 for |d| <= 2^30 */
+static HOT_INLINE uint64_t sq32(int32_t d)
+{
+#if defined(__ARM_ARCH_6M__)
+    if ((uint32_t)d + 46340u <= 92680u) { /* ARMv6-M: a 32-bit square, no libgcc call */
+        return (uint32_t)(d * d);
+    }
+#endif
+    return (uint64_t)((int64_t)d * d);
+}
+
+static HOT_INLINE uint64_t acc_low(const tg8a_oct_acc_t *a)
+{
+    return ((uint64_t)a->sum.w[1] << 32) | a->sum.w[0];
+}
+
+static HOT_INLINE void acc_set_low(tg8a_oct_acc_t *a, uint64_t lo)
+{
+    a->sum.w[0] = (uint32_t)lo;
+    a->sum.w[1] = (uint32_t)(lo >> 32);
+}
 
 /* the square of d, |d| <= 2^30, into the low 64 bits of a, which have room (see fast_arm) */
 static HOT_INLINE void acc_nc(tg8a_oct_acc_t *a, int32_t d)
 {
-    uint64_t sq;
-#if defined(__ARM_ARCH_6M__)
-    if ((uint32_t)d + 46340u <= 92680u) { /* ARMv6-M: a 32-bit square, no libgcc call */
-        sq = (uint32_t)(d * d);
-    } else {
-        sq = (uint64_t)((int64_t)d * d);
-    }
-#else
-    sq = (uint64_t)((int64_t)d * d);
-#endif
-    uint64_t lo = (((uint64_t)a->sum.w[1] << 32) | a->sum.w[0]) + sq;
-    a->sum.w[0] = (uint32_t)lo;
-    a->sum.w[1] = (uint32_t)(lo >> 32);
+    acc_set_low(a, acc_low(a) + sq32(d));
     a->n++;
 }
 
-/* |v| <= lim for a 64-bit v */
-static NO_INLINE int within(int64_t v, uint64_t lim)
+/* The largest counter that leaves room in a for the squares, at most 2^bits each, of a level with
+ * a point every 2^step samples; at most left. */
+static HOT_INLINE uint32_t room(const tg8a_oct_acc_t *a, uint32_t bits, uint32_t step,
+                               uint32_t left)
 {
-    return (uint64_t)v + lim <= 2u * lim;
+    /* squares that fit in 2^64 - 1 - low, counted from the high word alone (a lower bound;
+     * bits >= 2 (FAST_R + 1) >= 38, so one 32-bit shift) */
+    uint32_t r = ~a->sum.w[1] >> (bits - 32u);
+    if (r == 0u) {
+        return 0u;
+    }
+    uint64_t t = (uint64_t)(r - 1u) << step; /* (left >> step) + 1 <= r squares */
+    return t < left ? (uint32_t)t : left;
 }
 
-/* How many more squares of at most 2^bits fit in the low 64 bits of a. */
-static NO_INLINE uint32_t room(const tg8a_oct_acc_t *a, uint32_t bits, uint32_t left)
-{
-    uint64_t free64 = ~((((uint64_t)a->sum.w[1] << 32) | a->sum.w[0]));
-    uint64_t r = free64 >> bits;
-    return r < left ? (uint32_t)r : left;
-}
-
-/* The proof of the fast path's interval after sample c (see FAST_TOP): the counter it allows,
- * 0 if the state does not allow one. Bounded work: the 2^(FAST_TOP+1) - 1 slots of the fast
- * levels and their accumulators. */
-static NO_INLINE void fast_arm(tg8a_oct_t *s, uint32_t c)
+/* The proof of the fast path's interval after sample c (see FAST_TOP): starts one if the state
+ * allows. Bounded work: a few tests per accumulator of the fast levels. */
+static NO_INLINE void fast_arm(tg8a_oct_t *s)
 {
     uint32_t left = FAST_MAX;
     uint32_t nv = (uint32_t)s->n_valid;
-    /* careful clear at the fast levels implies n_valid < 2^32 - 1 (the trigger sets them all) */
-    if ((s->careful & ((2u << FAST_TOP) - 1u)) != 0u || c < (3u << FAST_TOP) - 1u) {
+    /* careful clear at the fast levels implies n_valid < 2^32 - 1 (the trigger sets them all);
+     * the clean run is at most the segment position, so it also says c >= CLEAN_OK */
+    if ((s->careful & ((2u << FAST_TOP) - 1u)) != 0u || lvl0_word(s) != (CLEAN_FLAG | CLEAN_OK)) {
         return;
     }
     if (UINT32_MAX - 1u - nv < left) {
         left = UINT32_MAX - 1u - nv;
     }
-    for (uint32_t k = 0; k <= FAST_TOP && left != 0u; k++) {
-        uint64_t lim_b = (uint64_t)FAST_LIM << k;
-        uint32_t off = hist_off(k);
-        for (uint32_t j = 0; j < ((uint32_t)1u << k); j++) {
-            int64_t bk = k == 0u ? lvl0_last(s) : s->blk[off + j];
-            if (!within(bk, lim_b)) {
-                left = 0u;
-            }
-#if TG8A_OCT_HADAMARD
-            if (!within(s->dif[off + j], 2u * lim_b)) {
-                left = 0u;
-            }
+#if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 9
 #endif
-        }
+    for (uint32_t k = 0; k <= (uint32_t)FAST_TOP; k++) {
         uint32_t bits_a = 2u * (FAST_R + k + 1u);
+        uint32_t step = k > LOG2P ? k - LOG2P : 0u;
         const tg8a_oct_level_t *lv = &s->lv[k];
-        left = room(&lv->avar_p, bits_a, left);
+        left = room(&lv->avar_p, bits_a, step, left);
 #if TG8A_OCT_PHASES > 1
-        left = room(&lv->avar, bits_a, left);
+        left = room(&lv->avar, bits_a, step, left);
 #endif
 #if TG8A_OCT_HAAR
-        left = room(&lv->haar, bits_a, left);
+        left = room(&lv->haar, bits_a, step, left);
 #endif
 #if TG8A_OCT_HADAMARD
-        left = room(&lv->hvar_p, bits_a + 2u, left);
+        left = room(&lv->hvar_p, bits_a + 2u, step, left);
 #if TG8A_OCT_PHASES > 1
-        left = room(&lv->hvar, bits_a + 2u, left);
+        left = room(&lv->hvar, bits_a + 2u, step, left);
 #endif
 #endif
     }
-    lvl0_set(s, lvl0_last(s), left);
+    if (left != 0u) {
+        lvl0_set(s, lvl0_last(s), left);
+    }
 }
 
-/* The levels above the every-sample ones for sample c, whose block sum at level SHARED_TOP + 1
- * is b. Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
+/* The checked levels from k0 up for sample c, whose block sum at level k0 is b (all k0 > log2
+ * P). Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
  * level for which c is not a point or the segment is shorter than a block, which bounds the
  * average work (levels above have neither); from DEFER on the chain is deferred. */
-static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b)
+static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0)
 {
     uint32_t careful = s->careful;
-    for (uint32_t k = SHARED_TOP + 1u; k < NLEV; k++) {
+    for (uint32_t k = k0; k < NLEV; k++) {
         uint32_t shift = k - LOG2P;
         if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || (c >> k) == 0u) {
             break;
@@ -549,15 +578,10 @@ static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b)
     }
 }
 
-/* Whether sample c has work above the every-sample levels (level SHARED_TOP + 1 has a point). */
-static HOT_INLINE int has_upper(uint32_t c)
-{
-    /* there is such a level only when SHARED_TOP = log2 P; its points are every 2 samples */
-    return NLEV > SHARED_TOP + 1u && (c & 1u) == 0u;
-}
-
-/* The checked path of a sample: every level with every check. */
-static NO_INLINE tg8a_status_t add_checked(tg8a_oct_t *s, int32_t v)
+/* The checked path of a sample: every level up to log2 P with every check. Returns 1 when the
+ * levels above have work (the caller runs upper_levels with *b: a sibling frame, not a nested
+ * one, which keeps the sample path's stack), else 0. */
+static NO_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
 {
     /* The segment position. Past 2^31 samples the low 31 bits count on (the schedule needs the
      * low TG8A_OCT_LEVELS + 1 bits only) and the top bit stays set, so c >> k, the blocks of
@@ -583,54 +607,37 @@ static NO_INLINE tg8a_status_t add_checked(tg8a_oct_t *s, int32_t v)
 #endif
     for (uint32_t k = 0; k <= SHARED_TOP; k++) {
         if ((c >> k) == 0u) {
-            return TG8A_OK;
+            return 0;
         }
         level_step(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c >> k, c, careful >> k, &b);
     }
     if ((c & 1u) != 0u) {
-        fast_arm(s, c); /* an odd position has no level above log2 P (has_upper) */
-    } else if (has_upper(c)) {
-        upper_levels(s, c, b);
+        fast_arm(s); /* an odd position has no level above log2 P */
+        return 0;
     }
-    return TG8A_OK;
+    *bp = b;
+    return NLEV > SHARED_TOP + 1u;
 }
 
-/* One valid-or-saturated sample: the fast path of the every-sample levels when its interval
- * allows (see FAST_TOP), else the checked path; the levels above follow. Inlined into each entry
- * point at -O2 (it is short); the checked path and the upper levels exist once. */
-static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
+/* The fast path's levels 1 .. FAST_TOP for sample c (inside a proven interval), whose block sum
+ * at level 1 is b. Returns 1 when c is a point of the checked level FAST_TOP + 1 (the caller then
+ * runs upper_levels with *up, a sibling frame), else 0. */
+static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up)
 {
-    if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
-        return reject(s);
-    }
-    uint32_t left = lvl0_left(s);
-    if (left == 0u || (uint32_t)v + FAST_LIM >= 2u * FAST_LIM) {
-        return add_checked(s, v);
-    }
-    uint32_t c = s->seg_pos; /* >= 1: close_segment zeroes the counter */
-    c = (c + 1u) | (c & 0x80000000u);
-    s->seg_pos = c;
-    s->n_valid++; /* below 2^32 - 1 inside the interval: no careful trigger */
-    int32_t last = lvl0_last(s);
-    int32_t a = v - last;
-    lvl0_set(s, v, left - 1u);
-    acc_nc(&s->lv[0].avar_p, a);
-#if TG8A_OCT_HAAR
-    if ((c & 1u) == 0u) {
-        acc_nc(&s->lv[0].haar, a);
-    }
-#endif
-#if TG8A_OCT_HADAMARD
-    int32_t h = a - (int32_t)s->dif[0];
-    s->dif[0] = a;
-    acc_nc(&s->lv[0].hvar_p, h);
-#endif
-    int32_t b = v + last; /* B_1(c) */
 #if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
 #pragma GCC unroll 8
 #endif
-    for (uint32_t k = 1u; k <= FAST_TOP; k++) {
-        uint32_t idx = hist_off(k) + (c & ((1u << k) - 1u));
+    for (uint32_t k = 1u; k <= (uint32_t)FAST_TOP; k++) {
+        uint32_t idx;
+        if (k > LOG2P) {
+            uint32_t shift = k - LOG2P;
+            if ((c & (((uint32_t)1u << shift) - 1u)) != 0u) {
+                return 0; /* not a point of this level, nor of any above */
+            }
+            idx = hist_off(k) + ((c >> shift) & (NP - 1u));
+        } else {
+            idx = hist_off(k) + (c & ((1u << k) - 1u));
+        }
         int32_t back = (int32_t)s->blk[idx];
         s->blk[idx] = b;
         int32_t ak = b - back;
@@ -659,8 +666,53 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
 #endif
         b += back;
     }
-    if (has_upper(c)) {
-        upper_levels(s, c, b);
+#if FAST_TOP + 1 < NLEV
+    /* FAST_TOP >= log2 P here: level FAST_TOP + 1 has a point every 2^(FAST_TOP + 1 - log2 P) */
+    *up = b;
+    return (c & ((2u << (FAST_TOP - LOG2P)) - 1u)) == 0u;
+#else
+    (void)up;
+    return 0;
+#endif
+}
+
+/* One valid-or-saturated sample: the fast path when its interval allows (see FAST_TOP), else the
+ * checked path. Inlined into each entry point at -O2 (it is short); the checked path and the
+ * levels above the fast ones exist once. */
+static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
+{
+    if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
+        return reject(s);
+    }
+    uint32_t left = lvl0_word(s);
+    if (left - 1u >= CLEAN_FLAG - 1u || (uint32_t)v + FAST_LIM >= 2u * FAST_LIM) {
+        int64_t b;
+        if (add_checked(s, v, &b)) {
+            upper_levels(s, s->seg_pos, b, SHARED_TOP + 1u);
+        }
+        return TG8A_OK;
+    }
+    uint32_t c = s->seg_pos; /* >= 1: close_segment zeroes the counter */
+    c = (c + 1u) | (c & 0x80000000u);
+    s->seg_pos = c;
+    s->n_valid++; /* below 2^32 - 1 inside the interval: no careful trigger */
+    int32_t last = lvl0_last(s);
+    int32_t a = v - last;
+    lvl0_set(s, v, left - 1u);
+    acc_nc(&s->lv[0].avar_p, a);
+#if TG8A_OCT_HAAR
+    if ((c & 1u) == 0u) {
+        acc_nc(&s->lv[0].haar, a);
+    }
+#endif
+#if TG8A_OCT_HADAMARD
+    int32_t h = a - (int32_t)s->dif[0];
+    s->dif[0] = a;
+    acc_nc(&s->lv[0].hvar_p, h);
+#endif
+    int64_t bu;
+    if (fast_up(s, c, v + last, &bu)) {
+        upper_levels(s, c, bu, FAST_TOP + 1u);
     }
     return TG8A_OK;
 }
@@ -671,21 +723,27 @@ tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
 }
 
 /* One level of the pending chain, after the sample's own levels: every entry point calls it after
- * tg8a_oct__add_valid, not from inside, so that the sample path's stack is the larger of the two
- * frames, not their sum. The order does not matter: it touches only levels >= DEFER, and a chain
- * this sample started is the pending one only if the one before was done (see DEFER). */
-void tg8a_oct__pend(tg8a_oct_t *s)
+ * add_sample, not from inside, so that the sample path's stack is the larger of the two frames,
+ * not their sum. The order does not matter: it touches only levels >= DEFER, and a chain this
+ * sample started is the pending one only if the one before was done (see DEFER). Not in the
+ * sample that started the chain (it did its own levels 0 .. DEFER - 1 already, the most any
+ * sample does); the chain then has 31 samples for its at most 25 levels. Its position is a
+ * multiple of 32 >= 2^DEFER, so it equals the segment position c only in that sample. */
+static HOT_INLINE void pend_after(tg8a_oct_t *s, uint32_t c)
 {
 #if NLEV > TG8A_OCT_DEFER_LEVEL
-    /* not in the sample that started the chain (it did its own levels 0 .. DEFER - 1 already,
-     * the most any sample does); the chain then has 31 samples for its at most 25 levels. Its
-     * position is a multiple of 32 >= 2^DEFER, so it equals seg_pos only in that sample. */
-    if (s->pend != 0u && (s->pend & ~31u) != s->seg_pos) {
+    if (s->pend != 0u && (s->pend & ~31u) != c) {
         (void)pend_step(s, s->careful);
     }
 #else
     (void)s;
+    (void)c;
 #endif
+}
+
+void tg8a_oct__pend(tg8a_oct_t *s)
+{
+    pend_after(s, s->seg_pos);
 }
 
 tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s)
@@ -704,10 +762,101 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
-    tg8a_status_t st = tg8a_oct__add_valid(s, counts);
-    tg8a_oct__pend(s);
+    tg8a_status_t st = add_sample(s, counts);
+    pend_after(s, s->seg_pos);
     return st;
 }
+
+/* One sample of a buffer outside a fast run: out of line, so that the block entry's frame stays
+ * small (the sample path's stack is the block entry's plus the deepest of its callees). */
+static NO_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
+{
+    tg8a_status_t st = add_sample(s, v);
+    pend_after(s, s->seg_pos);
+    return st;
+}
+
+#if OCT_UNROLL
+/* A run of fast samples, counts[0 .. n-1] with n <= the interval left, level 0 in registers:
+ * the last sample, the last Allan term and the low 64 bits of level 0's sums stay in locals (no
+ * carry can leave them inside the interval, see FAST_TOP) and go back to the state once. Stops
+ * before the first sample outside [lo, lo + width] (the fast range, saturation limits included)
+ * and after one whose levels above FAST_TOP have work (*up = 1, *b their block sum: the caller
+ * runs them, so that this stays a leaf function); returns the samples taken. The caller starts
+ * it with no chain pending, and nothing here starts one. */
+static NO_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
+                                 uint32_t width, int64_t *b_up)
+{
+    uint32_t c = s->seg_pos;
+    int32_t last = lvl0_last(s);
+    tg8a_oct_level_t *lv0 = &s->lv[0];
+    uint64_t sa = acc_low(&lv0->avar_p);
+#if TG8A_OCT_HADAMARD
+    int32_t ap = (int32_t)s->dif[0];
+    uint64_t sh = acc_low(&lv0->hvar_p);
+#endif
+#if TG8A_OCT_HAAR
+    uint64_t sp = acc_low(&lv0->haar);
+    uint32_t np = 0u;
+#endif
+    size_t j = 0;
+    for (; j < n; j++) {
+        int32_t v = counts[j];
+        if ((uint32_t)v - (uint32_t)lo > width) {
+            break;
+        }
+        c = (c + 1u) | (c & 0x80000000u);
+        int32_t a = v - last;
+        sa += sq32(a);
+#if TG8A_OCT_HAAR
+        if ((c & 1u) == 0u) {
+            sp += sq32(a);
+            np++;
+        }
+#endif
+#if TG8A_OCT_HADAMARD
+        sh += sq32(a - ap);
+        ap = a;
+#endif
+        int32_t b = v + last;
+        last = v;
+        /* levels >= 1 touch neither level 0 nor seg_pos (they are given c) */
+        if ((LOG2P > 0 || (c & 1u) == 0u) && fast_up(s, c, b, b_up)) {
+            j++;
+            break;
+        }
+    }
+    s->seg_pos = c;
+    s->n_valid += j;
+    lvl0_set(s, last, lvl0_word(s) - (uint32_t)j);
+    acc_set_low(&lv0->avar_p, sa);
+    lv0->avar_p.n += (uint32_t)j;
+#if TG8A_OCT_HADAMARD
+    s->dif[0] = ap;
+    acc_set_low(&lv0->hvar_p, sh);
+    lv0->hvar_p.n += (uint32_t)j;
+#endif
+#if TG8A_OCT_HAAR
+    acc_set_low(&lv0->haar, sp);
+    lv0->haar.n += np;
+#endif
+    return j;
+}
+
+/* One fast run (fast_run) and the levels above the fast ones of its last sample with their chain
+ * step; returns the samples taken. Out of line for the block entry's frame, as add_one. */
+static NO_INLINE size_t fast_part(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
+                                  uint32_t width)
+{
+    int64_t b_up = INT64_MIN; /* stays so unless the run ends with upper work */
+    size_t j = fast_run(s, counts, n, lo, width, &b_up);
+    if (b_up != INT64_MIN) {
+        upper_levels(s, s->seg_pos, b_up, FAST_TOP + 1u);
+        pend_after(s, s->seg_pos);
+    }
+    return j;
+}
+#endif
 
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
 {
@@ -718,11 +867,34 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
         return TG8A_E_STATE;
     }
     tg8a_status_t st = TG8A_OK;
-    for (size_t i = 0; i < n; i++) {
-        if (tg8a_oct__add_valid(s, counts[i]) != TG8A_OK) {
+    size_t i = 0;
+#if OCT_UNROLL
+    /* Built for speed, runs of fast samples go through fast_run; built for size, every sample
+     * takes add_sample (the same sums). The fast range [lo, lo + width]: [-2^R, 2^R) and, with a
+     * saturation check, inside (sat_low, sat_high); an empty one takes no sample. */
+    int32_t lo = -(int32_t)FAST_LIM, hi = (int32_t)(FAST_LIM - 1u);
+    if (s->cfg.sat_low < s->cfg.sat_high) {
+        lo = s->cfg.sat_low >= lo ? s->cfg.sat_low + 1 : lo; /* sat_low < sat_high <= INT32_MAX */
+        hi = s->cfg.sat_high <= hi ? s->cfg.sat_high - 1 : hi;
+    }
+    uint32_t width = lo <= hi ? (uint32_t)hi - (uint32_t)lo : 0u;
+    int none = lo > hi;
+#endif
+    while (i < n) {
+#if OCT_UNROLL
+        uint32_t left = lvl0_word(s);
+        if (left - 1u < CLEAN_FLAG - 1u && !none && s->pend == 0u) {
+            size_t j = fast_part(s, counts + i, n - i < left ? n - i : left, lo, width);
+            i += j;
+            if (j != 0u) {
+                continue;
+            }
+        }
+#endif
+        if (add_one(s, counts[i]) != TG8A_OK) {
             st = TG8A_REJECTED;
         }
-        tg8a_oct__pend(s);
+        i++;
     }
     return st;
 }
@@ -742,8 +914,8 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
     if (tg8a_quantize_f32(value, s->inv_scale_f, &c) != TG8A_OK) {
         return reject(s);
     }
-    tg8a_status_t st = tg8a_oct__add_valid(s, c);
-    tg8a_oct__pend(s);
+    tg8a_status_t st = add_sample(s, c);
+    pend_after(s, s->seg_pos);
     return st;
 }
 

@@ -1,6 +1,7 @@
 /* tg8a_octave: bad arguments, the uninitialised state, configuration checks, rejected and
- * saturated samples, segment breaks, read-out edge cases, overflow detection, and (where the build
- * has it) the exact Haar energy identity. The values themselves are checked against the reference
+ * saturated samples, segment breaks, read-out edge cases, overflow detection, (where the build
+ * has it) the exact Haar energy identity, and the exact sums of the deferred chain and of the fast
+ * path against a brute-force reference. The values themselves are checked against the reference
  * in test_lib_vectors.c. */
 #include "tg8a_octave.h"
 #include "tg8a_test.h"
@@ -363,104 +364,128 @@ static void range_errors(void **state)
     assert_true(p.var > 1e299);
 }
 
+/* The reference: per level and estimator the exact sum of squared terms and their count, kept
+ * from the prefix sums of the current segment, as the definitions in tg8a_octave.h say. */
+#define REF_MAX 300000
+typedef struct {
+    int64_t pre[REF_MAX + 1]; /* prefix sums of the current segment */
+    int pos;                  /* samples in the current segment */
+    u128_t sum[TG8A_OCT_LEVELS][5];
+    uint32_t n[TG8A_OCT_LEVELS][5];
+} ref_t;
+
+static void ref_gap(ref_t *r)
+{
+    r->pos = 0;
+}
+
+static void ref_add(ref_t *r, int32_t x)
+{
+    r->pos++;
+    r->pre[r->pos] = r->pre[r->pos - 1] + x;
+    const int64_t *pre = r->pre;
+    int c = r->pos;
+    for (uint32_t k = 0; k < TG8A_OCT_LEVELS; k++) {
+        int m = 1 << k;
+        int stride = m > TG8A_OCT_PHASES ? m / TG8A_OCT_PHASES : 1;
+        if (c % stride != 0 || c < 2 * m) {
+            continue;
+        }
+        s128_t a = (s128_t)(pre[c] - pre[c - m]) - (pre[c - m] - pre[c - 2 * m]);
+        u128_t a2 = (u128_t)(a * a);
+        int aligned = c % m == 0;
+        r->sum[k][TG8A_EST_AVAR_P] += a2;
+        r->n[k][TG8A_EST_AVAR_P]++;
+        if (aligned) {
+            r->sum[k][TG8A_EST_AVAR] += a2;
+            r->n[k][TG8A_EST_AVAR]++;
+        }
+        if (c % (2 * m) == 0) {
+            r->sum[k][TG8A_EST_HAAR] += a2;
+            r->n[k][TG8A_EST_HAAR]++;
+        }
+        if (c >= 3 * m) {
+            s128_t h = a - ((s128_t)(pre[c - m] - pre[c - 2 * m]) -
+                            (pre[c - 2 * m] - pre[c - 3 * m]));
+            u128_t h2 = (u128_t)(h * h);
+            r->sum[k][TG8A_EST_HVAR_P] += h2;
+            r->n[k][TG8A_EST_HVAR_P]++;
+            if (aligned) {
+                r->sum[k][TG8A_EST_HVAR] += h2;
+                r->n[k][TG8A_EST_HVAR]++;
+            }
+        }
+    }
+}
+
+/* Every estimator at every level, and the window means, against the reference. */
+static void ref_check(const tg8a_oct_t *s, const ref_t *r, long at)
+{
+    for (uint32_t k = 0; k < TG8A_OCT_LEVELS; k++) {
+        for (size_t j = 0; j < N_COMPILED; j++) {
+            tg8a_oct_estimator_t e = compiled[j];
+            tg8a_oct_estimator_t se = e; /* level 0 and P = 1 share the P-phase accumulators */
+            if ((k == 0 || TG8A_OCT_PHASES == 1) && e == TG8A_EST_AVAR) {
+                se = TG8A_EST_AVAR_P;
+            }
+            if ((k == 0 || TG8A_OCT_PHASES == 1) && e == TG8A_EST_HVAR) {
+                se = TG8A_EST_HVAR_P;
+            }
+            tg8a_u96_t sum;
+            uint32_t n;
+            assert_int_equal(tg8a_oct_raw(s, k, e, &sum, &n), TG8A_OK);
+            if (n != r->n[k][se] || u96_value(&sum) != r->sum[k][se]) {
+                print_error("after %ld samples, level %u estimator %d: n %u, want %u; sums %s\n",
+                            at, k, (int)e, n, r->n[k][se],
+                            u96_value(&sum) == r->sum[k][se] ? "equal" : "differ");
+                fail();
+            }
+        }
+        int m = 1 << k;
+        int stride = m > TG8A_OCT_PHASES ? m / TG8A_OCT_PHASES : 1;
+        int end = r->pos - r->pos % stride;
+        double mean;
+        uint64_t lag;
+        tg8a_status_t st = tg8a_oct_window_mean(s, k, &mean, &lag);
+        if (end < m) {
+            assert_int_equal(st, TG8A_E_NODATA);
+        } else {
+            assert_int_equal(st, TG8A_OK);
+            assert_true(mean == (double)(r->pre[end] - r->pre[end - m]) / (double)m);
+            assert_int_equal(lag, (uint64_t)(r->pos - end));
+        }
+    }
+}
+
+static ref_t brute;
+
 /* The deferred levels (tg8a_octave.c: from TG8A_OCT_DEFER_LEVEL up a chain of level updates is
  * left to the following samples): after every sample, every estimator at every level read out
- * through tg8a_oct_raw must equal sums kept here by brute force from prefix sums, exactly, and
- * tg8a_oct_window_mean must give the window's exact mean; also right after a segment ends while
- * a chain is pending. Nothing is tolerated: these are integers. */
-#define DEF_N 20000
-static int64_t def_x[DEF_N + 1];
+ * through tg8a_oct_raw must equal sums kept here by brute force from prefix sums (ref_t above),
+ * exactly, and tg8a_oct_window_mean must give the window's exact mean; also right after a segment
+ * ends while a chain is pending. Nothing is tolerated: these are integers. */
 static void deferred_exact(void **state)
 {
     tg8a_oct_t *s = *state;
     assert_int_equal(tg8a_oct_init(s, NULL), TG8A_OK);
-    static int64_t pre[DEF_N + 1]; /* prefix sums of the current segment */
-    u128_t want[TG8A_OCT_LEVELS][5];
-    uint32_t want_n[TG8A_OCT_LEVELS][5];
-    memset(want, 0, sizeof want);
-    memset(want_n, 0, sizeof want_n);
+    memset(&brute, 0, sizeof brute);
     uint32_t rng = 99u;
-    int pos = 0, checks = 0;
-    pre[0] = 0;
-    for (int i = 1; i <= DEF_N; i++) {
+    int checks = 0;
+    for (int i = 1; i <= 20000; i++) {
         if (i == 16389 || i == 16400) { /* just after a chain at 2^14 started: end the segment */
             assert_int_equal(tg8a_oct_gap(s), TG8A_OK);
-            pos = 0;
+            ref_gap(&brute);
         }
         rng = rng * 1664525u + 1013904223u;
         int32_t x = (int32_t)(rng >> 8) - (1 << 23); /* 24-bit codes */
-        def_x[i] = x;
         assert_int_equal(tg8a_oct_add(s, x), TG8A_OK);
-        pos++;
-        pre[pos] = pre[pos - 1] + x;
-        int c = pos;
-        for (uint32_t k = 0; k < TG8A_OCT_LEVELS; k++) {
-            int m = 1 << k;
-            int stride = m > TG8A_OCT_PHASES ? m / TG8A_OCT_PHASES : 1;
-            if (c % stride != 0 || c < 2 * m) {
-                continue;
-            }
-            s128_t a = (s128_t)(pre[c] - pre[c - m]) - (pre[c - m] - pre[c - 2 * m]);
-            int aligned = c % m == 0;
-            want[k][TG8A_EST_AVAR_P] += (u128_t)(a * a);
-            want_n[k][TG8A_EST_AVAR_P]++;
-            if (aligned) {
-                want[k][TG8A_EST_AVAR] += (u128_t)(a * a);
-                want_n[k][TG8A_EST_AVAR]++;
-            }
-            if (c % (2 * m) == 0) {
-                want[k][TG8A_EST_HAAR] += (u128_t)(a * a);
-                want_n[k][TG8A_EST_HAAR]++;
-            }
-            if (c >= 3 * m) {
-                s128_t h = a - ((s128_t)(pre[c - m] - pre[c - 2 * m]) -
-                                (pre[c - 2 * m] - pre[c - 3 * m]));
-                want[k][TG8A_EST_HVAR_P] += (u128_t)(h * h);
-                want_n[k][TG8A_EST_HVAR_P]++;
-                if (aligned) {
-                    want[k][TG8A_EST_HVAR] += (u128_t)(h * h);
-                    want_n[k][TG8A_EST_HVAR]++;
-                }
-            }
-        }
+        ref_add(&brute, x);
         /* every sample around the chains of 2^13 and 2^14 and the gaps, every 97th elsewhere */
         int near = (i >= 8192 && i < 8230) || (i >= 16384 && i < 16440);
         if (!near && i % 97 != 0) {
             continue;
         }
-        for (uint32_t k = 0; k < TG8A_OCT_LEVELS; k++) {
-            for (size_t j = 0; j < N_COMPILED; j++) {
-                tg8a_oct_estimator_t e = compiled[j];
-                /* at level 0 (and with P = 1) the non-overlapped ones are the P-phase ones */
-                tg8a_oct_estimator_t se = e;
-                if ((k == 0 || TG8A_OCT_PHASES == 1) && e == TG8A_EST_AVAR) {
-                    se = TG8A_EST_AVAR_P;
-                }
-                if ((k == 0 || TG8A_OCT_PHASES == 1) && e == TG8A_EST_HVAR) {
-                    se = TG8A_EST_HVAR_P;
-                }
-                tg8a_u96_t sum;
-                uint32_t n;
-                assert_int_equal(tg8a_oct_raw(s, k, e, &sum, &n), TG8A_OK);
-                if (n != want_n[k][se] || u96_value(&sum) != want[k][se]) {
-                    print_error("sample %d level %u estimator %d: n %u, want %u\n", i, k, (int)e,
-                                n, want_n[k][se]);
-                    fail();
-                }
-            }
-            double mean;
-            uint64_t lag;
-            int m = 1 << k;
-            int stride = m > TG8A_OCT_PHASES ? m / TG8A_OCT_PHASES : 1;
-            int end = c - c % stride;
-            tg8a_status_t st = tg8a_oct_window_mean(s, k, &mean, &lag);
-            if (end < m) {
-                assert_int_equal(st, TG8A_E_NODATA);
-            } else {
-                assert_int_equal(st, TG8A_OK);
-                assert_true(mean == (double)(pre[end] - pre[end - m]) / (double)m);
-            }
-        }
+        ref_check(s, &brute, i);
         checks++;
     }
     assert_true(checks > 200);
@@ -911,6 +936,212 @@ static void haar_identity(void **state)
 }
 #endif
 
+/* ------------------------------------------------------------------ the fast path */
+
+/* tg8a_octave.c's fast path (FAST_TOP: the unchecked per-sample interval and the in-register
+ * block loop) must give exactly the sums of the definition, compared with the brute-force
+ * reference above for streams that enter and leave the fast range (samples around +-2^21 ..
+ * +-2^24: the range of every variant's fast path lies in there), end segments (gaps, invalid and
+ * saturated samples), arrive through single calls, the block entry in odd buffer sizes and the
+ * float front-end, and one that carries the low 64 bits of a sum (the fast interval must stop
+ * short of that carry and the checked path take it). */
+static int32_t buf[REF_MAX];
+static uint32_t lcg_state;
+
+static uint32_t lcg24(void)
+{
+    lcg_state = lcg_state * 1664525u + 1013904223u;
+    return lcg_state >> 8; /* 24 bits */
+}
+
+/* A stream that keeps entering and leaving the fast range: mostly 12-bit noise, now and then a
+ * stretch of 24-bit codes, single outliers at and around the powers of two 2^21 .. 2^24 (both
+ * signs, both sides of each), and segment ends. Returns the samples written; *ends marks where a
+ * segment ends before the sample (1 gap, 2 an invalid sample). */
+static size_t make_stream(int32_t *x, uint8_t *ends, size_t len)
+{
+    static const int32_t edge[] = {(1 << 21) - 1, 1 << 21, (1 << 22) - 1, 1 << 22,
+                                   (1 << 23) - 1, 1 << 23, (1 << 24) - 1, 1 << 24};
+    int wide = 0;
+    for (size_t i = 0; i < len; i++) {
+        uint32_t u = lcg24();
+        ends[i] = 0;
+        if (u % 5003u == 0u) {
+            ends[i] = (uint8_t)(1u + (u >> 20) % 2u);
+        }
+        if (u % 1999u == 0u) {
+            wide = wide ? 0 : 300 + (int)(u % 700u); /* a stretch of 24-bit codes */
+        }
+        if (wide > 0) {
+            wide--;
+            x[i] = (int32_t)lcg24() - (1 << 23);
+        } else if (u % 613u == 0u) {
+            int32_t e = edge[(u >> 10) % 8u];
+            x[i] = (u >> 13) % 2u ? e : -e;
+        } else {
+            x[i] = (int32_t)(lcg24() % 4096u) - 2048;
+        }
+    }
+    return len;
+}
+
+static uint8_t ends_buf[REF_MAX];
+
+/* The mixed stream through one entry point; checked every 97 samples and at every segment end. */
+static void mixed_stream(void **state, int how)
+{
+    tg8a_oct_t *s = *state;
+    lcg_state = 12345u + (uint32_t)how;
+    memset(&brute, 0, sizeof brute);
+    size_t n = make_stream(buf, ends_buf, 120000u);
+    assert_int_equal(tg8a_oct_init(s, NULL), TG8A_OK);
+    size_t i = 0;
+    long checks = 0;
+    while (i < n) {
+        if (ends_buf[i] != 0u) {
+            ref_check(s, &brute, (long)i);
+            if (ends_buf[i] == 1u) {
+                assert_int_equal(tg8a_oct_gap(s), TG8A_OK);
+            } else {
+                assert_int_equal(tg8a_oct_add_invalid(s), TG8A_OK);
+            }
+            ref_gap(&brute);
+        }
+        /* the samples up to the next segment end, in one piece or in buffers of 1 .. 300 */
+        size_t stop = i + 1;
+        while (stop < n && ends_buf[stop] == 0u) {
+            stop++;
+        }
+        while (i < stop) {
+            size_t k = how == 0 ? 1u : 1u + lcg24() % 300u;
+            k = k < stop - i ? k : stop - i;
+            if (how == 0) {
+                assert_int_equal(tg8a_oct_add(s, buf[i]), TG8A_OK);
+            } else if (how == 1) {
+                assert_int_equal(tg8a_oct_add_block(s, buf + i, k), TG8A_OK);
+            } else {
+                for (size_t j = 0; j < k; j++) { /* scale 1: a count is its own value */
+                    assert_int_equal(tg8a_oct_add_f32(s, (float)buf[i + j]), TG8A_OK);
+                }
+            }
+            for (size_t j = 0; j < k; j++) {
+                ref_add(&brute, buf[i + j]);
+            }
+            i += k;
+            if (i / 97u != (i - k) / 97u) {
+                ref_check(s, &brute, (long)i);
+                checks++;
+            }
+        }
+    }
+    ref_check(s, &brute, (long)n);
+    assert_true(checks > 300); /* one per 97 samples crossed: 1237 single, about 700 in blocks */
+}
+
+static void mixed_single(void **state)
+{
+    mixed_stream(state, 0);
+}
+
+static void mixed_block(void **state)
+{
+    mixed_stream(state, 1);
+}
+
+static void mixed_f32(void **state)
+{
+    mixed_stream(state, 2);
+}
+
+/* Saturation limits inside the fast range: the block entry's fast loop must reject exactly the
+ * samples at or beyond them (each ends its segment) and keep all others. */
+static void saturation_in_block(void **state)
+{
+    tg8a_oct_t *s = *state;
+    tg8a_oct_cfg_t cfg = {1.0, 1.0, -1500, 1700};
+    assert_int_equal(tg8a_oct_init(s, &cfg), TG8A_OK);
+    memset(&brute, 0, sizeof brute);
+    lcg_state = 777u;
+    size_t n = 100000u, rejected = 0;
+    for (size_t i = 0; i < n; i++) {
+        buf[i] = (int32_t)(lcg24() % 4096u) - 2048; /* 1 in about 8 beyond a limit */
+        if (lcg24() % 16u != 0u) {
+            buf[i] = (int32_t)(lcg24() % 2048u) - 1024; /* longer clean runs too */
+        }
+    }
+    size_t i = 0;
+    while (i < n) {
+        size_t k = 1u + lcg24() % 257u;
+        k = k < n - i ? k : n - i;
+        int any = 0;
+        for (size_t j = 0; j < k; j++) {
+            if (buf[i + j] <= cfg.sat_low || buf[i + j] >= cfg.sat_high) {
+                ref_gap(&brute);
+                rejected++;
+                any = 1;
+            } else {
+                ref_add(&brute, buf[i + j]);
+            }
+        }
+        assert_int_equal(tg8a_oct_add_block(s, buf + i, k), any ? TG8A_REJECTED : TG8A_OK);
+        i += k;
+        if (i % 7u == 0u) {
+            ref_check(s, &brute, (long)i);
+        }
+    }
+    ref_check(s, &brute, (long)n);
+    tg8a_oct_counts_t cnt;
+    assert_int_equal(tg8a_oct_counts(s, &cnt), TG8A_OK);
+    assert_int_equal(cnt.n_invalid, rejected);
+    assert_int_equal(cnt.n_valid, n - rejected);
+}
+
+/* Level 0's Hadamard terms of +-(2^21 - 1) alternating are 4 (2^21 - 1), squares just below 2^46:
+ * after 2^18 of them the low 64 bits of that sum carry into the third word. Every sample is in
+ * the fast range of every variant: the fast intervals must stop short of the carry and the
+ * checked path take it. Checked around the carry, every 4099 samples and at the end, through
+ * both entry points. */
+static void low_word_carry(void **state)
+{
+    tg8a_oct_t *s = *state;
+    const int32_t L = (1 << 21) - 1;
+    for (int how = 0; how < 2; how++) {
+        assert_int_equal(tg8a_oct_init(s, NULL), TG8A_OK);
+        memset(&brute, 0, sizeof brute);
+        size_t n = 270000u; /* the carry comes at about 262146 */
+        for (size_t i = 0; i < n; i++) {
+            buf[i] = i % 2u ? -L : L;
+        }
+        /* the step where level 0's Hadamard sum reaches 2^64: (c - 2) * 16 L^2 >= 2^64 */
+        size_t carry = (size_t)((((u128_t)1 << 64) / ((u128_t)16 * (u128_t)L * (u128_t)L)) + 2u);
+        size_t i = 0;
+        while (i < n) {
+            size_t k = how == 0 ? 1u : 1u + (i * 7u) % 301u;
+            k = k < n - i ? k : n - i;
+            if (how == 0) {
+                assert_int_equal(tg8a_oct_add(s, buf[i]), TG8A_OK);
+            } else {
+                assert_int_equal(tg8a_oct_add_block(s, buf + i, k), TG8A_OK);
+            }
+            for (size_t j = 0; j < k; j++) {
+                ref_add(&brute, buf[i + j]);
+            }
+            i += k;
+            if ((i + 300u > carry && i < carry + 300u) || i % 4099u < k) {
+                ref_check(s, &brute, (long)i);
+            }
+        }
+        ref_check(s, &brute, (long)n);
+        tg8a_u96_t sum;
+        uint32_t nt;
+        assert_int_equal(tg8a_oct_raw(s, 0, TG8A_EST_AVAR_P, &sum, &nt), TG8A_OK);
+#if TG8A_OCT_HADAMARD
+        assert_int_equal(tg8a_oct_raw(s, 0, TG8A_EST_HVAR_P, &sum, &nt), TG8A_OK);
+        assert_true(sum.w[2] >= 1u); /* the carry happened */
+#endif
+    }
+}
+
 int main(void)
 {
 #define T(f) cmocka_unit_test_setup_teardown(f, state_setup, state_teardown)
@@ -933,6 +1164,11 @@ int main(void)
 #if TG8A_OCT_HAAR
         T(haar_identity),
 #endif
+        T(mixed_single),
+        T(mixed_block),
+        T(mixed_f32),
+        T(saturation_in_block),
+        T(low_word_carry),
     };
     return cmocka_run_group_tests_name("octave_" TG8A_VARIANT, tests, NULL, NULL);
 }
