@@ -153,7 +153,7 @@ static HOT_INLINE int64_t s64_of_u64(uint64_t u)
 /* The fast levels 0 .. FAST_TOP, the fast range [-2^FAST_R, 2^FAST_R) and the clean run that
  * proves their history slots bounded (see FAST_TOP below). */
 #define OCT_MIN(a, b) ((a) < (b) ? (a) : (b))
-#define FAST_TOP OCT_MIN(LOG2P > 5 ? LOG2P : OCT_MIN(LOG2P + 3, 5), NLEV - 1)
+#define FAST_TOP OCT_MIN(LOG2P > 5 ? LOG2P : OCT_MIN(LOG2P + 4, 5), NLEV - 1)
 /* R + FAST_TOP <= 26: the Hadamard terms of the top fast level are then <= 2^28, their squares
  * <= 2^56, so a fast interval is only refused while a sum's low 64 bits are within 2^56 of a
  * carry (1/256 of the time between carries) */
@@ -443,7 +443,7 @@ static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 /* The fast path of the low levels 0 .. FAST_TOP (those with a point at every sample, and up to
  * level 5 the next few). In the steady state (the segment long enough that every one of these
  * levels has all its terms, no big term seen, the samples small) nothing there can overflow, so
- * none of it is checked per sample: a down-counter (lvl0_left) says for how many more samples
+ * none of it is checked per sample: a down-counter (lvl0_word) says for how many more samples
  * that is proven, and each of those samples only checks its own range. The proof, made by
  * fast_arm at the end of a checked sample c:
  *   - the last CLEAN_OK = 3 2^FAST_TOP samples of the segment were in [-2^R, 2^R) (R = FAST_R;
@@ -491,11 +491,14 @@ static HOT_INLINE void acc_set_low(tg8a_oct_acc_t *a, uint64_t lo)
     a->sum.w[1] = (uint32_t)(lo >> 32);
 }
 
-/* the square of d, |d| <= 2^30, into the low 64 bits of a, which have room (see fast_arm) */
-static HOT_INLINE void acc_nc(tg8a_oct_acc_t *a, int32_t d)
+/* the square of d, |d| <= 2^30, into the low 64 bits of a, which have room (see fast_arm); the
+ * term count too if count (the block loop counts a run's terms at its end, fast_counts) */
+static HOT_INLINE void acc_nc(tg8a_oct_acc_t *a, int32_t d, int count)
 {
     acc_set_low(a, acc_low(a) + sq32(d));
-    a->n++;
+    if (count) {
+        a->n++;
+    }
 }
 
 /* The largest counter that leaves room in a for the squares, at most 2^bits each, of a level with
@@ -622,7 +625,7 @@ static NO_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
 /* The fast path's levels 1 .. FAST_TOP for sample c (inside a proven interval), whose block sum
  * at level 1 is b. Returns 1 when c is a point of the checked level FAST_TOP + 1 (the caller then
  * runs upper_levels with *up, a sibling frame), else 0. */
-static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up)
+static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up, int count)
 {
 #if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
 #pragma GCC unroll 8
@@ -642,25 +645,25 @@ static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up)
         s->blk[idx] = b;
         int32_t ak = b - back;
         tg8a_oct_level_t *lv = &s->lv[k];
-        acc_nc(&lv->avar_p, ak);
+        acc_nc(&lv->avar_p, ak, count);
 #if TG8A_OCT_PHASES > 1
         int aligned = (c & ((1u << k) - 1u)) == 0u;
         if (aligned) {
-            acc_nc(&lv->avar, ak);
+            acc_nc(&lv->avar, ak, count);
         }
 #endif
 #if TG8A_OCT_HAAR
         if ((c & ((2u << k) - 1u)) == 0u) {
-            acc_nc(&lv->haar, ak);
+            acc_nc(&lv->haar, ak, count);
         }
 #endif
 #if TG8A_OCT_HADAMARD
         int32_t hk = ak - (int32_t)s->dif[idx];
         s->dif[idx] = ak;
-        acc_nc(&lv->hvar_p, hk);
+        acc_nc(&lv->hvar_p, hk, count);
 #if TG8A_OCT_PHASES > 1
         if (aligned) {
-            acc_nc(&lv->hvar, hk);
+            acc_nc(&lv->hvar, hk, count);
         }
 #endif
 #endif
@@ -699,19 +702,19 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
     int32_t last = lvl0_last(s);
     int32_t a = v - last;
     lvl0_set(s, v, left - 1u);
-    acc_nc(&s->lv[0].avar_p, a);
+    acc_nc(&s->lv[0].avar_p, a, 1);
 #if TG8A_OCT_HAAR
     if ((c & 1u) == 0u) {
-        acc_nc(&s->lv[0].haar, a);
+        acc_nc(&s->lv[0].haar, a, 1);
     }
 #endif
 #if TG8A_OCT_HADAMARD
     int32_t h = a - (int32_t)s->dif[0];
     s->dif[0] = a;
-    acc_nc(&s->lv[0].hvar_p, h);
+    acc_nc(&s->lv[0].hvar_p, h, 1);
 #endif
     int64_t bu;
-    if (fast_up(s, c, v + last, &bu)) {
+    if (fast_up(s, c, v + last, &bu, 1)) {
         upper_levels(s, c, bu, FAST_TOP + 1u);
     }
     return TG8A_OK;
@@ -777,15 +780,53 @@ static NO_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
 }
 
 #if OCT_UNROLL
+/* The term counts of a fast run over the positions (c0, c1]: every one of them was a point of
+ * levels 0 and up to log2 P with all terms, and of level k > log2 P when a multiple of 2^(k -
+ * log2 P); the aligned estimators take the multiples of 2^k (k >= 1), Haar those of 2^(k+1). */
+static HOT_INLINE void fast_counts(tg8a_oct_t *s, uint32_t c0, uint32_t c1)
+{
+    uint32_t j = c1 - c0;
+    s->lv[0].avar_p.n += j;
+#if TG8A_OCT_HADAMARD
+    s->lv[0].hvar_p.n += j;
+#endif
+#if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 9
+#endif
+    for (uint32_t k = 0; k <= (uint32_t)FAST_TOP; k++) {
+        tg8a_oct_level_t *lv = &s->lv[k];
+        (void)lv;
+#if TG8A_OCT_HAAR
+        lv->haar.n += (c1 >> (k + 1u)) - (c0 >> (k + 1u));
+#endif
+        if (k == 0u) {
+            continue;
+        }
+        uint32_t step = k > LOG2P ? k - LOG2P : 0u;
+        uint32_t np = (c1 >> step) - (c0 >> step);
+        lv->avar_p.n += np;
+#if TG8A_OCT_HADAMARD
+        lv->hvar_p.n += np;
+#endif
+#if TG8A_OCT_PHASES > 1
+        uint32_t na = (c1 >> k) - (c0 >> k);
+        lv->avar.n += na;
+#if TG8A_OCT_HADAMARD
+        lv->hvar.n += na;
+#endif
+#endif
+    }
+}
+
 /* A run of fast samples, counts[0 .. n-1] with n <= the interval left, level 0 in registers:
  * the last sample, the last Allan term and the low 64 bits of level 0's sums stay in locals (no
  * carry can leave them inside the interval, see FAST_TOP) and go back to the state once. Stops
  * before the first sample outside [lo, lo + width] (the fast range, saturation limits included)
  * and after one whose levels above FAST_TOP have work (*up = 1, *b their block sum: the caller
- * runs them, so that this stays a leaf function); returns the samples taken. The caller starts
- * it with no chain pending, and nothing here starts one. */
-static NO_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
-                                 uint32_t width, int64_t *b_up)
+ * runs them, so that this stays a leaf function); returns the samples taken. Nothing here
+ * starts or steps the deferred chain (fast_part does). */
+static HOT_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
+                                  uint32_t width, int64_t *b_up)
 {
     uint32_t c = s->seg_pos;
     int32_t last = lvl0_last(s);
@@ -797,7 +838,6 @@ static NO_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n,
 #endif
 #if TG8A_OCT_HAAR
     uint64_t sp = acc_low(&lv0->haar);
-    uint32_t np = 0u;
 #endif
     size_t j = 0;
     for (; j < n; j++) {
@@ -805,13 +845,12 @@ static NO_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n,
         if ((uint32_t)v - (uint32_t)lo > width) {
             break;
         }
-        c = (c + 1u) | (c & 0x80000000u);
+        c++; /* the caller keeps c + n <= 2^32 - 1, where this is add_checked's rule */
         int32_t a = v - last;
         sa += sq32(a);
 #if TG8A_OCT_HAAR
         if ((c & 1u) == 0u) {
             sp += sq32(a);
-            np++;
         }
 #endif
 #if TG8A_OCT_HADAMARD
@@ -821,7 +860,7 @@ static NO_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n,
         int32_t b = v + last;
         last = v;
         /* levels >= 1 touch neither level 0 nor seg_pos (they are given c) */
-        if ((LOG2P > 0 || (c & 1u) == 0u) && fast_up(s, c, b, b_up)) {
+        if ((LOG2P > 0 || (c & 1u) == 0u) && fast_up(s, c, b, b_up, 0)) {
             j++;
             break;
         }
@@ -830,29 +869,53 @@ static NO_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n,
     s->n_valid += j;
     lvl0_set(s, last, lvl0_word(s) - (uint32_t)j);
     acc_set_low(&lv0->avar_p, sa);
-    lv0->avar_p.n += (uint32_t)j;
 #if TG8A_OCT_HADAMARD
     s->dif[0] = ap;
     acc_set_low(&lv0->hvar_p, sh);
-    lv0->hvar_p.n += (uint32_t)j;
 #endif
 #if TG8A_OCT_HAAR
     acc_set_low(&lv0->haar, sp);
-    lv0->haar.n += np;
 #endif
+    fast_counts(s, c - (uint32_t)j, c);
     return j;
 }
 
-/* One fast run (fast_run) and the levels above the fast ones of its last sample with their chain
- * step; returns the samples taken. Out of line for the block entry's frame, as add_one. */
+/* fast_run as two leaf functions: the fast range as constants (no saturation check configured,
+ * which leaves the loop a register), and any range. */
+static NO_INLINE size_t fast_run_std(tg8a_oct_t *s, const int32_t *counts, size_t n,
+                                     int64_t *b_up)
+{
+    return fast_run(s, counts, n, -(int32_t)FAST_LIM, 2u * FAST_LIM - 1u, b_up);
+}
+
+static NO_INLINE size_t fast_run_any(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
+                                     uint32_t width, int64_t *b_up)
+{
+    return fast_run(s, counts, n, lo, width, b_up);
+}
+
+/* One fast run (fast_run), the chain steps of its samples, and the levels above the fast ones of
+ * its last sample; returns the samples taken. The steps come after the run's fast levels: they
+ * touch only levels >= DEFER, which no sample of the run touches before its last one's upper
+ * levels, and a chain pending here was started before the run (only upper levels start one), so
+ * each of the j samples steps it once, as one call per sample would, and the order of the work
+ * on every level is the same. Out of line for the block entry's frame, as add_one. */
 static NO_INLINE size_t fast_part(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
                                   uint32_t width)
 {
     int64_t b_up = INT64_MIN; /* stays so unless the run ends with upper work */
-    size_t j = fast_run(s, counts, n, lo, width, &b_up);
+    if (n > UINT32_MAX - s->seg_pos) {
+        n = UINT32_MAX - s->seg_pos; /* 0 at the position's wrap: add_one takes that sample */
+    }
+    size_t j = s->cfg.sat_low < s->cfg.sat_high ? fast_run_any(s, counts, n, lo, width, &b_up)
+                                                : fast_run_std(s, counts, n, &b_up);
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+    for (size_t t = 0; t < j && s->pend != 0u; t++) {
+        (void)pend_step(s, s->careful);
+    }
+#endif
     if (b_up != INT64_MIN) {
         upper_levels(s, s->seg_pos, b_up, FAST_TOP + 1u);
-        pend_after(s, s->seg_pos);
     }
     return j;
 }
@@ -883,7 +946,7 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
     while (i < n) {
 #if OCT_UNROLL
         uint32_t left = lvl0_word(s);
-        if (left - 1u < CLEAN_FLAG - 1u && !none && s->pend == 0u) {
+        if (left - 1u < CLEAN_FLAG - 1u && !none) {
             size_t j = fast_part(s, counts + i, n - i < left ? n - i : left, lo, width);
             i += j;
             if (j != 0u) {
