@@ -551,7 +551,10 @@ static NO_INLINE void fast_arm(tg8a_oct_t *s)
 #endif
 #endif
     }
-    if (left != 0u) {
+    /* an odd count from an odd position: the interval ends at an even one, so the checked sample
+     * after it is odd, does no level above log2 P and opens the next interval at once */
+    left -= (left & 1u) ^ 1u;
+    if (left - 1u < CLEAN_FLAG - 1u) {
         lvl0_set(s, lvl0_last(s), left);
     }
 }
