@@ -903,15 +903,22 @@ static NO_INLINE size_t fast_run_any(tg8a_oct_t *s, const int32_t *counts, size_
  * levels, and a chain pending here was started before the run (only upper levels start one), so
  * each of the j samples steps it once, as one call per sample would, and the order of the work
  * on every level is the same. Out of line for the block entry's frame, as add_one. */
-static NO_INLINE size_t fast_part(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
-                                  uint32_t width)
+static NO_INLINE size_t fast_part(tg8a_oct_t *s, const int32_t *counts, size_t n)
 {
     int64_t b_up = INT64_MIN; /* stays so unless the run ends with upper work */
     if (n > UINT32_MAX - s->seg_pos) {
         n = UINT32_MAX - s->seg_pos; /* 0 at the position's wrap: add_one takes that sample */
     }
-    size_t j = s->cfg.sat_low < s->cfg.sat_high ? fast_run_any(s, counts, n, lo, width, &b_up)
-                                                : fast_run_std(s, counts, n, &b_up);
+    size_t j;
+    if (s->cfg.sat_low < s->cfg.sat_high) {
+        /* the fast range [lo, lo + width] inside (sat_low, sat_high); an empty one takes none */
+        int32_t lo = -(int32_t)FAST_LIM, hi = (int32_t)(FAST_LIM - 1u);
+        lo = s->cfg.sat_low >= lo ? s->cfg.sat_low + 1 : lo; /* sat_low < sat_high <= INT32_MAX */
+        hi = s->cfg.sat_high <= hi ? s->cfg.sat_high - 1 : hi;
+        j = lo <= hi ? fast_run_any(s, counts, n, lo, (uint32_t)hi - (uint32_t)lo, &b_up) : 0u;
+    } else {
+        j = fast_run_std(s, counts, n, &b_up);
+    }
 #if NLEV > TG8A_OCT_DEFER_LEVEL
     for (size_t t = 0; t < j && s->pend != 0u; t++) {
         (void)pend_step(s, s->careful);
@@ -934,23 +941,13 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
     }
     tg8a_status_t st = TG8A_OK;
     size_t i = 0;
-#if OCT_UNROLL
-    /* Built for speed, runs of fast samples go through fast_run; built for size, every sample
-     * takes add_sample (the same sums). The fast range [lo, lo + width]: [-2^R, 2^R) and, with a
-     * saturation check, inside (sat_low, sat_high); an empty one takes no sample. */
-    int32_t lo = -(int32_t)FAST_LIM, hi = (int32_t)(FAST_LIM - 1u);
-    if (s->cfg.sat_low < s->cfg.sat_high) {
-        lo = s->cfg.sat_low >= lo ? s->cfg.sat_low + 1 : lo; /* sat_low < sat_high <= INT32_MAX */
-        hi = s->cfg.sat_high <= hi ? s->cfg.sat_high - 1 : hi;
-    }
-    uint32_t width = lo <= hi ? (uint32_t)hi - (uint32_t)lo : 0u;
-    int none = lo > hi;
-#endif
+    /* Built for speed, runs of fast samples go through fast_part; built for size, every sample
+     * takes add_sample (the same sums). */
     while (i < n) {
 #if OCT_UNROLL
         uint32_t left = lvl0_word(s);
-        if (left - 1u < CLEAN_FLAG - 1u && !none) {
-            size_t j = fast_part(s, counts + i, n - i < left ? n - i : left, lo, width);
+        if (left - 1u < CLEAN_FLAG - 1u) {
+            size_t j = fast_part(s, counts + i, n - i < left ? n - i : left);
             i += j;
             if (j != 0u) {
                 continue;
