@@ -31,7 +31,10 @@
  * following samples, one per sample (the deferred chain; at most one is ever pending, see
  * tg8a_octave.c), so no sample does more than log2(P) + 6 level updates. The read-outs include
  * the deferred updates (they compute them without changing the state), so every value is exact
- * at every moment. Instruction counts per core are in target/report.txt.
+ * at every moment. In the steady state the low levels (0 .. 4 at P = 1, 0 .. 5 at P = 4) skip
+ * every overflow check inside a proven interval of samples below 2^22 / 2^21 in magnitude (the
+ * fast path, see tg8a_octave.c), with the same sums; tg8a_oct_add_block keeps level 0 in
+ * registers across a buffer. Instruction counts per core are in target/report.txt.
  */
 #ifndef TG8A_OCTAVE_H
 #define TG8A_OCTAVE_H
