@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "analyze/feed.h"
 #include "base/progress.h"
 #include "record/spool.h"
 #include "tg8a_quant.h"
@@ -69,28 +70,6 @@ static int round_i64(double t, int64_t *out)
     return 0;
 }
 
-static int feed(an_data_t *d, int32_t c, char *msg, size_t msglen)
-{
-    if (eng_add(&d->eng, c, msg, msglen) != 0) {
-        return -1;
-    }
-    (void)tg8a_oct_add(&d->oct, c); /* no saturation limits are configured: never rejected */
-    return 0;
-}
-
-static void feed_breaks(an_data_t *d, uint64_t invalid, uint64_t gaps)
-{
-    for (uint64_t i = 0; i < invalid; i++) {
-        eng_invalid(&d->eng);
-        (void)tg8a_oct_add_invalid(&d->oct);
-        (void)tg8a_rs_add_invalid(&d->rs);
-    }
-    if (gaps > 0) {
-        eng_gap(&d->eng);
-        (void)tg8a_oct_gap(&d->oct);
-    }
-}
-
 /* A "nice" temperature bin width (1, 2 or 5 times a power of ten) of at least w. */
 static double nice_width(double w)
 {
@@ -105,6 +84,111 @@ static double nice_width(double w)
         }
     }
     return 10.0 * p;
+}
+
+/* "too few samples": no segment has two rate samples in a row. */
+static void too_few(const an_opts_t *o, const an_data_t *d, uint64_t n_rate, char *msg,
+                    size_t msglen)
+{
+    const int angle = o->quantity == AN_ANGLE;
+    const char *why = n_rate >= 2 ? " (invalid samples split them into segments of one)" : "";
+    if (n_rate == 0 && o->src.format == SRC_AUTO &&
+        (d->format == SRC_LMP || d->format == SRC_LMP_CAL)) {
+        /* binary bytes made it an LMP capture: raw samples need their format named */
+        why = " (the input was read as an LMP frame capture because its first bytes are "
+              "binary; raw binary samples need --format i16le, i32le, f32le or f64le)";
+    }
+    if (angle) {
+        snprintf(msg, msglen,
+                 "too few samples: %llu valid angle value%s give%s %llu rate sample%s; at "
+                 "least 2 in a row are needed%s",
+                 (unsigned long long)d->n_values, d->n_values == 1 ? "" : "s",
+                 d->n_values == 1 ? "s" : "", (unsigned long long)n_rate,
+                 n_rate == 1 ? "" : "s", why);
+    } else {
+        snprintf(msg, msglen,
+                 "too few samples: %llu valid rate sample%s; at least 2 in a row are "
+                 "needed%s",
+                 (unsigned long long)n_rate, n_rate == 1 ? "" : "s", why);
+    }
+}
+
+/* What the temperatures of a record need for their count model and bins. */
+typedef struct {
+    int have;     /* a temperature was seen */
+    int integral; /* all were integers within int32 */
+    double ref, maxdev, min, max; /* the first, the largest |t - first|, the range */
+} tsum_t;
+
+static void tsum_add(tsum_t *ts, double t)
+{
+    if (!ts->have) {
+        ts->ref = ts->min = ts->max = t;
+        ts->have = 1;
+    }
+    ts->maxdev = fmax(ts->maxdev, fabs(t - ts->ref));
+    ts->min = fmin(ts->min, t);
+    ts->max = fmax(ts->max, t);
+    if (t != floor(t) || t < -2147483648.0 || t > 2147483647.0) {
+        ts->integral = 0;
+    }
+}
+
+/* The temperature count model and the running statistics' configuration (after the rate's
+ * count model): integer temperatures as they are, otherwise a power of two that keeps every
+ * |t - t_first| within 2^24 counts (rounding below 3e-8 of the span; the products with the
+ * rate differences stay far from the 96-bit limit). Returns 0, or -1 with a message. */
+static int rs_setup(an_data_t *d, int temps, const tsum_t *ts, int *texact, int *tk, char *msg,
+                    size_t msglen)
+{
+    *texact = ts->integral;
+    *tk = 0;
+    if (temps && ts->have && !*texact) {
+        *tk = ts->maxdev > 0.0 ? pow2_exponent(ts->maxdev) + 6 : 0; /* 2^30 -> 2^24 */
+    }
+    d->temp_res_mode = *texact ? AN_RES_EXACT : AN_RES_AUTO;
+    d->temp_resolution = ldexp(1.0, *tk) * d->temp_scale;
+    tg8a_rs_cfg_t rcfg;
+    memset(&rcfg, 0, sizeof rcfg);
+    rcfg.scale = d->rate_scale;
+    rcfg.offset = d->offset;
+    rcfg.temp_scale = d->temp_resolution;
+    rcfg.temp_offset = *texact ? 0.0 : ts->ref * d->temp_scale;
+    if (temps && ts->have) {
+        /* bins over the temperatures seen: a nice width of at least span / (bins - 1), so the
+         * whole range fits after the lower edge is rounded down to a multiple of it */
+        double lo = fmin(ts->min, ts->max) * d->temp_scale;
+        double hi = fmax(ts->min, ts->max) * d->temp_scale;
+        double w = nice_width((hi - lo) / (TG8A_RS_TEMP_BINS > 1 ? TG8A_RS_TEMP_BINS - 1 : 1));
+        if (!(hi - lo > 0.0)) {
+            w = 1.0;
+        }
+        rcfg.bin_width = w;
+        rcfg.bin_lo = floor(lo / w) * w;
+    }
+    if (tg8a_rs_init(&d->rs, &rcfg) != TG8A_OK) {
+        snprintf(msg, msglen, "the library rejected the running-statistics scales (%g, %g)",
+                 d->rate_scale, d->temp_resolution);
+        return -1;
+    }
+    return 0;
+}
+
+/* The engine and the library's cascade at the count model's scale. Returns 0 or -1 (msg). */
+static int open_counts(const an_opts_t *o, an_data_t *d, double tau0, const char *tmpdir,
+                       char *msg, size_t msglen)
+{
+    if (eng_open(&d->eng, tmpdir, d->rate_scale, tau0, msg, msglen) != 0) {
+        return -1;
+    }
+    d->eng.progress = o->progress;
+    d->have_eng = 1;
+    tg8a_oct_cfg_t cfg = {d->rate_scale, tau0, 0, 0};
+    if (tg8a_oct_init(&d->oct, &cfg) != TG8A_OK) {
+        snprintf(msg, msglen, "the library rejected scale %g / tau0 %g", d->rate_scale, tau0);
+        return -1;
+    }
+    return 0;
 }
 
 /* The rate, scale and unit from the options and what the input records (see analysis.h). */
@@ -269,6 +353,246 @@ static int an_detrend_scan(an_data_t *d, const spool_t *vals, size_t rec_size, s
     return r < 0 ? -1 : 0;
 }
 
+/* ---- one pass for integer records ---------------------------------------------------------- */
+
+/* Integer codes (i16le, i32le, LMP raw frames, logs of them) are their own counts: with the
+ * rate quantity, no --resolution, no --detrend and no time column nothing waits for the end
+ * of the record, so one pass reads the input straight into the engine and the library. */
+static int direct_applies(const an_opts_t *o, const an_data_t *d, const src_t *src)
+{
+    return src_info(src)->integer && o->quantity == AN_RATE && !(o->resolution > 0.0) &&
+           !o->win.detrend && !d->win.time_col && d->tau0 > 0.0;
+}
+
+/* A value of an integer source as its count; -1 for one that is not an int32 (the sources
+ * never give one: a bug, not bad input). */
+static int as_count(double v, int32_t *c)
+{
+    if (!(v >= -2147483648.0 && v <= 2147483647.0) || v != floor(v)) {
+        return -1;
+    }
+    *c = (int32_t)v;
+    return 0;
+}
+
+/* The record's state along the one pass. */
+typedef struct {
+    int seg_open;
+    uint64_t pend_inv, pend_gap; /* breaks since the last valid sample */
+    uint64_t seg_len, longest;   /* the current segment's samples, the longest one's */
+} dstate_t;
+
+/* Valid samples about to be given: the breaks before them end the segment first. */
+static int direct_open_seg(dstate_t *st, feed_t *fd, char *msg, size_t msglen)
+{
+    if (st->seg_open) {
+        return 0;
+    }
+    st->seg_open = 1;
+    st->seg_len = 0;
+    int rc = feed_breaks(fd, st->pend_inv, st->pend_gap, msg, msglen);
+    st->pend_inv = st->pend_gap = 0;
+    return rc;
+}
+
+static void direct_count(an_data_t *d, dstate_t *st, uint64_t n, const progress_t *pg)
+{
+    uint64_t before = d->n_values;
+    d->n_values += n;
+    st->seg_len += n;
+    if (st->seg_len > st->longest) {
+        st->longest = st->seg_len;
+    }
+    if ((before >> 16) != (d->n_values >> 16)) {
+        progress_report(pg, "reading samples", d->n_values, 0);
+    }
+}
+
+/* One event of a source read sample by sample (logs, LMP captures): 1 to go on, 0 at the end
+ * (or the window's), -1 on an error. */
+static int direct_event(const an_opts_t *o, an_data_t *d, src_t *src, const char *in_name,
+                        dstate_t *st, feed_t *fd, tsum_t *ts, char *msg, size_t msglen)
+{
+    src_sample_t smp;
+    src_event_t ev = src_next(src, &smp);
+    if (ev == SRC_END) {
+        return 0;
+    }
+    if (ev == SRC_ERROR) {
+        snprintf(msg, msglen, "%s", src_error(src));
+        return -1;
+    }
+    double t_rel = 0.0;
+    int wk = win_event(&d->win, ev, &smp, in_name, src_position(src), &t_rel, msg, msglen);
+    if (wk < 0) {
+        return -1;
+    }
+    if (wk == WIN_STOP) {
+        return 0;
+    }
+    if (wk == WIN_DROP) {
+        return 1;
+    }
+    if (ev == SRC_INVALID) {
+        d->n_invalid++;
+        st->pend_inv++;
+        st->seg_open = 0;
+        return 1;
+    }
+    if (ev == SRC_GAP) {
+        d->n_gaps++;
+        d->n_missing += smp.missing;
+        st->pend_gap++;
+        st->seg_open = 0;
+        return 1;
+    }
+    int32_t c, tc = 0;
+    const int has_t = d->have_temp && (smp.flags & SRC_F_TEMP) != 0u;
+    if (as_count(smp.value, &c) != 0 || (has_t && as_count(smp.temp, &tc) != 0)) {
+        snprintf(msg, msglen, "internal: %s gave a code that is not an int32", in_name);
+        return -1;
+    }
+    if (has_t) {
+        d->n_temp++;
+        tsum_add(ts, smp.temp);
+    }
+    if (direct_open_seg(st, fd, msg, msglen) != 0 ||
+        feed_sample(fd, c, has_t, tc, msg, msglen) != 0) {
+        return -1;
+    }
+    direct_count(d, st, 1, &o->progress);
+    return 1;
+}
+
+/* Frames of i16le/i32le decoded a block at a time: 1 to go on, 0 at the end, -1 on an error. */
+static int direct_frames(const an_opts_t *o, an_data_t *d, src_t *src, dstate_t *st, feed_t *fd,
+                         tsum_t *ts, int32_t *cb, int32_t *tb, char *msg, size_t msglen)
+{
+    long n = src_read_ints(src, cb, d->have_temp ? tb : NULL, FEED_BLOCK);
+    if (n < 0) {
+        snprintf(msg, msglen, "%s", src_error(src));
+        return -1;
+    }
+    if (n == 0) {
+        return 0;
+    }
+    uint64_t drop, keep;
+    int wk = win_run(&d->win, (uint64_t)n, &drop, &keep);
+    if (keep > 0) {
+        const int32_t *t = d->have_temp ? tb + drop : NULL;
+        if (t != NULL) {
+            /* integers are never invalid: every frame has its temperature */
+            int32_t lo = t[0], hi = t[0];
+            for (uint64_t i = 1; i < keep; i++) {
+                lo = t[i] < lo ? t[i] : lo;
+                hi = t[i] > hi ? t[i] : hi;
+            }
+            if (!ts->have) {
+                tsum_add(ts, (double)t[0]);
+            }
+            tsum_add(ts, (double)lo);
+            tsum_add(ts, (double)hi);
+            d->n_temp += keep;
+        }
+        if (direct_open_seg(st, fd, msg, msglen) != 0 ||
+            feed_block(fd, cb + drop, t, (size_t)keep, msg, msglen) != 0) {
+            return -1;
+        }
+        direct_count(d, st, keep, &o->progress);
+    }
+    return wk == WIN_STOP ? 0 : 1;
+}
+
+/* The one pass (direct_applies): the counts go to the engine and the cascade as they are read,
+ * to the running statistics too unless temperatures make them wait for their bins (feed.h).
+ * Takes src over; on an error the data is freed. */
+static int load_direct(const an_opts_t *o, an_data_t *d, src_t *src, const char *tmpdir,
+                       const char *in_name, char *msg, size_t msglen)
+{
+    const int temps = d->have_temp;
+    const double tau0 = d->tau0;
+    feed_t *fd = malloc(sizeof *fd);
+    int32_t *cb = malloc(2 * FEED_BLOCK * sizeof *cb);
+    int rc = -1;
+    tsum_t ts;
+    memset(&ts, 0, sizeof ts);
+    ts.integral = 1; /* int32 codes */
+    if (fd == NULL || cb == NULL) {
+        snprintf(msg, msglen, "out of memory");
+        free(fd);
+        fd = NULL;
+        goto out;
+    }
+    fd->have_spools = 0;
+    d->res_mode = AN_RES_EXACT;
+    d->resolution = d->scale;
+    d->rate_scale = d->resolution;
+    d->offset = 0.0;
+    if (!(d->rate_scale > 0.0) || !isfinite(d->rate_scale)) {
+        snprintf(msg, msglen, "the resolution %g is out of range", d->resolution);
+        goto out;
+    }
+    int texact = 1, tk = 0;
+    if (!temps && rs_setup(d, 0, &ts, &texact, &tk, msg, msglen) != 0) {
+        goto out;
+    }
+    if (open_counts(o, d, tau0, tmpdir, msg, msglen) != 0) {
+        goto out;
+    }
+    if (feed_open(fd, &d->eng, &d->oct, &d->rs, !temps, tmpdir, msg, msglen) != 0) {
+        goto out;
+    }
+    dstate_t st;
+    memset(&st, 0, sizeof st);
+    const src_format_t f = src_info(src)->format;
+    const int frames = f == SRC_I16LE || f == SRC_I32LE;
+    int r;
+    do {
+        r = frames ? direct_frames(o, d, src, &st, fd, &ts, cb, cb + FEED_BLOCK, msg, msglen)
+                   : direct_event(o, d, src, in_name, &st, fd, &ts, msg, msglen);
+    } while (r > 0);
+    if (r < 0) {
+        goto out;
+    }
+    progress_end(&o->progress);
+    add_warning(d, src_warning(src));
+    d->have_stream_stats = src_stream_stats(src, &d->stream_stats) == 0;
+    src_close(src);
+    src = NULL;
+    char warn[512];
+    double t0 = tau0;
+    if (win_finish(&d->win, tau0, &t0, warn, sizeof warn, msg, msglen) != 0) {
+        goto out;
+    }
+    add_warning(d, warn);
+    if (st.longest < 2) {
+        too_few(o, d, d->n_values, msg, msglen);
+        goto out;
+    }
+    if (feed_breaks(fd, st.pend_inv, st.pend_gap, msg, msglen) != 0 ||
+        feed_finish(fd, msg, msglen) != 0) {
+        goto out;
+    }
+    if (temps && (rs_setup(d, 1, &ts, &texact, &tk, msg, msglen) != 0 ||
+                  feed_replay_rs(fd, msg, msglen) != 0)) {
+        goto out;
+    }
+    d->n_rate = eng_n_samples(&d->eng);
+    d->n_segments = eng_n_segments(&d->eng);
+    rc = 0;
+out:
+    if (fd != NULL) {
+        feed_close(fd);
+    }
+    free(fd);
+    free(cb);
+    src_close(src);
+    if (rc != 0) {
+        an_free(d);
+    }
+    return rc;
+}
+
 int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
 {
     memset(d, 0, sizeof *d);
@@ -294,6 +618,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
         win_free(&d->win);
         return -1;
     }
+    if (direct_applies(o, d, src)) {
+        return load_direct(o, d, src, tmpdir, in_name, msg, msglen);
+    }
     spool_t vals;
     if (spool_create(&vals, tmpdir, msg, msglen) != 0) {
         src_close(src);
@@ -305,6 +632,8 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
     int rc = -1;
     spool_reader_t rd;
     rd.buf = NULL;
+    feed_t fd; /* its spools are not used: the running statistics take the counts at once */
+    fd.have_spools = 0;
 
     /* ---- pass 1: read, spool, learn the range ---- */
     const int angle = o->quantity == AN_ANGLE;
@@ -314,8 +643,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
     int angle_int = 1;  /* angle: integers below 2^53 whose steps fit int32 */
     int have_ref = 0;
     double ref = 0.0, maxdev = 0.0, maxstep = 0.0, prev = 0.0;
-    int have_tref = 0, temp_int = 1; /* temperatures: all integers within int32 */
-    double tref = 0.0, tmaxdev = 0.0, tmin = 0.0, tmax = 0.0;
+    tsum_t ts;
+    memset(&ts, 0, sizeof ts);
+    ts.integral = 1;
     for (;;) {
         src_sample_t smp;
         src_event_t ev = src_next(src, &smp);
@@ -365,19 +695,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
             rec[rec_n - 1] = t_rel;
         }
         if (temps && (smp.flags & SRC_F_TEMP)) {
-            double t = smp.temp;
-            rec[1] = t;
+            rec[1] = smp.temp;
             d->n_temp++;
-            if (!have_tref) {
-                tref = tmin = tmax = t;
-                have_tref = 1;
-            }
-            tmaxdev = fmax(tmaxdev, fabs(t - tref));
-            tmin = fmin(tmin, t);
-            tmax = fmax(tmax, t);
-            if (t != floor(t) || t < -2147483648.0 || t > 2147483647.0) {
-                temp_int = 0;
-            }
+            tsum_add(&ts, smp.temp);
         }
         if (spool_write(&vals, rec, rec_size, msg, msglen) != 0) {
             goto out;
@@ -441,26 +761,7 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
         }
     }
     if (longest < 2) {
-        const char *why = n_rate >= 2 ? " (invalid samples split them into segments of one)" : "";
-        if (n_rate == 0 && o->src.format == SRC_AUTO &&
-            (d->format == SRC_LMP || d->format == SRC_LMP_CAL)) {
-            /* binary bytes made it an LMP capture: raw samples need their format named */
-            why = " (the input was read as an LMP frame capture because its first bytes are "
-                  "binary; raw binary samples need --format i16le, i32le, f32le or f64le)";
-        }
-        if (angle) {
-            snprintf(msg, msglen,
-                     "too few samples: %llu valid angle value%s give%s %llu rate sample%s; at "
-                     "least 2 in a row are needed%s",
-                     (unsigned long long)d->n_values, d->n_values == 1 ? "" : "s",
-                     d->n_values == 1 ? "s" : "", (unsigned long long)n_rate,
-                     n_rate == 1 ? "" : "s", why);
-        } else {
-            snprintf(msg, msglen,
-                     "too few samples: %llu valid rate sample%s; at least 2 in a row are "
-                     "needed%s",
-                     (unsigned long long)n_rate, n_rate == 1 ? "" : "s", why);
-        }
+        too_few(o, d, n_rate, msg, msglen);
         goto out;
     }
 
@@ -514,47 +815,15 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
     }
 
     /* ---- pass 2: quantize, feed the library and the engine ---- */
-    /* the temperature count model: integer values as they are, otherwise a power of two
-     * that keeps every |t - t_first| within 2^24 counts (rounding below 3e-8 of the span; the
-     * products with the rate differences stay far from the 96-bit limit) */
-    int texact = temp_int;
-    int tk = 0;
-    if (temps && have_tref && !texact) {
-        tk = tmaxdev > 0.0 ? pow2_exponent(tmaxdev) + 6 : 0; /* 2^30 -> 2^24 */
-    }
-    d->temp_res_mode = texact ? AN_RES_EXACT : AN_RES_AUTO;
-    d->temp_resolution = ldexp(1.0, tk) * d->temp_scale;
-    tg8a_rs_cfg_t rcfg;
-    memset(&rcfg, 0, sizeof rcfg);
-    rcfg.scale = d->rate_scale;
-    rcfg.offset = d->offset;
-    rcfg.temp_scale = d->temp_resolution;
-    rcfg.temp_offset = texact ? 0.0 : tref * d->temp_scale;
-    if (temps && have_tref) {
-        /* bins over the temperatures seen: a nice width of at least span / (bins - 1), so the
-         * whole range fits after the lower edge is rounded down to a multiple of it */
-        double lo = fmin(tmin, tmax) * d->temp_scale, hi = fmax(tmin, tmax) * d->temp_scale;
-        double w = nice_width((hi - lo) / (TG8A_RS_TEMP_BINS > 1 ? TG8A_RS_TEMP_BINS - 1 : 1));
-        if (!(hi - lo > 0.0)) {
-            w = 1.0;
-        }
-        rcfg.bin_width = w;
-        rcfg.bin_lo = floor(lo / w) * w;
-    }
-    if (tg8a_rs_init(&d->rs, &rcfg) != TG8A_OK) {
-        snprintf(msg, msglen, "the library rejected the running-statistics scales (%g, %g)",
-                 d->rate_scale, d->temp_resolution);
+    int texact = 0, tk = 0;
+    if (rs_setup(d, temps, &ts, &texact, &tk, msg, msglen) != 0) {
         goto out;
     }
 
-    if (eng_open(&d->eng, tmpdir, d->rate_scale, tau0, msg, msglen) != 0) {
+    if (open_counts(o, d, tau0, tmpdir, msg, msglen) != 0) {
         goto out;
     }
-    d->eng.progress = o->progress;
-    d->have_eng = 1;
-    tg8a_oct_cfg_t cfg = {d->rate_scale, tau0, 0, 0};
-    if (tg8a_oct_init(&d->oct, &cfg) != TG8A_OK) {
-        snprintf(msg, msglen, "the library rejected scale %g / tau0 %g", d->rate_scale, tau0);
+    if (feed_open(&fd, &d->eng, &d->oct, &d->rs, 1, tmpdir, msg, msglen) != 0) {
         goto out;
     }
     if (spool_reader_open(&rd, &vals, msg, msglen) != 0) {
@@ -563,7 +832,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
     uint64_t idx = 0; /* valid value number, for messages */
     for (size_t i = 0; i < segs.n; i++) {
         const p1seg_t *g = &segs.seg[i];
-        feed_breaks(d, g->invalid_before, g->gaps_before);
+        if (feed_breaks(&fd, g->invalid_before, g->gaps_before, msg, msglen) != 0) {
+            goto out;
+        }
         int64_t q_prev = 0;
         for (uint64_t j = 0; j < g->n_values; j++) {
             double rec[3];
@@ -586,7 +857,7 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                     tc = (int32_t)rec[1];
                     have_tc = 1;
                 } else {
-                    have_tc = tg8a_quantize_f64(ldexp(rec[1] - tref, -tk), 1.0, &tc) == TG8A_OK;
+                    have_tc = tg8a_quantize_f64(ldexp(rec[1] - ts.ref, -tk), 1.0, &tc) == TG8A_OK;
                 }
             }
             int32_t c;
@@ -637,15 +908,14 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                 }
                 c = (int32_t)dq;
             }
-            if (feed(d, c, msg, msglen) != 0) {
+            if (feed_sample(&fd, c, have_tc, tc, msg, msglen) != 0) {
                 goto out;
             }
-            (void)(have_tc ? tg8a_rs_add(&d->rs, c, tc) : tg8a_rs_add_rate(&d->rs, c));
         }
     }
     progress_end(&o->progress);
-    feed_breaks(d, segs.invalid_after, segs.gaps_after);
-    if (eng_finish(&d->eng, msg, msglen) != 0) {
+    if (feed_breaks(&fd, segs.invalid_after, segs.gaps_after, msg, msglen) != 0 ||
+        feed_finish(&fd, msg, msglen) != 0) {
         goto out;
     }
     d->n_rate = eng_n_samples(&d->eng);
@@ -655,6 +925,7 @@ out:
     if (rd.buf != NULL) {
         spool_reader_close(&rd);
     }
+    feed_close(&fd);
     src_close(src);
     spool_close(&vals);
     free(segs.seg);

@@ -1,11 +1,16 @@
 /* The analysis pipeline behind `tg8a analyze`: reads a record from a source, turns it into exact
  * int32 rate counts, and computes the deviations on the requested grids of m.
  *
- * Pass 1 reads the input once and spools the valid values (double) to an unlinked temporary file,
- * with the segment structure (invalid samples and gaps end a segment) in memory, while it tracks
- * what the resolution needs. Pass 2 quantizes the spooled values to counts and feeds them both to
- * the library's octave cascade (tg8a_oct_t: adev and hdev at m = 2^k, the code the MCU runs) and
- * to the engine (engine.h: every statistic at any m, exactly, from its own count spool).
+ * An integer record (i16le, i32le, LMP raw frames, logs of them) analysed as a rate without
+ * --resolution, --detrend or a time column is its own counts: ONE pass reads it (i16le/i32le a
+ * block of frames at a time) straight into the library's octave cascade (tg8a_oct_t: adev and
+ * hdev at m = 2^k, the code the MCU runs), its running statistics and the engine (engine.h:
+ * every statistic at any m, exactly, from its own count spool), through feed.h's blocks.
+ * Every other record takes two passes: pass 1 reads the input once and spools the valid values
+ * (double) to an unlinked temporary file, with the segment structure (invalid samples and gaps
+ * end a segment) in memory, while it tracks what the resolution needs; pass 2 quantizes the
+ * spooled values to counts and feeds them the same way. Both give the same bytes for the same
+ * counts (tests/test_cli_ingest.sh).
  *
  * The time axis (window.h, DESIGN.md section 13) acts between the two: pass 1 drops what lies
  * outside the window and spools a time column's stamps and the detrend sums; after it the median
@@ -109,7 +114,8 @@ typedef struct {
     win_t win;           /* time column, window and detrend results (window.h) */
 } an_data_t;
 
-/** \brief Runs both passes. Returns 0, or -1 with a message (the data is freed then). */
+/** \brief Loads the record (one pass or two, see above). Returns 0, or -1 with a message (the
+ *         data is freed then). */
 int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen);
 
 /** \brief Frees what an_load built. */

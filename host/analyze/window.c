@@ -161,6 +161,58 @@ int win_event(win_t *w, src_event_t ev, const src_sample_t *smp, const char *nam
     return WIN_KEEP;
 }
 
+/* Sample i of a run from index-based time: before the window's start, or at/after its end;
+ * the same products and margins as win_event. */
+static int run_before(const win_t *w, uint64_t i, double lo, double eps)
+{
+    return w->tau0 * (double)(w->idx + i) < lo - eps;
+}
+
+static int run_at_end(const win_t *w, uint64_t i, double eps)
+{
+    return w->o.have_end && w->tau0 * (double)(w->idx + i) >= w->o.end - eps;
+}
+
+/* The first i in [a, n) where pred turns true (it is false before and true after), else n. */
+static uint64_t run_first(const win_t *w, uint64_t a, uint64_t n, int want_before, double lo,
+                          double eps)
+{
+    uint64_t hi = n;
+    while (a < hi) {
+        uint64_t mid = a + (hi - a) / 2;
+        int t = want_before ? !run_before(w, mid, lo, eps) : run_at_end(w, mid, eps);
+        if (t) {
+            hi = mid;
+        } else {
+            a = mid + 1;
+        }
+    }
+    return a;
+}
+
+int win_run(win_t *w, uint64_t n, uint64_t *drop, uint64_t *keep)
+{
+    const double eps = 1e-9 * w->tau0;
+    const double lo = win_lo(w);
+    /* times k tau0 grow with k, so "before the start" holds for a prefix of the run and "at
+     * the end" for a suffix: two bisections give what n calls of win_event would */
+    uint64_t d = (w->o.have_skip || w->o.have_start) ? run_first(w, 0, n, 1, lo, eps) : 0;
+    uint64_t k = w->o.have_end ? run_first(w, d, n, 0, lo, eps) : n;
+    *drop = d;
+    *keep = k - d;
+    w->n_before += d;
+    const uint64_t seen = k < n ? k + 1 : n; /* the sample that reached the end was read */
+    if (seen > 0) {
+        w->t_last = w->tau0 * (double)(w->idx + seen - 1);
+    }
+    w->idx += seen;
+    if (k < n) {
+        w->stopped = 1;
+        return WIN_STOP;
+    }
+    return WIN_KEEP;
+}
+
 int win_times_open(win_t *w, spool_reader_t *rd, char *msg, size_t msglen)
 {
     return spool_reader_open(rd, &w->times, msg, msglen);

@@ -112,6 +112,15 @@ int win_event(win_t *w, src_event_t ev, const src_sample_t *smp, const char *nam
               double *t, char *msg, size_t msglen);
 
 /**
+ * \brief n valid samples in a row of a record without a time column and without --detrend: the
+ *        same as n calls of win_event(SRC_SAMPLE), in two bisections. *drop is how many at the
+ *        front lie before the window, *keep how many after them lie in it. Returns WIN_STOP
+ *        when the sample after those reached the window's end (it was read, the rest of the
+ *        run and of the input are not needed), else WIN_KEEP.
+ */
+int win_run(win_t *w, uint64_t n, uint64_t *drop, uint64_t *keep);
+
+/**
  * \brief After pass 1: checks the window kept samples (an error naming the record's length
  *        when not), and for a time column computes the median interval and, if tau0_in is 0,
  *        *tau0_out = the median; a given tau0 that disagrees by more than 1 % gets a warning.

@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -561,14 +562,14 @@ static double decode(const unsigned char *p, src_format_t f)
     }
 }
 
-static src_event_t binary_next(src_t *s, src_sample_t *out)
+/* Makes a whole frame of a binary format available in the buffer: 1, or 0 at the end (with
+ * the warning for trailing bytes), or -1 on a read error. */
+static int frame_ready(src_t *s, size_t frame)
 {
-    size_t w = src_format_width(s->o.format);
-    size_t frame = w * (size_t)s->o.channels;
     while (s->len - s->pos < frame) {
         int r = fill(s);
         if (r < 0) {
-            return SRC_ERROR;
+            return -1;
         }
         if (r == 0) {
             size_t rest = s->len - s->pos;
@@ -580,8 +581,19 @@ static src_event_t binary_next(src_t *s, src_sample_t *out)
                          s->o.channels == 1 ? "" : "s");
                 s->pos = s->len;
             }
-            return SRC_END;
+            return 0;
         }
+    }
+    return 1;
+}
+
+static src_event_t binary_next(src_t *s, src_sample_t *out)
+{
+    size_t w = src_format_width(s->o.format);
+    size_t frame = w * (size_t)s->o.channels;
+    int r = frame_ready(s, frame);
+    if (r <= 0) {
+        return r < 0 ? SRC_ERROR : SRC_END;
     }
     const unsigned char *p = s->buf + s->pos;
     s->pos += frame;
@@ -604,6 +616,69 @@ static src_event_t binary_next(src_t *s, src_sample_t *out)
         out->flags |= SRC_F_INTEGER;
     }
     return SRC_SAMPLE;
+}
+
+/* One channel of n frames of an integer format into out. The byte loads are written out (no
+ * host byte order assumed); for one channel the stride is a constant, so the compiler turns the
+ * loop into vector loads. */
+static void decode_ints(const unsigned char *p, size_t frame, src_format_t f, size_t n,
+                        int32_t *out)
+{
+    if (f == SRC_I16LE) {
+        if (frame == 2) {
+            for (size_t i = 0; i < n; i++) {
+                out[i] = (int16_t)(uint16_t)(p[2 * i] | (unsigned)p[2 * i + 1] << 8);
+            }
+        } else {
+            for (size_t i = 0; i < n; i++, p += frame) {
+                out[i] = (int16_t)(uint16_t)(p[0] | (unsigned)p[1] << 8);
+            }
+        }
+        return;
+    }
+    if (frame == 4) {
+        for (size_t i = 0; i < n; i++) {
+            const unsigned char *q = p + 4 * i;
+            out[i] = (int32_t)((uint32_t)q[0] | (uint32_t)q[1] << 8 | (uint32_t)q[2] << 16 |
+                               (uint32_t)q[3] << 24);
+        }
+    } else {
+        for (size_t i = 0; i < n; i++, p += frame) {
+            out[i] = (int32_t)((uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
+                               (uint32_t)p[3] << 24);
+        }
+    }
+}
+
+long src_read_ints(src_t *s, int32_t *val, int32_t *temp, size_t max)
+{
+    const src_format_t f = s->o.format;
+    if (s->next != binary_next || (f != SRC_I16LE && f != SRC_I32LE)) {
+        snprintf(s->err, sizeof s->err, "%s: internal: a bulk read of %s input", s->name,
+                 src_format_name(s->info.format));
+        return -1;
+    }
+    const size_t w = src_format_width(f);
+    const size_t frame = w * (size_t)s->o.channels;
+    int r = frame_ready(s, frame);
+    if (r <= 0) {
+        return r;
+    }
+    size_t n = (s->len - s->pos) / frame;
+    if (n > max) {
+        n = max;
+    }
+    if (n > (size_t)LONG_MAX) {
+        n = (size_t)LONG_MAX;
+    }
+    const unsigned char *p = s->buf + s->pos;
+    decode_ints(p + w * (size_t)s->o.channel, frame, f, n, val);
+    if (temp != NULL && s->o.temp_channel >= 0) {
+        decode_ints(p + w * (size_t)s->o.temp_channel, frame, f, n, temp);
+    }
+    s->pos += n * frame;
+    s->position += n;
+    return (long)n;
 }
 
 /* ---- logs and LMP captures, through the pull reader of stream.h ---- */

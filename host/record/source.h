@@ -127,6 +127,18 @@ src_t *src_open_fd(int fd, const char *name, const src_opts_t *opts, char *msg, 
 /** \brief The next event; fills *out for SRC_SAMPLE (and out->flags for every event). */
 src_event_t src_next(src_t *s, src_sample_t *out);
 
+/**
+ * \brief Bulk read of the integer binary formats (i16le, i32le): decodes the value channel of up
+ *        to max frames into val, and the temperature channel into temp when one is read and temp
+ *        is not NULL. The same as that many src_next calls, every one a SRC_SAMPLE (an integer
+ *        is always valid) with SRC_F_INTEGER (and SRC_F_TEMP with a temperature channel): the
+ *        position advances by the frames read, and the end sets the trailing-bytes warning as
+ *        src_next does.
+ * \return frames decoded (at least 1 while a whole frame is left), 0 at the end, -1 on a read
+ *         error or for a source of another format (src_error says which).
+ */
+long src_read_ints(src_t *s, int32_t *val, int32_t *temp, size_t max);
+
 /** \brief The message of the last SRC_ERROR. */
 const char *src_error(const src_t *s);
 
