@@ -8,8 +8,8 @@
 #   - byte for byte against the same samples written as text, which the two-pass load reads
 #     (the path every record took before the one-pass load): the CSV, and the JSON's
 #     statistics, bias, temperature and counters.
-# Records: 6000 samples (two 4096-frame blocks of the binary reader), invalid samples (NaN in
-# f32le/f64le, an empty text field), gaps (an LMP capture with dropped frames), windows that
+# Records: 6000 samples (two 4096-frame blocks of the binary reader), invalid samples (NaN and
+# Inf in f32le/f64le, "nan" in text), temperature readings missing (NaN), gaps (an LMP capture with dropped frames), windows that
 # start and end inside a block (--skip, --end), a temperature channel, trailing bytes.
 # Environment (tests/tests.mk): TG8A = the sanitized tool, ROOT = the tree, PYTHON.
 set -u
@@ -61,6 +61,14 @@ def make():
     with open("f32.csv", "w") as f:
         for v in fv.astype(np.float64):
             f.write(("%r\n" % float(v)) if np.isfinite(v) else "nan\n")
+    # f32le with a temperature channel (some readings NaN): the two passes with temperatures
+    tv = (25.0 + np.arange(N) * 0.001).astype(np.float32)
+    tv[[2500, 2501, 4999]] = np.nan
+    np.stack([fv, tv], 1).astype("<f4").tofile("f32t.bin")
+    with open("f32t.csv", "w") as f:
+        for v, t in zip(fv.astype(np.float64), tv.astype(np.float64)):
+            f.write("%s,%s\n" % (repr(float(v)) if np.isfinite(v) else "nan",
+                                 repr(float(t)) if np.isfinite(t) else "nan"))
     # f64le: integral values with NaNs: the exact count model
     dv = rate.astype(np.float64)
     dv[[7, 4100, 4101]] = np.nan
@@ -105,6 +113,18 @@ def case(name):
         # the tool rounds to a power of two 2^-30 of the span (about 1e-10 here): the rounding
         # changes a deviation by far less than 1e-6 of it; NumPy's float64 sums add 1e-12
         return segs_of(fv), 1.0, tau0, None, 1e-6
+    if name == "f32t":  # --skip 20 --end 50.005: samples 2000 .. 5000
+        fv = (rate * 0.001 + 0.123).astype(np.float32).astype(np.float64)
+        for i in (10, 11, 2047, 4500):
+            fv[i] = np.nan
+        fv[3000] = np.inf
+        tv = (25.0 + np.arange(N) * 0.001).astype(np.float32).astype(np.float64)
+        tv[[2500, 2501, 4999]] = np.nan
+        fv, tv = fv[2000:5001], tv[2000:5001]
+        t = tv[np.isfinite(fv) & np.isfinite(tv)]
+        # as f32 above; the temperatures are rounded to 2^-24 of their span (below 1e-9 of
+        # their mean)
+        return segs_of(fv), 1.0, tau0, t, 1e-6
     if name == "f64":
         dv = rate.astype(np.float64)
         dv[[7, 4100, 4101]] = np.nan
@@ -158,9 +178,10 @@ def check(name, path):
     close("bias max", b["max"], float(np.max(allv)), 0.0)
     if temp is not None:
         t = j["temperature"]
-        close("temperature mean", t["mean"], float(np.mean(temp)), 1e-12)
-        close("temperature min", t["min"], float(np.min(temp)), 0.0)
-        close("temperature max", t["max"], float(np.max(temp)), 0.0)
+        ttol = 1e-12 if tol <= 1e-12 else 1e-9
+        close("temperature mean", t["mean"], float(np.mean(temp)), ttol)
+        close("temperature min", t["min"], float(np.min(temp)), 0.0 if tol <= 1e-12 else ttol)
+        close("temperature max", t["max"], float(np.max(temp)), 0.0 if tol <= 1e-12 else ttol)
         close("temperature n", t["n"], len(temp), 0.0)
     for l in bad[:20]:
         print(l)
@@ -218,6 +239,7 @@ check "i16: the trailing byte is named" grep -q "1 trailing byte ignored" i16.er
 binary i16win i16.csv --temp-column 1 --skip 45.55 --end 58 -- i16.bin --format i16le --channels 2 --temp-channel 1 --skip 45.55 --end 58
 binary i32 i32.csv -- i32.bin --format i32le --channels 3 --channel 1
 binary f32 f32.csv -- f32.bin --format f32le
+binary f32t f32t.csv --temp-column 1 --skip 20 --end 50.005 -- f32t.bin --format f32le --channels 2 --temp-channel 1 --skip 20 --end 50.005
 binary f64 f64.csv -- f64.bin --format f64le
 
 # an LMP capture with dropped frames: gaps, temperatures, read sample by sample

@@ -52,6 +52,12 @@ static int pow2_exponent(double maxv)
     return f == 0.5 ? e - 31 : e - 30;
 }
 
+/* 2^e when it is a normal double, else 0 (the caller takes ldexp then). */
+static double pow2_factor(int e)
+{
+    return e >= DBL_MIN_EXP - 1 && e <= DBL_MAX_EXP - 1 ? ldexp(1.0, e) : 0.0;
+}
+
 static void add_warning(an_data_t *d, const char *w)
 {
     size_t len = strlen(d->warn);
@@ -353,6 +359,251 @@ static int an_detrend_scan(an_data_t *d, const spool_t *vals, size_t rec_size, s
     return r < 0 ? -1 : 0;
 }
 
+/* The next event of the source through the window: 1 when the window keeps it (ev, smp and
+ * t_rel set), 2 for one before the window, 0 at the end of the input or of the window, -1 on
+ * an error. */
+static int next_kept(an_data_t *d, src_t *src, const char *in_name, src_event_t *ev,
+                     src_sample_t *smp, double *t_rel, char *msg, size_t msglen)
+{
+    *ev = src_next(src, smp);
+    if (*ev == SRC_END) {
+        return 0;
+    }
+    if (*ev == SRC_ERROR) {
+        snprintf(msg, msglen, "%s", src_error(src));
+        return -1;
+    }
+    *t_rel = 0.0;
+    int wk = win_event(&d->win, *ev, smp, in_name, src_position(src), t_rel, msg, msglen);
+    return wk < 0 ? -1 : wk == WIN_STOP ? 0 : wk == WIN_DROP ? 2 : 1;
+}
+
+/* ---- pass 1 of two ---------------------------------------------------------------------------- */
+
+/* Records written to the value spool at once. */
+#define P1_RECS 2048u
+
+/* Pass 1's state: the segment being read and what the count model learns from the values. */
+typedef struct {
+    size_t rec_n;     /* doubles per record: the value, its temperature, its time */
+    int temps, detrend;
+    int seg_open;
+    uint64_t pend_inv, pend_gap; /* breaks since the last valid value */
+    int all_int;      /* rate: integers within int32 */
+    int angle_int;    /* angle: integers below 2^53 whose steps fit int32 */
+    int have_ref;
+    double ref, maxdev, maxstep, prev;
+    tsum_t ts;
+    double rb[3 * P1_RECS]; /* records not yet spooled */
+    size_t rn;
+    double vb[FEED_BLOCK], tb[FEED_BLOCK]; /* p1_frames' block of values and temperatures */
+} p1_t;
+
+static int p1_flush(p1_t *p, spool_t *vals, char *msg, size_t msglen)
+{
+    size_t n = p->rn;
+    p->rn = 0;
+    return n == 0 ? 0 : spool_write(vals, p->rb, n * p->rec_n * sizeof(double), msg, msglen);
+}
+
+/* One valid value kept by the window (temperature t when has_t, time t_rel). 0 or -1 (msg). */
+static int p1_value(const an_opts_t *o, an_data_t *d, p1_t *p, p1segs_t *segs, spool_t *vals,
+                    double v, int has_t, double t, double t_rel, char *msg, size_t msglen)
+{
+    int first_in_seg = !p->seg_open;
+    if (!p->seg_open) {
+        if (p1_push(segs, p->pend_inv, p->pend_gap) != 0) {
+            snprintf(msg, msglen, "out of memory (segment list)");
+            return -1;
+        }
+        p->pend_inv = p->pend_gap = 0;
+        p->seg_open = 1;
+    }
+    if (p->rn == P1_RECS && p1_flush(p, vals, msg, msglen) != 0) {
+        return -1;
+    }
+    double *rec = p->rb + p->rn * p->rec_n;
+    p->rn++;
+    rec[0] = v;
+    if (p->temps) {
+        rec[1] = NAN;
+        if (has_t) {
+            rec[1] = t;
+            d->n_temp++;
+            tsum_add(&p->ts, t);
+        }
+    }
+    if (p->detrend) {
+        rec[p->rec_n - 1] = t_rel;
+    }
+    segs->seg[segs->n - 1].n_values++;
+    d->n_values++;
+    if ((d->n_values & 0xffffu) == 0) {
+        progress_report(&o->progress, "pass 1, reading samples", d->n_values, 0);
+    }
+    if (!p->have_ref) {
+        p->ref = v;
+        p->have_ref = 1;
+    }
+    double dv = fabs(v - p->ref);
+    if (dv > p->maxdev) {
+        p->maxdev = dv;
+    }
+    int integral = v == floor(v);
+    if (!integral || v < -2147483648.0 || v > 2147483647.0) {
+        p->all_int = 0;
+    }
+    if (!integral || fabs(v) >= 9007199254740992.0) {
+        p->angle_int = 0;
+    }
+    if (!first_in_seg) {
+        double st = fabs(v - p->prev);
+        if (st > p->maxstep) {
+            p->maxstep = st;
+        }
+        if (st > 2147483647.0) {
+            p->angle_int = 0;
+        }
+    }
+    p->prev = v;
+    return 0;
+}
+
+/* n valid values in a row without temperatures or times (records of one double): what n
+ * calls of p1_value do, as one loop the compiler can keep in registers. 0 or -1 (msg). */
+static int p1_run(const an_opts_t *o, an_data_t *d, p1_t *p, p1segs_t *segs, spool_t *vals,
+                  const double *v, size_t n, char *msg, size_t msglen)
+{
+    /* the first value through p1_value: it opens the segment and sets the reference */
+    if (p1_value(o, d, p, segs, vals, v[0], 0, 0.0, 0.0, msg, msglen) != 0) {
+        return -1;
+    }
+    if (n == 1) {
+        return 0;
+    }
+    v++;
+    n--;
+    if (p1_flush(p, vals, msg, msglen) != 0 ||
+        spool_write(vals, v, n * sizeof *v, msg, msglen) != 0) {
+        return -1;
+    }
+    const double ref = p->ref;
+    double maxdev = p->maxdev, maxstep = p->maxstep, prev = p->prev;
+    int all_int = 1, angle_int = 1;
+    for (size_t i = 0; i < n; i++) {
+        const double x = v[i];
+        const double dv = fabs(x - ref), st = fabs(x - prev);
+        maxdev = dv > maxdev ? dv : maxdev;
+        maxstep = st > maxstep ? st : maxstep;
+        const int integral = x == floor(x);
+        all_int &= integral & (x >= -2147483648.0) & (x <= 2147483647.0);
+        angle_int &= integral & (fabs(x) < 9007199254740992.0) & (st <= 2147483647.0);
+        prev = x;
+    }
+    p->maxdev = maxdev;
+    p->maxstep = maxstep;
+    p->prev = prev;
+    p->all_int &= all_int;
+    p->angle_int &= angle_int;
+    segs->seg[segs->n - 1].n_values += n;
+    const uint64_t before = d->n_values;
+    d->n_values += n;
+    if ((before >> 16) != (d->n_values >> 16)) {
+        progress_report(&o->progress, "pass 1, reading samples", d->n_values, 0);
+    }
+    return 0;
+}
+
+/* An invalid sample or a gap kept by the window: the segment ends. */
+static void p1_break(an_data_t *d, p1_t *p, src_event_t ev, uint64_t missing)
+{
+    if (ev == SRC_INVALID) {
+        d->n_invalid++;
+        p->pend_inv++;
+    } else {
+        d->n_gaps++;
+        d->n_missing += missing;
+        p->pend_gap++;
+    }
+    p->seg_open = 0;
+}
+
+/* One event of the source: 1 to go on, 0 at the end (or the window's), -1 on an error. */
+static int p1_event(const an_opts_t *o, an_data_t *d, src_t *src, const char *in_name, p1_t *p,
+                    p1segs_t *segs, spool_t *vals, char *msg, size_t msglen)
+{
+    src_sample_t smp;
+    src_event_t ev;
+    double t_rel; /* s from the record's first sample (window.h) */
+    int k = next_kept(d, src, in_name, &ev, &smp, &t_rel, msg, msglen);
+    if (k != 1) {
+        return k == 2 ? 1 : k;
+    }
+    if (ev != SRC_SAMPLE) {
+        p1_break(d, p, ev, smp.missing);
+        return 1;
+    }
+    const int has_t = p->temps && (smp.flags & SRC_F_TEMP) != 0u;
+    return p1_value(o, d, p, segs, vals, smp.value, has_t, smp.temp, t_rel, msg, msglen) != 0
+               ? -1
+               : 1;
+}
+
+/* Raw binary frames a block at a time (no time column, no --detrend): runs of valid values
+ * through win_run, the invalid frames between them through win_event. 1 to go on, 0 at the
+ * end, -1 on an error. */
+static int p1_frames(const an_opts_t *o, an_data_t *d, src_t *src, p1_t *p, p1segs_t *segs,
+                     spool_t *vals, char *msg, size_t msglen)
+{
+    double *vb = p->vb, *tb = p->tb;
+    long n = src_read_values(src, vb, p->temps ? tb : NULL, FEED_BLOCK);
+    if (n < 0) {
+        snprintf(msg, msglen, "%s", src_error(src));
+        return -1;
+    }
+    size_t i = 0;
+    while (i < (size_t)n) {
+        if (!isfinite(vb[i])) {
+            src_sample_t smp;
+            memset(&smp, 0, sizeof smp);
+            double t_rel;
+            int wk = win_event(&d->win, SRC_INVALID, &smp, "", 0, &t_rel, msg, msglen);
+            if (wk == WIN_STOP) {
+                return 0;
+            }
+            if (wk == WIN_KEEP) {
+                p1_break(d, p, SRC_INVALID, 0);
+            }
+            i++;
+            continue;
+        }
+        size_t j = i;
+        while (j < (size_t)n && isfinite(vb[j])) {
+            j++;
+        }
+        uint64_t drop, keep;
+        int wk = win_run(&d->win, j - i, &drop, &keep);
+        if (!p->temps && keep > 0) {
+            if (p1_run(o, d, p, segs, vals, vb + i + drop, (size_t)keep, msg, msglen) != 0) {
+                return -1;
+            }
+        } else {
+            for (size_t k = i + (size_t)drop; k < i + (size_t)(drop + keep); k++) {
+                const int has_t = p->temps && isfinite(tb[k]);
+                if (p1_value(o, d, p, segs, vals, vb[k], has_t, has_t ? tb[k] : 0.0, 0.0, msg,
+                             msglen) != 0) {
+                    return -1;
+                }
+            }
+        }
+        if (wk == WIN_STOP) {
+            return 0;
+        }
+        i = j;
+    }
+    return n > 0;
+}
+
 /* ---- one pass for integer records ---------------------------------------------------------- */
 
 /* Integer codes (i16le, i32le, LMP raw frames, logs of them) are their own counts: with the
@@ -414,24 +665,11 @@ static int direct_event(const an_opts_t *o, an_data_t *d, src_t *src, const char
                         dstate_t *st, feed_t *fd, tsum_t *ts, char *msg, size_t msglen)
 {
     src_sample_t smp;
-    src_event_t ev = src_next(src, &smp);
-    if (ev == SRC_END) {
-        return 0;
-    }
-    if (ev == SRC_ERROR) {
-        snprintf(msg, msglen, "%s", src_error(src));
-        return -1;
-    }
-    double t_rel = 0.0;
-    int wk = win_event(&d->win, ev, &smp, in_name, src_position(src), &t_rel, msg, msglen);
-    if (wk < 0) {
-        return -1;
-    }
-    if (wk == WIN_STOP) {
-        return 0;
-    }
-    if (wk == WIN_DROP) {
-        return 1;
+    src_event_t ev;
+    double t_rel; /* s from the record's first sample (window.h) */
+    int k = next_kept(d, src, in_name, &ev, &smp, &t_rel, msg, msglen);
+    if (k != 1) {
+        return k == 2 ? 1 : k;
     }
     if (ev == SRC_INVALID) {
         d->n_invalid++;
@@ -634,105 +872,33 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
     rd.buf = NULL;
     feed_t fd; /* its spools are not used: the running statistics take the counts at once */
     fd.have_spools = 0;
+    p1_t *p1 = NULL;
 
     /* ---- pass 1: read, spool, learn the range ---- */
     const int angle = o->quantity == AN_ANGLE;
-    int seg_open = 0;
-    uint64_t pend_inv = 0, pend_gap = 0;
-    int all_int = 1;    /* rate: integers within int32 */
-    int angle_int = 1;  /* angle: integers below 2^53 whose steps fit int32 */
-    int have_ref = 0;
-    double ref = 0.0, maxdev = 0.0, maxstep = 0.0, prev = 0.0;
-    tsum_t ts;
-    memset(&ts, 0, sizeof ts);
-    ts.integral = 1;
-    for (;;) {
-        src_sample_t smp;
-        src_event_t ev = src_next(src, &smp);
-        if (ev == SRC_END) {
-            break;
-        }
-        if (ev == SRC_ERROR) {
-            snprintf(msg, msglen, "%s", src_error(src));
-            goto out;
-        }
-        double t_rel = 0.0; /* s from the record's first sample (window.h) */
-        int wk = win_event(&d->win, ev, &smp, in_name, src_position(src), &t_rel, msg, msglen);
-        if (wk < 0) {
-            goto out;
-        }
-        if (wk == WIN_STOP) {
-            break;
-        }
-        if (wk == WIN_DROP) {
-            continue;
-        }
-        if (ev == SRC_INVALID) {
-            d->n_invalid++;
-            pend_inv++;
-            seg_open = 0;
-            continue;
-        }
-        if (ev == SRC_GAP) {
-            d->n_gaps++;
-            d->n_missing += smp.missing;
-            pend_gap++;
-            seg_open = 0;
-            continue;
-        }
-        double v = smp.value;
-        int first_in_seg = !seg_open;
-        if (!seg_open) {
-            if (p1_push(&segs, pend_inv, pend_gap) != 0) {
-                snprintf(msg, msglen, "out of memory (segment list)");
-                goto out;
-            }
-            pend_inv = pend_gap = 0;
-            seg_open = 1;
-        }
-        double rec[3] = {v, NAN, t_rel};
-        if (detrend) {
-            rec[rec_n - 1] = t_rel;
-        }
-        if (temps && (smp.flags & SRC_F_TEMP)) {
-            rec[1] = smp.temp;
-            d->n_temp++;
-            tsum_add(&ts, smp.temp);
-        }
-        if (spool_write(&vals, rec, rec_size, msg, msglen) != 0) {
-            goto out;
-        }
-        segs.seg[segs.n - 1].n_values++;
-        d->n_values++;
-        if ((d->n_values & 0xffffu) == 0) {
-            progress_report(&o->progress, "pass 1, reading samples", d->n_values, 0);
-        }
-        if (!have_ref) {
-            ref = v;
-            have_ref = 1;
-        }
-        double dv = fabs(v - ref);
-        if (dv > maxdev) {
-            maxdev = dv;
-        }
-        int integral = v == floor(v);
-        if (!integral || v < -2147483648.0 || v > 2147483647.0) {
-            all_int = 0;
-        }
-        if (!integral || fabs(v) >= 9007199254740992.0) {
-            angle_int = 0;
-        }
-        if (!first_in_seg) {
-            double st = fabs(v - prev);
-            if (st > maxstep) {
-                maxstep = st;
-            }
-            if (st > 2147483647.0) {
-                angle_int = 0;
-            }
-        }
-        prev = v;
+    p1 = calloc(1, sizeof *p1);
+    if (p1 == NULL) {
+        snprintf(msg, msglen, "out of memory");
+        goto out;
     }
+    p1->all_int = p1->angle_int = p1->ts.integral = 1;
+    p1->rec_n = rec_n;
+    p1->temps = temps;
+    p1->detrend = detrend;
+    /* raw binary frames a block at a time; --detrend needs every sample's time: one by one */
+    const int frames = src_format_width(d->format) > 0 && !detrend;
+    int r;
+    do {
+        r = frames ? p1_frames(o, d, src, p1, &segs, &vals, msg, msglen)
+                   : p1_event(o, d, src, in_name, p1, &segs, &vals, msg, msglen);
+    } while (r > 0);
+    if (r < 0 || p1_flush(p1, &vals, msg, msglen) != 0) {
+        goto out;
+    }
+    const uint64_t pend_inv = p1->pend_inv, pend_gap = p1->pend_gap;
+    int all_int = p1->all_int, angle_int = p1->angle_int;
+    double ref = p1->ref, maxdev = p1->maxdev, maxstep = p1->maxstep;
+    const tsum_t ts = p1->ts;
     progress_end(&o->progress);
     segs.invalid_after = pend_inv;
     segs.gaps_after = pend_gap;
@@ -830,6 +996,16 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
         goto out;
     }
     uint64_t idx = 0; /* valid value number, for messages */
+    const double *next = NULL; /* the spooled records in the reader's buffer */
+    long avail = 0;
+    /* the power-of-two steps as factors: x 2^-k is ldexp(x, -k) to the bit (both round the
+     * same exact product once) whenever 2^-k is a normal double */
+    const double pk = pow2_factor(-k), ptk = pow2_factor(-tk);
+    /* records of the value alone whose counts need no message (the automatic step keeps every
+     * count within 2^30) */
+    const int plain = !angle && !temps && !detrend &&
+                      (exact || (d->res_mode == AN_RES_AUTO && pk > 0.0));
+    int32_t cb[FEED_BLOCK];
     for (size_t i = 0; i < segs.n; i++) {
         const p1seg_t *g = &segs.seg[i];
         if (feed_breaks(&fd, g->invalid_before, g->gaps_before, msg, msglen) != 0) {
@@ -837,13 +1013,47 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
         }
         int64_t q_prev = 0;
         for (uint64_t j = 0; j < g->n_values; j++) {
-            double rec[3];
-            if (spool_reader_get(&rd, rec, rec_size, msg, msglen) != 1) {
-                if (msg[0] == '\0') {
-                    snprintf(msg, msglen, "the value spool ended early");
+            if (avail == 0) {
+                const void *vp;
+                avail = spool_reader_view(&rd, rec_size, FEED_BLOCK, &vp, msg, msglen);
+                if (avail <= 0) {
+                    if (avail == 0) {
+                        snprintf(msg, msglen, "the value spool ended early");
+                    }
+                    goto out;
                 }
-                goto out;
+                next = vp;
             }
+            if (plain) {
+                /* rate values alone, exact or at the automatic step: a block at a time */
+                size_t take = (size_t)avail;
+                if ((uint64_t)take > g->n_values - j) {
+                    take = (size_t)(g->n_values - j);
+                }
+                for (size_t q = 0; q < take; q++) {
+                    if (exact) {
+                        cb[q] = (int32_t)next[q];
+                    } else if (tg8a_quantize_f64((next[q] - ref) * pk, 1.0, &cb[q]) != TG8A_OK) {
+                        snprintf(msg, msglen, "internal: value %llu (%.17g) beyond 2^31 counts",
+                                 (unsigned long long)(idx + q + 1), next[q]);
+                        goto out;
+                    }
+                }
+                if (feed_block(&fd, cb, NULL, take, msg, msglen) != 0) {
+                    goto out;
+                }
+                next += take;
+                avail -= (long)take;
+                if (((idx + take) >> 16) != (idx >> 16)) {
+                    progress_report(&o->progress, "pass 2, counts", idx + take, d->n_values);
+                }
+                idx += take;
+                j += take - 1;
+                continue;
+            }
+            const double *rec = next;
+            next += rec_n;
+            avail--;
             const double v = detrend ? win_detrended(&d->win, rec[0], rec[rec_n - 1]) : rec[0];
             idx++;
             if ((idx & 0xffffu) == 0) {
@@ -857,7 +1067,9 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                     tc = (int32_t)rec[1];
                     have_tc = 1;
                 } else {
-                    have_tc = tg8a_quantize_f64(ldexp(rec[1] - ts.ref, -tk), 1.0, &tc) == TG8A_OK;
+                    const double u = rec[1] - ts.ref;
+                    have_tc = tg8a_quantize_f64(ptk > 0.0 ? u * ptk : ldexp(u, -tk), 1.0, &tc) ==
+                              TG8A_OK;
                 }
             }
             int32_t c;
@@ -865,9 +1077,10 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                 if (exact) {
                     c = (int32_t)v;
                 } else {
-                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k)
-                               : div > 0.0             ? (v - ref) / div
-                                                       : (v - ref) * inv;
+                    double t = d->res_mode == AN_RES_AUTO
+                                   ? (pk > 0.0 ? (v - ref) * pk : ldexp(v - ref, -k))
+                               : div > 0.0 ? (v - ref) / div
+                                           : (v - ref) * inv;
                     if (tg8a_quantize_f64(t, 1.0, &c) != TG8A_OK) {
                         snprintf(msg, msglen,
                                  "valid sample %llu (%.17g) is more than 2^31 counts of "
@@ -882,9 +1095,10 @@ int an_load(const an_opts_t *o, an_data_t *d, char *msg, size_t msglen)
                 if (exact) {
                     q = (int64_t)v;
                 } else {
-                    double t = d->res_mode == AN_RES_AUTO ? ldexp(v - ref, -k)
-                               : div > 0.0             ? (v - ref) / div
-                                                       : (v - ref) * inv;
+                    double t = d->res_mode == AN_RES_AUTO
+                                   ? (pk > 0.0 ? (v - ref) * pk : ldexp(v - ref, -k))
+                               : div > 0.0 ? (v - ref) / div
+                                           : (v - ref) * inv;
                     if (round_i64(t, &q) != 0) {
                         snprintf(msg, msglen,
                                  "angle value %llu (%.17g) is beyond 2^62 counts of resolution "
@@ -926,6 +1140,7 @@ out:
         spool_reader_close(&rd);
     }
     feed_close(&fd);
+    free(p1);
     src_close(src);
     spool_close(&vals);
     free(segs.seg);

@@ -618,6 +618,32 @@ static src_event_t binary_next(src_t *s, src_sample_t *out)
     return SRC_SAMPLE;
 }
 
+/* Whole frames in the buffer for a bulk read (of an integer format when ints): up to max, at
+ * least 1 while one is left; 0 at the end (with src_next's warning for trailing bytes); -1 on
+ * a read error or for a source of another kind. */
+static long bulk_begin(src_t *s, int ints, size_t max)
+{
+    const src_format_t f = s->o.format;
+    if (s->next != binary_next || (ints && f != SRC_I16LE && f != SRC_I32LE)) {
+        snprintf(s->err, sizeof s->err, "%s: internal: a bulk read of %s input", s->name,
+                 src_format_name(s->info.format));
+        return -1;
+    }
+    const size_t frame = src_format_width(f) * (size_t)s->o.channels;
+    int r = frame_ready(s, frame);
+    if (r <= 0) {
+        return r;
+    }
+    size_t n = (s->len - s->pos) / frame;
+    if (n > max) {
+        n = max;
+    }
+    if (n > (size_t)LONG_MAX) {
+        n = (size_t)LONG_MAX;
+    }
+    return (long)n;
+}
+
 /* One channel of n frames of an integer format into out. The byte loads are written out (no
  * host byte order assumed); for one channel the stride is a constant, so the compiler turns the
  * loop into vector loads. */
@@ -652,33 +678,46 @@ static void decode_ints(const unsigned char *p, size_t frame, src_format_t f, si
 
 long src_read_ints(src_t *s, int32_t *val, int32_t *temp, size_t max)
 {
-    const src_format_t f = s->o.format;
-    if (s->next != binary_next || (f != SRC_I16LE && f != SRC_I32LE)) {
-        snprintf(s->err, sizeof s->err, "%s: internal: a bulk read of %s input", s->name,
-                 src_format_name(s->info.format));
-        return -1;
+    long n = bulk_begin(s, 1, max);
+    if (n <= 0) {
+        return n;
     }
+    const src_format_t f = s->o.format;
     const size_t w = src_format_width(f);
     const size_t frame = w * (size_t)s->o.channels;
-    int r = frame_ready(s, frame);
-    if (r <= 0) {
-        return r;
-    }
-    size_t n = (s->len - s->pos) / frame;
-    if (n > max) {
-        n = max;
-    }
-    if (n > (size_t)LONG_MAX) {
-        n = (size_t)LONG_MAX;
-    }
     const unsigned char *p = s->buf + s->pos;
-    decode_ints(p + w * (size_t)s->o.channel, frame, f, n, val);
+    decode_ints(p + w * (size_t)s->o.channel, frame, f, (size_t)n, val);
     if (temp != NULL && s->o.temp_channel >= 0) {
-        decode_ints(p + w * (size_t)s->o.temp_channel, frame, f, n, temp);
+        decode_ints(p + w * (size_t)s->o.temp_channel, frame, f, (size_t)n, temp);
     }
-    s->pos += n * frame;
-    s->position += n;
-    return (long)n;
+    s->pos += (size_t)n * frame;
+    s->position += (uint64_t)n;
+    return n;
+}
+
+long src_read_values(src_t *s, double *val, double *temp, size_t max)
+{
+    long n = bulk_begin(s, 0, max);
+    if (n <= 0) {
+        return n;
+    }
+    const src_format_t f = s->o.format;
+    const size_t w = src_format_width(f);
+    const size_t frame = w * (size_t)s->o.channels;
+    const unsigned char *p = s->buf + s->pos;
+    const size_t vo = w * (size_t)s->o.channel;
+    for (size_t i = 0; i < (size_t)n; i++) {
+        val[i] = decode(p + i * frame + vo, f);
+    }
+    if (temp != NULL && s->o.temp_channel >= 0) {
+        const size_t to = w * (size_t)s->o.temp_channel;
+        for (size_t i = 0; i < (size_t)n; i++) {
+            temp[i] = decode(p + i * frame + to, f);
+        }
+    }
+    s->pos += (size_t)n * frame;
+    s->position += (uint64_t)n;
+    return n;
 }
 
 /* ---- logs and LMP captures, through the pull reader of stream.h ---- */

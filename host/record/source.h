@@ -139,6 +139,17 @@ src_event_t src_next(src_t *s, src_sample_t *out);
  */
 long src_read_ints(src_t *s, int32_t *val, int32_t *temp, size_t max);
 
+/**
+ * \brief Bulk read of any raw binary format: decodes the value channel of up to max frames into
+ *        val and the temperature channel into temp when one is read and temp is not NULL. Frame
+ *        i is what src_next would give: a SRC_INVALID when val[i] is not finite, else a
+ *        SRC_SAMPLE, with its temperature when temp[i] is finite. Positions and the end as
+ *        src_read_ints.
+ * \return frames decoded (at least 1 while a whole frame is left), 0 at the end, -1 on a read
+ *         error or for a source that is not raw binary (src_error says which).
+ */
+long src_read_values(src_t *s, double *val, double *temp, size_t max);
+
 /** \brief The message of the last SRC_ERROR. */
 const char *src_error(const src_t *s);
 

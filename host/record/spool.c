@@ -216,36 +216,63 @@ int spool_reader_open(spool_reader_t *r, const spool_t *s, char *msg, size_t msg
     return 0;
 }
 
-int spool_reader_get(spool_reader_t *r, void *p, size_t n, char *msg, size_t msglen)
+/* At least n bytes in the buffer: 1, 0 at the end, -1 on an error (a record cut short). */
+static int reader_need(spool_reader_t *r, size_t n, char *msg, size_t msglen)
 {
-    if (r->len - r->pos < n) {
-        size_t keep = r->len - r->pos;
-        memmove(r->buf, r->buf + r->pos, keep);
-        r->pos = 0;
-        r->len = keep;
-        uint64_t left = r->s->size - r->off;
-        size_t want = SPOOL_BUF - keep;
-        if ((uint64_t)want > left) {
-            want = (size_t)left;
-        }
-        if (want > 0) {
-            if (spool_pread(r->s, r->buf + keep, want, r->off, msg, msglen) != 0) {
-                return -1;
-            }
-            r->off += want;
-            r->len += want;
-        }
-        if (r->len < n) {
-            if (r->len == 0) {
-                return 0;
-            }
-            snprintf(msg, msglen, "the spool file in %s ends inside a record", r->s->dir);
+    if (r->len - r->pos >= n) {
+        return 1;
+    }
+    size_t keep = r->len - r->pos;
+    memmove(r->buf, r->buf + r->pos, keep);
+    r->pos = 0;
+    r->len = keep;
+    uint64_t left = r->s->size - r->off;
+    size_t want = SPOOL_BUF - keep;
+    if ((uint64_t)want > left) {
+        want = (size_t)left;
+    }
+    if (want > 0) {
+        if (spool_pread(r->s, r->buf + keep, want, r->off, msg, msglen) != 0) {
             return -1;
         }
+        r->off += want;
+        r->len += want;
+    }
+    if (r->len < n) {
+        if (r->len == 0) {
+            return 0;
+        }
+        snprintf(msg, msglen, "the spool file in %s ends inside a record", r->s->dir);
+        return -1;
+    }
+    return 1;
+}
+
+int spool_reader_get(spool_reader_t *r, void *p, size_t n, char *msg, size_t msglen)
+{
+    int k = reader_need(r, n, msg, msglen);
+    if (k <= 0) {
+        return k;
     }
     memcpy(p, r->buf + r->pos, n);
     r->pos += n;
     return 1;
+}
+
+long spool_reader_view(spool_reader_t *r, size_t n, size_t max, const void **p, char *msg,
+                       size_t msglen)
+{
+    int k = reader_need(r, n, msg, msglen);
+    if (k <= 0) {
+        return k;
+    }
+    size_t c = (r->len - r->pos) / n;
+    if (c > max) {
+        c = max;
+    }
+    *p = r->buf + r->pos;
+    r->pos += c * n;
+    return (long)c;
 }
 
 void spool_reader_close(spool_reader_t *r)

@@ -78,6 +78,16 @@ int spool_reader_open(spool_reader_t *r, const spool_t *s, char *msg, size_t msg
  */
 int spool_reader_get(spool_reader_t *r, void *p, size_t n, char *msg, size_t msglen);
 
+/**
+ * \brief Reads up to max records of n bytes each (n <= SPOOL_BUF) in place: *p points at them in
+ *        the reader's buffer, valid until the next call. A buffer of records whose size is a
+ *        multiple of 8 bytes, read only this way or with spool_reader_get of that size, is
+ *        aligned for doubles. Returns the records (at least 1 while one is left), 0 at the end,
+ *        -1 on an error (message set; a short tail is an error).
+ */
+long spool_reader_view(spool_reader_t *r, size_t n, size_t max, const void **p, char *msg,
+                       size_t msglen);
+
 void spool_reader_close(spool_reader_t *r);
 
 #endif
