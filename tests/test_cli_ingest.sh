@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # tg8a analyze's loading of a record, per input kind (TAP; docs/DESIGN.md section 4.3): integer
-# records (i16le, i32le, LMP raw captures) are read in one pass straight into the engine and the
-# library, float and text records in two passes. Each kind is checked two ways, never against
-# the tool's own output:
+# records (i16le, i32le, LMP raw captures, logs of them) are read in one pass straight into the
+# engine and the library, float and text records in two passes. Each kind is checked two ways,
+# never against the tool's own output:
 #   - against NumPy and ref/allan_ref.py on the same samples: every statistic at every octave
 #     m, its term count, the bias and the temperature statistics;
 #   - byte for byte against the same samples written as text, which the two-pass load reads
 #     (the path every record took before the one-pass load): the CSV, and the JSON's
 #     statistics, bias, temperature and counters.
 # Records: 6000 samples (two 4096-frame blocks of the binary reader), invalid samples (NaN and
-# Inf in f32le/f64le, "nan" in text), temperature readings missing (NaN), gaps (an LMP capture with dropped frames), windows that
-# start and end inside a block (--skip, --end), a temperature channel, trailing bytes.
+# Inf in f32le/f64le, "nan" in text), temperature readings missing (NaN), gaps (an LMP capture
+# with dropped frames, and the log tg8a log writes of it), windows that start and end inside a
+# block (--skip, --end), temperature channels, a trailing byte.
 # Environment (tests/tests.mk): TG8A = the sanitized tool, ROOT = the tree, PYTHON.
 set -u
 T=${TG8A:?TG8A must name the tg8a binary}
@@ -256,5 +257,17 @@ check "lmp: every statistic, bias and temperature against NumPy" ref check lmp l
 "$T" analyze lmp.csv --column 1 --temp-column 2 --time-column 0 --time-unit samples --rate 1000 \
     --scale 0.00006103515625 --temp-scale 0.0078125 --csv >lmp.text.out.csv 2>/dev/null
 check "lmp: the same CSV as its codes in text with the index as time" same_bytes lmp.out.csv lmp.text.out.csv
+
+# the same capture through tg8a log: a log file (its header gives the rate, its gap markers
+# end the segments)
+"$T" log -q -p lmp.bin -r 1000 -o lmp.log 2>/dev/null
+if "$T" analyze lmp.log --csv >lmp.log.out.csv 2>lmp.log.err &&
+    "$T" analyze lmp.log --json >lmp.log.json 2>>lmp.log.err; then
+    ok "log: analyze runs"
+else
+    nok "log: analyze runs"; sed 's/^/# /' lmp.log.err
+fi
+check "log: every statistic, bias and temperature against NumPy" ref check lmp lmp.log.json
+check "log: the same CSV as the capture's codes in text" same_bytes lmp.log.out.csv lmp.text.out.csv
 
 echo "1..$n"
