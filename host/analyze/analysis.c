@@ -426,7 +426,7 @@ static int p1_value(const an_opts_t *o, an_data_t *d, p1_t *p, p1segs_t *segs, s
     p->rn++;
     rec[0] = v;
     if (p->temps) {
-        rec[1] = NAN;
+        rec[1] = (double)NAN;
         if (has_t) {
             rec[1] = t;
             d->n_temp++;
