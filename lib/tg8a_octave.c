@@ -21,8 +21,10 @@
 #endif
 #if defined(__GNUC__)
 #define NO_INLINE __attribute__((noinline))
+#define ALWAYS_INLINE __attribute__((always_inline))
 #else
 #define NO_INLINE
+#define ALWAYS_INLINE
 #endif
 /* The sample path (add_sample): inlined into each entry point for speed, one copy for size. */
 #if OCT_UNROLL
@@ -78,8 +80,10 @@ static void acc_clear(tg8a_oct_acc_t *a)
 
 /* The checked path: adds d^2 unless the estimator is frozen; on overflow of the sum or the count
  * the accumulator keeps its last exact value and the level is marked frozen for that estimator. */
-static HOT_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est,
-                               uint32_t level, int64_t d)
+/* Always inlined, also built for size: its frame on top of level_step's was what took the
+ * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). */
+static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a,
+                                         tg8a_oct_estimator_t est, uint32_t level, int64_t d)
 {
     uint32_t bit = (uint32_t)1u << level;
     uint32_t *fz = &s->frozen[fslot(est)];
@@ -775,7 +779,12 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 
 /* One sample of a buffer outside a fast run: out of line, so that the block entry's frame stays
  * small (the sample path's stack is the block entry's plus the deepest of its callees). */
-static NO_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
+#if OCT_UNROLL
+#define ADD_ONE_INLINE NO_INLINE
+#else
+#define ADD_ONE_INLINE inline /* built for size, add_sample is out of line: no frame of its own */
+#endif
+static ADD_ONE_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
 {
     tg8a_status_t st = add_sample(s, v);
     pend_after(s, s->seg_pos);
@@ -939,6 +948,12 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
+    return tg8a_oct__add_block(s, counts, n, TG8A_OK);
+}
+
+tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n,
+                                  tg8a_status_t prior)
+{
     tg8a_status_t st = TG8A_OK;
     size_t i = 0;
     /* Built for speed, runs of fast samples go through fast_part; built for size, every sample
@@ -959,7 +974,7 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
         }
         i++;
     }
-    return st;
+    return prior != TG8A_OK ? prior : st;
 }
 
 tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
