@@ -32,6 +32,13 @@
 #else
 #define SAMPLE_INLINE NO_INLINE
 #endif
+/* The checked path: out of line when built for speed (it keeps add_sample's fast path small),
+ * inlined into its one caller when built for size (one frame less on the sample path's stack). */
+#if OCT_UNROLL
+#define CHECKED_INLINE NO_INLINE
+#else
+#define CHECKED_INLINE inline ALWAYS_INLINE
+#endif
 #define LOG2P TG8A_OCT_LOG2P
 #define NP TG8A_OCT_PHASES
 #define NLEV TG8A_OCT_LEVELS
@@ -591,7 +598,7 @@ static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_
 /* The checked path of a sample: every level up to log2 P with every check. Returns 1 when the
  * levels above have work (the caller runs upper_levels with *b: a sibling frame, not a nested
  * one, which keeps the sample path's stack), else 0. */
-static NO_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
+static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
 {
     /* The segment position. Past 2^31 samples the low 31 bits count on (the schedule needs the
      * low TG8A_OCT_LEVELS + 1 bits only) and the top bit stays set, so c >> k, the blocks of
