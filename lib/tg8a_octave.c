@@ -955,12 +955,6 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
-    return tg8a_oct__add_block(s, counts, n, TG8A_OK);
-}
-
-tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n,
-                                  tg8a_status_t prior)
-{
     tg8a_status_t st = TG8A_OK;
     size_t i = 0;
     /* Built for speed, runs of fast samples go through fast_part; built for size, every sample
@@ -981,7 +975,7 @@ tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n
         }
         i++;
     }
-    return prior != TG8A_OK ? prior : st;
+    return st;
 }
 
 tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)

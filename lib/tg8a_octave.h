@@ -287,16 +287,6 @@ void tg8a_oct__pend(tg8a_oct_t *s);
  *         TG8A_E_NULL / TG8A_E_STATE (the block entries' one check per buffer). */
 tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s);
 
-/**
- * \brief Library-internal, not part of the API: tg8a_oct_add_block() without the pointer and
- *        state checks (the caller has made them).
- * \return prior if it is not TG8A_OK (a caller's own status passed through, so that it can end
- *         with this call: no frame of its own under the cascade's), else TG8A_REJECTED if any
- *         sample was rejected, else TG8A_OK.
- */
-tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n,
-                                  tg8a_status_t prior);
-
 #ifdef __cplusplus
 }
 #endif

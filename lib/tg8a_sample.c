@@ -18,8 +18,7 @@ tg8a_status_t tg8a_sample_add_block(tg8a_oct_t *oct, tg8a_rs_t *rs, const int32_
     }
     /* One module after the other over the buffer: each keeps its own state in registers over
      * the whole block, which interleaving them per sample would not let either do. */
-    /* the running statistics' overflow wins over the cascade's TG8A_REJECTED; the cascade, the
-     * deeper of the two, comes last as a tail call, so its sample path has no frame of this
-     * function under it */
-    return tg8a_oct__add_block(oct, rate, n, tg8a_rs__add_block(rs, rate, temp, n, TG8A_OK));
+    /* the running statistics' overflow wins over the cascade's TG8A_REJECTED; the last call is
+     * a tail call, so the sample path's stack is that of tg8a_rs_add_block alone */
+    return tg8a_rs__add_block(rs, rate, temp, n, tg8a_oct_add_block(oct, rate, n));
 }
