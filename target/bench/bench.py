@@ -304,6 +304,7 @@ def max_rel_rows(a, b):
 
 def en(n):
     """1e7 for 10000000; other counts as they are."""
+    n = int(n)  # the library rows carry the count as a float
     k = len(str(n)) - 1
     return "1e%d" % k if n == 10 ** k else str(n)
 
@@ -311,8 +312,8 @@ def en(n):
 def markdown(res):
     """The README's benchmark table from a bench.json (bench.py --markdown build/bench.json)."""
     h = res["host"]
-    out = ["Measured %s with `make bench` on %s (%s), %d CPUs, Python %s; every other engineer's "
-           "build ran on the same machine, so times are CPU times (tg8a: user + sys of all its "
+    out = ["Measured %s with `make bench` on %s (%s), %d CPUs, Python %s; the machine "
+           "may be shared with other builds, so times are CPU times (tg8a: user + sys of all its "
            "threads; NumPy and the library: thread CPU time), best of the runs "
            "(`build/bench.json`)." % (h["date"], h["cpu_model"], h["machine"], h["cpus"],
                                      h["python"]), "",
