@@ -105,7 +105,8 @@ static void bulk_reads_are_src_next(void **state)
     /* channels, value channel, temperature channel */
     static const long layouts[5][3] = {{1, 0, -1}, {2, 0, 1}, {2, 1, 0}, {3, 2, -1}, {5, 1, 3}};
     const size_t sizes[4] = {0, 1, 4097, 9000}; /* frames: none, one, across two blocks */
-    unsigned char *bytes = malloc(9000 * 5 * 8 + 8);
+    /* the longest record: 9000 frames of 5 doubles and a cut frame of up to 39 bytes */
+    unsigned char *bytes = malloc(9001 * 5 * 8);
     assert_non_null(bytes);
     for (int f = 0; f < 4; f++) {
         const size_t w = src_format_width(fmts[f]);
