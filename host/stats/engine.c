@@ -14,6 +14,13 @@ static const char *const stat_names[ENG_NSTATS] = {"adev", "oadev", "mdev", "tde
 /* Spools up to this many bytes are mapped and read in place; larger ones are read in chunks
  * (see "reading the counts"). */
 #define ENG_MAP_MAX (8u << 20)
+/* With the thread count taken from the CPUs (not set by eng_set_threads), work below these stays
+ * on the calling thread: a thread's start and join (tens of microseconds, far more under the
+ * sanitizers) outweigh a few milliseconds of sweep, and --m all on a short record runs hundreds
+ * of such batches. The cost is job_cost's (about a term of the sweep per unit); a record below
+ * 2^18 samples identifies its noise on one thread too. The values never depend on either. */
+#define ENG_THREAD_MIN_COST ((uint64_t)1 << 24)
+#define ENG_THREAD_MIN_SAMPLES ((uint64_t)1 << 18)
 
 /* Largest m any function accepts: 3m and 4m stay far from the uint64 range. */
 #define ENG_M_MAX ((uint64_t)1 << 62)
@@ -46,6 +53,7 @@ int eng_open(eng_t *e, const char *tmpdir, double scale, double tau0, char *msg,
     e->tau0 = tau0;
     long nproc = sysconf(_SC_NPROCESSORS_ONLN);
     eng_set_threads(e, nproc > 0 ? (unsigned)nproc : 1u);
+    e->threads_auto = 1;
     e->map_max = ENG_MAP_MAX;
     e->wbuf = malloc(ENG_PAGE * sizeof *e->wbuf);
     if (e->wbuf == NULL) {
@@ -1225,11 +1233,15 @@ void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
 
 unsigned eng_threads(const eng_t *e)
 {
+    if (e->threads_auto && e->total < ENG_THREAD_MIN_SAMPLES) {
+        return 1; /* a short record: see ENG_THREAD_MIN_SAMPLES */
+    }
     return e->threads;
 }
 
 void eng_set_threads(eng_t *e, unsigned n)
 {
+    e->threads_auto = 0;
     e->threads = n < 1 ? 1 : (n > ENG_MAX_THREADS ? ENG_MAX_THREADS : n);
 }
 
@@ -1258,6 +1270,9 @@ int eng_compute_grid(eng_t *e, size_t n_m, const uint64_t *ms, const unsigned *m
     unsigned nt = e->threads < 1 ? 1 : e->threads;
     if (nt > n_m) {
         nt = (unsigned)n_m;
+    }
+    if (e->threads_auto && cost < ENG_THREAD_MIN_COST) {
+        nt = 1; /* a few ms of work: starting a thread would cost more than it saves */
     }
     task_t task[ENG_MAX_THREADS];
     pthread_t tid[ENG_MAX_THREADS];

@@ -227,6 +227,7 @@ typedef struct {
     int finished;
     const int32_t *cnt; /* a small spool mapped (after eng_finish), else NULL */
     unsigned threads;   /* eng_compute_grid's threads (eng_set_threads) */
+    int threads_auto;   /* threads from the CPU count (eng_open): small work stays on one */
     uint64_t map_max;   /* spools up to this many bytes are mapped (eng_set_read_mode) */
     int all_checked;    /* every square takes the checked add (eng_set_read_mode) */
     progress_t progress; /* where the passes over the record report (zeroed: nowhere) */
