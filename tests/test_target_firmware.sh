@@ -19,7 +19,7 @@ n=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
 not_ok() { n=$((n + 1)); echo "not ok $n - $1"; shift; for l in "$@"; do echo "# $l"; done; }
 
-echo "1..13"
+echo "1..15"
 
 # --- the run ----------------------------------------------------------------------------------
 if bash "$ROOT/target/firmware/run.sh" "$ELF" "$W/reports.lmp" 2>"$W/qemu.err" &&
@@ -127,6 +127,47 @@ crc = zlib.crc32(bytes(bad[pos:pos + 4 + n])) & 0xFFFFFFFF
 bad[pos + 4 + n:pos + 8 + n] = struct.pack("<I", crc)
 open(sys.argv[3], "wb").write(bad)
 EOF
+# --- identity: the firmware's record has none (version 2, empty serial, zero hash); the same
+# record with a serial number and a limits hash written in (record CRC and frame CRCs
+# recomputed) is printed with them, the serial's space, quote and backslash escaped ----------
+"$PY" - "$W/reports.lmp" "$W/ident.lmp" <<'EOF'
+import hashlib, struct, sys, zlib
+data = bytearray(open(sys.argv[1], "rb").read())
+chunks, i = [], 0
+while i < len(data):
+    n = data[i + 3]
+    if data[i + 2] == 0x51:
+        cn = data[i + 7]
+        total, off = struct.unpack_from("<HH", data, i + 8)
+        chunks.append((i, n, cn, total, off))
+    i += 4 + n + 4
+rec = bytearray(chunks[0][3])
+for pos, n, cn, total, off in chunks:
+    rec[off:off + cn] = data[pos + 12:pos + 12 + cn]
+serial = b'UNIT 7"q\\'
+rec[320:344] = serial + bytes(24 - len(serial))
+rec[344:376] = hashlib.sha256(b"limits").digest()
+rec[376:380] = struct.pack("<I", zlib.crc32(bytes(rec[:376])) & 0xFFFFFFFF)
+for pos, n, cn, total, off in chunks:
+    data[pos + 12:pos + 12 + cn] = rec[off:off + cn]
+    crc = zlib.crc32(bytes(data[pos:pos + 4 + n])) & 0xFFFFFFFF
+    data[pos + 4 + n:pos + 8 + n] = struct.pack("<I", crc)
+open(sys.argv[2], "wb").write(data)
+EOF
+want_hash=$("$PY" -c 'import hashlib; print(hashlib.sha256(b"limits").hexdigest())')
+if grep -qx '# selftest-identity version=2 serial="" limits_hash=none' "$W/dump.txt"; then
+    ok "the firmware's record: version 2, no serial number, no limits hash"
+else
+    not_ok "the firmware's record identity" "$(grep selftest-identity "$W/dump.txt")"
+fi
+"$TG8A" dump "$W/ident.lmp" >"$W/ident.txt" 2>"$W/ident.err"
+want_id='# selftest-identity version=2 serial="UNIT\x207\x22q\x5c" limits_hash='"$want_hash"
+if grep -qxF "$want_id" "$W/ident.txt" && grep -q "^# selftest crc=ok verdict=pass" "$W/ident.txt"
+then
+    ok "a record with a serial number and a limits hash: both printed, the serial escaped"
+else
+    not_ok "a record with an identity" "$(cat "$W/ident.err")" "$(grep selftest "$W/ident.txt")"
+fi
 "$TG8A" dump "$W/bad_report.lmp" >"$W/bad1.txt" 2>"$W/bad1.err"
 if grep -q "1 CRC errors" "$W/bad1.err" && [ "$(grep -c '^# report ' "$W/bad1.txt")" -eq 9 ] &&
     grep -q "counter=1 " "$W/bad1.txt"; then

@@ -44,6 +44,9 @@ static void usage(FILE *f)
           "printed as\n"
           "  # selftest crc=ok verdict=pass|fail state=... checked=0x.. failed=0x.. reasons=...\n"
           "    n_samples=... bias=... arw=... (the measured values)\n"
+          "  # selftest-identity version=1|2 serial=\"...\" limits_hash=<hex>|none\n"
+          "    (the unit's serial number, a space, quote or backslash in it as \\xHH; the\n"
+          "    SHA-256 of the limits it was tested against, none when the record has none)\n"
           "  # selftest-hex <the record's bytes in hex>\n"
           "A damaged or incomplete record is printed as \"# selftest damaged: <why>\" and counted\n"
           "on stderr.\n",
@@ -80,6 +83,34 @@ static const char *const check_names[TG8A_ST_N_CHECKS] = {
     "frame_errors"};
 static const char *const state_names[3] = {"warmup", "measuring", "done"};
 
+/* The record's identity (version 2): the serial number quoted, with a space, a quote or a
+ * backslash as \xHH so that the line stays whitespace-separated key=value pairs; the limits'
+ * hash in hex, "none" when all zero (a version-1 record, or a firmware that did not set it). */
+static void print_identity(const tg8a_selftest_result_t *r)
+{
+    printf("# selftest-identity version=%u serial=\"", (unsigned)r->version);
+    for (size_t i = 0; i < TG8A_ST_SERIAL_BYTES && r->serial[i] != 0u; i++) {
+        uint8_t c = r->serial[i];
+        if (c == ' ' || c == '"' || c == '\\') {
+            printf("\\x%02x", (unsigned)c);
+        } else {
+            putchar(c);
+        }
+    }
+    int any = 0;
+    for (size_t i = 0; i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        any |= r->limits_hash[i] != 0u;
+    }
+    printf("\" limits_hash=");
+    if (!any) {
+        printf("none");
+    }
+    for (size_t i = 0; any && i < TG8A_ST_LIMITS_HASH_BYTES; i++) {
+        printf("%02x", (unsigned)r->limits_hash[i]);
+    }
+    putchar('\n');
+}
+
 /* Prints a reassembled record; 0 if it was good, -1 if damaged. */
 static int print_record(const uint8_t *rec, size_t n)
 {
@@ -115,6 +146,7 @@ static int print_record(const uint8_t *rec, size_t n)
            r.n_samples, r.n_valid, r.n_invalid, r.n_saturated, r.n_warmup, r.n_temp, r.duration_s,
            r.bias, r.bias_std, r.arw, r.arw_lo, r.arw_hi, r.arw_tau, r.bias_instability,
            r.bias_instability_unc, r.temp_min, r.temp_max, r.temp_mean);
+    print_identity(&r);
     printf("# selftest-hex ");
     for (size_t i = 0; i < n; i++) {
         printf("%02x", rec[i]);
