@@ -15,6 +15,21 @@ int tg8a_isfinite(double x)
     return ((b.u >> 52) & 0x7FFu) != 0x7FFu;
 }
 
+int tg8a_is_zero(double x)
+{
+    tg8a_bits_t b;
+    b.d = x;
+    return (b.u << 1) == 0u;
+}
+
+int tg8a_finite_positive(double x)
+{
+    tg8a_bits_t b;
+    b.d = x;
+    /* sign clear, not zero, exponent field below all ones */
+    return b.u != 0u && b.u < 0x7FF0000000000000u;
+}
+
 int tg8a_in_range(double x, int nonzero)
 {
     tg8a_bits_t b;

@@ -22,6 +22,13 @@ double tg8a_sqrt(double x);
 /** \brief true if x is neither NaN nor infinite (freestanding replacement for isfinite). */
 int tg8a_isfinite(double x);
 
+/** \brief true if x is +0 or -0 (a test of its bits: no double compare on cores without a
+ *         double FPU). */
+int tg8a_is_zero(double x);
+
+/** \brief true if x is finite and > 0 (NaN is not), from its bits like tg8a_is_zero. */
+int tg8a_finite_positive(double x);
+
 /**
  * \brief true if x can be returned as a read-out value: finite, and (when the exact value it
  *        rounds is known to be nonzero) not 0 or subnormal.

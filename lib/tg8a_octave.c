@@ -1,7 +1,7 @@
 /* Octave Allan/Hadamard cascade; the contract and the algorithm are described in tg8a_octave.h. */
-#include <float.h>
 #include "tg8a_octave.h"
 
+#include "tg8a_ext.h"
 #include "tg8a_math.h"
 #include "tg8a_quant.h"
 
@@ -289,15 +289,16 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
     }
     tg8a_oct_cfg_t c = {1.0, 1.0, 0, 0};
     if (cfg != NULL) {
-        /* "> 0" is false for NaN as well, so one test rejects negative and NaN values. */
-        if (cfg->scale != 0.0) {
-            if (!(cfg->scale > 0.0) || !tg8a_isfinite(cfg->scale)) {
+        /* bit tests (tg8a_math.h): a zero is the default, anything else must be finite and
+         * positive (NaN is not) */
+        if (!tg8a_is_zero(cfg->scale)) {
+            if (!tg8a_finite_positive(cfg->scale)) {
                 return TG8A_E_ARG;
             }
             c.scale = cfg->scale;
         }
-        if (cfg->tau0 != 0.0) {
-            if (!(cfg->tau0 > 0.0) || !tg8a_isfinite(cfg->tau0)) {
+        if (!tg8a_is_zero(cfg->tau0)) {
+            if (!tg8a_finite_positive(cfg->tau0)) {
                 return TG8A_E_ARG;
             }
             c.tau0 = cfg->tau0;
@@ -312,9 +313,20 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
     /* The float front-end multiplies by 1/scale in float: a scale whose inverse is no normal
      * float (below 2^-126 or above FLT_MAX, e.g. 1e-200 or 1e300 units per count) would turn
      * every value into Inf or 0 counts, so that front-end is disabled (0 marks it) rather than
-     * silently wrong; the integer front-ends work at any scale. */
-    double inv = 1.0 / c.scale;
-    s->inv_scale_f = (inv >= (double)FLT_MIN && inv <= (double)FLT_MAX) ? (float)inv : 0.0f;
+     * silently wrong; the integer front-ends work at any scale. The double 1/scale (the IEEE
+     * quotient, tg8a_ext.h) is compared by its bits: positive doubles order as their bits, and
+     * FLT_MIN = 2^-126, FLT_MAX = (2 - 2^-23) 2^127 are these patterns. */
+    tg8a_ext_t one, sc;
+    tg8a_ext_u64(&one, 1u);
+    tg8a_ext_double(&sc, c.scale);
+    tg8a_ext_div(&one, &one, &sc);
+    tg8a_ext_round(&one, &one);
+    /* the bits of that double when it is normal (a subnormal or infinite one gives a pattern
+     * outside the window, as it should) */
+    uint64_t ib = (uint64_t)(one.e + 63 + 1023) << 52 | ((one.m >> 11) & 0xFFFFFFFFFFFFFu);
+    s->inv_scale_f = (ib >= 0x3810000000000000u && ib <= 0x47EFFFFFE0000000u)
+                         ? tg8a_ext_to_float(&one)
+                         : 0.0f;
     s->magic = OCT_MAGIC;
     return tg8a_oct_reset(s);
 }
@@ -1214,7 +1226,10 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     int overlapped = (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P);
     out->level = level;
     out->m = m;
-    out->tau = (double)m * s->cfg.tau0;
+    tg8a_ext_t t, v, d;
+    tg8a_ext_double(&t, s->cfg.tau0);
+    t.e += (int32_t)level; /* m tau0 exactly, rounded once (only at the ends of the range) */
+    out->tau = tg8a_ext_to_double(&t);
     out->estimator = est;
     out->phases = overlapped ? (m < NP ? m : NP) : 1u;
     out->n_terms = a->n;
@@ -1226,25 +1241,45 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
         out->status = frozen ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
         return out->status;
     }
-    /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then units^2. */
-    double factor = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P) ? 6.0 : 2.0;
-    double md = (double)m;
-    double var = tg8a_u96_to_double(&a->sum) / (double)a->n / (factor * md * md);
-    var = var * s->cfg.scale * s->cfg.scale;
+    /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2, in
+     * 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61 relative
+     * of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
+    uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
+    tg8a_ext_words(&v, a->sum.w, 3u, 0u);
+    tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) << (2u * level));
+    tg8a_ext_u64(&t, a->n);
+    tg8a_ext_mul(&d, &d, &t);
+    tg8a_ext_div(&v, &v, &d);
+    tg8a_ext_double(&t, s->cfg.scale);
+    tg8a_ext_mul(&v, &v, &t);
+    tg8a_ext_mul(&v, &v, &t);
+    double var = tg8a_ext_to_double(&v);
     /* The exact value is nonzero iff the sum is, and tau is a power of two times tau0: a value
      * that cannot be a normal double is an error, not an infinity or a flushed 0. */
-    int nonzero = (a->sum.w[0] | a->sum.w[1] | a->sum.w[2]) != 0u;
-    if (!tg8a_in_range(var, nonzero) || !tg8a_in_range(out->tau, 1)) {
+    if (!tg8a_in_range(var, v.m != 0u) || !tg8a_in_range(out->tau, 1)) {
         out->status = TG8A_E_RANGE;
         return out->status;
     }
-    double dev = tg8a_sqrt(var);
-    double k_indep = (double)a->n / (double)out->phases;
-    double rel = 1.0 / tg8a_sqrt(2.0 * k_indep);
+    /* dev = sqrt(var) from the unrounded variance; the interval dev (1 -+ rel) with
+     * rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases */
+    tg8a_ext_t dev, rel, one;
+    tg8a_ext_sqrt(&dev, &v);
+    tg8a_ext_u64(&rel, out->phases);
+    tg8a_ext_u64(&t, 2u * (uint64_t)a->n);
+    tg8a_ext_div(&rel, &rel, &t);
+    tg8a_ext_sqrt(&rel, &rel);
+    tg8a_ext_u64(&one, 1u);
     out->var = var;
-    out->dev = dev;
-    out->ci_lo = rel < 1.0 ? dev * (1.0 - rel) : 0.0;
-    out->ci_hi = dev * (1.0 + rel);
+    out->dev = tg8a_ext_to_double(&dev);
+    tg8a_ext_add(&t, &one, &rel);
+    tg8a_ext_mul(&t, &t, &dev);
+    out->ci_hi = tg8a_ext_to_double(&t);
+    out->ci_lo = 0.0;
+    if (2u * (uint64_t)a->n > out->phases) { /* rel < 1 */
+        tg8a_ext_sub(&t, &one, &rel);
+        tg8a_ext_mul(&t, &t, &dev);
+        out->ci_lo = tg8a_ext_to_double(&t);
+    }
     out->status = frozen ? TG8A_E_OVERFLOW : TG8A_OK;
     return out->status;
 }
@@ -1328,8 +1363,13 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
     if (pend_at(s, level, &pv) && pv.c == c - lag) {
         sum = pv.bk; /* that point's update is still pending: its block sum is the chain's */
     }
-    /* the division by 2^level is exact; the product with scale may leave the double range */
-    double v = (double)sum / (double)((uint64_t)1u << level) * s->cfg.scale;
+    /* sum / 2^level * scale, rounded once (the product may leave the double range) */
+    tg8a_ext_t x, sc;
+    tg8a_ext_i64(&x, sum);
+    tg8a_ext_double(&sc, s->cfg.scale);
+    tg8a_ext_mul(&x, &x, &sc);
+    x.e -= (int32_t)level;
+    double v = tg8a_ext_to_double(&x);
     if (!tg8a_in_range(v, sum != 0)) {
         return TG8A_E_RANGE;
     }

@@ -2,6 +2,7 @@
  * tg8a_runstats.h. */
 #include "tg8a_runstats.h"
 
+#include "tg8a_ext.h"
 #include "tg8a_math.h"
 
 #define RS_MAGIC 0x72537441u
@@ -492,24 +493,34 @@ static int64_t ceil_clamped(double t)
     return v > lim ? lim : v < -lim ? -lim : v;
 }
 
-/* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width. Clamped
- * far outside the int32 range, where only the order of the edges matters. */
+/* The lower edge of bin j in deg C, lo + j * width as the double expression computes it (each
+ * operation rounded as a double would), in extended precision. */
+static void edge_temp(tg8a_ext_t *r, const tg8a_rs_cfg_t *c, uint32_t j)
+{
+    tg8a_ext_t t;
+    tg8a_ext_u64(r, j);
+    tg8a_ext_double(&t, c->bin_width);
+    tg8a_ext_mul(r, r, &t);
+    tg8a_ext_round(r, r);
+    tg8a_ext_double(&t, c->bin_lo);
+    tg8a_ext_add(r, r, &t);
+    tg8a_ext_round(r, r);
+}
+
+/* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width, i.e.
+ * ceil((lo + j * width - temp_offset) / temp_scale) with every step rounded as in double (the
+ * edges the host's double arithmetic gives). Clamped far outside the int32 range, where only the
+ * order of the edges matters. */
 static int64_t edge_counts(const tg8a_rs_cfg_t *c, uint32_t j)
 {
-    return ceil_clamped((c->bin_lo + (double)j * c->bin_width - c->temp_offset) / c->temp_scale);
-}
-
-/* An int32 as a double without libgcc's int-to-double helper, which nothing else in the variance
- * and running-statistics image needs: x + 2^31 fits a uint32 (its conversion is shared), and
- * both steps are exact. */
-static double dbl_i32(int32_t x)
-{
-    return (double)((uint32_t)x ^ 0x80000000u) - 2147483648.0;
-}
-
-static bool finite_positive(double v)
-{
-    return v > 0.0 && tg8a_isfinite(v) != 0;
+    tg8a_ext_t x, t;
+    edge_temp(&x, c, j);
+    tg8a_ext_double(&t, c->temp_offset);
+    tg8a_ext_sub(&x, &x, &t);
+    tg8a_ext_round(&x, &x);
+    tg8a_ext_double(&t, c->temp_scale);
+    tg8a_ext_div(&x, &x, &t);
+    return ceil_clamped(tg8a_ext_to_double(&x));
 }
 
 tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
@@ -525,14 +536,15 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
     c.bin_lo = TG8A_RS_DEFAULT_BIN_LO;
     c.bin_width = TG8A_RS_DEFAULT_BIN_SPAN / (double)NBIN;
     if (cfg != NULL) {
-        if (cfg->scale != 0.0) {
-            if (!finite_positive(cfg->scale)) {
+        /* bit tests (tg8a_math.h): no double compare */
+        if (!tg8a_is_zero(cfg->scale)) {
+            if (!tg8a_finite_positive(cfg->scale)) {
                 return TG8A_E_ARG;
             }
             c.scale = cfg->scale;
         }
-        if (cfg->temp_scale != 0.0) {
-            if (!finite_positive(cfg->temp_scale)) {
+        if (!tg8a_is_zero(cfg->temp_scale)) {
+            if (!tg8a_finite_positive(cfg->temp_scale)) {
                 return TG8A_E_ARG;
             }
             c.temp_scale = cfg->temp_scale;
@@ -543,9 +555,11 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
         }
         c.offset = cfg->offset;
         c.temp_offset = cfg->temp_offset;
-        if (cfg->bin_width != 0.0) {
-            if (!finite_positive(cfg->bin_width) ||
-                !tg8a_isfinite(cfg->bin_lo + (double)NBIN * cfg->bin_width)) {
+        if (!tg8a_is_zero(cfg->bin_width)) {
+            tg8a_ext_t top;
+            edge_temp(&top, cfg, NBIN);
+            if (!tg8a_finite_positive(cfg->bin_width) ||
+                !tg8a_isfinite(tg8a_ext_to_double(&top))) {
                 return TG8A_E_ARG;
             }
             c.bin_lo = cfg->bin_lo;
@@ -1016,14 +1030,10 @@ static void mp_mul(mp_t *r, const mp_t *a, const mp_t *b)
     r->neg = mp_is_zero(r) ? 0 : (a->neg ^ b->neg);
 }
 
-/* Nearest-ish double: one rounding per word, at most MPW * 2^-53 relative. */
-static double mp_to_double(const mp_t *a)
+/* The value in 64-bit extended precision (rounded to odd: exact up to 64 significant bits). */
+static void mp_ext(tg8a_ext_t *r, const mp_t *a)
 {
-    double d = 0.0;
-    for (uint32_t i = MPW; i-- > 0u;) {
-        d = d * 4294967296.0 + (double)a->w[i];
-    }
-    return a->neg ? -d : d;
+    tg8a_ext_words(r, a->w, MPW, (uint32_t)a->neg);
 }
 
 /* Exact moments of one group of differences: n, S1 (signed), S2. */
@@ -1093,33 +1103,92 @@ static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
  * counts as an underflow there. */
 static int affine_ok(double v, int x_nonzero, double offset)
 {
-    return tg8a_in_range(v, offset == 0.0 ? x_nonzero : (v != 0.0));
+    return tg8a_in_range(v, tg8a_is_zero(offset) ? x_nonzero : !tg8a_is_zero(v));
+}
+
+/* x = ref + S1 / n in counts, as (ref n + S1) / n from the exact integers and one division in
+ * extended precision (tg8a_ext.h); returns whether it is nonzero. */
+static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1)
+{
+    mp_t r, rn;
+    mp_u64(&r, ref < 0 ? 0u - (uint64_t)(int64_t)ref : (uint64_t)ref);
+    r.neg = ref < 0;
+    mp_mul(&rn, &r, n);
+    mp_add(&r, &rn, s1, 0);
+    tg8a_ext_t d;
+    mp_ext(x, &r);
+    mp_ext(&d, n);
+    tg8a_ext_div(x, x, &d);
+    return x->m != 0u;
+}
+
+/* x scale + offset (x, in counts, is overwritten), rounded once to double. */
+static double affine(tg8a_ext_t *x, double scale, double offset)
+{
+    tg8a_ext_t t;
+    tg8a_ext_double(&t, scale);
+    tg8a_ext_mul(x, x, &t);
+    tg8a_ext_double(&t, offset);
+    tg8a_ext_add(x, x, &t);
+    return tg8a_ext_to_double(x);
+}
+
+/* An extreme in units: the double expression v * scale + offset, each operation rounded as a
+ * double would (so that an extreme keeps the value the host's double arithmetic gives it). */
+static double affine_dbl(int32_t v, double scale, double offset)
+{
+    tg8a_ext_t x, t;
+    tg8a_ext_i64(&x, v);
+    tg8a_ext_double(&t, scale);
+    tg8a_ext_mul(&x, &x, &t);
+    tg8a_ext_round(&x, &x);
+    tg8a_ext_double(&t, offset);
+    tg8a_ext_add(&x, &x, &t);
+    return tg8a_ext_to_double(&x);
+}
+
+/* sqrt(num / d) k, rounded once; d is overwritten. */
+static double sqrt_ratio(const mp_t *num, tg8a_ext_t *d, const tg8a_ext_t *k)
+{
+    tg8a_ext_t x;
+    mp_ext(&x, num);
+    tg8a_ext_div(&x, &x, d);
+    tg8a_ext_sqrt(&x, &x);
+    tg8a_ext_mul(&x, &x, k);
+    return tg8a_ext_to_double(&x);
 }
 
 /* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
- * to physical units. */
-static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t ref, double scale,
+ * to physical units. Mean and std are formed from the exact integers in extended precision and
+ * rounded once (within 0.5 ulp + 2^-60 relative of the exact value). */
+static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double scale,
                       double offset, int32_t vmin, int32_t vmax)
 {
     o->mean = 0.0;
     o->std = tg8a_nan();
     o->min = 0.0;
     o->max = 0.0;
-    if (!(nd > 0.0)) {
+    if (mp_is_zero(&m->n)) {
         o->status = TG8A_E_NODATA;
         return;
     }
     o->status = TG8A_OK;
-    double x = dbl_i32(ref) + mp_to_double(&m->s1) / nd;
-    o->mean = x * scale + offset;
-    o->min = dbl_i32(vmin) * scale + offset;
-    o->max = dbl_i32(vmax) * scale + offset;
-    int ok = affine_ok(o->mean, x != 0.0, offset) && affine_ok(o->min, vmin != 0, offset) &&
+    tg8a_ext_t x, d, k;
+    int nz = mean_counts(&x, ref, &m->n, &m->s1);
+    o->mean = affine(&x, scale, offset);
+    o->min = affine_dbl(vmin, scale, offset);
+    o->max = affine_dbl(vmax, scale, offset);
+    int ok = affine_ok(o->mean, nz, offset) && affine_ok(o->min, vmin != 0, offset) &&
              affine_ok(o->max, vmax != 0, offset);
-    if (nd >= 2.0) {
+    mp_ext(&d, &m->n);
+    if (d.e > -63) { /* n >= 2: std = sqrt((n S2 - S1^2) / (n (n - 1))) scale */
         mp_t num;
         var_num(&num, &m->n, &m->s1, &m->s2);
-        o->std = tg8a_sqrt(mp_to_double(&num) / (nd * (nd - 1.0))) * scale;
+        tg8a_ext_u64(&k, 1u);
+        tg8a_ext_sub(&k, &d, &k);
+        tg8a_ext_mul(&d, &d, &k);
+        tg8a_ext_double(&k, scale);
+        o->std = sqrt_ratio(&num, &d, &k);
         ok = ok && tg8a_in_range(o->std, !mp_is_zero(&num));
     }
     if (!ok) {
@@ -1131,7 +1200,8 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t 
     }
 }
 
-/* The bias-temperature least squares, from exact numerators (see the file comment). */
+/* The bias-temperature least squares, from exact numerators (see the file comment), each result
+ * formed in extended precision from them and rounded once. */
 static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 {
     const tg8a_rs_cfg_t *c = &s->cfg;
@@ -1139,7 +1209,6 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     mp_t srt;
     main_moments(s, &p, &t, &srt);
     uint64_t npr = s->pr.n + part_n(s);
-    double np = (double)npr;
     out->n_pairs = npr;
     out->slope = 0.0;
     out->intercept = 0.0;
@@ -1155,26 +1224,47 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
         mp_mul(&tmp2, &p.s1, &t.s1);
         mp_add(&cc, &tmp1, &tmp2, 1);
         if (!mp_is_zero(&a)) {
-            double ad = mp_to_double(&a), bd = mp_to_double(&b), cd = mp_to_double(&cc);
-            double k = c->scale / c->temp_scale; /* counts/count -> units/deg C */
-            out->slope = cd / ad * k;
-            double mean_r = (dbl_i32(s->r0) + mp_to_double(&p.s1) / np) * c->scale + c->offset;
-            double mean_t =
-                (dbl_i32(s->t0) + mp_to_double(&t.s1) / np) * c->temp_scale + c->temp_offset;
-            out->intercept = mean_r - out->slope * mean_t;
+            tg8a_ext_t ae, x, k, slope, mr, mt;
+            mp_ext(&ae, &a);
+            tg8a_ext_double(&k, c->scale);
+            tg8a_ext_double(&x, c->temp_scale);
+            tg8a_ext_div(&k, &k, &x); /* counts/count -> units/deg C */
+            mp_ext(&slope, &cc);
+            tg8a_ext_div(&slope, &slope, &ae);
+            tg8a_ext_mul(&slope, &slope, &k);
+            out->slope = tg8a_ext_to_double(&slope);
+            /* intercept = mean rate - slope mean temperature, in units */
+            (void)mean_counts(&mr, s->r0, &p.n, &p.s1);
+            (void)affine(&mr, c->scale, c->offset);
+            (void)mean_counts(&mt, s->t0, &p.n, &t.s1);
+            (void)affine(&mt, c->temp_scale, c->temp_offset);
+            tg8a_ext_mul(&mt, &mt, &slope);
+            tg8a_ext_sub(&mr, &mr, &mt);
+            out->intercept = tg8a_ext_to_double(&mr);
             /* residual numerator A B - C^2 >= 0, exact: r^2 near 1 keeps its digits */
             mp_t ab, c2, res;
             mp_mul(&ab, &a, &b);
             mp_mul(&c2, &cc, &cc);
             mp_add(&res, &ab, &c2, 1);
-            double resd = mp_to_double(&res);
-            out->r2 = mp_is_zero(&b) ? 1.0 : 1.0 - resd / ad / bd;
-            out->slope_se = tg8a_sqrt(resd / ad / ad / (np - 2.0)) * k;
+            out->r2 = 1.0;
+            if (!mp_is_zero(&b)) { /* r^2 = 1 - res / (A B) */
+                mp_ext(&x, &res);
+                mp_ext(&mt, &ab);
+                tg8a_ext_div(&x, &x, &mt);
+                tg8a_ext_u64(&mt, 1u);
+                tg8a_ext_sub(&x, &mt, &x);
+                out->r2 = tg8a_ext_to_double(&x);
+            }
+            /* slope_se = sqrt(res / A^2 / (n - 2)) k */
+            tg8a_ext_u64(&x, npr - 2u);
+            tg8a_ext_mul(&x, &x, &ae);
+            tg8a_ext_mul(&x, &x, &ae);
+            out->slope_se = sqrt_ratio(&res, &x, &k);
             out->fit_status = TG8A_OK;
             /* the slope and its error are exactly zero only with a zero numerator; the
              * intercept is a difference, so only a subnormal one is an underflow */
             if (!tg8a_in_range(out->slope, !mp_is_zero(&cc)) ||
-                !tg8a_in_range(out->intercept, out->intercept != 0.0) ||
+                !tg8a_in_range(out->intercept, mr.m != 0u) ||
                 !tg8a_in_range(out->slope_se, !mp_is_zero(&res))) {
                 out->slope = 0.0;
                 out->intercept = 0.0;
@@ -1199,18 +1289,15 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     mp_add(&all.n, &p.n, &q.n, 0);
     mp_add(&all.s1, &p.s1, &q.s1, 0);
     mp_add(&all.s2, &p.s2, &q.s2, 0);
-    double n_all = mp_to_double(&all.n);
     out->rate.n = npr + s->ro.n; /* both below 2^64 - 1 by the overflow check; see below */
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
+    fill_stat(&out->rate, &all, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
-    double np = (double)npr;
     out->temp.n = npr;
-    fill_stat(&out->temp, &t, np, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
-
+    fill_stat(&out->temp, &t, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
 }
 
 tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
@@ -1266,13 +1353,16 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
             rsum_plus_part(&pg, g, s);
             g = &pg;
         }
-        o->lo = s->cfg.bin_lo + (double)b * s->cfg.bin_width;
-        o->hi = s->cfg.bin_lo + (double)(b + 1u) * s->cfg.bin_width;
+        tg8a_ext_t e;
+        edge_temp(&e, &s->cfg, b);
+        o->lo = tg8a_ext_to_double(&e);
+        edge_temp(&e, &s->cfg, b + 1u);
+        o->hi = tg8a_ext_to_double(&e);
         o->n = g->n;
         moments_t m;
         moments_of(&m, g);
         tg8a_rs_stat_t tmp;
-        fill_stat(&tmp, &m, (double)g->n, s->r0, s->cfg.scale, s->cfg.offset, 0, 0);
+        fill_stat(&tmp, &m, s->r0, s->cfg.scale, s->cfg.offset, 0, 0);
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;

@@ -37,24 +37,10 @@ static uint64_t rnd_bits(unsigned bits)
     return b == 0 ? 0u : rnd64() >> (64u - b);
 }
 
-static uint64_t bits_of(double x)
-{
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return u;
-}
-
-static double from_bits(uint64_t u)
-{
-    double x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
 /* Distance in ulp between two finite doubles of the same sign. */
 static uint64_t ulp_diff(double a, double b)
 {
-    uint64_t ua = bits_of(a), ub = bits_of(b);
+    uint64_t ua = tg8a_test_bits(a), ub = tg8a_test_bits(b);
     return ua > ub ? ua - ub : ub - ua;
 }
 
@@ -282,7 +268,7 @@ static void sqrt_against_libm(void **state)
         } else if (i % 5 == 1) {
             u = (u & 0x000FFFFFFFFFFFFFu) | ((uint64_t)(1023 - 40 + (int)(rnd64() % 80)) << 52);
         }
-        double x = from_bits(u);
+        double x = tg8a_test_from_bits(u);
         if (!isfinite(x) || x == 0.0) {
             continue;
         }
@@ -315,11 +301,12 @@ static void isfinite_and_nan(void **state)
     assert_false(tg8a_isfinite(-INFINITY));
     assert_false(tg8a_isfinite(NAN));
     assert_false(tg8a_isfinite(-NAN));
-    assert_false(tg8a_isfinite(from_bits(0x7FF0000000000001u))); /* signalling NaN pattern */
+    /* a signalling NaN pattern */
+    assert_false(tg8a_isfinite(tg8a_test_from_bits(0x7FF0000000000001u)));
     double n = tg8a_nan();
     assert_true(isnan(n));
     assert_true(n != n);
-    assert_true(bits_of(n) == 0x7FF8000000000000u); /* the quiet NaN, positive */
+    assert_true(tg8a_test_bits(n) == 0x7FF8000000000000u); /* the quiet NaN, positive */
 }
 
 /* ------------------------------------------------------------------ 96-bit integers */

@@ -105,3 +105,17 @@ const char *tg8a_test_write_tmp(const void *data, size_t n)
     close(fd);
     return path;
 }
+
+uint64_t tg8a_test_bits(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+double tg8a_test_from_bits(uint64_t u)
+{
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}

@@ -24,6 +24,12 @@ void tg8a_assert_close_at(double actual, double expected, double atol, double rt
 #define assert_close(actual, expected, atol, rtol)                                             \
     tg8a_assert_close_at((actual), (expected), (atol), (rtol), #actual, __FILE__, __LINE__)
 
+/** \brief The bits of a double (for bit-exact comparisons). */
+uint64_t tg8a_test_bits(double x);
+
+/** \brief The double of these bits. */
+double tg8a_test_from_bits(uint64_t u);
+
 /** \brief Path of a file under tests/ (the TESTS environment variable, else "tests"). */
 const char *tg8a_test_path(const char *relative);
 

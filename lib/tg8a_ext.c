@@ -1,0 +1,257 @@
+/* Extended-precision floating point in integer code; see tg8a_ext.h. Every operation forms its
+ * exact result (or the exact quotient/root digits and whether a remainder is left) in 128 bits and
+ * hands it to norm(), which rounds to odd at 64 bits. */
+#include "tg8a_ext.h"
+
+typedef union {
+    double d;
+    uint64_t u;
+} ext_dbits_t; /* union punning: C99's way to read a double's bits (see tg8a_math.c) */
+
+typedef union {
+    float f;
+    uint32_t u;
+} ext_fbits_t;
+
+/* r = (hi 2^64 + lo) 2^e, rounded to odd at 64 bits. */
+static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo, int32_t e, uint32_t neg)
+{
+    if ((hi | lo) == 0u) {
+        r->m = 0u;
+        r->e = 0;
+        r->neg = 0u;
+        return;
+    }
+    if (hi == 0u) {
+        hi = lo;
+        lo = 0u;
+        e -= 64;
+    }
+    while ((hi >> 63) == 0u) {
+        hi = (hi << 1) | (lo >> 63);
+        lo <<= 1;
+        e--;
+    }
+    r->m = hi | (lo != 0u ? 1u : 0u);
+    r->e = e + 64;
+    r->neg = neg;
+}
+
+void tg8a_ext_u64(tg8a_ext_t *r, uint64_t v)
+{
+    norm(r, 0u, v, 0, 0u);
+}
+
+void tg8a_ext_i64(tg8a_ext_t *r, int64_t v)
+{
+    uint64_t mag = v < 0 ? (uint64_t)(-(v + 1)) + 1u : (uint64_t)v;
+    norm(r, 0u, mag, 0, v < 0 ? 1u : 0u);
+}
+
+void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
+{
+    uint32_t k = n;
+    while (k > 0u && w[k - 1u] == 0u) {
+        k--;
+    }
+    /* the top four words in 128 bits; what lies below them can only set the sticky bit 0,
+     * which the top word's nonzero bits keep below the 64 bits norm() keeps */
+    uint64_t hi = 0u, lo = 0u;
+    uint32_t sticky = 0u;
+    for (uint32_t i = k; i-- > 0u;) {
+        if (i + 4u >= k) {
+            hi = (hi << 32) | (lo >> 32);
+            lo = (lo << 32) | w[i];
+        } else {
+            sticky |= w[i];
+        }
+    }
+    norm(r, hi, lo | (sticky != 0u ? 1u : 0u), k > 4u ? (int32_t)(32u * (k - 4u)) : 0, neg);
+}
+
+void tg8a_ext_double(tg8a_ext_t *r, double x)
+{
+    ext_dbits_t b;
+    b.d = x;
+    uint32_t ef = (uint32_t)(b.u >> 52) & 0x7FFu;
+    uint64_t f = b.u & 0xFFFFFFFFFFFFFu;
+    if (ef != 0u) {
+        f |= (uint64_t)1u << 52;
+    }
+    norm(r, 0u, f, ef != 0u ? (int32_t)ef - 1075 : -1074, (uint32_t)(b.u >> 63));
+}
+
+void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
+{
+    uint64_t a0 = a->m & 0xFFFFFFFFu, a1 = a->m >> 32, b0 = b->m & 0xFFFFFFFFu, b1 = b->m >> 32;
+    uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0;
+    uint64_t mid = (p00 >> 32) + (p01 & 0xFFFFFFFFu) + (p10 & 0xFFFFFFFFu);
+    uint64_t hi = a1 * b1 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+    norm(r, hi, (mid << 32) | (p00 & 0xFFFFFFFFu), a->e + b->e, a->neg ^ b->neg);
+}
+
+void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
+{
+    uint64_t d = b->m, rem = a->m, qh = 0u, ql = 0u;
+    if (d == 0u) {
+        rem = 0u;
+    }
+    /* 66 quotient digits of a.m 2^65 / d: with both mantissas normalized the quotient has 65 or
+     * 66 bits, so the remainder's sticky bit 0 lies below the 64 that are kept. rem < d after
+     * each step; its doubling may carry out of 64 bits (top), and then it exceeds d. */
+    uint64_t top = 0u;
+    for (uint32_t i = 0; i < 66u; i++) {
+        qh = (qh << 1) | (ql >> 63);
+        ql <<= 1;
+        if (top != 0u || rem >= d) {
+            rem -= d;
+            ql |= 1u;
+        }
+        top = rem >> 63;
+        rem <<= 1;
+    }
+    if (d == 0u) {
+        ql = 0u;
+        qh = 0u;
+    }
+    norm(r, qh, ql | (rem != 0u ? 1u : 0u), a->e - b->e - 65, a->neg ^ b->neg);
+}
+
+/* r = a + (-1)^flip b */
+static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, uint32_t flip)
+{
+    tg8a_ext_t x = *a, y = *b;
+    y.neg ^= flip;
+    if (x.m == 0u || (y.m != 0u && (y.e > x.e || (y.e == x.e && y.m > x.m)))) {
+        tg8a_ext_t t = x; /* x: the larger magnitude (a zero is never larger) */
+        x = y;
+        y = t;
+    }
+    if (y.m == 0u) {
+        *r = x;
+        return;
+    }
+    /* y's mantissa in 128 bits, shifted right by d below x's, bits below bit 0 kept as a sticky
+     * bit 0 (a value strictly between two even integers stays between them, so the sum rounds
+     * to odd at 64 bits as the exact one would) */
+    uint32_t d = (uint32_t)(x.e - y.e);
+    uint64_t yh = y.m, yl = 0u;
+    if (d >= 128u) {
+        yh = 0u;
+        yl = 1u;
+    } else if (d >= 64u) {
+        uint32_t s = d - 64u;
+        yl = (yh >> s) | (s != 0u && (yh << (64u - s)) != 0u ? 1u : 0u);
+        yh = 0u;
+    } else if (d > 0u) {
+        yl = yh << (64u - d);
+        yh >>= d;
+    }
+    uint64_t hi, lo;
+    int32_t e = x.e - 64;
+    if (x.neg == y.neg) {
+        lo = yl;
+        hi = x.m + yh + 0u;
+        if (hi < x.m) { /* carry out of 128 bits: halve, keeping the dropped bit as sticky */
+            lo = (lo >> 1) | (hi << 63) | (lo & 1u);
+            hi = (hi >> 1) | ((uint64_t)1u << 63);
+            e++;
+        }
+    } else {
+        lo = 0u - yl;
+        hi = x.m - yh - (yl != 0u ? 1u : 0u);
+    }
+    norm(r, hi, lo, e, x.neg);
+}
+
+void tg8a_ext_add(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
+{
+    add_signed(r, a, b, 0u);
+}
+
+void tg8a_ext_sub(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
+{
+    add_signed(r, a, b, 1u);
+}
+
+void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
+{
+    /* radicand R = m 2^64 or m 2^63 (the exponent left even), in [2^126, 2^128): its integer
+     * root has 64 bits, found two radicand bits at a time (remainder below 2^66) */
+    int32_t e = a->e;
+    uint64_t hi = a->m, lo = 0u;
+    if ((e & 1) != 0) {
+        lo = hi << 63;
+        hi >>= 1;
+        e -= 63;
+    } else {
+        e -= 64;
+    }
+    uint64_t rh = 0u, rl = 0u, root = 0u;
+    for (uint32_t i = 0; i < 64u; i++) {
+        rh = (rh << 2) | (rl >> 62);
+        rl = (rl << 2) | (hi >> 62);
+        hi = (hi << 2) | (lo >> 62);
+        lo <<= 2;
+        uint64_t th = root >> 62, tl = (root << 2) | 1u; /* trial 4 root + 1 */
+        root <<= 1;
+        if (rh > th || (rh == th && rl >= tl)) {
+            rh = rh - th - (rl < tl ? 1u : 0u);
+            rl -= tl;
+            root |= 1u;
+        }
+    }
+    norm(r, 0u, root | ((rh | rl) != 0u ? 1u : 0u), e / 2, 0u);
+}
+
+/* The bits of a rounded to nearest even in a binary format of p-bit significands with this
+ * exponent bias and all-ones exponent field emax (sign at bit sbit). */
+static uint64_t pack(const tg8a_ext_t *a, uint32_t p, int32_t bias, int32_t emax, uint32_t sbit)
+{
+    uint64_t sign = (uint64_t)a->neg << sbit;
+    if (a->m == 0u) {
+        return sign;
+    }
+    int32_t be = a->e + 63 + bias; /* biased exponent of m 2^e, m in [2^63, 2^64) */
+    if (be >= emax) {
+        return sign | ((uint64_t)(uint32_t)emax << (p - 1u));
+    }
+    uint32_t s = 64u - p;
+    if (be <= 0) { /* subnormal: fewer bits kept */
+        uint32_t extra = (uint32_t)(1 - be);
+        s = extra > 64u ? 65u : s + extra;
+    }
+    uint64_t q;
+    if (s >= 64u) {
+        /* at most the lowest subnormal: up to 1 only above half of it (a tie goes to even 0) */
+        q = (s == 64u && a->m > ((uint64_t)1u << 63)) ? 1u : 0u;
+    } else {
+        q = a->m >> s;
+        uint64_t rem = a->m & (((uint64_t)1u << s) - 1u), half = (uint64_t)1u << (s - 1u);
+        if (rem > half || (rem == half && (q & 1u) != 0u)) {
+            q++;
+        }
+    }
+    /* the significand's leading bit adds 1 to the exponent field (a carry to 2^p adds one more,
+     * up to infinity, as it should) */
+    return sign | (q + ((uint64_t)(uint32_t)(be > 0 ? be - 1 : 0) << (p - 1u)));
+}
+
+double tg8a_ext_to_double(const tg8a_ext_t *a)
+{
+    ext_dbits_t b;
+    b.u = pack(a, 53u, 1023, 2047, 63u);
+    return b.d;
+}
+
+float tg8a_ext_to_float(const tg8a_ext_t *a)
+{
+    ext_fbits_t b;
+    b.u = (uint32_t)pack(a, 24u, 127, 255, 31u);
+    return b.f;
+}
+
+void tg8a_ext_round(tg8a_ext_t *r, const tg8a_ext_t *a)
+{
+    tg8a_ext_double(r, tg8a_ext_to_double(a));
+}
