@@ -120,48 +120,44 @@ void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 /* r = a + (-1)^flip b */
 static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, uint32_t flip)
 {
-    tg8a_ext_t x = *a, y = *b;
-    y.neg ^= flip;
-    if (x.m == 0u || (y.m != 0u && (y.e > x.e || (y.e == x.e && y.m > x.m)))) {
-        tg8a_ext_t t = x; /* x: the larger magnitude (a zero is never larger) */
-        x = y;
-        y = t;
+    const tg8a_ext_t *x = a, *y = b; /* x: the larger magnitude (a zero is never larger) */
+    uint32_t xneg = a->neg, yneg = b->neg ^ flip;
+    if (a->m == 0u || (b->m != 0u && (b->e > a->e || (b->e == a->e && b->m > a->m)))) {
+        x = b;
+        y = a;
+        xneg = yneg;
+        yneg = a->neg;
     }
-    if (y.m == 0u) {
-        *r = x;
+    if (y->m == 0u) {
+        r->m = x->m;
+        r->e = x->e;
+        r->neg = xneg;
         return;
     }
-    /* y's mantissa in 128 bits, shifted right by d below x's, bits below bit 0 kept as a sticky
-     * bit 0 (a value strictly between two even integers stays between them, so the sum rounds
-     * to odd at 64 bits as the exact one would) */
-    uint32_t d = (uint32_t)(x.e - y.e);
-    uint64_t yh = y.m, yl = 0u;
-    if (d >= 128u) {
-        yh = 0u;
-        yl = 1u;
-    } else if (d >= 64u) {
-        uint32_t s = d - 64u;
-        yl = (yh >> s) | (s != 0u && (yh << (64u - s)) != 0u ? 1u : 0u);
-        yh = 0u;
-    } else if (d > 0u) {
-        yl = yh << (64u - d);
-        yh >>= d;
+    /* y's mantissa in 128 bits, shifted right by d below x's, the bits shifted out kept as a
+     * sticky bit 0 (a value strictly between two even integers stays between them, so the sum
+     * rounds to odd at 64 bits as the exact one would); beyond 129 places only the sticky bit
+     * is left either way. One place per step: a read-out's few additions, not a sample's. */
+    uint32_t d = (uint32_t)(x->e - y->e);
+    uint64_t xm = x->m, yh = y->m, yl = 0u;
+    for (d = d > 129u ? 129u : d; d > 0u; d--) {
+        yl = (yl >> 1) | (yh << 63) | (yl & 1u);
+        yh >>= 1;
     }
-    uint64_t hi, lo;
-    int32_t e = x.e - 64;
-    if (x.neg == y.neg) {
+    uint64_t hi, lo = 0u - yl;
+    int32_t e = x->e - 64;
+    if (xneg == yneg) {
         lo = yl;
-        hi = x.m + yh + 0u;
-        if (hi < x.m) { /* carry out of 128 bits: halve, keeping the dropped bit as sticky */
+        hi = xm + yh;
+        if (hi < xm) { /* carry out of 128 bits: halve, keeping the dropped bit as sticky */
             lo = (lo >> 1) | (hi << 63) | (lo & 1u);
             hi = (hi >> 1) | ((uint64_t)1u << 63);
             e++;
         }
     } else {
-        lo = 0u - yl;
-        hi = x.m - yh - (yl != 0u ? 1u : 0u);
+        hi = xm - yh - (yl != 0u ? 1u : 0u);
     }
-    norm(r, hi, lo, e, x.neg);
+    norm(r, hi, lo, e, xneg);
 }
 
 void tg8a_ext_add(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)

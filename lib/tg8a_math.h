@@ -26,6 +26,18 @@ int tg8a_isfinite(double x);
  *         double FPU). */
 int tg8a_is_zero(double x);
 
+/** \brief true if the float x is +0 or -0, from its bits (no soft-float compare; inline: it
+ *         is on the float front-end's sample path). */
+static inline int tg8a_f32_is_zero(float x)
+{
+    union {
+        float f;
+        uint32_t u;
+    } b; /* union punning (see tg8a_math.c) */
+    b.f = x;
+    return (b.u << 1) == 0u;
+}
+
 /** \brief true if x is finite and > 0 (NaN is not), from its bits like tg8a_is_zero. */
 int tg8a_finite_positive(double x);
 

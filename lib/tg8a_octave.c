@@ -998,7 +998,7 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
-    if (s->inv_scale_f == 0.0f) {
+    if (tg8a_f32_is_zero(s->inv_scale_f)) {
         return TG8A_E_ARG; /* disabled at init: 1/scale is not a normal float */
     }
     int32_t c;

@@ -4,6 +4,61 @@
 /* Rounding is done as truncation plus a test of the exact fractional part: the shortcut
  * trunc(t + 0.5) is wrong for the largest value below 0.5 (the sum rounds up to 1). */
 
+#if defined(TG8A_QUANT_INT) || (defined(__arm__) && !defined(__ARM_FP))
+/* Without a floating-point unit (Cortex-M0+, M3) the float product and its rounding are done in
+ * integer code, bit for bit what the float code below computes (its product is one IEEE-754
+ * rounding to 24 bits, its compares and its fraction are exact): libgcc's soft float, about
+ * 1.9 KB on the M0+, stays out of the image. TG8A_QUANT_INT builds this version anywhere (the
+ * test compares the two). */
+tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *counts)
+{
+    if (counts == NULL) {
+        return TG8A_E_NULL;
+    }
+    union {
+        float f;
+        uint32_t u;
+    } a, b; /* union punning: C99's way to read a float's bits */
+    a.f = value;
+    b.f = inv_resolution;
+    uint32_t ea = (a.u >> 23) & 0xFFu, eb = (b.u >> 23) & 0xFFu;
+    if (ea == 0xFFu || eb == 0xFFu) {
+        return TG8A_REJECTED; /* NaN or an infinity: the product is NaN or infinite */
+    }
+    /* |product| = ma mb 2^e exactly (a subnormal has exponent field 0 and scale 2^-149) */
+    uint64_t p = (uint64_t)((a.u & 0x7FFFFFu) | (ea != 0u ? 0x800000u : 0u)) *
+                 ((b.u & 0x7FFFFFu) | (eb != 0u ? 0x800000u : 0u));
+    int32_t e = (int32_t)(ea + (ea == 0u) + eb + (eb == 0u)) - 300;
+    uint32_t c = 0u;
+    if (p != 0u) {
+        while ((p >> 47) == 0u) {
+            p <<= 1;
+            e--;
+        }
+        /* below 2^-2 the float product (subnormal or not) is below 1/2: count 0 */
+        if (e + 48 > -2) {
+            uint64_t q = p >> 24, rem = p & 0xFFFFFFu; /* to nearest float, ties to even */
+            if (rem > 0x800000u || (rem == 0x800000u && (q & 1u) != 0u)) {
+                q++;
+            }
+            int32_t k = e + 24; /* the float product is q 2^k, q <= 2^24 */
+            uint64_t lim = (uint64_t)1u << 31;
+            if (k >= 0) {
+                if (k > 8 || (q << k) > lim || ((q << k) == lim && (a.u ^ b.u) >> 31 == 0u)) {
+                    return TG8A_REJECTED; /* outside [-2^31, 2^31) */
+                }
+                c = (uint32_t)(q << k);
+            } else { /* half away from zero: add the bit of weight 1/2 */
+                uint32_t sh = (uint32_t)-k;
+                c = (uint32_t)((q >> sh) + ((q >> (sh - 1u)) & 1u));
+            }
+        }
+    }
+    /* c <= 2^31, and 2^31 only with a negative sign: -(c - 1) - 1 is INT32_MIN then */
+    *counts = c == 0u ? 0 : (a.u ^ b.u) >> 31 != 0u ? -(int32_t)(c - 1u) - 1 : (int32_t)c;
+    return TG8A_OK;
+}
+#else
 tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *counts)
 {
     if (counts == NULL) {
@@ -27,6 +82,7 @@ tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *coun
     *counts = i;
     return TG8A_OK;
 }
+#endif
 
 tg8a_status_t tg8a_quantize_f64(double value, double inv_resolution, int32_t *counts)
 {
