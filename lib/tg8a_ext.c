@@ -212,21 +212,18 @@ static uint64_t pack(const tg8a_ext_t *a, uint32_t p, int32_t bias, int32_t emax
     if (be >= emax) {
         return sign | ((uint64_t)(uint32_t)emax << (p - 1u));
     }
-    uint32_t s = 64u - p;
-    if (be <= 0) { /* subnormal: fewer bits kept */
+    uint32_t s = 64u - p; /* bits dropped: more for a subnormal, all of them below it */
+    if (be <= 0) {
         uint32_t extra = (uint32_t)(1 - be);
-        s = extra > 64u ? 65u : s + extra;
-    }
-    uint64_t q;
-    if (s >= 64u) {
-        /* at most the lowest subnormal: up to 1 only above half of it (a tie goes to even 0) */
-        q = (s == 64u && a->m > ((uint64_t)1u << 63)) ? 1u : 0u;
-    } else {
-        q = a->m >> s;
-        uint64_t rem = a->m & (((uint64_t)1u << s) - 1u), half = (uint64_t)1u << (s - 1u);
-        if (rem > half || (rem == half && (q & 1u) != 0u)) {
-            q++;
+        if (extra > p) {
+            return sign; /* below half the smallest subnormal: 0 */
         }
+        s += extra;
+    }
+    uint64_t half = (uint64_t)1u << (s - 1u);
+    uint64_t q = (a->m >> 1) >> (s - 1u), rem = a->m & ((half << 1) - 1u);
+    if (rem > half || (rem == half && (q & 1u) != 0u)) {
+        q++;
     }
     /* the significand's leading bit adds 1 to the exponent field (a carry to 2^p adds one more,
      * up to infinity, as it should) */

@@ -30,6 +30,18 @@ int tg8a_finite_positive(double x)
     return b.u != 0u && b.u < 0x7FF0000000000000u;
 }
 
+int tg8a_cfg_positive(double *dst, double v)
+{
+    if (tg8a_is_zero(v)) {
+        return 1;
+    }
+    if (!tg8a_finite_positive(v)) {
+        return 0;
+    }
+    *dst = v;
+    return 1;
+}
+
 int tg8a_in_range(double x, int nonzero)
 {
     tg8a_bits_t b;

@@ -26,6 +26,13 @@ int tg8a_isfinite(double x);
  *         double FPU). */
 int tg8a_is_zero(double x);
 
+/**
+ * \brief Takes a configured scale-like value: 0 keeps *dst (the default), a finite v > 0 is
+ *        stored in *dst, anything else (negative, NaN, infinite) is refused.
+ * \return 1 if accepted, 0 if refused (*dst unchanged).
+ */
+int tg8a_cfg_positive(double *dst, double v);
+
 /** \brief true if the float x is +0 or -0, from its bits (no soft-float compare; inline: it
  *         is on the float front-end's sample path). */
 static inline int tg8a_f32_is_zero(float x)

@@ -287,21 +287,16 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
     if (s == NULL) {
         return TG8A_E_NULL;
     }
-    tg8a_oct_cfg_t c = {1.0, 1.0, 0, 0};
+    tg8a_oct_cfg_t c;
+    c.scale = 1.0;
+    c.tau0 = 1.0;
+    c.sat_low = 0;
+    c.sat_high = 0;
     if (cfg != NULL) {
         /* bit tests (tg8a_math.h): a zero is the default, anything else must be finite and
          * positive (NaN is not) */
-        if (!tg8a_is_zero(cfg->scale)) {
-            if (!tg8a_finite_positive(cfg->scale)) {
-                return TG8A_E_ARG;
-            }
-            c.scale = cfg->scale;
-        }
-        if (!tg8a_is_zero(cfg->tau0)) {
-            if (!tg8a_finite_positive(cfg->tau0)) {
-                return TG8A_E_ARG;
-            }
-            c.tau0 = cfg->tau0;
+        if (!tg8a_cfg_positive(&c.scale, cfg->scale) || !tg8a_cfg_positive(&c.tau0, cfg->tau0)) {
+            return TG8A_E_ARG;
         }
         c.sat_low = cfg->sat_low;
         c.sat_high = cfg->sat_high;

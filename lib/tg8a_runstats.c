@@ -537,33 +537,23 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
     c.bin_width = TG8A_RS_DEFAULT_BIN_SPAN / (double)NBIN;
     if (cfg != NULL) {
         /* bit tests (tg8a_math.h): no double compare */
-        if (!tg8a_is_zero(cfg->scale)) {
-            if (!tg8a_finite_positive(cfg->scale)) {
-                return TG8A_E_ARG;
-            }
-            c.scale = cfg->scale;
-        }
-        if (!tg8a_is_zero(cfg->temp_scale)) {
-            if (!tg8a_finite_positive(cfg->temp_scale)) {
-                return TG8A_E_ARG;
-            }
-            c.temp_scale = cfg->temp_scale;
-        }
-        if (!tg8a_isfinite(cfg->offset) || !tg8a_isfinite(cfg->temp_offset) ||
-            !tg8a_isfinite(cfg->bin_lo)) {
+        if (!tg8a_cfg_positive(&c.scale, cfg->scale) ||
+            !tg8a_cfg_positive(&c.temp_scale, cfg->temp_scale) || !tg8a_isfinite(cfg->offset) ||
+            !tg8a_isfinite(cfg->temp_offset) || !tg8a_isfinite(cfg->bin_lo)) {
             return TG8A_E_ARG;
         }
         c.offset = cfg->offset;
         c.temp_offset = cfg->temp_offset;
         if (!tg8a_is_zero(cfg->bin_width)) {
             tg8a_ext_t top;
-            edge_temp(&top, cfg, NBIN);
-            if (!tg8a_finite_positive(cfg->bin_width) ||
-                !tg8a_isfinite(tg8a_ext_to_double(&top))) {
+            c.bin_lo = cfg->bin_lo;
+            if (!tg8a_cfg_positive(&c.bin_width, cfg->bin_width)) {
                 return TG8A_E_ARG;
             }
-            c.bin_lo = cfg->bin_lo;
-            c.bin_width = cfg->bin_width;
+            edge_temp(&top, &c, NBIN);
+            if (!tg8a_isfinite(tg8a_ext_to_double(&top))) {
+                return TG8A_E_ARG;
+            }
         }
     }
     s->cfg.scale = c.scale;

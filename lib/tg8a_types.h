@@ -72,9 +72,20 @@ static inline uint64_t tg8a_abs64(int64_t v)
  *         (the accumulator is left unchanged).
  *
  * Inline because it is the innermost operation of every level update; the common case (a
- * magnitude below 2^32) is one 32x32->64 multiply and three adds with carry.
+ * magnitude below 2^32) is one 32x32->64 multiply and three adds with carry. Built for size
+ * (-Os), where GCC keeps it out of line anyway, the modules share one copy in lib/tg8a_wide.c
+ * (which defines TG8A_WIDE_C) instead of each having its own.
  */
-static inline bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
+#if defined(__OPTIMIZE_SIZE__) || defined(TG8A_WIDE_C)
+bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude);
+#endif
+#if !defined(__OPTIMIZE_SIZE__) || defined(TG8A_WIDE_C)
+#ifdef TG8A_WIDE_C
+#define TG8A_WIDE_LINK
+#else
+#define TG8A_WIDE_LINK static inline
+#endif
+TG8A_WIDE_LINK bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
 {
     uint32_t lo = (uint32_t)magnitude;
     uint32_t hi = (uint32_t)(magnitude >> 32);
@@ -113,6 +124,8 @@ static inline bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
     acc->w[2] = (uint32_t)c;
     return true;
 }
+#undef TG8A_WIDE_LINK
+#endif
 
 /**
  * \brief Adds a signed 64-bit value to a 96-bit two's-complement accumulator, exactly.

@@ -1,4 +1,6 @@
-/* Conversions of the exact 96-bit accumulators to double; see tg8a_types.h. */
+/* Conversions of the exact 96-bit accumulators to double, and the shared copy of the 96-bit
+ * square accumulation that builds for size use; see tg8a_types.h. */
+#define TG8A_WIDE_C 1
 #include "tg8a_types.h"
 
 #include "tg8a_math.h"
