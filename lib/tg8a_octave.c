@@ -1255,25 +1255,25 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
         out->status = TG8A_E_RANGE;
         return out->status;
     }
-    /* dev = sqrt(var) from the unrounded variance; the interval dev (1 -+ rel) with
-     * rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases */
-    tg8a_ext_t dev, rel, one;
-    tg8a_ext_sqrt(&dev, &v);
-    tg8a_ext_u64(&rel, out->phases);
-    tg8a_ext_u64(&t, 2u * (uint64_t)a->n);
-    tg8a_ext_div(&rel, &rel, &t);
-    tg8a_ext_sqrt(&rel, &rel);
-    tg8a_ext_u64(&one, 1u);
+    /* dev = sqrt(var) from the unrounded variance (in d); the interval dev (1 -+ rel) with
+     * rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases (in t); v is scratch */
     out->var = var;
-    out->dev = tg8a_ext_to_double(&dev);
-    tg8a_ext_add(&t, &one, &rel);
-    tg8a_ext_mul(&t, &t, &dev);
-    out->ci_hi = tg8a_ext_to_double(&t);
+    tg8a_ext_sqrt(&d, &v);
+    out->dev = tg8a_ext_to_double(&d);
+    tg8a_ext_u64(&t, out->phases);
+    tg8a_ext_u64(&v, 2u * (uint64_t)a->n);
+    tg8a_ext_div(&t, &t, &v);
+    tg8a_ext_sqrt(&t, &t);
+    tg8a_ext_u64(&v, 1u);
+    tg8a_ext_add(&v, &v, &t);
+    tg8a_ext_mul(&v, &v, &d);
+    out->ci_hi = tg8a_ext_to_double(&v);
     out->ci_lo = 0.0;
     if (2u * (uint64_t)a->n > out->phases) { /* rel < 1 */
-        tg8a_ext_sub(&t, &one, &rel);
-        tg8a_ext_mul(&t, &t, &dev);
-        out->ci_lo = tg8a_ext_to_double(&t);
+        tg8a_ext_u64(&v, 1u);
+        tg8a_ext_sub(&v, &v, &t);
+        tg8a_ext_mul(&v, &v, &d);
+        out->ci_lo = tg8a_ext_to_double(&v);
     }
     out->status = frozen ? TG8A_E_OVERFLOW : TG8A_OK;
     return out->status;

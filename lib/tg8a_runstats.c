@@ -969,7 +969,7 @@ static int mp_cmp_mag(const mp_t *a, const mp_t *b)
     return 0;
 }
 
-/* r = a + (negate_b ? -b : b); r may alias neither input. */
+/* r = a + (negate_b ? -b : b); r may be a or b (each word is read before it is written). */
 static void mp_add(mp_t *r, const mp_t *a, const mp_t *b, int negate_b)
 {
     int bneg = b->neg ^ negate_b;
@@ -1055,6 +1055,25 @@ static int part_bin(const tg8a_rs_t *s)
     return part_n(s) != 0u ? (int)flag_field(s, F_CUR_SHIFT) - 1 : -2;
 }
 
+/* The temperature sums with the open partial, as if it had been flushed. */
+static void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
+{
+    u96_copy(st, &s->st);
+    s96_add64_fast(st, s->p_st);
+    u96_copy(stt, &s->stt);
+    u96_add_fast(stt, s->p_stt);
+    u96_copy(srt, &s->srt);
+    s96_add64_fast(srt, s->p_srt);
+}
+
+/* The under- and overflow counts with the open partial. */
+static void under_over(const tg8a_rs_t *s, uint64_t *under, uint64_t *over)
+{
+    int pb = part_bin(s);
+    *under = s->n_under + (pb == -1 ? part_n(s) : 0u);
+    *over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
+}
+
 /* Moments of the paired rate sums and of the temperature sums with the partial, and the exact
  * product sum if srt is not NULL. Out of line, so that its copies are not in the frame of the
  * read-out's deepest path. */
@@ -1064,17 +1083,12 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
     rsum_plus_part(&g, &s->pr, s);
     moments_of(p, &g);
     mp_u64(&t->n, g.n);
-    tg8a_u96_t v; /* one scratch sum at a time: the read-out's frame */
-    u96_copy(&v, &s->st);
-    s96_add64_fast(&v, s->p_st);
-    mp_s96(&t->s1, &v);
-    u96_copy(&v, &s->stt);
-    u96_add_fast(&v, s->p_stt);
-    mp_u96(&t->s2, &v);
+    tg8a_u96_t st, stt, rt;
+    temp_sums(s, &st, &stt, &rt);
+    mp_s96(&t->s1, &st);
+    mp_u96(&t->s2, &stt);
     if (srt != NULL) {
-        u96_copy(&v, &s->srt);
-        s96_add64_fast(&v, s->p_srt);
-        mp_s96(srt, &v);
+        mp_s96(srt, &rt);
     }
 }
 
@@ -1207,12 +1221,12 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     out->fit_status = TG8A_E_NODATA;
     if (npr >= 3u) {
         /* A = n Stt - St^2, B = n Srr - Sr^2, C = n Srt - Sr St, all exact */
-        mp_t a, b, cc, tmp1, tmp2;
+        mp_t a, b, cc, w1, w2; /* w1, w2: scratch (the read-out's frame is the stack's peak) */
         var_num(&a, &p.n, &t.s1, &t.s2);
         var_num(&b, &p.n, &p.s1, &p.s2);
-        mp_mul(&tmp1, &p.n, &srt);
-        mp_mul(&tmp2, &p.s1, &t.s1);
-        mp_add(&cc, &tmp1, &tmp2, 1);
+        mp_mul(&w1, &p.n, &srt);
+        mp_mul(&w2, &p.s1, &t.s1);
+        mp_add(&cc, &w1, &w2, 1);
         if (!mp_is_zero(&a)) {
             tg8a_ext_t ae, x, k, slope, mr, mt;
             mp_ext(&ae, &a);
@@ -1231,31 +1245,30 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             tg8a_ext_mul(&mt, &mt, &slope);
             tg8a_ext_sub(&mr, &mr, &mt);
             out->intercept = tg8a_ext_to_double(&mr);
-            /* residual numerator A B - C^2 >= 0, exact: r^2 near 1 keeps its digits */
-            mp_t ab, c2, res;
-            mp_mul(&ab, &a, &b);
-            mp_mul(&c2, &cc, &cc);
-            mp_add(&res, &ab, &c2, 1);
+            /* r^2 = C^2 / (A B), the exact ratio rounded once (1 when B = 0: a constant rate
+             * lies on the line); w1 = A B, w2 = C^2 */
+            mp_mul(&w1, &a, &b);
+            mp_mul(&w2, &cc, &cc);
             out->r2 = 1.0;
-            if (!mp_is_zero(&b)) { /* r^2 = 1 - res / (A B) */
-                mp_ext(&x, &res);
-                mp_ext(&mt, &ab);
+            if (!mp_is_zero(&b)) {
+                mp_ext(&x, &w2);
+                mp_ext(&mt, &w1);
                 tg8a_ext_div(&x, &x, &mt);
-                tg8a_ext_u64(&mt, 1u);
-                tg8a_ext_sub(&x, &mt, &x);
                 out->r2 = tg8a_ext_to_double(&x);
             }
-            /* slope_se = sqrt(res / A^2 / (n - 2)) k */
+            /* w1 = residual numerator A B - C^2 >= 0, exact; slope_se = sqrt(w1 / A^2 /
+             * (n - 2)) k */
+            mp_add(&w1, &w1, &w2, 1);
             tg8a_ext_u64(&x, npr - 2u);
             tg8a_ext_mul(&x, &x, &ae);
             tg8a_ext_mul(&x, &x, &ae);
-            out->slope_se = sqrt_ratio(&res, &x, &k);
+            out->slope_se = sqrt_ratio(&w1, &x, &k);
             out->fit_status = TG8A_OK;
             /* the slope and its error are exactly zero only with a zero numerator; the
              * intercept is a difference, so only a subnormal one is an underflow */
             if (!tg8a_in_range(out->slope, !mp_is_zero(&cc)) ||
                 !tg8a_in_range(out->intercept, mr.m != 0u) ||
-                !tg8a_in_range(out->slope_se, !mp_is_zero(&res))) {
+                !tg8a_in_range(out->slope_se, !mp_is_zero(&w1))) {
                 out->slope = 0.0;
                 out->intercept = 0.0;
                 out->r2 = 0.0;
@@ -1272,22 +1285,35 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     const tg8a_rs_cfg_t *c = &s->cfg;
 
     /* rate: both groups together, summed exactly */
-    moments_t p, q, all, t;
+    moments_t p, q, t;
     main_moments(s, &p, &t, NULL);
     uint64_t npr = s->pr.n + part_n(s);
     moments_of(&q, &s->ro);
-    mp_add(&all.n, &p.n, &q.n, 0);
-    mp_add(&all.s1, &p.s1, &q.s1, 0);
-    mp_add(&all.s2, &p.s2, &q.s2, 0);
+    mp_add(&q.n, &p.n, &q.n, 0);
+    mp_add(&q.s1, &p.s1, &q.s1, 0);
+    mp_add(&q.s2, &p.s2, &q.s2, 0);
     out->rate.n = npr + s->ro.n; /* both below 2^64 - 1 by the overflow check; see below */
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &all, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
+    fill_stat(&out->rate, &q, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
     out->temp.n = npr;
     fill_stat(&out->temp, &t, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
+}
+
+/* One value's status into the read-out's: a value out of range has no value at all and wins over
+ * everything; a frozen state turns a value that has one (TG8A_OK) into TG8A_E_OVERFLOW. */
+static tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8a_status_t ret)
+{
+    if (*st == TG8A_E_RANGE) {
+        return TG8A_E_RANGE;
+    }
+    if (frozen && *st == TG8A_OK) {
+        *st = TG8A_E_OVERFLOW;
+    }
+    return ret;
 }
 
 tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
@@ -1302,27 +1328,11 @@ tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     fill_rate_temp(s, out);
     out->n_invalid = s->n_invalid;
     fill_fit(s, out);
-    /* a value out of range has no value at all: it wins over a frozen one */
-    int range = out->rate.status == TG8A_E_RANGE || out->temp.status == TG8A_E_RANGE ||
-                out->fit_status == TG8A_E_RANGE;
-    if (frozen) {
-        if (out->rate.n > 0u && out->rate.status != TG8A_E_RANGE) {
-            out->rate.status = TG8A_E_OVERFLOW;
-        }
-        if (out->temp.n > 0u && out->temp.status != TG8A_E_RANGE) {
-            out->temp.status = TG8A_E_OVERFLOW;
-        }
-        if (out->fit_status == TG8A_OK) {
-            out->fit_status = TG8A_E_OVERFLOW;
-        }
-    }
-    if (range) {
-        return TG8A_E_RANGE;
-    }
-    if (frozen) {
-        return TG8A_E_OVERFLOW;
-    }
-    return out->rate.n == 0u ? TG8A_E_NODATA : TG8A_OK;
+    /* (a statistic is TG8A_OK exactly when it has samples and is in range) */
+    tg8a_status_t ret = frozen ? TG8A_E_OVERFLOW : out->rate.n == 0u ? TG8A_E_NODATA : TG8A_OK;
+    ret = merge_status(&out->rate.status, frozen, ret);
+    ret = merge_status(&out->temp.status, frozen, ret);
+    return merge_status(&out->fit_status, frozen, ret);
 }
 
 tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
@@ -1335,6 +1345,9 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
     }
     tg8a_status_t st = TG8A_OK;
     int pb = part_bin(s);
+    tg8a_ext_t e0;
+    edge_temp(&e0, &s->cfg, 0u);
+    double lo = tg8a_ext_to_double(&e0); /* each bin's upper edge is the next one's lower */
     for (uint32_t b = 0; b < NBIN; b++) {
         tg8a_rs_bin_result_t *o = &out->bin[b];
         tg8a_rs_rsum_t pg;
@@ -1344,10 +1357,10 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
             g = &pg;
         }
         tg8a_ext_t e;
-        edge_temp(&e, &s->cfg, b);
-        o->lo = tg8a_ext_to_double(&e);
         edge_temp(&e, &s->cfg, b + 1u);
+        o->lo = lo;
         o->hi = tg8a_ext_to_double(&e);
+        lo = o->hi;
         o->n = g->n;
         moments_t m;
         moments_of(&m, g);
@@ -1356,17 +1369,11 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;
-        if (tmp.status == TG8A_E_RANGE) {
-            st = TG8A_E_RANGE; /* wins over a frozen bin, which still has a value */
-        } else if (bin_is_frozen(s, b)) {
-            o->status = TG8A_E_OVERFLOW;
-            if (st == TG8A_OK) {
-                st = TG8A_E_OVERFLOW;
-            }
-        }
+        /* a frozen bin still has a value (it froze when a sample did not fit) */
+        int fz = bin_is_frozen(s, b) != 0;
+        st = merge_status(&o->status, fz, fz && st == TG8A_OK ? TG8A_E_OVERFLOW : st);
     }
-    out->n_under = s->n_under + (pb == -1 ? part_n(s) : 0u);
-    out->n_over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
+    under_over(s, &out->n_under, &out->n_over);
     return st;
 }
 
@@ -1384,12 +1391,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->have_t0 = (s->flags & F_T0) != 0u;
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
-    u96_copy(&out->st, &s->st);
-    u96_copy(&out->stt, &s->stt);
-    u96_copy(&out->srt, &s->srt);
-    s96_add64_fast(&out->st, s->p_st);
-    u96_add_fast(&out->stt, s->p_stt);
-    s96_add64_fast(&out->srt, s->p_srt);
+    temp_sums(s, &out->st, &out->stt, &out->srt);
     out->rate_only.n = s->ro.n;
     u96_copy(&out->rate_only.sr, &s->ro.sr);
     u96_copy(&out->rate_only.srr, &s->ro.srr);
@@ -1398,9 +1400,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->tmin = s->tmin;
     out->tmax = s->tmax;
     out->n_invalid = s->n_invalid;
-    int pb = part_bin(s);
-    out->n_under = s->n_under + (pb == -1 ? part_n(s) : 0u);
-    out->n_over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
+    under_over(s, &out->n_under, &out->n_over);
     out->frozen = (s->flags & F_FROZEN) != 0u;
     return TG8A_OK;
 }
