@@ -454,57 +454,52 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     return TG8A_OK;
 }
 
-/* ceil(t) as an integer, clamped to +-4e18 (NaN: -4e18), from the double's bits: the library's
- * other modules convert no double to an integer, so this keeps libgcc's conversion helpers (and
- * tg8a_ceil) out of an image that links the variance and the running statistics. */
-static int64_t ceil_clamped(double t)
+/* ceil(x) as an integer, clamped to +-4e18, from the extended value's mantissa and exponent (no
+ * double-to-integer conversion from libgcc). */
+static int64_t ceil_clamped(const tg8a_ext_t *x)
 {
     const int64_t lim = 4000000000000000000; /* 4e18 < 2^62 */
-    union {
-        double d;
-        uint64_t u;
-    } b; /* union punning: C99's way to read the bits (see tg8a_math.c) */
-    b.d = t;
-    bool neg = (b.u >> 63) != 0u;
-    uint32_t ef = (uint32_t)(b.u >> 52) & 0x7FFu;
-    uint64_t frac_bits = b.u & 0xFFFFFFFFFFFFFu;
-    if (ef == 0x7FFu && frac_bits != 0u) {
-        return -lim; /* NaN */
+    if (x->m == 0u) {
+        return 0;
     }
-    uint64_t m = frac_bits | ((uint64_t)(ef != 0u) << 52);
-    int e = (int)ef - 1075; /* |t| = m 2^e */
-    if (e >= 10) {
-        return neg ? -lim : lim; /* |t| >= 2^62, or infinite */
+    if (x->e >= -1) {
+        return x->neg != 0u ? -lim : lim; /* |x| >= 2^62 (an overflowed edge too) */
     }
-    uint64_t mag; /* |t| rounded toward zero */
-    bool frac;
-    if (e >= 0) {
-        mag = m << e;
-        frac = false;
-    } else if (e > -53) {
-        mag = m >> (uint32_t)-e;
-        frac = (m & (((uint64_t)1 << (uint32_t)-e) - 1u)) != 0u;
-    } else {
-        mag = 0u;
-        frac = m != 0u;
+    uint64_t mag = 0u; /* |x| rounded toward zero, and whether a fraction was dropped */
+    bool frac = true;
+    if (x->e > -64) {
+        uint32_t sh = (uint32_t)-x->e;
+        mag = x->m >> sh;
+        frac = (x->m << (64u - sh)) != 0u;
     }
     /* ceil: up by one for a positive non-integer; a negative one truncates toward zero */
-    int64_t v = neg ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
+    int64_t v = x->neg != 0u ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
     return v > lim ? lim : v < -lim ? -lim : v;
 }
 
-/* The lower edge of bin j in deg C, lo + j * width as the double expression computes it (each
- * operation rounded as a double would), in extended precision. */
-static void edge_temp(tg8a_ext_t *r, const tg8a_rs_cfg_t *c, uint32_t j)
+/* x = x a + b in extended precision; with dbl, each step rounded to double as the double
+ * expression x * a + b would be (the bin edges, the extremes: the host's double values), else
+ * left for one rounding at the end. */
+static void ext_affine(tg8a_ext_t *x, double a, double b, int dbl)
 {
     tg8a_ext_t t;
+    tg8a_ext_double(&t, a);
+    tg8a_ext_mul(x, x, &t);
+    if (dbl) {
+        tg8a_ext_round(x, x);
+    }
+    tg8a_ext_double(&t, b);
+    tg8a_ext_add(x, x, &t);
+    if (dbl) {
+        tg8a_ext_round(x, x);
+    }
+}
+
+/* The lower edge of bin j in deg C, lo + j * width as the double expression computes it. */
+static void edge_temp(tg8a_ext_t *r, const tg8a_rs_cfg_t *c, uint32_t j)
+{
     tg8a_ext_u64(r, j);
-    tg8a_ext_double(&t, c->bin_width);
-    tg8a_ext_mul(r, r, &t);
-    tg8a_ext_round(r, r);
-    tg8a_ext_double(&t, c->bin_lo);
-    tg8a_ext_add(r, r, &t);
-    tg8a_ext_round(r, r);
+    ext_affine(r, c->bin_width, c->bin_lo, 1);
 }
 
 /* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width, i.e.
@@ -520,7 +515,8 @@ static int64_t edge_counts(const tg8a_rs_cfg_t *c, uint32_t j)
     tg8a_ext_round(&x, &x);
     tg8a_ext_double(&t, c->temp_scale);
     tg8a_ext_div(&x, &x, &t);
-    return ceil_clamped(tg8a_ext_to_double(&x));
+    tg8a_ext_round(&x, &x);
+    return ceil_clamped(&x);
 }
 
 tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
@@ -1126,28 +1122,12 @@ static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1
     return x->m != 0u;
 }
 
-/* x scale + offset (x, in counts, is overwritten), rounded once to double. */
-static double affine(tg8a_ext_t *x, double scale, double offset)
-{
-    tg8a_ext_t t;
-    tg8a_ext_double(&t, scale);
-    tg8a_ext_mul(x, x, &t);
-    tg8a_ext_double(&t, offset);
-    tg8a_ext_add(x, x, &t);
-    return tg8a_ext_to_double(x);
-}
-
-/* An extreme in units: the double expression v * scale + offset, each operation rounded as a
- * double would (so that an extreme keeps the value the host's double arithmetic gives it). */
+/* An extreme in units: the double expression v * scale + offset. */
 static double affine_dbl(int32_t v, double scale, double offset)
 {
-    tg8a_ext_t x, t;
+    tg8a_ext_t x;
     tg8a_ext_i64(&x, v);
-    tg8a_ext_double(&t, scale);
-    tg8a_ext_mul(&x, &x, &t);
-    tg8a_ext_round(&x, &x);
-    tg8a_ext_double(&t, offset);
-    tg8a_ext_add(&x, &x, &t);
+    ext_affine(&x, scale, offset, 1);
     return tg8a_ext_to_double(&x);
 }
 
@@ -1179,7 +1159,8 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double
     o->status = TG8A_OK;
     tg8a_ext_t x, d, k;
     int nz = mean_counts(&x, ref, &m->n, &m->s1);
-    o->mean = affine(&x, scale, offset);
+    ext_affine(&x, scale, offset, 0);
+    o->mean = tg8a_ext_to_double(&x);
     o->min = affine_dbl(vmin, scale, offset);
     o->max = affine_dbl(vmax, scale, offset);
     int ok = affine_ok(o->mean, nz, offset) && affine_ok(o->min, vmin != 0, offset) &&
@@ -1239,9 +1220,9 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             out->slope = tg8a_ext_to_double(&slope);
             /* intercept = mean rate - slope mean temperature, in units */
             (void)mean_counts(&mr, s->r0, &p.n, &p.s1);
-            (void)affine(&mr, c->scale, c->offset);
+            ext_affine(&mr, c->scale, c->offset, 0);
             (void)mean_counts(&mt, s->t0, &p.n, &t.s1);
-            (void)affine(&mt, c->temp_scale, c->temp_offset);
+            ext_affine(&mt, c->temp_scale, c->temp_offset, 0);
             tg8a_ext_mul(&mt, &mt, &slope);
             tg8a_ext_sub(&mr, &mr, &mt);
             out->intercept = tg8a_ext_to_double(&mr);
