@@ -27,6 +27,11 @@ static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo, int32_t e, uint32_t ne
         lo = 0u;
         e -= 64;
     }
+    while ((hi >> 48) == 0u) { /* 16 places a step first: small integers are common */
+        hi = (hi << 16) | (lo >> 48);
+        lo <<= 16;
+        e -= 16;
+    }
     while ((hi >> 63) == 0u) {
         hi = (hi << 1) | (lo >> 63);
         lo <<= 1;
@@ -99,7 +104,7 @@ void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
     /* 66 quotient digits of a.m 2^65 / d: with both mantissas normalized the quotient has 65 or
      * 66 bits, so the remainder's sticky bit 0 lies below the 64 that are kept. rem < d after
      * each step; its doubling may carry out of 64 bits (top), and then it exceeds d. */
-    uint64_t top = 0u;
+    uint32_t top = 0u;
     for (uint32_t i = 0; i < 66u; i++) {
         qh = (qh << 1) | (ql >> 63);
         ql <<= 1;
@@ -107,7 +112,7 @@ void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
             rem -= d;
             ql |= 1u;
         }
-        top = rem >> 63;
+        top = (uint32_t)(rem >> 63);
         rem <<= 1;
     }
     if (d == 0u) {
