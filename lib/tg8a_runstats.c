@@ -1142,16 +1142,31 @@ static double sqrt_ratio(const mp_t *num, tg8a_ext_t *d, const tg8a_ext_t *k)
     return tg8a_ext_to_double(&x);
 }
 
+/* A statistic without a value. */
+static void stat_clear(tg8a_rs_stat_t *o)
+{
+    o->mean = 0.0;
+    o->std = tg8a_nan();
+    o->min = 0.0;
+    o->max = 0.0;
+}
+
+/* The fit without a value. */
+static void fit_clear(tg8a_rs_result_t *out)
+{
+    out->slope = 0.0;
+    out->intercept = 0.0;
+    out->r2 = 0.0;
+    out->slope_se = 0.0;
+}
+
 /* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
  * to physical units. Mean and std are formed from the exact integers in extended precision and
  * rounded once (within 0.5 ulp + 2^-60 relative of the exact value). */
 static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double scale,
                       double offset, int32_t vmin, int32_t vmax)
 {
-    o->mean = 0.0;
-    o->std = tg8a_nan();
-    o->min = 0.0;
-    o->max = 0.0;
+    stat_clear(o);
     if (mp_is_zero(&m->n)) {
         o->status = TG8A_E_NODATA;
         return;
@@ -1178,10 +1193,7 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double
     }
     if (!ok) {
         o->status = TG8A_E_RANGE;
-        o->mean = 0.0;
-        o->std = tg8a_nan();
-        o->min = 0.0;
-        o->max = 0.0;
+        stat_clear(o);
     }
 }
 
@@ -1195,10 +1207,7 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     main_moments(s, &p, &t, &srt);
     uint64_t npr = s->pr.n + part_n(s);
     out->n_pairs = npr;
-    out->slope = 0.0;
-    out->intercept = 0.0;
-    out->r2 = 0.0;
-    out->slope_se = 0.0;
+    fit_clear(out);
     out->fit_status = TG8A_E_NODATA;
     if (npr >= 3u) {
         /* A = n Stt - St^2, B = n Srr - Sr^2, C = n Srt - Sr St, all exact */
@@ -1250,10 +1259,7 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             if (!tg8a_in_range(out->slope, !mp_is_zero(&cc)) ||
                 !tg8a_in_range(out->intercept, mr.m != 0u) ||
                 !tg8a_in_range(out->slope_se, !mp_is_zero(&w1))) {
-                out->slope = 0.0;
-                out->intercept = 0.0;
-                out->r2 = 0.0;
-                out->slope_se = 0.0;
+                fit_clear(out);
                 out->fit_status = TG8A_E_RANGE;
             }
         }
