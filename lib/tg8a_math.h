@@ -22,6 +22,32 @@ double tg8a_sqrt(double x);
 /** \brief true if x is neither NaN nor infinite (freestanding replacement for isfinite). */
 int tg8a_isfinite(double x);
 
+/** \brief true if x is +0 or -0 (a test of its bits: no double compare on cores without a
+ *         double FPU). */
+int tg8a_is_zero(double x);
+
+/**
+ * \brief Takes a configured scale-like value: 0 keeps *dst (the default), a finite v > 0 is
+ *        stored in *dst, anything else (negative, NaN, infinite) is refused.
+ * \return 1 if accepted, 0 if refused (*dst unchanged).
+ */
+int tg8a_cfg_positive(double *dst, double v);
+
+/** \brief true if the float x is +0 or -0, from its bits (no soft-float compare; inline: it
+ *         is on the float front-end's sample path). */
+static inline int tg8a_f32_is_zero(float x)
+{
+    union {
+        float f;
+        uint32_t u;
+    } b; /* union punning (see tg8a_math.c) */
+    b.f = x;
+    return (b.u << 1) == 0u;
+}
+
+/** \brief true if x is finite and > 0 (NaN is not), from its bits like tg8a_is_zero. */
+int tg8a_finite_positive(double x);
+
 /**
  * \brief true if x can be returned as a read-out value: finite, and (when the exact value it
  *        rounds is known to be nonzero) not 0 or subnormal.

@@ -2,6 +2,7 @@
  * tg8a_runstats.h. */
 #include "tg8a_runstats.h"
 
+#include "tg8a_ext.h"
 #include "tg8a_math.h"
 
 #define RS_MAGIC 0x72537441u
@@ -453,63 +454,69 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     return TG8A_OK;
 }
 
-/* ceil(t) as an integer, clamped to +-4e18 (NaN: -4e18), from the double's bits: the library's
- * other modules convert no double to an integer, so this keeps libgcc's conversion helpers (and
- * tg8a_ceil) out of an image that links the variance and the running statistics. */
-static int64_t ceil_clamped(double t)
+/* ceil(x) as an integer, clamped to +-4e18, from the extended value's mantissa and exponent (no
+ * double-to-integer conversion from libgcc). */
+static int64_t ceil_clamped(const tg8a_ext_t *x)
 {
     const int64_t lim = 4000000000000000000; /* 4e18 < 2^62 */
-    union {
-        double d;
-        uint64_t u;
-    } b; /* union punning: C99's way to read the bits (see tg8a_math.c) */
-    b.d = t;
-    bool neg = (b.u >> 63) != 0u;
-    uint32_t ef = (uint32_t)(b.u >> 52) & 0x7FFu;
-    uint64_t frac_bits = b.u & 0xFFFFFFFFFFFFFu;
-    if (ef == 0x7FFu && frac_bits != 0u) {
-        return -lim; /* NaN */
+    if (x->m == 0u) {
+        return 0;
     }
-    uint64_t m = frac_bits | ((uint64_t)(ef != 0u) << 52);
-    int e = (int)ef - 1075; /* |t| = m 2^e */
-    if (e >= 10) {
-        return neg ? -lim : lim; /* |t| >= 2^62, or infinite */
+    if (x->e >= -1) {
+        return x->neg != 0u ? -lim : lim; /* |x| >= 2^62 (an overflowed edge too) */
     }
-    uint64_t mag; /* |t| rounded toward zero */
-    bool frac;
-    if (e >= 0) {
-        mag = m << e;
-        frac = false;
-    } else if (e > -53) {
-        mag = m >> (uint32_t)-e;
-        frac = (m & (((uint64_t)1 << (uint32_t)-e) - 1u)) != 0u;
-    } else {
-        mag = 0u;
-        frac = m != 0u;
+    uint64_t mag = 0u; /* |x| rounded toward zero, and whether a fraction was dropped */
+    bool frac = true;
+    if (x->e > -64) {
+        uint32_t sh = (uint32_t)-x->e;
+        mag = x->m >> sh;
+        frac = (x->m << (64u - sh)) != 0u;
     }
     /* ceil: up by one for a positive non-integer; a negative one truncates toward zero */
-    int64_t v = neg ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
+    int64_t v = x->neg != 0u ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
     return v > lim ? lim : v < -lim ? -lim : v;
 }
 
-/* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width. Clamped
- * far outside the int32 range, where only the order of the edges matters. */
+/* x = x a + b in extended precision; with dbl, each step rounded to double as the double
+ * expression x * a + b would be (the bin edges, the extremes: the host's double values), else
+ * left for one rounding at the end. */
+static void ext_affine(tg8a_ext_t *x, double a, double b, int dbl)
+{
+    tg8a_ext_t t;
+    tg8a_ext_double(&t, a);
+    tg8a_ext_mul(x, x, &t);
+    if (dbl) {
+        tg8a_ext_round(x, x);
+    }
+    tg8a_ext_double(&t, b);
+    tg8a_ext_add(x, x, &t);
+    if (dbl) {
+        tg8a_ext_round(x, x);
+    }
+}
+
+/* The lower edge of bin j in deg C, lo + j * width as the double expression computes it. */
+static void edge_temp(tg8a_ext_t *r, const tg8a_rs_cfg_t *c, uint32_t j)
+{
+    tg8a_ext_u64(r, j);
+    ext_affine(r, c->bin_width, c->bin_lo, 1);
+}
+
+/* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width, i.e.
+ * ceil((lo + j * width - temp_offset) / temp_scale) with every step rounded as in double (the
+ * edges the host's double arithmetic gives). Clamped far outside the int32 range, where only the
+ * order of the edges matters. */
 static int64_t edge_counts(const tg8a_rs_cfg_t *c, uint32_t j)
 {
-    return ceil_clamped((c->bin_lo + (double)j * c->bin_width - c->temp_offset) / c->temp_scale);
-}
-
-/* An int32 as a double without libgcc's int-to-double helper, which nothing else in the variance
- * and running-statistics image needs: x + 2^31 fits a uint32 (its conversion is shared), and
- * both steps are exact. */
-static double dbl_i32(int32_t x)
-{
-    return (double)((uint32_t)x ^ 0x80000000u) - 2147483648.0;
-}
-
-static bool finite_positive(double v)
-{
-    return v > 0.0 && tg8a_isfinite(v) != 0;
+    tg8a_ext_t x, t;
+    edge_temp(&x, c, j);
+    tg8a_ext_double(&t, c->temp_offset);
+    tg8a_ext_sub(&x, &x, &t);
+    tg8a_ext_round(&x, &x);
+    tg8a_ext_double(&t, c->temp_scale);
+    tg8a_ext_div(&x, &x, &t);
+    tg8a_ext_round(&x, &x);
+    return ceil_clamped(&x);
 }
 
 tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
@@ -525,31 +532,24 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
     c.bin_lo = TG8A_RS_DEFAULT_BIN_LO;
     c.bin_width = TG8A_RS_DEFAULT_BIN_SPAN / (double)NBIN;
     if (cfg != NULL) {
-        if (cfg->scale != 0.0) {
-            if (!finite_positive(cfg->scale)) {
-                return TG8A_E_ARG;
-            }
-            c.scale = cfg->scale;
-        }
-        if (cfg->temp_scale != 0.0) {
-            if (!finite_positive(cfg->temp_scale)) {
-                return TG8A_E_ARG;
-            }
-            c.temp_scale = cfg->temp_scale;
-        }
-        if (!tg8a_isfinite(cfg->offset) || !tg8a_isfinite(cfg->temp_offset) ||
-            !tg8a_isfinite(cfg->bin_lo)) {
+        /* bit tests (tg8a_math.h): no double compare */
+        if (!tg8a_cfg_positive(&c.scale, cfg->scale) ||
+            !tg8a_cfg_positive(&c.temp_scale, cfg->temp_scale) || !tg8a_isfinite(cfg->offset) ||
+            !tg8a_isfinite(cfg->temp_offset) || !tg8a_isfinite(cfg->bin_lo)) {
             return TG8A_E_ARG;
         }
         c.offset = cfg->offset;
         c.temp_offset = cfg->temp_offset;
-        if (cfg->bin_width != 0.0) {
-            if (!finite_positive(cfg->bin_width) ||
-                !tg8a_isfinite(cfg->bin_lo + (double)NBIN * cfg->bin_width)) {
+        if (!tg8a_is_zero(cfg->bin_width)) {
+            tg8a_ext_t top;
+            c.bin_lo = cfg->bin_lo;
+            if (!tg8a_cfg_positive(&c.bin_width, cfg->bin_width)) {
                 return TG8A_E_ARG;
             }
-            c.bin_lo = cfg->bin_lo;
-            c.bin_width = cfg->bin_width;
+            edge_temp(&top, &c, NBIN);
+            if (!tg8a_isfinite(tg8a_ext_to_double(&top))) {
+                return TG8A_E_ARG;
+            }
         }
     }
     s->cfg.scale = c.scale;
@@ -965,7 +965,7 @@ static int mp_cmp_mag(const mp_t *a, const mp_t *b)
     return 0;
 }
 
-/* r = a + (negate_b ? -b : b); r may alias neither input. */
+/* r = a + (negate_b ? -b : b); r may be a or b (each word is read before it is written). */
 static void mp_add(mp_t *r, const mp_t *a, const mp_t *b, int negate_b)
 {
     int bneg = b->neg ^ negate_b;
@@ -1016,14 +1016,10 @@ static void mp_mul(mp_t *r, const mp_t *a, const mp_t *b)
     r->neg = mp_is_zero(r) ? 0 : (a->neg ^ b->neg);
 }
 
-/* Nearest-ish double: one rounding per word, at most MPW * 2^-53 relative. */
-static double mp_to_double(const mp_t *a)
+/* The value in 64-bit extended precision (rounded to odd: exact up to 64 significant bits). */
+static void mp_ext(tg8a_ext_t *r, const mp_t *a)
 {
-    double d = 0.0;
-    for (uint32_t i = MPW; i-- > 0u;) {
-        d = d * 4294967296.0 + (double)a->w[i];
-    }
-    return a->neg ? -d : d;
+    tg8a_ext_words(r, a->w, MPW, (uint32_t)a->neg);
 }
 
 /* Exact moments of one group of differences: n, S1 (signed), S2. */
@@ -1055,6 +1051,25 @@ static int part_bin(const tg8a_rs_t *s)
     return part_n(s) != 0u ? (int)flag_field(s, F_CUR_SHIFT) - 1 : -2;
 }
 
+/* The temperature sums with the open partial, as if it had been flushed. */
+static void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
+{
+    u96_copy(st, &s->st);
+    s96_add64_fast(st, s->p_st);
+    u96_copy(stt, &s->stt);
+    u96_add_fast(stt, s->p_stt);
+    u96_copy(srt, &s->srt);
+    s96_add64_fast(srt, s->p_srt);
+}
+
+/* The under- and overflow counts with the open partial. */
+static void under_over(const tg8a_rs_t *s, uint64_t *under, uint64_t *over)
+{
+    int pb = part_bin(s);
+    *under = s->n_under + (pb == -1 ? part_n(s) : 0u);
+    *over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
+}
+
 /* Moments of the paired rate sums and of the temperature sums with the partial, and the exact
  * product sum if srt is not NULL. Out of line, so that its copies are not in the frame of the
  * read-out's deepest path. */
@@ -1064,17 +1079,12 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
     rsum_plus_part(&g, &s->pr, s);
     moments_of(p, &g);
     mp_u64(&t->n, g.n);
-    tg8a_u96_t v; /* one scratch sum at a time: the read-out's frame */
-    u96_copy(&v, &s->st);
-    s96_add64_fast(&v, s->p_st);
-    mp_s96(&t->s1, &v);
-    u96_copy(&v, &s->stt);
-    u96_add_fast(&v, s->p_stt);
-    mp_u96(&t->s2, &v);
+    tg8a_u96_t st, stt, rt;
+    temp_sums(s, &st, &stt, &rt);
+    mp_s96(&t->s1, &st);
+    mp_u96(&t->s2, &stt);
     if (srt != NULL) {
-        u96_copy(&v, &s->srt);
-        s96_add64_fast(&v, s->p_srt);
-        mp_s96(srt, &v);
+        mp_s96(srt, &rt);
     }
 }
 
@@ -1093,45 +1103,102 @@ static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
  * counts as an underflow there. */
 static int affine_ok(double v, int x_nonzero, double offset)
 {
-    return tg8a_in_range(v, offset == 0.0 ? x_nonzero : (v != 0.0));
+    return tg8a_in_range(v, tg8a_is_zero(offset) ? x_nonzero : !tg8a_is_zero(v));
 }
 
-/* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
- * to physical units. */
-static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, double nd, int32_t ref, double scale,
-                      double offset, int32_t vmin, int32_t vmax)
+/* x = ref + S1 / n in counts, as (ref n + S1) / n from the exact integers and one division in
+ * extended precision (tg8a_ext.h); returns whether it is nonzero. */
+static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1)
+{
+    mp_t r, rn;
+    mp_u64(&r, ref < 0 ? 0u - (uint64_t)(int64_t)ref : (uint64_t)ref);
+    r.neg = ref < 0;
+    mp_mul(&rn, &r, n);
+    mp_add(&r, &rn, s1, 0);
+    tg8a_ext_t d;
+    mp_ext(x, &r);
+    mp_ext(&d, n);
+    tg8a_ext_div(x, x, &d);
+    return x->m != 0u;
+}
+
+/* An extreme in units: the double expression v * scale + offset. */
+static double affine_dbl(int32_t v, double scale, double offset)
+{
+    tg8a_ext_t x;
+    tg8a_ext_i64(&x, v);
+    ext_affine(&x, scale, offset, 1);
+    return tg8a_ext_to_double(&x);
+}
+
+/* sqrt(num / d) k, rounded once; d is overwritten. */
+static double sqrt_ratio(const mp_t *num, tg8a_ext_t *d, const tg8a_ext_t *k)
+{
+    tg8a_ext_t x;
+    mp_ext(&x, num);
+    tg8a_ext_div(&x, &x, d);
+    tg8a_ext_sqrt(&x, &x);
+    tg8a_ext_mul(&x, &x, k);
+    return tg8a_ext_to_double(&x);
+}
+
+/* A statistic without a value. */
+static void stat_clear(tg8a_rs_stat_t *o)
 {
     o->mean = 0.0;
     o->std = tg8a_nan();
     o->min = 0.0;
     o->max = 0.0;
-    if (!(nd > 0.0)) {
+}
+
+/* The fit without a value. */
+static void fit_clear(tg8a_rs_result_t *out)
+{
+    out->slope = 0.0;
+    out->intercept = 0.0;
+    out->r2 = 0.0;
+    out->slope_se = 0.0;
+}
+
+/* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
+ * to physical units. Mean and std are formed from the exact integers in extended precision and
+ * rounded once (within 0.5 ulp + 2^-60 relative of the exact value). */
+static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double scale,
+                      double offset, int32_t vmin, int32_t vmax)
+{
+    stat_clear(o);
+    if (mp_is_zero(&m->n)) {
         o->status = TG8A_E_NODATA;
         return;
     }
     o->status = TG8A_OK;
-    double x = dbl_i32(ref) + mp_to_double(&m->s1) / nd;
-    o->mean = x * scale + offset;
-    o->min = dbl_i32(vmin) * scale + offset;
-    o->max = dbl_i32(vmax) * scale + offset;
-    int ok = affine_ok(o->mean, x != 0.0, offset) && affine_ok(o->min, vmin != 0, offset) &&
+    tg8a_ext_t x, d, k;
+    int nz = mean_counts(&x, ref, &m->n, &m->s1);
+    ext_affine(&x, scale, offset, 0);
+    o->mean = tg8a_ext_to_double(&x);
+    o->min = affine_dbl(vmin, scale, offset);
+    o->max = affine_dbl(vmax, scale, offset);
+    int ok = affine_ok(o->mean, nz, offset) && affine_ok(o->min, vmin != 0, offset) &&
              affine_ok(o->max, vmax != 0, offset);
-    if (nd >= 2.0) {
+    mp_ext(&d, &m->n);
+    if (d.e > -63) { /* n >= 2: std = sqrt((n S2 - S1^2) / (n (n - 1))) scale */
         mp_t num;
         var_num(&num, &m->n, &m->s1, &m->s2);
-        o->std = tg8a_sqrt(mp_to_double(&num) / (nd * (nd - 1.0))) * scale;
+        tg8a_ext_u64(&k, 1u);
+        tg8a_ext_sub(&k, &d, &k);
+        tg8a_ext_mul(&d, &d, &k);
+        tg8a_ext_double(&k, scale);
+        o->std = sqrt_ratio(&num, &d, &k);
         ok = ok && tg8a_in_range(o->std, !mp_is_zero(&num));
     }
     if (!ok) {
         o->status = TG8A_E_RANGE;
-        o->mean = 0.0;
-        o->std = tg8a_nan();
-        o->min = 0.0;
-        o->max = 0.0;
+        stat_clear(o);
     }
 }
 
-/* The bias-temperature least squares, from exact numerators (see the file comment). */
+/* The bias-temperature least squares, from exact numerators (see the file comment), each result
+ * formed in extended precision from them and rounded once. */
 static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 {
     const tg8a_rs_cfg_t *c = &s->cfg;
@@ -1139,47 +1206,60 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     mp_t srt;
     main_moments(s, &p, &t, &srt);
     uint64_t npr = s->pr.n + part_n(s);
-    double np = (double)npr;
     out->n_pairs = npr;
-    out->slope = 0.0;
-    out->intercept = 0.0;
-    out->r2 = 0.0;
-    out->slope_se = 0.0;
+    fit_clear(out);
     out->fit_status = TG8A_E_NODATA;
     if (npr >= 3u) {
         /* A = n Stt - St^2, B = n Srr - Sr^2, C = n Srt - Sr St, all exact */
-        mp_t a, b, cc, tmp1, tmp2;
+        mp_t a, b, cc, w1, w2; /* w1, w2: scratch (the read-out's frame is the stack's peak) */
         var_num(&a, &p.n, &t.s1, &t.s2);
         var_num(&b, &p.n, &p.s1, &p.s2);
-        mp_mul(&tmp1, &p.n, &srt);
-        mp_mul(&tmp2, &p.s1, &t.s1);
-        mp_add(&cc, &tmp1, &tmp2, 1);
+        mp_mul(&w1, &p.n, &srt);
+        mp_mul(&w2, &p.s1, &t.s1);
+        mp_add(&cc, &w1, &w2, 1);
         if (!mp_is_zero(&a)) {
-            double ad = mp_to_double(&a), bd = mp_to_double(&b), cd = mp_to_double(&cc);
-            double k = c->scale / c->temp_scale; /* counts/count -> units/deg C */
-            out->slope = cd / ad * k;
-            double mean_r = (dbl_i32(s->r0) + mp_to_double(&p.s1) / np) * c->scale + c->offset;
-            double mean_t =
-                (dbl_i32(s->t0) + mp_to_double(&t.s1) / np) * c->temp_scale + c->temp_offset;
-            out->intercept = mean_r - out->slope * mean_t;
-            /* residual numerator A B - C^2 >= 0, exact: r^2 near 1 keeps its digits */
-            mp_t ab, c2, res;
-            mp_mul(&ab, &a, &b);
-            mp_mul(&c2, &cc, &cc);
-            mp_add(&res, &ab, &c2, 1);
-            double resd = mp_to_double(&res);
-            out->r2 = mp_is_zero(&b) ? 1.0 : 1.0 - resd / ad / bd;
-            out->slope_se = tg8a_sqrt(resd / ad / ad / (np - 2.0)) * k;
+            tg8a_ext_t ae, x, k, slope, mr, mt;
+            mp_ext(&ae, &a);
+            tg8a_ext_double(&k, c->scale);
+            tg8a_ext_double(&x, c->temp_scale);
+            tg8a_ext_div(&k, &k, &x); /* counts/count -> units/deg C */
+            mp_ext(&slope, &cc);
+            tg8a_ext_div(&slope, &slope, &ae);
+            tg8a_ext_mul(&slope, &slope, &k);
+            out->slope = tg8a_ext_to_double(&slope);
+            /* intercept = mean rate - slope mean temperature, in units */
+            (void)mean_counts(&mr, s->r0, &p.n, &p.s1);
+            ext_affine(&mr, c->scale, c->offset, 0);
+            (void)mean_counts(&mt, s->t0, &p.n, &t.s1);
+            ext_affine(&mt, c->temp_scale, c->temp_offset, 0);
+            tg8a_ext_mul(&mt, &mt, &slope);
+            tg8a_ext_sub(&mr, &mr, &mt);
+            out->intercept = tg8a_ext_to_double(&mr);
+            /* r^2 = C^2 / (A B), the exact ratio rounded once (1 when B = 0: a constant rate
+             * lies on the line); w1 = A B, w2 = C^2 */
+            mp_mul(&w1, &a, &b);
+            mp_mul(&w2, &cc, &cc);
+            out->r2 = 1.0;
+            if (!mp_is_zero(&b)) {
+                mp_ext(&x, &w2);
+                mp_ext(&mt, &w1);
+                tg8a_ext_div(&x, &x, &mt);
+                out->r2 = tg8a_ext_to_double(&x);
+            }
+            /* w1 = residual numerator A B - C^2 >= 0, exact; slope_se = sqrt(w1 / A^2 /
+             * (n - 2)) k */
+            mp_add(&w1, &w1, &w2, 1);
+            tg8a_ext_u64(&x, npr - 2u);
+            tg8a_ext_mul(&x, &x, &ae);
+            tg8a_ext_mul(&x, &x, &ae);
+            out->slope_se = sqrt_ratio(&w1, &x, &k);
             out->fit_status = TG8A_OK;
             /* the slope and its error are exactly zero only with a zero numerator; the
              * intercept is a difference, so only a subnormal one is an underflow */
             if (!tg8a_in_range(out->slope, !mp_is_zero(&cc)) ||
-                !tg8a_in_range(out->intercept, out->intercept != 0.0) ||
-                !tg8a_in_range(out->slope_se, !mp_is_zero(&res))) {
-                out->slope = 0.0;
-                out->intercept = 0.0;
-                out->r2 = 0.0;
-                out->slope_se = 0.0;
+                !tg8a_in_range(out->intercept, mr.m != 0u) ||
+                !tg8a_in_range(out->slope_se, !mp_is_zero(&w1))) {
+                fit_clear(out);
                 out->fit_status = TG8A_E_RANGE;
             }
         }
@@ -1192,25 +1272,35 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     const tg8a_rs_cfg_t *c = &s->cfg;
 
     /* rate: both groups together, summed exactly */
-    moments_t p, q, all, t;
+    moments_t p, q, t;
     main_moments(s, &p, &t, NULL);
     uint64_t npr = s->pr.n + part_n(s);
     moments_of(&q, &s->ro);
-    mp_add(&all.n, &p.n, &q.n, 0);
-    mp_add(&all.s1, &p.s1, &q.s1, 0);
-    mp_add(&all.s2, &p.s2, &q.s2, 0);
-    double n_all = mp_to_double(&all.n);
+    mp_add(&q.n, &p.n, &q.n, 0);
+    mp_add(&q.s1, &p.s1, &q.s1, 0);
+    mp_add(&q.s2, &p.s2, &q.s2, 0);
     out->rate.n = npr + s->ro.n; /* both below 2^64 - 1 by the overflow check; see below */
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &all, n_all, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
+    fill_stat(&out->rate, &q, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
-    double np = (double)npr;
     out->temp.n = npr;
-    fill_stat(&out->temp, &t, np, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
+    fill_stat(&out->temp, &t, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
+}
 
+/* One value's status into the read-out's: a value out of range has no value at all and wins over
+ * everything; a frozen state turns a value that has one (TG8A_OK) into TG8A_E_OVERFLOW. */
+static tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8a_status_t ret)
+{
+    if (*st == TG8A_E_RANGE) {
+        return TG8A_E_RANGE;
+    }
+    if (frozen && *st == TG8A_OK) {
+        *st = TG8A_E_OVERFLOW;
+    }
+    return ret;
 }
 
 tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
@@ -1225,27 +1315,11 @@ tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     fill_rate_temp(s, out);
     out->n_invalid = s->n_invalid;
     fill_fit(s, out);
-    /* a value out of range has no value at all: it wins over a frozen one */
-    int range = out->rate.status == TG8A_E_RANGE || out->temp.status == TG8A_E_RANGE ||
-                out->fit_status == TG8A_E_RANGE;
-    if (frozen) {
-        if (out->rate.n > 0u && out->rate.status != TG8A_E_RANGE) {
-            out->rate.status = TG8A_E_OVERFLOW;
-        }
-        if (out->temp.n > 0u && out->temp.status != TG8A_E_RANGE) {
-            out->temp.status = TG8A_E_OVERFLOW;
-        }
-        if (out->fit_status == TG8A_OK) {
-            out->fit_status = TG8A_E_OVERFLOW;
-        }
-    }
-    if (range) {
-        return TG8A_E_RANGE;
-    }
-    if (frozen) {
-        return TG8A_E_OVERFLOW;
-    }
-    return out->rate.n == 0u ? TG8A_E_NODATA : TG8A_OK;
+    /* (a statistic is TG8A_OK exactly when it has samples and is in range) */
+    tg8a_status_t ret = frozen ? TG8A_E_OVERFLOW : out->rate.n == 0u ? TG8A_E_NODATA : TG8A_OK;
+    ret = merge_status(&out->rate.status, frozen, ret);
+    ret = merge_status(&out->temp.status, frozen, ret);
+    return merge_status(&out->fit_status, frozen, ret);
 }
 
 tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
@@ -1258,6 +1332,9 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
     }
     tg8a_status_t st = TG8A_OK;
     int pb = part_bin(s);
+    tg8a_ext_t e0;
+    edge_temp(&e0, &s->cfg, 0u);
+    double lo = tg8a_ext_to_double(&e0); /* each bin's upper edge is the next one's lower */
     for (uint32_t b = 0; b < NBIN; b++) {
         tg8a_rs_bin_result_t *o = &out->bin[b];
         tg8a_rs_rsum_t pg;
@@ -1266,27 +1343,24 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
             rsum_plus_part(&pg, g, s);
             g = &pg;
         }
-        o->lo = s->cfg.bin_lo + (double)b * s->cfg.bin_width;
-        o->hi = s->cfg.bin_lo + (double)(b + 1u) * s->cfg.bin_width;
+        tg8a_ext_t e;
+        edge_temp(&e, &s->cfg, b + 1u);
+        o->lo = lo;
+        o->hi = tg8a_ext_to_double(&e);
+        lo = o->hi;
         o->n = g->n;
         moments_t m;
         moments_of(&m, g);
         tg8a_rs_stat_t tmp;
-        fill_stat(&tmp, &m, (double)g->n, s->r0, s->cfg.scale, s->cfg.offset, 0, 0);
+        fill_stat(&tmp, &m, s->r0, s->cfg.scale, s->cfg.offset, 0, 0);
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;
-        if (tmp.status == TG8A_E_RANGE) {
-            st = TG8A_E_RANGE; /* wins over a frozen bin, which still has a value */
-        } else if (bin_is_frozen(s, b)) {
-            o->status = TG8A_E_OVERFLOW;
-            if (st == TG8A_OK) {
-                st = TG8A_E_OVERFLOW;
-            }
-        }
+        /* a frozen bin still has a value (it froze when a sample did not fit) */
+        int fz = bin_is_frozen(s, b) != 0;
+        st = merge_status(&o->status, fz, fz && st == TG8A_OK ? TG8A_E_OVERFLOW : st);
     }
-    out->n_under = s->n_under + (pb == -1 ? part_n(s) : 0u);
-    out->n_over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
+    under_over(s, &out->n_under, &out->n_over);
     return st;
 }
 
@@ -1304,12 +1378,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->have_t0 = (s->flags & F_T0) != 0u;
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
-    u96_copy(&out->st, &s->st);
-    u96_copy(&out->stt, &s->stt);
-    u96_copy(&out->srt, &s->srt);
-    s96_add64_fast(&out->st, s->p_st);
-    u96_add_fast(&out->stt, s->p_stt);
-    s96_add64_fast(&out->srt, s->p_srt);
+    temp_sums(s, &out->st, &out->stt, &out->srt);
     out->rate_only.n = s->ro.n;
     u96_copy(&out->rate_only.sr, &s->ro.sr);
     u96_copy(&out->rate_only.srr, &s->ro.srr);
@@ -1318,9 +1387,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->tmin = s->tmin;
     out->tmax = s->tmax;
     out->n_invalid = s->n_invalid;
-    int pb = part_bin(s);
-    out->n_under = s->n_under + (pb == -1 ? part_n(s) : 0u);
-    out->n_over = s->n_over + (pb == NBIN ? part_n(s) : 0u);
+    under_over(s, &out->n_under, &out->n_over);
     out->frozen = (s->flags & F_FROZEN) != 0u;
     return TG8A_OK;
 }
