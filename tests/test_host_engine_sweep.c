@@ -180,6 +180,37 @@ static void load(eng_t *e, const rec_t *r, uint64_t map_max, int checked)
     assert_int_equal(eng_finish(e, msg, sizeof msg), 0);
 }
 
+/* The same engine fed through eng_add_block in blocks of every awkward size (1, around the page
+ * of 4096 counts, longer than it), the block boundaries independent of the segments'. */
+static void load_blocks(eng_t *e, const rec_t *r, uint64_t map_max)
+{
+    static const size_t sizes[] = {1, 4095, 4096, 4097, 3, 10000, 2, 8191};
+    char msg[256];
+    assert_int_equal(eng_open(e, spool_tmpdir(NULL), 0.5, 0.01, msg, sizeof msg), 0);
+    eng_set_read_mode(e, map_max, 0);
+    uint64_t at = 0;
+    size_t k = 0;
+    for (size_t g = 0; g < r->n_seg; g++) {
+        if (g > 0) {
+            if (g % 2) {
+                eng_gap(e);
+            } else {
+                eng_invalid(e);
+            }
+        }
+        assert_int_equal(eng_add_block(e, r->c + at, 0, msg, sizeof msg), 0); /* no-op */
+        uint64_t left = r->len[g];
+        while (left > 0) {
+            size_t n = sizes[k++ % (sizeof sizes / sizeof *sizes)];
+            n = n < left ? n : (size_t)left;
+            assert_int_equal(eng_add_block(e, r->c + at, n, msg, sizeof msg), 0);
+            at += n;
+            left -= n;
+        }
+    }
+    assert_int_equal(eng_finish(e, msg, sizeof msg), 0);
+}
+
 /* The rows of every statistic at every m in ms, in one call. */
 static eng_point_t *grid(eng_t *e, const uint64_t *ms, size_t n_m, unsigned threads)
 {
@@ -209,6 +240,15 @@ static void assert_same_rows(const eng_point_t *a, const eng_point_t *b, size_t 
                      (int)a[i].status, (int)b[i].status);
         }
     }
+}
+
+/* The grid on the given threads gives exactly the rows of base. */
+static void assert_same_grid(eng_t *e, const eng_point_t *base, const uint64_t *ms, size_t n_m,
+                             unsigned threads)
+{
+    eng_point_t *o = grid(e, ms, n_m, threads);
+    assert_same_rows(base, o, n_m * ENG_NSTATS);
+    free(o);
 }
 
 /* Every row against the direct evaluation: exact sums and term counts, values to 1e-12. */
@@ -292,9 +332,7 @@ static void threads_read_modes_and_paths_agree(void **state)
     load(&e, &r, UINT64_MAX, 0); /* mapped */
     eng_point_t *base = grid(&e, long_ms, n_m, 1);
     for (unsigned t = 2; t <= 4; t++) {
-        eng_point_t *o = grid(&e, long_ms, n_m, t);
-        assert_same_rows(base, o, n_m * ENG_NSTATS);
-        free(o);
+        assert_same_grid(&e, base, long_ms, n_m, t);
     }
     /* one m at a time gives the same rows as the batch */
     for (size_t i = 0; i < n_m; i++) {
@@ -305,9 +343,7 @@ static void threads_read_modes_and_paths_agree(void **state)
     }
     eng_close(&e);
     load(&e, &r, 0, 1); /* in chunks, every square checked */
-    eng_point_t *o = grid(&e, long_ms, n_m, 2);
-    assert_same_rows(base, o, n_m * ENG_NSTATS);
-    free(o);
+    assert_same_grid(&e, base, long_ms, n_m, 2);
     eng_close(&e);
     free(base);
     free_record(&r);
@@ -366,9 +402,7 @@ static void int32_limits_stay_exact(void **state)
     assert_reference(&r, out, ms, n_m);
     eng_close(&e);
     load(&e, &r, UINT64_MAX, 1);
-    eng_point_t *chk = grid(&e, ms, n_m, 1);
-    assert_same_rows(out, chk, n_m * ENG_NSTATS);
-    free(chk);
+    assert_same_grid(&e, out, ms, n_m, 1);
     free(out);
     eng_close(&e);
     free_record(&r);
@@ -438,15 +472,11 @@ static void lane_bounds_at_the_tier_edge(void **state)
     assert_true(p->m == 512 && p->status == ENG_OK);
     assert_true(eng_u192_value(&p->sum) >= top * top);
     for (unsigned t = 2; t <= 7; t += 5) {
-        eng_point_t *o = grid(&e, ms, n_m, t);
-        assert_same_rows(out, o, n_m * ENG_NSTATS);
-        free(o);
+        assert_same_grid(&e, out, ms, n_m, t);
     }
     eng_close(&e);
     load(&e, &r, UINT64_MAX, 1);
-    eng_point_t *chk = grid(&e, ms, n_m, 2);
-    assert_same_rows(out, chk, n_m * ENG_NSTATS);
-    free(chk);
+    assert_same_grid(&e, out, ms, n_m, 2);
     eng_close(&e);
     free(out);
     free_record(&r);
@@ -469,13 +499,88 @@ static void octave_grid_any_thread_count(void **state)
     eng_point_t *base = grid(&e, ms, n_m, 1);
     assert_reference(&r, base, ms, n_m);
     for (unsigned t = 2; t <= 7; t += 5) {
-        eng_point_t *o = grid(&e, ms, n_m, t);
-        assert_same_rows(base, o, n_m * ENG_NSTATS);
-        free(o);
+        assert_same_grid(&e, base, ms, n_m, t);
     }
     eng_close(&e);
     free(base);
     free_record(&r);
+}
+
+/* The phase streams' vectorised running sum (engine.c, ENG_SCAN_MAX) takes records whose
+ * largest |count| is below 2^17: a run of up to 2^14 counts then has partial sums below 2^31,
+ * which the 32-bit sums give exactly. Runs of 20000 counts of one sign at 2^17 - 1 (and -2^17 + 1)
+ * take the partial sums as far towards that edge as the fills go (12288 counts of one sign in the
+ * window's first fill: 2^30.6); the same record at 2^18 - 1 takes the scalar sum, and would
+ * come out wrong with a looser bound (its fills pass 2^31). m in the window and beyond it (own streams, 64-bit values: 2 m 2^17 >= 2^31 from
+ * m = 8192). A segment of 130000 counts slides the window past two of its moves (engine.c,
+ * ENG_WSLIDE). Exact sums against the direct evaluation; the same rows with the counts given by
+ * eng_add_block, mapped or read in chunks. */
+static void scan_bound_and_window_moves(void **state)
+{
+    (void)state;
+    const int32_t B = (1 << 17) - 1;
+    const uint64_t len[] = {130000, 5, 45000};
+    const uint64_t ms[] = {1, 3, 4096, 4097, 8191, 8192, 8193, 12000, 20000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    for (int edge = 0; edge < 2; edge++) {
+        rec_t r = make_record(len, 3, 0, 31337);
+        for (uint64_t i = 0; i < r.total; i++) {
+            int32_t v = (edge ? 2 * B + 1 : B) - (int32_t)(rnd() % 3);
+            r.c[i] = ((i / 20000) % 2) ? -v : v;
+        }
+        eng_t e;
+        load(&e, &r, 0, 0);
+        eng_point_t *out = grid(&e, ms, n_m, 1);
+        assert_reference(&r, out, ms, n_m);
+        eng_close(&e);
+        for (int mapped = 0; mapped < 2; mapped++) {
+            load_blocks(&e, &r, mapped ? UINT64_MAX : 0);
+            assert_int_equal(eng_n_samples(&e), r.total);
+            assert_int_equal(eng_n_segments(&e), 3);
+            assert_same_grid(&e, out, ms, n_m, 2);
+            eng_close(&e);
+        }
+        free(out);
+        free_record(&r);
+    }
+}
+
+/* eng_add_block at the int32 limits (INT32_MIN's magnitude is 2^31: the largest |count| and
+ * so the overflow verdicts must be eng_add's) and on the sweep test's record: every row the
+ * same as from eng_add, and the spool the same counts. */
+static void add_block_is_add(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {20000, 3, 9000};
+    const uint64_t ms[] = {1, 2, 3, 1000, 4096, 4097, 8193};
+    size_t n_m = sizeof ms / sizeof *ms;
+    for (int kind = 0; kind < 2; kind++) {
+        rec_t r = make_record(len, 3, kind, 4242);
+        eng_t a, b;
+        load(&a, &r, 0, 0);
+        load_blocks(&b, &r, 0);
+        eng_point_t *oa = grid(&a, ms, n_m, 1);
+        eng_point_t *ob = grid(&b, ms, n_m, 1);
+        assert_same_rows(oa, ob, n_m * ENG_NSTATS);
+        int32_t ca[1000], cb[1000];
+        char msg[256];
+        for (uint64_t at = 0; at < r.total; at += 1000) {
+            size_t n = r.total - at < 1000 ? (size_t)(r.total - at) : 1000;
+            assert_int_equal(eng_read(&a, at, ca, n, msg, sizeof msg), 0);
+            assert_int_equal(eng_read(&b, at, cb, n, msg, sizeof msg), 0);
+            assert_memory_equal(ca, cb, n * sizeof *ca);
+            assert_memory_equal(ca, r.c + at, n * sizeof *ca);
+        }
+        size_t na, nb;
+        const eng_seg_t *sa = eng_segments(&a, &na), *sb = eng_segments(&b, &nb);
+        assert_int_equal(na, nb);
+        assert_memory_equal(sa, sb, na * sizeof *sa);
+        free(oa);
+        free(ob);
+        eng_close(&a);
+        eng_close(&b);
+        free_record(&r);
+    }
 }
 
 int main(void)
@@ -488,6 +593,8 @@ int main(void)
         cmocka_unit_test(constant_and_tiny_records),
         cmocka_unit_test(lane_bounds_at_the_tier_edge),
         cmocka_unit_test(octave_grid_any_thread_count),
+        cmocka_unit_test(scan_bound_and_window_moves),
+        cmocka_unit_test(add_block_is_add),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

@@ -40,10 +40,8 @@ static int give(feed_t *f, const int32_t *c, const int32_t *tc, size_t n, char *
     if (n == 0) {
         return 0;
     }
-    for (size_t i = 0; i < n; i++) {
-        if (eng_add(f->eng, c[i], msg, msglen) != 0) {
-            return -1;
-        }
+    if (eng_add_block(f->eng, c, n, msg, msglen) != 0) {
+        return -1;
     }
     /* no saturation limits are configured, so the cascade rejects nothing; a frozen running
      * statistic reports itself at read-out, as with the single-sample calls */

@@ -8,6 +8,10 @@
 #include <string.h>
 #include <unistd.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 static const char *const stat_names[ENG_NSTATS] = {"adev", "oadev", "mdev", "tdev",
                                                    "hdev", "ohdev", "totdev"};
 
@@ -21,6 +25,15 @@ static const char *const stat_names[ENG_NSTATS] = {"adev", "oadev", "mdev", "tde
  * 2^18 samples identifies its noise on one thread too. The values never depend on either. */
 #define ENG_THREAD_MIN_COST ((uint64_t)1 << 24)
 #define ENG_THREAD_MIN_SAMPLES ((uint64_t)1 << 18)
+
+/* x86-64: one copy of each kernel for AVX2 (8 terms per instruction) beside the generic one
+ * (SSE2, 4), chosen once at load time by the CPU it runs on (GCC's target_clones, an ifunc);
+ * the binary still runs on any x86-64. Other machines: the generic build. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define ENG_VEC_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ENG_VEC_CLONES
+#endif
 
 /* Largest m any function accepts: 3m and 4m stay far from the uint64 range. */
 #define ENG_M_MAX ((uint64_t)1 << 62)
@@ -80,7 +93,8 @@ static int grow(void **p, size_t *cap, size_t size)
     return 0;
 }
 
-int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
+/* Before a sample: refuses one after the end, opens a segment if none is. 0 or -1. */
+static int add_begin(eng_t *e, char *msg, size_t msglen)
 {
     if (e->finished) {
         snprintf(msg, msglen, "internal: sample added after the end");
@@ -96,13 +110,27 @@ int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
         e->n_seg++;
         e->seg_open = 1;
     }
-    if (e->total % ENG_PAGE == 0) {
-        if (e->n_ckpt == e->cap_ckpt &&
-            grow((void **)&e->ckpt, &e->cap_ckpt, sizeof *e->ckpt) != 0) {
-            snprintf(msg, msglen, "out of memory (checkpoints)");
-            return -1;
-        }
-        e->ckpt[e->n_ckpt++] = e->x;
+    return 0;
+}
+
+/* The checkpoint of the phase at a page start (e->total % ENG_PAGE == 0). 0 or -1. */
+static int add_ckpt(eng_t *e, char *msg, size_t msglen)
+{
+    if (e->n_ckpt == e->cap_ckpt && grow((void **)&e->ckpt, &e->cap_ckpt, sizeof *e->ckpt) != 0) {
+        snprintf(msg, msglen, "out of memory (checkpoints)");
+        return -1;
+    }
+    e->ckpt[e->n_ckpt++] = e->x;
+    return 0;
+}
+
+int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
+{
+    if (add_begin(e, msg, msglen) != 0) {
+        return -1;
+    }
+    if (e->total % ENG_PAGE == 0 && add_ckpt(e, msg, msglen) != 0) {
+        return -1;
     }
     e->wbuf[e->wlen++] = c;
     if (e->wlen == ENG_PAGE) {
@@ -117,6 +145,57 @@ int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
     uint64_t a = c < 0 ? (uint64_t)(-(int64_t)c) : (uint64_t)c;
     if (a > e->maxabs) {
         e->maxabs = a;
+    }
+    return 0;
+}
+
+/* The sum of n counts (exact: n <= ENG_PAGE, |c| <= 2^31) and their largest magnitude, in one
+ * branch-free loop the compiler vectorises. */
+ENG_VEC_CLONES static int64_t sum_maxabs(const int32_t *restrict c, size_t n, uint32_t *maxabs)
+{
+    int64_t sum = 0;
+    uint32_t mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t u = c[i] < 0 ? 0u - (uint32_t)c[i] : (uint32_t)c[i]; /* INT32_MIN: 2^31 */
+        mx = u > mx ? u : mx;
+        sum += c[i];
+    }
+    *maxabs = mx;
+    return sum;
+}
+
+int eng_add_block(eng_t *e, const int32_t *c, size_t n, char *msg, size_t msglen)
+{
+    if (n == 0) {
+        return 0;
+    }
+    if (add_begin(e, msg, msglen) != 0) {
+        return -1;
+    }
+    /* page by page: the same checkpoints, spool writes, phase and maximum as n eng_add calls
+     * (e->wlen is always e->total % ENG_PAGE) */
+    while (n > 0) {
+        if (e->wlen == 0 && add_ckpt(e, msg, msglen) != 0) {
+            return -1;
+        }
+        size_t k = ENG_PAGE - e->wlen < n ? ENG_PAGE - e->wlen : n;
+        memcpy(e->wbuf + e->wlen, c, k * sizeof *c);
+        uint32_t mx;
+        e->x += (uint64_t)sum_maxabs(c, k, &mx);
+        if (mx > e->maxabs) {
+            e->maxabs = mx;
+        }
+        e->wlen += k;
+        e->total += k;
+        e->seg[e->n_seg - 1].len += k;
+        if (e->wlen == ENG_PAGE) {
+            if (spool_write(&e->spool, e->wbuf, e->wlen * sizeof *e->wbuf, msg, msglen) != 0) {
+                return -1;
+            }
+            e->wlen = 0;
+        }
+        c += k;
+        n -= k;
     }
     return 0;
 }
@@ -146,13 +225,8 @@ int eng_finish(eng_t *e, char *msg, size_t msglen)
         return -1;
     }
     /* the page that starts at the end of the record holds only X[total] */
-    if (e->total % ENG_PAGE == 0) {
-        if (e->n_ckpt == e->cap_ckpt &&
-            grow((void **)&e->ckpt, &e->cap_ckpt, sizeof *e->ckpt) != 0) {
-            snprintf(msg, msglen, "out of memory (checkpoints)");
-            return -1;
-        }
-        e->ckpt[e->n_ckpt++] = e->x;
+    if (e->total % ENG_PAGE == 0 && add_ckpt(e, msg, msglen) != 0) {
+        return -1;
     }
     free(e->wbuf);
     e->wbuf = NULL;
@@ -314,11 +388,18 @@ static uint64_t phase_from(rdctx_t *x, rd_t *r, uint64_t a, uint64_t xa, uint64_
 
 #define ENG_BLK 4096u
 #define ENG_WIN (4u * ENG_BLK)
+/* The window's buffers hold ENG_WSLIDE blocks more than the window: it slides by advancing its
+ * start (stream_t.base) and moves its 3 ENG_BLK kept values to the front once per ENG_WSLIDE
+ * blocks instead of every block (a move per block was 3 values moved per value filled, a sixth
+ * of the oadev sweep's instructions). */
+#define ENG_WSLIDE 12u
+#define ENG_WBUF (ENG_WIN + ENG_WSLIDE * ENG_BLK)
 
 typedef struct {
     int64_t off;  /* offset from the walk position (the window: -ENG_BLK) */
     int window;   /* 1: the sliding window of ENG_WIN values */
-    uint64_t *x;  /* ENG_BLK (window: ENG_WIN) values */
+    uint64_t *x;  /* ENG_BLK (window: ENG_WBUF) values */
+    size_t base;  /* the window: element of the buffers at offset -ENG_BLK (others 0) */
     uint32_t *x32; /* the same values mod 2^32 (the vectorised kernels, "exact squares") */
     uint32_t *y32; /* the window only: Y[p] = X[a] + ... + X[a+p] mod 2^32 (mdev, ENG_T32) */
     uint32_t yq;   /* Y at the last position produced */
@@ -327,6 +408,7 @@ typedef struct {
     rd_t rd;      /* its counts */
     int used;     /* read by an active m in the current segment */
     int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
+    uint64_t nuse; /* walk positions its m read in the current segment: 0 .. nuse - 1 */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */
@@ -390,6 +472,52 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
     eng_add_u192(acc, &t, ovf, bits);
 }
 
+/* The phase from the counts: the running sum, serial in C (one add after the other), takes
+ * about 6 instructions a value; SSE2 forms it 4 values at a time (two shifted adds give the
+ * prefix sums within a vector, one add its start), about 2. Mod 2^32, so the lanes' order of
+ * addition does not matter: the values are the scalar loop's. */
+#define ENG_SCAN_MAX ((uint64_t)1 << 17)
+
+/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. */
+static uint32_t scan32(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x)
+{
+    size_t t = 0;
+#if defined(__SSE2__)
+    const uint32_t x4[4] = {x, x, x, x};
+    __m128i carry = _mm_loadu_si128((const __m128i *)(const void *)x4);
+    for (; t + 4 <= n; t += 4) {
+        __m128i v = _mm_loadu_si128((const __m128i *)(const void *)(c + t));
+        v = _mm_add_epi32(v, _mm_slli_si128(v, 4));
+        v = _mm_add_epi32(v, _mm_slli_si128(v, 8)); /* c0, c0+c1, .., c0+..+c3 */
+        _mm_storeu_si128((__m128i *)(void *)(e + t), _mm_add_epi32(carry, _mm_slli_si128(v, 4)));
+        carry = _mm_add_epi32(carry, _mm_shuffle_epi32(v, 0xFF));
+    }
+    x = (uint32_t)_mm_cvtsi128_si32(carry);
+#endif
+    for (; t < n; t++) {
+        e[t] = x;
+        x += (uint32_t)c[t];
+    }
+    return x;
+}
+
+/* x + v for a v of magnitude below 2^31 known mod 2^32 (u), mod 2^64. */
+static inline uint64_t add_s32(uint64_t x, uint32_t u)
+{
+    return x + u - ((uint64_t)(u >> 31) << 32);
+}
+
+/* d[t] = x + (e[t] - x mod 2^32 as a signed value): the 64-bit phase values beside their 32-bit
+ * copies, exact while every partial sum of the counts is below 2^31 in magnitude. */
+ENG_VEC_CLONES static void widen_phase(uint64_t *restrict d, const uint32_t *restrict e, size_t n,
+                                       uint64_t x)
+{
+    const uint32_t x0 = (uint32_t)x;
+    for (size_t t = 0; t < n; t++) {
+        d[t] = add_s32(x, e[t] - x0);
+    }
+}
+
 /* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
  * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
  * are produced in increasing order only. */
@@ -433,6 +561,14 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
                         x += (uint64_t)(int64_t)c[t];
                     }
                     s->yq = y;
+                } else if (w->e->maxabs < ENG_SCAN_MAX) {
+                    /* a run has at most ENG_WIN = 2^14 counts: every partial sum of it is
+                     * below 2^14 x 2^17 = 2^31, so the 32-bit values give the 64-bit ones */
+                    uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x);
+                    if (s->need64) {
+                        widen_phase(d + j, e + j, (size_t)run, x);
+                    }
+                    x = add_s32(x, xe - (uint32_t)x);
                 } else if (s->need64) {
                     for (uint64_t t = 0; t < run; t++) {
                         d[j + t] = x;
@@ -471,50 +607,42 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
 
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
 {
-    return w->st[r.st].x + r.delta;
+    return w->st[r.st].x + w->st[r.st].base + r.delta;
 }
 
 static inline const uint32_t *sbuf32(const worker_t *w, sref_t r)
 {
-    return w->st[r.st].x32 + r.delta;
+    return w->st[r.st].x32 + w->st[r.st].base + r.delta;
 }
 
 /* ---- exact squares, vectorised --------------------------------------------------------------
  *
  * When a term's a-priori bound is below 2^31 (ENG_T32: 2 m max|count| for D, 4 m max|count| for
  * H), the term is its phase combination computed mod 2^32 from the streams' 32-bit copies: the
- * wrapped value is the true one. Its magnitude u < 2^31 splits into 16-bit limbs, u = h 2^16 + l
- * (l < 2^16, h < 2^15), and
+ * wrapped value is the true one. Its magnitude u <= 2^31 is squared exactly in a 32 x 32 -> 64
+ * bit product (PMULUDQ: 4 or 8 terms per instruction), u^2 <= 2^62, and split into its low and
+ * high 32-bit halves,
  *
- *     u^2 = h^2 2^32 + 2 l h 2^16 + l^2,
+ *     u^2 = hi 2^32 + lo      (lo < 2^32, hi <= 2^30),
  *
- * each limb product below 2^32, so it is exact in a 32-bit lane; the three products are summed
- * in 64-bit lanes. A lane takes at most one term per element of a block of ENG_BLK = 2^12, so
- * every lane sum stays below 2^12 x 2^32 = 2^44 (no carry out, whatever the vector width the
- * compiler picks), and the block's sum of squares, below 2^12 x 2^62 = 2^74, is assembled
- * exactly in 128 bits. The loops are plain C over arrays of uint32_t, without branches, so the
- * compiler vectorises them (engine.c is built with -O3, host/host.mk); the sums are integers, so
- * the result does not depend on how it does. */
+ * which are summed in two 64-bit sums. A block has at most ENG_BLK = 2^12 terms, so the sum of
+ * the lo stays below 2^12 x 2^32 = 2^44 and that of the hi at most 2^42: no carry out, whatever
+ * lanes the compiler splits the sums into, and the block's sum of squares, below 2^74, is
+ * assembled exactly in 128 bits. (The earlier form split u into 16-bit limbs, three products a
+ * term; one widening product and two adds do the same with half the instructions.) The loops are
+ * plain C over arrays of uint32_t, without branches, so the compiler vectorises them (engine.c
+ * is built with -O3, host/host.mk); the sums are integers, so the result does not depend on how
+ * it does. */
 
 #define ENG_T32 ((u128_t)1 << 31)
 
-/* x86-64: one copy of each kernel for AVX2 (8 terms per instruction) beside the generic one
- * (SSE2, 4), chosen once at load time by the CPU it runs on (GCC's target_clones, an ifunc);
- * the binary still runs on any x86-64. Other machines: the generic build. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-#define ENG_VEC_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define ENG_VEC_CLONES
-#endif
-
-/* Adds the limb products of d^2 (d: a term mod 2^32, |d| < 2^31) to the three lane sums. */
-static inline void limb_add(uint32_t d, uint64_t *ll, uint64_t *lh, uint64_t *hh)
+/* Adds d^2 (d: a term mod 2^32, |d| <= 2^31) to the two half sums. */
+static inline void sq_add(uint32_t d, uint64_t *lo, uint64_t *hi)
 {
-    uint32_t u = (d >> 31) ? 0u - d : d;
-    uint32_t l = u & 0xFFFFu, h = u >> 16;
-    *ll += l * l;
-    *lh += l * h;
-    *hh += h * h;
+    uint32_t u = (d >> 31) ? 0u - d : d; /* -2^31 gives 2^31: its square is still right */
+    uint64_t q = (uint64_t)u * u;
+    *lo += (uint32_t)q;
+    *hi += q >> 32;
 }
 
 /* Every |D| of a block below 2^31? (the 64-bit terms; D <-> ~D for negative D, |D| <= OR + 1:
@@ -547,32 +675,32 @@ ENG_VEC_CLONES static int small_h(const uint64_t *restrict xm, const uint64_t *r
     return (acc >> 31) == 0;
 }
 
-/* The exact sum of squares from the three limb sums. */
-static inline u128_t limb_total(uint64_t ll, uint64_t lh, uint64_t hh)
+/* The exact sum of squares from the two half sums. */
+static inline u128_t sq_total(uint64_t lo, uint64_t hi)
 {
-    return ((u128_t)hh << 32) + ((u128_t)lh << 17) + ll;
+    return ((u128_t)hi << 32) + lo;
 }
 
 /* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| < 2^31) */
 ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
                      const uint32_t *restrict x2, size_t n)
 {
-    uint64_t ll = 0, lh = 0, hh = 0;
+    uint64_t lo = 0, hi = 0;
     for (size_t i = 0; i < n; i++) {
-        limb_add(x2[i] - 2u * x1[i] + x0[i], &ll, &lh, &hh);
+        sq_add(x2[i] - 2u * x1[i] + x0[i], &lo, &hi);
     }
-    return limb_total(ll, lh, hh);
+    return sq_total(lo, hi);
 }
 
 /* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| < 2^31) */
 ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t *restrict x0,
                      const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
 {
-    uint64_t ll = 0, lh = 0, hh = 0;
+    uint64_t lo = 0, hi = 0;
     for (size_t i = 0; i < n; i++) {
-        limb_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &ll, &lh, &hh);
+        sq_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &lo, &hi);
     }
-    return limb_total(ll, lh, hh);
+    return sq_total(lo, hi);
 }
 
 /* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
@@ -715,8 +843,8 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         const uint64_t is = n0 + 1 < m ? min64(m - 1 - n0, cnt) : 0;
         if (is < cnt) {
             const stream_t *win = &w->st[J->r[1].st];
-            ss = sq32_h(win->y32 + J->r[0].delta + is, win->y32 + J->r[1].delta + is,
-                        win->y32 + J->r[2].delta + is, win->y32 + J->r[3].delta + is,
+            const uint32_t *y = win->y32 + win->base + is;
+            ss = sq32_h(y + J->r[0].delta, y + J->r[1].delta, y + J->r[2].delta, y + J->r[3].delta,
                         (size_t)(cnt - is));
         }
         unsigned o = 0;
@@ -835,6 +963,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
     for (size_t s = 0; s < w->n_st; s++) {
         w->st[s].used = 0;
         w->st[s].need64 = 0;
+        w->st[s].nuse = 0;
     }
     for (size_t j = 0; j < w->n_jobs; j++) {
         job_t *J = &w->jobs[j];
@@ -857,8 +986,10 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         J->seg_ovf = 0;
         nmax = J->nend > nmax ? J->nend : nmax;
         for (unsigned k = 0; k < 4; k++) {
-            w->st[J->r[k].st].used = 1;
-            w->st[J->r[k].st].need64 |= job_reads64(J);
+            stream_t *S = &w->st[J->r[k].st];
+            S->used = 1;
+            S->need64 |= job_reads64(J);
+            S->nuse = J->nend > S->nuse ? J->nend : S->nuse;
         }
     }
     if (nmax > 0) {
@@ -876,21 +1007,26 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         for (uint64_t n0 = 0; n0 < nmax; n0 += ENG_BLK) {
             for (size_t s = 0; s < w->n_st; s++) {
                 stream_t *S = &w->st[s];
-                if (!S->used) {
-                    continue;
+                if (!S->used || n0 >= S->nuse) {
+                    continue; /* no m reads it from here on: its values would go unread */
                 }
                 if (S->window && n0 > 0) {
-                    if (S->need64) {
-                        memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
-                    }
-                    memmove(S->x32, S->x32 + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x32);
-                    if (S->y32 != NULL) {
-                        memmove(S->y32, S->y32 + ENG_BLK,
-                                (ENG_WIN - ENG_BLK) * sizeof *S->y32);
+                    S->base += ENG_BLK;
+                    if (S->base + ENG_WIN > ENG_WBUF) {
+                        const size_t keep = ENG_WIN - ENG_BLK;
+                        if (S->need64) {
+                            memmove(S->x, S->x + S->base, keep * sizeof *S->x);
+                        }
+                        memmove(S->x32, S->x32 + S->base, keep * sizeof *S->x32);
+                        if (S->y32 != NULL) {
+                            memmove(S->y32, S->y32 + S->base, keep * sizeof *S->y32);
+                        }
+                        S->base = 0;
                     }
                     stream_fill(w, S, a, L, (int64_t)(n0 + 2 * ENG_BLK), ENG_BLK,
-                                ENG_WIN - ENG_BLK);
+                                S->base + ENG_WIN - ENG_BLK);
                 } else if (S->window) {
+                    S->base = 0;
                     stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, 0);
                 } else {
                     stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, 0);
@@ -984,7 +1120,8 @@ static int worker_streams(worker_t *w)
         w->n_st = 1;
     }
     for (size_t s = 0; s < w->n_st; s++) {
-        size_t len = w->st[s].window ? ENG_WIN : ENG_BLK;
+        size_t len = w->st[s].window ? ENG_WBUF : ENG_BLK;
+        w->st[s].base = 0;
         w->st[s].x = calloc(len, sizeof *w->st[s].x);
         w->st[s].x32 = calloc(len, sizeof *w->st[s].x32);
         w->st[s].y32 = NULL;

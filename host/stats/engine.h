@@ -19,15 +19,15 @@
  * in 128 bits first when the a-priori bound 2m max|count| (D) or 4m max|count| (H) is below
  * 2^58, which keeps that block sum below 2^128. Sums of S^2 are exact while each S is below 2^64
  * and continue in long double beyond, term by term in the textbook order. Terms whose bound is
- * below 2^31 are formed mod 2^32 from 32-bit copies of the streams and squared in 16-bit limbs
- * in vectorised loops (engine.c, "exact squares, vectorised"; mdev's S there from the window's
+ * below 2^31 are formed mod 2^32 from 32-bit copies of the streams and squared exactly in
+ * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares, vectorised"; mdev's S there from the window's
  * running sum of the phase, without the running form). totdev (NIST SP 1065)
  * reflects each segment's phase at both ends; its middle terms are the oadev terms, the m - 1
  * terms at each end are walked count by count. The batches are split over threads
  * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
- * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, each with a 64 KiB read
- * chunk); a spool of up
+ * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
+ * each with a 64 KiB read chunk); a spool of up
  * to 8 MiB is mapped and read in place, a larger one read by the streams with pread, so the
  * resident set does not grow with the record (engine.c, "reading the counts", says why).
  *
@@ -241,6 +241,11 @@ int eng_open(eng_t *e, const char *tmpdir, double scale, double tau0, char *msg,
 
 /** \brief Adds one rate sample in counts. Returns 0 or -1 (spool write error, message set). */
 int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen);
+
+/** \brief Adds n rate samples in counts: the same state, spool and values as n eng_add calls,
+ *         a page of ENG_PAGE counts at a time (the tool's load path). Returns 0 or -1 (message
+ *         set). */
+int eng_add_block(eng_t *e, const int32_t *c, size_t n, char *msg, size_t msglen);
 
 /** \brief Ends the current segment (a gap: nothing counted). */
 void eng_gap(eng_t *e);
