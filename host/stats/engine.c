@@ -636,12 +636,14 @@ static inline const uint32_t *sbuf32(const worker_t *w, sref_t r)
 
 #define ENG_T32 ((u128_t)1 << 31)
 
-/* Adds d^2 (d: a term mod 2^32, |d| <= 2^31) to the two half sums. */
+/* Adds d^2 (d: a term mod 2^32, |d| <= 2^31) to the sums: *hi of the high halves, *lo of the
+ * whole squares mod 2^64 (which with *hi gives the sum of the low halves: sq_total). */
 static inline void sq_add(uint32_t d, uint64_t *lo, uint64_t *hi)
 {
-    uint32_t u = (d >> 31) ? 0u - d : d; /* -2^31 gives 2^31: its square is still right */
+    uint32_t s = 0u - (d >> 31);
+    uint32_t u = (d ^ s) - s; /* |d|, branch-free; -2^31 gives 2^31: its square is still right */
     uint64_t q = (uint64_t)u * u;
-    *lo += (uint32_t)q;
+    *lo += q;
     *hi += q >> 32;
 }
 
@@ -675,10 +677,11 @@ ENG_VEC_CLONES static int small_h(const uint64_t *restrict xm, const uint64_t *r
     return (acc >> 31) == 0;
 }
 
-/* The exact sum of squares from the two half sums. */
+/* The exact sum of squares from sq_add's sums: the low halves sum to lo - hi 2^32 mod 2^64,
+ * exactly, as their true sum is below 2^44 (saves masking every square). */
 static inline u128_t sq_total(uint64_t lo, uint64_t hi)
 {
-    return ((u128_t)hi << 32) + lo;
+    return ((u128_t)hi << 32) + (uint64_t)(lo - (hi << 32));
 }
 
 /* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| < 2^31) */
