@@ -545,6 +545,64 @@ static void scan_bound_and_window_moves(void **state)
     }
 }
 
+/* D beyond its a-priori 2^31 while max|count| < 2^17 (engine.c, block_d32x): each block's D
+ * from the 32-bit copies and one exact D per block, the 32-bit squares when every |D| of the
+ * block is within 2^31, else 128 bits. Square waves of half-period 2^14: amplitude 2^16 gives
+ * |D| = 2 m A = 2^31 at m = 2^14 (the edge, still the 32-bit squares: +-2^31 square alike),
+ * 2^16 + 1 gives 2^31 + 2^15 (must take 128 bits), and a random +-(2^16 + 1) segment mixes
+ * blocks. Exact sums against the direct evaluation, and the rows of every square checked. */
+static void d_beyond_2p31_from_32_bit_values(void **state)
+{
+    (void)state;
+    const int32_t A = 1 << 16;
+    const uint64_t len[] = {5 * 16384 + 5, 5 * 16384 + 3, 50001};
+    const int32_t amp[] = {A, A + 1, A + 1};
+    rec_t r = make_record(len, 3, 0, 5150);
+    uint64_t at = 0;
+    for (size_t g = 0; g < 3; g++) {
+        for (uint64_t i = 0; i < len[g]; i++) {
+            if (g < 2) {
+                r.c[at + i] = ((i / 16384) % 2) ? -amp[g] : amp[g];
+            } else {
+                r.c[at + i] = (rnd() & 1) ? -amp[g] : amp[g];
+            }
+        }
+        at += len[g];
+    }
+    const uint64_t ms[] = {1, 8192, 16383, 16384, 16385, 20000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, n_m, 1);
+    assert_reference(&r, out, ms, n_m);
+    /* the terms did pass 2^31: the second segment's |D| = 2^31 + 2^15 at m = 2^14 */
+    const long double big = 0x1p31L + 0x1p15L;
+    const eng_point_t *p = &out[3 * ENG_NSTATS + ENG_OADEV];
+    assert_true(p->m == 16384 && p->status == ENG_OK);
+    assert_true(eng_u192_value(&p->sum) >= big * big);
+    assert_same_grid(&e, out, ms, n_m, 2);
+    /* oadev, totdev or ohdev alone: no 64-bit stream values and no stream at -m for D */
+    const eng_stat_t alone[] = {ENG_OADEV, ENG_TOTDEV, ENG_OHDEV};
+    for (size_t k = 0; k < 3; k++) {
+        unsigned masks[sizeof ms / sizeof *ms];
+        eng_point_t one[sizeof ms / sizeof *ms * ENG_NSTATS];
+        char msg[256];
+        for (size_t i = 0; i < n_m; i++) {
+            masks[i] = ENG_BIT(alone[k]);
+        }
+        assert_int_equal(eng_compute_grid(&e, n_m, ms, masks, one, msg, sizeof msg), 0);
+        for (size_t i = 0; i < n_m; i++) {
+            assert_same_rows(&out[i * ENG_NSTATS + alone[k]], &one[i * ENG_NSTATS + alone[k]], 1);
+        }
+    }
+    eng_close(&e);
+    load(&e, &r, UINT64_MAX, 1);
+    assert_same_grid(&e, out, ms, n_m, 1);
+    eng_close(&e);
+    free(out);
+    free_record(&r);
+}
+
 /* eng_add_block at the int32 limits (INT32_MIN's magnitude is 2^31: the largest |count| and
  * so the overflow verdicts must be eng_add's) and on the sweep test's record: every row the
  * same as from eng_add, and the spool the same counts. */
@@ -595,6 +653,7 @@ int main(void)
         cmocka_unit_test(octave_grid_any_thread_count),
         cmocka_unit_test(scan_bound_and_window_moves),
         cmocka_unit_test(add_block_is_add),
+        cmocka_unit_test(d_beyond_2p31_from_32_bit_values),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

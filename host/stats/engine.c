@@ -409,6 +409,7 @@ typedef struct {
     int used;     /* read by an active m in the current segment */
     int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
     uint64_t nuse; /* walk positions its m read in the current segment: 0 .. nuse - 1 */
+    uint64_t a64[ENG_WBUF / ENG_BLK]; /* the 64-bit value at element k ENG_BLK (x64_at) */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */
@@ -427,6 +428,7 @@ typedef struct {
     uint64_t m;
     unsigned mask;
     int d2, adev, hdev, ohdev, md, strided;
+    int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values (block_d32x) */
     int ok_m, too_big;
     int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
@@ -521,8 +523,8 @@ ENG_VEC_CLONES static void widen_phase(uint64_t *restrict d, const uint32_t *res
 /* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
  * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
  * are produced in increasing order only. */
-static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
-                        size_t at)
+static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0,
+                            size_t n, size_t at)
 {
     uint64_t *dst = s->x + at;
     uint32_t *d32 = s->x32 + at;
@@ -603,6 +605,30 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
             }
         }
     }
+}
+
+/* stream_fill_run a block (ENG_BLK elements from a multiple of ENG_BLK) at a time, keeping the
+ * 64-bit value of every block's first element (its position in 0 .. L: the values are produced
+ * in order, so the stream's next one is it; else 0, and no term reads it): with it the 64-bit
+ * value of any element of the block follows from the 32-bit copies (x64_at). */
+static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
+                        size_t at)
+{
+    for (size_t b = 0; b < n; b += ENG_BLK) {
+        const int64_t p = p0 + (int64_t)b;
+        s->a64[(at + b) / ENG_BLK] = p >= 0 && (uint64_t)p <= L ? s->xq : 0u;
+        stream_fill_run(w, s, a, L, p, ENG_BLK, at + b);
+    }
+}
+
+/* The 64-bit phase value at element el of stream s, from the 64-bit value at its block's start
+ * and the 32-bit copies: the two positions are fewer than ENG_BLK apart, so with max|count| below
+ * ENG_SCAN_MAX they differ by less than 2^12 x 2^17 = 2^29, which the 32-bit difference gives.
+ * For an element whose block starts at a position in 0 .. L (all that the D terms read). */
+static inline uint64_t x64_at(const stream_t *s, size_t el)
+{
+    const size_t b = el / ENG_BLK * ENG_BLK;
+    return add_s32(s->a64[b / ENG_BLK], s->x32[el] - s->x32[b]);
 }
 
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
@@ -706,11 +732,67 @@ ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t 
     return sq_total(lo, hi);
 }
 
+/* 1 if job J reads the phase at offset -m (the Hadamard and modified terms; the general path
+ * forms H whatever is asked): else that stream is neither made nor filled for it. */
+static int job_reads_m(const job_t *J)
+{
+    return !J->fast || J->hdev || J->ohdev || J->md;
+}
+
 /* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
 static int job_reads64(const job_t *J)
 {
-    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d) ||
+    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d && !J->d32x) ||
            (J->ohdev && !J->t32h);
+}
+
+/* The range of D_n - D_0 over a block (n < cnt <= ENG_BLK) from the 32-bit copies, biased by
+ * 2^31 (the differences are below 2^31 in magnitude: block_d32x), so unsigned min and max give
+ * it, vectorised. */
+ENG_VEC_CLONES static void span_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                                  const uint32_t *restrict x2, size_t n, uint32_t *lo,
+                                  uint32_t *hi)
+{
+    const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
+    uint32_t mn = UINT32_MAX, mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b = (x2[i] - 2u * x1[i] + x0[i]) - d0 + 0x80000000u;
+        mn = b < mn ? b : mn;
+        mx = b > mx ? b : mx;
+    }
+    *lo = mn;
+    *hi = mx;
+}
+
+/* The sum of D^2 over a block when D's a-priori bound passes 2^31 (the 32-bit squares would not
+ * be exact for every term) but max|count| is below ENG_SCAN_MAX: every D_n of the block is
+ * D_0 plus the change over at most ENG_BLK - 1 positions, which is the difference of three
+ * phase differences with coefficients 1, 2, 1 over as many counts, below 4 x 2^12 x 2^17 = 2^31:
+ * its 32-bit value gives it. D_0 is exact from the streams' 64-bit block values (x64_at). If
+ * every D_n is within 2^31 (from the range of the changes) the 32-bit squares take the block;
+ * else each D_n = D_0 + change is squared in 128 bits (below 2^116: a fast job's bound). So the
+ * 64-bit stream values are never needed for D (job_reads64). */
+static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
+{
+    const stream_t *s0 = &w->st[J->r[1].st], *s1 = &w->st[J->r[2].st], *s2 = &w->st[J->r[3].st];
+    const size_t e0 = s0->base + J->r[1].delta, e1 = s1->base + J->r[2].delta,
+                 e2 = s2->base + J->r[3].delta;
+    const uint32_t *x0 = s0->x32 + e0, *x1 = s1->x32 + e1, *x2 = s2->x32 + e2;
+    const int64_t D0 = (int64_t)(x64_at(s2, e2) - 2u * x64_at(s1, e1) + x64_at(s0, e0));
+    uint32_t lo, hi;
+    span_d(x0, x1, x2, cnt, &lo, &hi);
+    const int64_t top = (int64_t)1 << 31;
+    if (D0 + ((int64_t)lo - top) >= -top && D0 + ((int64_t)hi - top) <= top) {
+        return sq32_d(x0, x1, x2, cnt);
+    }
+    const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
+    u128_t sd = 0;
+    for (size_t i = 0; i < cnt; i++) {
+        const uint32_t u = (x2[i] - 2u * x1[i] + x0[i]) - d0;
+        const int64_t d = (int64_t)add_s32((uint64_t)D0, u);
+        sd += (u128_t)((s128_t)d * d);
+    }
+    return sd;
 }
 
 /* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i): every
@@ -812,7 +894,9 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
     if (d2) {
         u128_t sd = 0;
-        if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
+        if (J->d32x) {
+            sd = block_d32x(w, J, (size_t)cnt);
+        } else if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
             sd = sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
                         (size_t)cnt);
         } else {
@@ -988,7 +1072,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         J->seg_d2.hi = 0;
         J->seg_ovf = 0;
         nmax = J->nend > nmax ? J->nend : nmax;
-        for (unsigned k = 0; k < 4; k++) {
+        for (unsigned k = job_reads_m(J) ? 0u : 1u; k < 4; k++) {
             stream_t *S = &w->st[J->r[k].st];
             S->used = 1;
             S->need64 |= job_reads64(J);
@@ -1021,6 +1105,8 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
                             memmove(S->x, S->x + S->base, keep * sizeof *S->x);
                         }
                         memmove(S->x32, S->x32 + S->base, keep * sizeof *S->x32);
+                        memmove(S->a64, S->a64 + S->base / ENG_BLK,
+                                keep / ENG_BLK * sizeof *S->a64);
                         if (S->y32 != NULL) {
                             memmove(S->y32, S->y32 + S->base, keep * sizeof *S->y32);
                         }
@@ -1079,7 +1165,7 @@ static int worker_streams(worker_t *w)
         const int64_t offs[4] = {-m, 0, m, 2 * m};
         for (unsigned k = 0; k < 4; k++) {
             int64_t o = offs[k];
-            if (J->strided || !J->ok_m || J->too_big) {
+            if (J->strided || !J->ok_m || J->too_big || (k == 0 && !job_reads_m(J))) {
                 J->r[k].st = 0;
                 J->r[k].delta = 0;
                 continue;
@@ -1273,6 +1359,7 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
+    J->d32x = J->fast && J->d2 && !J->t32d && e->maxabs < ENG_SCAN_MAX;
     /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
     J->t32s = J->fast && J->md && m <= ENG_BLK && (u128_t)e->maxabs * 2u * m * m < ENG_T32;
 }

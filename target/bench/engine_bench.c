@@ -6,6 +6,9 @@
  * bench.py's analyze jobs (its own deterministic generator: no file). Timed, best of REPEATS, in
  * CPU time of the whole process (all threads: the machine is shared, CPU time is what other
  * processes disturb least), wall time beside it:
+ *   load    eng_add_block of the record, 65536 counts a call (as analyze/feed.c gives them),
+ *           once: the spool's writes and the phase checkpoints (the record is generated
+ *           between the calls, outside the timing)
  *   oadev   eng_compute_grid, oadev at every octave m = 2^k with 2m <= SAMPLES
  *   all7    the same m, all seven statistics
  *   nid     nid_run at those m (rate input, difference orders up to 3: what ci_fill runs)
@@ -81,14 +84,24 @@ int main(int argc, char **argv)
         return 1;
     }
     double walk = 0.0;
-    for (uint64_t i = 0; i < n; i++) {
-        walk += 0.5 * gauss();
-        double v = 300.0 * gauss() + walk;
-        v = v < -32768.0 ? -32768.0 : (v > 32767.0 ? 32767.0 : v);
-        if (eng_add(&e, (int32_t)(v < 0 ? v - 0.5 : v + 0.5), msg, sizeof msg) != 0) {
+    static int32_t blk[65536];
+    double load_cpu = 0.0, load_wall = 0.0;
+    for (uint64_t i = 0; i < n;) {
+        size_t k = n - i < 65536u ? (size_t)(n - i) : 65536u;
+        for (size_t j = 0; j < k; j++) {
+            walk += 0.5 * gauss();
+            double v = 300.0 * gauss() + walk;
+            v = v < -32768.0 ? -32768.0 : (v > 32767.0 ? 32767.0 : v);
+            blk[j] = (int32_t)(v < 0 ? v - 0.5 : v + 0.5);
+        }
+        double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), w0 = clk(CLOCK_MONOTONIC);
+        if (eng_add_block(&e, blk, k, msg, sizeof msg) != 0) {
             fprintf(stderr, "engine-bench: %s\n", msg);
             return 1;
         }
+        load_cpu += clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+        load_wall += clk(CLOCK_MONOTONIC) - w0;
+        i += k;
     }
     if (eng_finish(&e, msg, sizeof msg) != 0) {
         fprintf(stderr, "engine-bench: %s\n", msg);
@@ -143,6 +156,8 @@ int main(int argc, char **argv)
     }
     printf("B samples %llu\nB octaves %zu\nB threads %u\nB walk_positions %llu\n",
            (unsigned long long)n, nm, threads, (unsigned long long)walkpos);
+    printf("B load_cpu_s %.4f\nB load_wall_s %.4f\nB load_ns_sample %.3f\n", load_cpu, load_wall,
+           1e9 * load_cpu / (double)n);
     printf("B oadev_cpu_s %.4f\nB oadev_wall_s %.4f\nB oadev_ns_term %.3f\n", bo.cpu, bo.wall,
            1e9 * bo.cpu / (double)walkpos);
     printf("B all7_cpu_s %.4f\nB all7_wall_s %.4f\nB all7_ns_term %.3f\n", b7.cpu, b7.wall,
