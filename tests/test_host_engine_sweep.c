@@ -426,6 +426,23 @@ static void constant_and_tiny_records(void **state)
     free_record(&r);
 }
 
+/* Segment g of r becomes a square wave +-amp[g] of half-period half[g], or random signs where
+ * half[g] is 0. */
+static void square_waves(rec_t *r, const uint64_t *half, const int32_t *amp)
+{
+    uint64_t at = 0;
+    for (size_t g = 0; g < r->n_seg; g++) {
+        for (uint64_t i = 0; i < r->len[g]; i++) {
+            if (half[g] > 0) {
+                r->c[at + i] = ((i / half[g]) % 2) ? -amp[g] : amp[g];
+            } else {
+                r->c[at + i] = (rnd() & 1) ? -amp[g] : amp[g];
+            }
+        }
+        at += r->len[g];
+    }
+}
+
 /* The vectorised squares (engine.c, "exact squares, vectorised") take a term when its bound,
  * 2 m max|count| for D and 4 m max|count| for H, is below 2^31. Square waves of amplitude
  * A = 2^20 - 1 and half-period m reach those bounds: |D| = 2 m A at m = 1024 and |H| = 4 m A at
@@ -444,17 +461,7 @@ static void lane_bounds_at_the_tier_edge(void **state)
     const uint64_t half[] = {1024, 512, 0, 4096, 4096};
     const int32_t amp[] = {A, A, A, 1 << 18, (1 << 18) + 1};
     rec_t r = make_record(len, 5, 0, 99);
-    uint64_t at = 0;
-    for (size_t g = 0; g < 5; g++) {
-        for (uint64_t i = 0; i < len[g]; i++) {
-            if (half[g] > 0) {
-                r.c[at + i] = ((i / half[g]) % 2) ? -amp[g] : amp[g];
-            } else {
-                r.c[at + i] = (rnd() & 1) ? -A : A;
-            }
-        }
-        at += len[g];
-    }
+    square_waves(&r, half, amp);
     const uint64_t ms[] = {1, 2, 511, 512, 513, 1023, 1024, 1025, 2048, 3000, 4096};
     size_t n_m = sizeof ms / sizeof *ms;
     eng_t e;
@@ -557,18 +564,9 @@ static void d_beyond_2p31_from_32_bit_values(void **state)
     const int32_t A = 1 << 16;
     const uint64_t len[] = {5 * 16384 + 5, 5 * 16384 + 3, 50001};
     const int32_t amp[] = {A, A + 1, A + 1};
+    const uint64_t half[] = {16384, 16384, 0};
     rec_t r = make_record(len, 3, 0, 5150);
-    uint64_t at = 0;
-    for (size_t g = 0; g < 3; g++) {
-        for (uint64_t i = 0; i < len[g]; i++) {
-            if (g < 2) {
-                r.c[at + i] = ((i / 16384) % 2) ? -amp[g] : amp[g];
-            } else {
-                r.c[at + i] = (rnd() & 1) ? -amp[g] : amp[g];
-            }
-        }
-        at += len[g];
-    }
+    square_waves(&r, half, amp);
     const uint64_t ms[] = {1, 8192, 16383, 16384, 16385, 20000};
     size_t n_m = sizeof ms / sizeof *ms;
     eng_t e;
