@@ -518,8 +518,8 @@ static void octave_grid_any_thread_count(void **state)
  * which the 32-bit sums give exactly. Runs of 20000 counts of one sign at 2^17 - 1 (and -2^17 + 1)
  * take the partial sums as far towards that edge as the fills go (12288 counts of one sign in the
  * window's first fill: 2^30.6); the same record at 2^18 - 1 takes the scalar sum, and would
- * come out wrong with a looser bound (its fills pass 2^31). m in the window and beyond it (own streams, 64-bit values: 2 m 2^17 >= 2^31 from
- * m = 8192). A segment of 130000 counts slides the window past two of its moves (engine.c,
+ * come out wrong with a looser bound (its fills pass 2^31). m in the window and beyond it (own
+ * streams; all seven statistics, so the 64-bit values are built too). A segment of 130000 counts slides the window past two of its moves (engine.c,
  * ENG_WSLIDE). Exact sums against the direct evaluation; the same rows with the counts given by
  * eng_add_block, mapped or read in chunks. */
 static void scan_bound_and_window_moves(void **state)

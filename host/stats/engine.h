@@ -20,10 +20,13 @@
  * 2^58, which keeps that block sum below 2^128. Sums of S^2 are exact while each S is below 2^64
  * and continue in long double beyond, term by term in the textbook order. Terms whose bound is
  * below 2^31 are formed mod 2^32 from 32-bit copies of the streams and squared exactly in
- * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares, vectorised"; mdev's S there from the window's
- * running sum of the phase, without the running form). totdev (NIST SP 1065)
- * reflects each segment's phase at both ends; its middle terms are the oadev terms, the m - 1
- * terms at each end are walked count by count. The batches are split over threads
+ * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares,
+ * vectorised"; mdev's S there from the window's running sum of the phase, without the running
+ * form); with max|count| below 2^17 a D beyond that bound is still formed from the 32-bit
+ * copies and one exact 64-bit value per block (engine.c, block_d32x), and the streams are built
+ * 4 values at a time (scan32). totdev (NIST SP 1065) reflects each segment's phase at both
+ * ends; its middle terms are the oadev terms, the m - 1 terms at each end are walked count by
+ * count. The batches are split over threads
  * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
  * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
