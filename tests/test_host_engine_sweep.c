@@ -519,9 +519,10 @@ static void octave_grid_any_thread_count(void **state)
  * take the partial sums as far towards that edge as the fills go (12288 counts of one sign in the
  * window's first fill: 2^30.6); the same record at 2^18 - 1 takes the scalar sum, and would
  * come out wrong with a looser bound (its fills pass 2^31). m in the window and beyond it (own
- * streams; all seven statistics, so the 64-bit values are built too). A segment of 130000 counts slides the window past two of its moves (engine.c,
- * ENG_WSLIDE). Exact sums against the direct evaluation; the same rows with the counts given by
- * eng_add_block, mapped or read in chunks. */
+ * streams; all seven statistics, so the 64-bit values are built too). A segment of 130000 counts
+ * slides the window past two of its moves (engine.c, ENG_WSLIDE). Exact sums against the direct
+ * evaluation (with the fastest running sum the CPU has: AVX2 here), the same rows from the SSE2
+ * and the scalar sums, and with the counts given by eng_add_block, mapped or read in chunks. */
 static void scan_bound_and_window_moves(void **state)
 {
     (void)state;
@@ -545,6 +546,13 @@ static void scan_bound_and_window_moves(void **state)
             assert_int_equal(eng_n_samples(&e), r.total);
             assert_int_equal(eng_n_segments(&e), 3);
             assert_same_grid(&e, out, ms, n_m, 2);
+            eng_close(&e);
+        }
+        /* the streams' running sums 4 at a time and one by one: the same rows */
+        for (unsigned mode = ENG_SCAN_SSE2; mode <= ENG_SCAN_SCALAR; mode++) {
+            load(&e, &r, 0, 0);
+            eng_set_scan(&e, mode);
+            assert_same_grid(&e, out, ms, n_m, 1);
             eng_close(&e);
         }
         free(out);

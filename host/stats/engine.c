@@ -476,13 +476,58 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
 
 /* The phase from the counts: the running sum, serial in C (one add after the other), takes
  * about 6 instructions a value; SSE2 forms it 4 values at a time (two shifted adds give the
- * prefix sums within a vector, one add its start), about 2. Mod 2^32, so the lanes' order of
- * addition does not matter: the values are the scalar loop's. */
+ * prefix sums within a vector, one add its start), about 3, and AVX2 8 (scan32_avx2), about 2.
+ * Mod 2^32, so the lanes' order of addition does not matter: the values are the scalar loop's. */
 #define ENG_SCAN_MAX ((uint64_t)1 << 17)
 
-/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. */
-static uint32_t scan32(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#include <immintrin.h>
+#define ENG_SCAN_AVX2 1
+
+/* scan32 8 values at a time for CPUs with AVX2 (chosen at run time, see scan32): the prefix
+ * sums within each 128-bit half by two shifted adds, the low half's total added to the high
+ * half, the start added; about 2 instructions a value (SSE2: 3). */
+__attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e,
+                                                            const int32_t *restrict c, size_t n,
+                                                            uint32_t x)
 {
+    size_t t = 0;
+    const uint32_t x8[8] = {x, x, x, x, x, x, x, x};
+    __m256i carry = _mm256_loadu_si256((const __m256i *)(const void *)x8);
+    const __m256i low3 = _mm256_set_epi32(3, 3, 3, 3, 0, 0, 0, 0);
+    const __m256i last = _mm256_set1_epi32(7);
+    for (; t + 8 <= n; t += 8) {
+        const __m256i c8 = _mm256_loadu_si256((const __m256i *)(const void *)(c + t));
+        __m256i v = _mm256_add_epi32(c8, _mm256_slli_si256(c8, 4));
+        v = _mm256_add_epi32(v, _mm256_slli_si256(v, 8));
+        v = _mm256_add_epi32(v, _mm256_blend_epi32(_mm256_setzero_si256(),
+                                                   _mm256_permutevar8x32_epi32(v, low3), 0xF0));
+        /* v: c0, c0+c1, .., c0+..+c7; the values are the start plus the sums before each */
+        _mm256_storeu_si256((__m256i *)(void *)(e + t),
+                            _mm256_add_epi32(carry, _mm256_sub_epi32(v, c8)));
+        carry = _mm256_add_epi32(carry, _mm256_permutevar8x32_epi32(v, last));
+    }
+    x = (uint32_t)_mm256_cvtsi256_si32(carry);
+    for (; t < n; t++) {
+        e[t] = x;
+        x += (uint32_t)c[t];
+    }
+    return x;
+}
+#endif
+
+/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. AVX2 where
+ * the CPU has it and mode (eng_t.scan) allows, else SSE2. */
+static uint32_t scan32(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x,
+                       unsigned mode)
+{
+#if defined(ENG_SCAN_AVX2)
+    if (mode == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
+        return scan32_avx2(e, c, n, x);
+    }
+#else
+    (void)mode;
+#endif
     size_t t = 0;
 #if defined(__SSE2__)
     const uint32_t x4[4] = {x, x, x, x};
@@ -563,10 +608,10 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                         x += (uint64_t)(int64_t)c[t];
                     }
                     s->yq = y;
-                } else if (w->e->maxabs < ENG_SCAN_MAX) {
+                } else if (w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR) {
                     /* a run has at most ENG_WIN = 2^14 counts: every partial sum of it is
                      * below 2^14 x 2^17 = 2^31, so the 32-bit values give the 64-bit ones */
-                    uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x);
+                    uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x, w->e->scan);
                     if (s->need64) {
                         widen_phase(d + j, e + j, (size_t)run, x);
                     }
@@ -1450,6 +1495,11 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
         c += 12;
     }
     return c * (eng_terms(e, ENG_OADEV, J->m) + 1);
+}
+
+void eng_set_scan(eng_t *e, unsigned mode)
+{
+    e->scan = mode;
 }
 
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)

@@ -233,6 +233,7 @@ typedef struct {
     int threads_auto;   /* threads from the CPU count (eng_open): small work stays on one */
     uint64_t map_max;   /* spools up to this many bytes are mapped (eng_set_read_mode) */
     int all_checked;    /* every square takes the checked add (eng_set_read_mode) */
+    unsigned scan;      /* how the streams' running sums are formed (eng_set_scan) */
     progress_t progress; /* where the passes over the record report (zeroed: nowhere) */
 } eng_t;
 
@@ -296,6 +297,15 @@ unsigned eng_threads(const eng_t *e);
  *        the block sums. Call before eng_finish.
  */
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked);
+
+/** How eng_set_scan has the sweep form its phase streams (the values never depend on it). */
+#define ENG_SCAN_AUTO 0u    /* the fastest the CPU has (AVX2, else SSE2) */
+#define ENG_SCAN_SSE2 1u    /* 4 values at a time even where AVX2 would do 8 */
+#define ENG_SCAN_SCALAR 2u  /* one value after the other, as for counts of 2^17 and more */
+
+/** \brief Sets how the sweep forms its phase streams (ENG_SCAN_*), for tests of every path;
+ *         eng_open sets ENG_SCAN_AUTO. */
+void eng_set_scan(eng_t *e, unsigned mode);
 
 /**
  * \brief Reads the counts [start, start + n) of the record (after eng_finish) into buf.
