@@ -451,8 +451,8 @@ static void square_waves(rec_t *r, const uint64_t *half, const int32_t *amp)
  * checked per block). Square waves of half-period 4096 and amplitude 2^18 (2^18 + 1) have
  * |D| = 2^31 (2^31 + 2^13) at m = 4096, where only that check lets a block take the 32-bit path:
  * -2^31 and 2^31 are the edge. A random +-A segment fills the lanes with mixed signs. Exact sums
- * against the direct evaluation, and the same rows from every square checked, and from 1, 2 and
- * 7 threads. */
+ * against the direct evaluation, and the same rows from every square checked, from 1, 2 and
+ * 7 threads, and from the generic kernels where the AVX2 ones ran. */
 static void lane_bounds_at_the_tier_edge(void **state)
 {
     (void)state;
@@ -481,6 +481,8 @@ static void lane_bounds_at_the_tier_edge(void **state)
     for (unsigned t = 2; t <= 7; t += 5) {
         assert_same_grid(&e, out, ms, n_m, t);
     }
+    eng_set_scan(&e, ENG_SCAN_SSE2); /* the generic squares at the same edges */
+    assert_same_grid(&e, out, ms, n_m, 1);
     eng_close(&e);
     load(&e, &r, UINT64_MAX, 1);
     assert_same_grid(&e, out, ms, n_m, 2);
@@ -587,6 +589,9 @@ static void d_beyond_2p31_from_32_bit_values(void **state)
     assert_true(p->m == 16384 && p->status == ENG_OK);
     assert_true(eng_u192_value(&p->sum) >= big * big);
     assert_same_grid(&e, out, ms, n_m, 2);
+    eng_set_scan(&e, ENG_SCAN_SSE2); /* the generic squares and running sums */
+    assert_same_grid(&e, out, ms, n_m, 1);
+    eng_set_scan(&e, ENG_SCAN_AUTO);
     /* oadev, totdev or ohdev alone: no 64-bit stream values and no stream at -m for D */
     const eng_stat_t alone[] = {ENG_OADEV, ENG_TOTDEV, ENG_OHDEV};
     for (size_t k = 0; k < 3; k++) {

@@ -455,6 +455,7 @@ typedef struct {
     stream_t *st;
     size_t n_st;
     int report; /* this worker reports progress */
+    int avx2;   /* the AVX2 kernels (the CPU has them and eng_set_scan allows) */
     uint64_t done, total;
 } worker_t;
 
@@ -519,14 +520,14 @@ __attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e
 /* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. AVX2 where
  * the CPU has it and mode (eng_t.scan) allows, else SSE2. */
 static uint32_t scan32(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x,
-                       unsigned mode)
+                       int avx2)
 {
 #if defined(ENG_SCAN_AVX2)
-    if (mode == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
+    if (avx2) {
         return scan32_avx2(e, c, n, x);
     }
 #else
-    (void)mode;
+    (void)avx2;
 #endif
     size_t t = 0;
 #if defined(__SSE2__)
@@ -611,7 +612,7 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                 } else if (w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR) {
                     /* a run has at most ENG_WIN = 2^14 counts: every partial sum of it is
                      * below 2^14 x 2^17 = 2^31, so the 32-bit values give the 64-bit ones */
-                    uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x, w->e->scan);
+                    uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x, w->avx2);
                     if (s->need64) {
                         widen_phase(d + j, e + j, (size_t)run, x);
                     }
@@ -755,9 +756,10 @@ static inline u128_t sq_total(uint64_t lo, uint64_t hi)
     return ((u128_t)hi << 32) + (uint64_t)(lo - (hi << 32));
 }
 
-/* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| < 2^31) */
-ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
-                     const uint32_t *restrict x2, size_t n)
+/* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| <= 2^31): the generic
+ * kernel (SSE2, or what the compiler makes of it elsewhere) */
+static u128_t sq32_d_gen(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                         const uint32_t *restrict x2, size_t n)
 {
     uint64_t lo = 0, hi = 0;
     for (size_t i = 0; i < n; i++) {
@@ -766,15 +768,114 @@ ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t 
     return sq_total(lo, hi);
 }
 
-/* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| < 2^31) */
-ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t *restrict x0,
-                     const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
+/* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| <= 2^31) */
+static u128_t sq32_h_gen(const uint32_t *restrict xm, const uint32_t *restrict x0,
+                         const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
 {
     uint64_t lo = 0, hi = 0;
     for (size_t i = 0; i < n; i++) {
         sq_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &lo, &hi);
     }
     return sq_total(lo, hi);
+}
+
+#if defined(ENG_SCAN_AVX2)
+/* The same with AVX2 intrinsics (GCC's own vectorisation of the loops above spends three
+ * shuffles a vector on widening the products and three instructions on |d|): |d| by VPABSD
+ * (-2^31 gives 2^31, as unsigned), the squares of the even and the odd 32-bit lanes by two
+ * VPMULUDQ, their sum s (two squares, below 2^63) into the lo and hi sums of sq_add, so a
+ * vector of 8 terms costs about 10 instructions beside its loads. Each lane sums at most
+ * ENG_BLK / 8 values of s: the hi sums below 2^9 x 2^31, and sq_total's argument holds for the
+ * s as it does for single squares (their low halves sum below 2^43). */
+__attribute__((target("avx2"))) static inline void sq8_add(__m256i d, __m256i *lo, __m256i *hi)
+{
+    const __m256i u = _mm256_abs_epi32(d);
+    const __m256i s = _mm256_add_epi64(_mm256_mul_epu32(u, u),
+                                       _mm256_mul_epu32(_mm256_srli_epi64(u, 32),
+                                                        _mm256_srli_epi64(u, 32)));
+    *lo = _mm256_add_epi64(*lo, s);
+    *hi = _mm256_add_epi64(*hi, _mm256_srli_epi64(s, 32));
+}
+
+/* The lane sums and a scalar tail's into sq_total's form. */
+__attribute__((target("avx2"))) static u128_t sq8_total(__m256i lo, __m256i hi, uint64_t lo_s,
+                                                        uint64_t hi_s)
+{
+    uint64_t l[4], h[4];
+    _mm256_storeu_si256((__m256i *)(void *)l, lo);
+    _mm256_storeu_si256((__m256i *)(void *)h, hi);
+    return sq_total(lo_s + l[0] + l[1] + l[2] + l[3], hi_s + h[0] + h[1] + h[2] + h[3]);
+}
+
+__attribute__((target("avx2"))) static u128_t sq32_d_avx2(const uint32_t *restrict x0,
+                                                          const uint32_t *restrict x1,
+                                                          const uint32_t *restrict x2, size_t n)
+{
+    __m256i lo = _mm256_setzero_si256(), hi = _mm256_setzero_si256();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(x2 + i));
+        const __m256i b = _mm256_loadu_si256((const __m256i *)(const void *)(x1 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(x0 + i));
+        sq8_add(_mm256_add_epi32(_mm256_sub_epi32(a, _mm256_add_epi32(b, b)), c), &lo, &hi);
+    }
+    uint64_t lo_s = 0, hi_s = 0;
+    for (; i < n; i++) {
+        sq_add(x2[i] - 2u * x1[i] + x0[i], &lo_s, &hi_s);
+    }
+    return sq8_total(lo, hi, lo_s, hi_s);
+}
+
+__attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restrict xm,
+                                                          const uint32_t *restrict x0,
+                                                          const uint32_t *restrict x1,
+                                                          const uint32_t *restrict x2, size_t n)
+{
+    __m256i lo = _mm256_setzero_si256(), hi = _mm256_setzero_si256();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(x2 + i));
+        const __m256i b = _mm256_loadu_si256((const __m256i *)(const void *)(x1 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(x0 + i));
+        const __m256i z = _mm256_loadu_si256((const __m256i *)(const void *)(xm + i));
+        const __m256i t = _mm256_sub_epi32(c, b); /* H = x2 - xm + 3 (x0 - x1) */
+        const __m256i h = _mm256_add_epi32(_mm256_sub_epi32(a, z),
+                                           _mm256_add_epi32(_mm256_add_epi32(t, t), t));
+        sq8_add(h, &lo, &hi);
+    }
+    uint64_t lo_s = 0, hi_s = 0;
+    for (; i < n; i++) {
+        sq_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &lo_s, &hi_s);
+    }
+    return sq8_total(lo, hi, lo_s, hi_s);
+}
+#endif
+
+/* The kernels by the worker's choice (worker_t.avx2). */
+static u128_t sq32_d(int avx2, const uint32_t *x0, const uint32_t *x1, const uint32_t *x2,
+                     size_t n)
+{
+#if defined(ENG_SCAN_AVX2)
+    if (avx2) {
+        return sq32_d_avx2(x0, x1, x2, n);
+    }
+#else
+    (void)avx2;
+#endif
+    return sq32_d_gen(x0, x1, x2, n);
+}
+
+static u128_t sq32_h(int avx2, const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
+                     const uint32_t *x2, size_t n)
+{
+#if defined(ENG_SCAN_AVX2)
+    if (avx2) {
+        return sq32_h_avx2(xm, x0, x1, x2, n);
+    }
+#else
+    (void)avx2;
+#endif
+    return sq32_h_gen(xm, x0, x1, x2, n);
 }
 
 /* 1 if job J reads the phase at offset -m (the Hadamard and modified terms; the general path
@@ -828,7 +929,7 @@ static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
     span_d(x0, x1, x2, cnt, &lo, &hi);
     const int64_t top = (int64_t)1 << 31;
     if (D0 + ((int64_t)lo - top) >= -top && D0 + ((int64_t)hi - top) <= top) {
-        return sq32_d(x0, x1, x2, cnt);
+        return sq32_d(w->avx2, x0, x1, x2, cnt);
     }
     const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
     u128_t sd = 0;
@@ -942,7 +1043,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         if (J->d32x) {
             sd = block_d32x(w, J, (size_t)cnt);
         } else if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
-            sd = sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
+            sd = sq32_d(w->avx2, sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
                         (size_t)cnt);
         } else {
             for (uint64_t i = 0; i < cnt; i++) {
@@ -955,7 +1056,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     if (ohd && i0 < cnt) {
         u128_t sh = 0;
         if (J->t32h || small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0))) {
-            sh = sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
+            sh = sq32_h(w->avx2, sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {
             for (uint64_t i = i0; i < cnt; i++) {
@@ -976,7 +1077,8 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         if (is < cnt) {
             const stream_t *win = &w->st[J->r[1].st];
             const uint32_t *y = win->y32 + win->base + is;
-            ss = sq32_h(y + J->r[0].delta, y + J->r[1].delta, y + J->r[2].delta, y + J->r[3].delta,
+            ss = sq32_h(w->avx2, y + J->r[0].delta, y + J->r[1].delta, y + J->r[2].delta,
+                        y + J->r[3].delta,
                         (size_t)(cnt - is));
         }
         unsigned o = 0;
@@ -1305,6 +1407,9 @@ static void *task_run(void *arg)
     w.e = t->e;
     w.x.e = t->e;
     w.report = t->report;
+#if defined(ENG_SCAN_AVX2)
+    w.avx2 = t->e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2");
+#endif
     t->failed = 0;
     int ok = rd_init(t->e, &w.rp) == 0;
     for (unsigned i = 0; i < 3; i++) {

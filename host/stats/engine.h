@@ -298,13 +298,14 @@ unsigned eng_threads(const eng_t *e);
  */
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked);
 
-/** How eng_set_scan has the sweep form its phase streams (the values never depend on it). */
-#define ENG_SCAN_AUTO 0u    /* the fastest the CPU has (AVX2, else SSE2) */
-#define ENG_SCAN_SSE2 1u    /* 4 values at a time even where AVX2 would do 8 */
-#define ENG_SCAN_SCALAR 2u  /* one value after the other, as for counts of 2^17 and more */
+/** Which kernels eng_set_scan has the sweep use (the values never depend on it). */
+#define ENG_SCAN_AUTO 0u    /* the fastest the CPU has (AVX2, else the generic SSE2 ones) */
+#define ENG_SCAN_SSE2 1u    /* the generic kernels even where the AVX2 ones would run */
+#define ENG_SCAN_SCALAR 2u  /* ... and the streams' running sums one value after the other, as
+                               for counts of 2^17 and more */
 
-/** \brief Sets how the sweep forms its phase streams (ENG_SCAN_*), for tests of every path;
- *         eng_open sets ENG_SCAN_AUTO. */
+/** \brief Sets which kernels the sweep uses (ENG_SCAN_*: the streams' running sums and the
+ *         32-bit squares), for tests of every path; eng_open sets ENG_SCAN_AUTO. */
 void eng_set_scan(eng_t *e, unsigned mode);
 
 /**
