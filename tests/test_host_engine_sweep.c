@@ -572,10 +572,11 @@ static void d_beyond_2p31_from_32_bit_values(void **state)
 {
     (void)state;
     const int32_t A = 1 << 16;
-    const uint64_t len[] = {5 * 16384 + 5, 5 * 16384 + 3, 50001};
-    const int32_t amp[] = {A, A + 1, A + 1};
-    const uint64_t half[] = {16384, 16384, 0};
-    rec_t r = make_record(len, 3, 0, 5150);
+    /* and segments of 2 m and 2 m + 1 at m = 2^14: one and two D terms, the walk's last block */
+    const uint64_t len[] = {5 * 16384 + 5, 5 * 16384 + 3, 50001, 32768, 32769};
+    const int32_t amp[] = {A, A + 1, A + 1, A + 1, A};
+    const uint64_t half[] = {16384, 16384, 0, 16384, 8192};
+    rec_t r = make_record(len, 5, 0, 5150);
     square_waves(&r, half, amp);
     const uint64_t ms[] = {1, 8192, 16383, 16384, 16385, 20000};
     size_t n_m = sizeof ms / sizeof *ms;
