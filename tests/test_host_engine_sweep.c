@@ -516,11 +516,10 @@ static void octave_grid_any_thread_count(void **state)
 }
 
 /* The phase streams' vectorised running sum (engine.c, ENG_SCAN_MAX) takes records whose
- * largest |count| is below 2^17: a run of up to 2^14 counts then has partial sums below 2^31,
- * which the 32-bit sums give exactly. Runs of 20000 counts of one sign at 2^17 - 1 (and -2^17 + 1)
- * take the partial sums as far towards that edge as the fills go (12288 counts of one sign in the
- * window's first fill: 2^30.6); the same record at 2^18 - 1 takes the scalar sum, and would
- * come out wrong with a looser bound (its fills pass 2^31). m in the window and beyond it (own
+ * largest |count| is below 2^17: a fill's run of up to 2^12 counts then has partial sums below
+ * 2^29, which the 32-bit sums give exactly. Runs of 20000 counts of one sign at 2^17 - 1 (and
+ * -2^17 + 1) take every block's partial sums to that; the same record at 2^18 - 1 takes the
+ * scalar sums (and the 64-bit D path). m in the window and beyond it (own
  * streams; all seven statistics, so the 64-bit values are built too). A segment of 130000 counts
  * slides the window past two of its moves (engine.c, ENG_WSLIDE). Exact sums against the direct
  * evaluation (with the fastest running sum the CPU has: AVX2 here), the same rows from the SSE2

@@ -517,8 +517,8 @@ __attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e
 }
 #endif
 
-/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. AVX2 where
- * the CPU has it and mode (eng_t.scan) allows, else SSE2. */
+/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. AVX2 if avx2
+ * (worker_t.avx2), else SSE2. */
 static uint32_t scan32(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x,
                        int avx2)
 {
@@ -610,8 +610,10 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                     }
                     s->yq = y;
                 } else if (w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR) {
-                    /* a run has at most ENG_WIN = 2^14 counts: every partial sum of it is
-                     * below 2^14 x 2^17 = 2^31, so the 32-bit values give the 64-bit ones */
+                    /* a run has at most ENG_BLK = 2^12 counts (stream_fill gives a block at a
+                     * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
+                     * values give the 64-bit ones (exact up to 2^19; the bound is the one
+                     * block_d32x needs, one rule for both) */
                     uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x, w->avx2);
                     if (s->need64) {
                         widen_phase(d + j, e + j, (size_t)run, x);
