@@ -1578,10 +1578,12 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
 }
 
 /* The cost of one m in a sweep, in tenths of a nanosecond per walk position times its walk
- * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread): a sum of
- * squares takes 3 (vectorised, ENG_T32) or 10 (128-bit), mdev's running sum 15, and every
- * stream beyond the window (offsets 2m, and -m for the Hadamard and modified statistics) 7.
- * The split over threads only balances with it; the values never depend on it. */
+ * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
+ * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
+ * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
+ * mdev's running sum 15 (3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset 2m) or 4 (-m, for the Hadamard
+ * and modified statistics, with its 64-bit values). The split over threads only balances with
+ * it; the values never depend on it. */
 static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
     if (J->strided || !J->ok_m || J->too_big) {
@@ -1591,15 +1593,15 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
     if (!J->fast) {
         c += 40;
     } else {
-        c += J->d2 ? (J->t32d ? 3u : 15u) : 0u;
-        c += J->ohdev ? (J->t32h ? 3u : 15u) : 0u;
-        c += J->md ? 15u : 0u;
+        c += J->d2 ? (J->t32d ? 2u : (J->d32x ? 3u : 15u)) : 0u;
+        c += J->ohdev ? (J->t32h ? 2u : 15u) : 0u;
+        c += J->md ? (J->t32s ? 3u : 15u) : 0u;
     }
     if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
-        c += 12;
+        c += 3;
     }
     if ((J->ohdev || J->hdev || J->md) && J->m > ENG_BLK) {
-        c += 12;
+        c += 4;
     }
     return c * (eng_terms(e, ENG_OADEV, J->m) + 1);
 }
