@@ -455,7 +455,11 @@ typedef struct {
     stream_t *st;
     size_t n_st;
     int report; /* this worker reports progress */
-    int avx2;   /* the AVX2 kernels (the CPU has them and eng_set_scan allows) */
+    /* the kernels (worker_kernels): the streams' running sum, the 32-bit squares of D and H */
+    uint32_t (*scan32)(uint32_t *e, const int32_t *c, size_t n, uint32_t x);
+    u128_t (*sq32_d)(const uint32_t *x0, const uint32_t *x1, const uint32_t *x2, size_t n);
+    u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
+                     const uint32_t *x2, size_t n);
     uint64_t done, total;
 } worker_t;
 
@@ -485,9 +489,9 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
 #include <immintrin.h>
 #define ENG_SCAN_AVX2 1
 
-/* scan32 8 values at a time for CPUs with AVX2 (chosen at run time, see scan32): the prefix
- * sums within each 128-bit half by two shifted adds, the low half's total added to the high
- * half, the start added; about 2 instructions a value (SSE2: 3). */
+/* scan32_gen 8 values at a time for CPUs with AVX2 (chosen at run time, worker_kernels): the
+ * prefix sums within each 128-bit half by two shifted adds, the low half's total added to the
+ * high half, the start added; about 2 instructions a value (SSE2: 3). */
 __attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e,
                                                             const int32_t *restrict c, size_t n,
                                                             uint32_t x)
@@ -517,18 +521,10 @@ __attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e
 }
 #endif
 
-/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n. AVX2 if avx2
- * (worker_t.avx2), else SSE2. */
-static uint32_t scan32(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x,
-                       int avx2)
+/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n (SSE2, the
+ * generic kernel; worker_t.scan32 picks it or scan32_avx2). */
+static uint32_t scan32_gen(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x)
 {
-#if defined(ENG_SCAN_AVX2)
-    if (avx2) {
-        return scan32_avx2(e, c, n, x);
-    }
-#else
-    (void)avx2;
-#endif
     size_t t = 0;
 #if defined(__SSE2__)
     const uint32_t x4[4] = {x, x, x, x};
@@ -614,7 +610,7 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                      * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
                      * values give the 64-bit ones (exact up to 2^19; the bound is the one
                      * block_d32x needs, one rule for both) */
-                    uint32_t xe = scan32(e + j, c, (size_t)run, (uint32_t)x, w->avx2);
+                    uint32_t xe = w->scan32(e + j, c, (size_t)run, (uint32_t)x);
                     if (s->need64) {
                         widen_phase(d + j, e + j, (size_t)run, x);
                     }
@@ -853,31 +849,21 @@ __attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restri
 }
 #endif
 
-/* The kernels by the worker's choice (worker_t.avx2). */
-static u128_t sq32_d(int avx2, const uint32_t *x0, const uint32_t *x1, const uint32_t *x2,
-                     size_t n)
+/* The worker's kernels: the AVX2 ones where the CPU has them and eng_set_scan allows. */
+static void worker_kernels(worker_t *w, const eng_t *e)
 {
+    w->scan32 = scan32_gen;
+    w->sq32_d = sq32_d_gen;
+    w->sq32_h = sq32_h_gen;
 #if defined(ENG_SCAN_AVX2)
-    if (avx2) {
-        return sq32_d_avx2(x0, x1, x2, n);
+    if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
+        w->scan32 = scan32_avx2;
+        w->sq32_d = sq32_d_avx2;
+        w->sq32_h = sq32_h_avx2;
     }
 #else
-    (void)avx2;
+    (void)e;
 #endif
-    return sq32_d_gen(x0, x1, x2, n);
-}
-
-static u128_t sq32_h(int avx2, const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
-                     const uint32_t *x2, size_t n)
-{
-#if defined(ENG_SCAN_AVX2)
-    if (avx2) {
-        return sq32_h_avx2(xm, x0, x1, x2, n);
-    }
-#else
-    (void)avx2;
-#endif
-    return sq32_h_gen(xm, x0, x1, x2, n);
 }
 
 /* 1 if job J reads the phase at offset -m (the Hadamard and modified terms; the general path
@@ -931,7 +917,7 @@ static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
     span_d(x0, x1, x2, cnt, &lo, &hi);
     const int64_t top = (int64_t)1 << 31;
     if (D0 + ((int64_t)lo - top) >= -top && D0 + ((int64_t)hi - top) <= top) {
-        return sq32_d(w->avx2, x0, x1, x2, cnt);
+        return w->sq32_d(x0, x1, x2, cnt);
     }
     const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
     u128_t sd = 0;
@@ -1045,7 +1031,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         if (J->d32x) {
             sd = block_d32x(w, J, (size_t)cnt);
         } else if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
-            sd = sq32_d(w->avx2, sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
+            sd = w->sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
                         (size_t)cnt);
         } else {
             for (uint64_t i = 0; i < cnt; i++) {
@@ -1058,7 +1044,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     if (ohd && i0 < cnt) {
         u128_t sh = 0;
         if (J->t32h || small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0))) {
-            sh = sq32_h(w->avx2, sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
+            sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {
             for (uint64_t i = i0; i < cnt; i++) {
@@ -1079,9 +1065,8 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         if (is < cnt) {
             const stream_t *win = &w->st[J->r[1].st];
             const uint32_t *y = win->y32 + win->base + is;
-            ss = sq32_h(w->avx2, y + J->r[0].delta, y + J->r[1].delta, y + J->r[2].delta,
-                        y + J->r[3].delta,
-                        (size_t)(cnt - is));
+            ss = w->sq32_h(y + J->r[0].delta, y + J->r[1].delta, y + J->r[2].delta,
+                           y + J->r[3].delta, (size_t)(cnt - is));
         }
         unsigned o = 0;
         u192_add128(&J->A.md.exact, ss, &o, 1u);
@@ -1409,9 +1394,7 @@ static void *task_run(void *arg)
     w.e = t->e;
     w.x.e = t->e;
     w.report = t->report;
-#if defined(ENG_SCAN_AVX2)
-    w.avx2 = t->e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2");
-#endif
+    worker_kernels(&w, t->e);
     t->failed = 0;
     int ok = rd_init(t->e, &w.rp) == 0;
     for (unsigned i = 0; i < 3; i++) {
@@ -1581,9 +1564,9 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
  * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
  * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
  * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
- * mdev's running sum 15 (3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset 2m) or 4 (-m, for the Hadamard
- * and modified statistics, with its 64-bit values). The split over threads only balances with
- * it; the values never depend on it. */
+ * mdev's running sum 15 (3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset
+ * 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit values). The split
+ * over threads only balances with it; the values never depend on it. */
 static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
     if (J->strided || !J->ok_m || J->too_big) {
