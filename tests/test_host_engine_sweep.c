@@ -180,6 +180,37 @@ static void load(eng_t *e, const rec_t *r, uint64_t map_max, int checked)
     assert_int_equal(eng_finish(e, msg, sizeof msg), 0);
 }
 
+/* The same engine fed through eng_add_block in blocks of every awkward size (1, around the page
+ * of 4096 counts, longer than it), the block boundaries independent of the segments'. */
+static void load_blocks(eng_t *e, const rec_t *r, uint64_t map_max)
+{
+    static const size_t sizes[] = {1, 4095, 4096, 4097, 3, 10000, 2, 8191};
+    char msg[256];
+    assert_int_equal(eng_open(e, spool_tmpdir(NULL), 0.5, 0.01, msg, sizeof msg), 0);
+    eng_set_read_mode(e, map_max, 0);
+    uint64_t at = 0;
+    size_t k = 0;
+    for (size_t g = 0; g < r->n_seg; g++) {
+        if (g > 0) {
+            if (g % 2) {
+                eng_gap(e);
+            } else {
+                eng_invalid(e);
+            }
+        }
+        assert_int_equal(eng_add_block(e, r->c + at, 0, msg, sizeof msg), 0); /* no-op */
+        uint64_t left = r->len[g];
+        while (left > 0) {
+            size_t n = sizes[k++ % (sizeof sizes / sizeof *sizes)];
+            n = n < left ? n : (size_t)left;
+            assert_int_equal(eng_add_block(e, r->c + at, n, msg, sizeof msg), 0);
+            at += n;
+            left -= n;
+        }
+    }
+    assert_int_equal(eng_finish(e, msg, sizeof msg), 0);
+}
+
 /* The rows of every statistic at every m in ms, in one call. */
 static eng_point_t *grid(eng_t *e, const uint64_t *ms, size_t n_m, unsigned threads)
 {
@@ -209,6 +240,15 @@ static void assert_same_rows(const eng_point_t *a, const eng_point_t *b, size_t 
                      (int)a[i].status, (int)b[i].status);
         }
     }
+}
+
+/* The grid on the given threads gives exactly the rows of base. */
+static void assert_same_grid(eng_t *e, const eng_point_t *base, const uint64_t *ms, size_t n_m,
+                             unsigned threads)
+{
+    eng_point_t *o = grid(e, ms, n_m, threads);
+    assert_same_rows(base, o, n_m * ENG_NSTATS);
+    free(o);
 }
 
 /* Every row against the direct evaluation: exact sums and term counts, values to 1e-12. */
@@ -292,9 +332,7 @@ static void threads_read_modes_and_paths_agree(void **state)
     load(&e, &r, UINT64_MAX, 0); /* mapped */
     eng_point_t *base = grid(&e, long_ms, n_m, 1);
     for (unsigned t = 2; t <= 4; t++) {
-        eng_point_t *o = grid(&e, long_ms, n_m, t);
-        assert_same_rows(base, o, n_m * ENG_NSTATS);
-        free(o);
+        assert_same_grid(&e, base, long_ms, n_m, t);
     }
     /* one m at a time gives the same rows as the batch */
     for (size_t i = 0; i < n_m; i++) {
@@ -305,9 +343,7 @@ static void threads_read_modes_and_paths_agree(void **state)
     }
     eng_close(&e);
     load(&e, &r, 0, 1); /* in chunks, every square checked */
-    eng_point_t *o = grid(&e, long_ms, n_m, 2);
-    assert_same_rows(base, o, n_m * ENG_NSTATS);
-    free(o);
+    assert_same_grid(&e, base, long_ms, n_m, 2);
     eng_close(&e);
     free(base);
     free_record(&r);
@@ -366,9 +402,7 @@ static void int32_limits_stay_exact(void **state)
     assert_reference(&r, out, ms, n_m);
     eng_close(&e);
     load(&e, &r, UINT64_MAX, 1);
-    eng_point_t *chk = grid(&e, ms, n_m, 1);
-    assert_same_rows(out, chk, n_m * ENG_NSTATS);
-    free(chk);
+    assert_same_grid(&e, out, ms, n_m, 1);
     free(out);
     eng_close(&e);
     free_record(&r);
@@ -392,6 +426,23 @@ static void constant_and_tiny_records(void **state)
     free_record(&r);
 }
 
+/* Segment g of r becomes a square wave +-amp[g] of half-period half[g], or random signs where
+ * half[g] is 0. */
+static void square_waves(rec_t *r, const uint64_t *half, const int32_t *amp)
+{
+    uint64_t at = 0;
+    for (size_t g = 0; g < r->n_seg; g++) {
+        for (uint64_t i = 0; i < r->len[g]; i++) {
+            if (half[g] > 0) {
+                r->c[at + i] = ((i / half[g]) % 2) ? -amp[g] : amp[g];
+            } else {
+                r->c[at + i] = (rnd() & 1) ? -amp[g] : amp[g];
+            }
+        }
+        at += r->len[g];
+    }
+}
+
 /* The vectorised squares (engine.c, "exact squares, vectorised") take a term when its bound,
  * 2 m max|count| for D and 4 m max|count| for H, is below 2^31. Square waves of amplitude
  * A = 2^20 - 1 and half-period m reach those bounds: |D| = 2 m A at m = 1024 and |H| = 4 m A at
@@ -400,8 +451,8 @@ static void constant_and_tiny_records(void **state)
  * checked per block). Square waves of half-period 4096 and amplitude 2^18 (2^18 + 1) have
  * |D| = 2^31 (2^31 + 2^13) at m = 4096, where only that check lets a block take the 32-bit path:
  * -2^31 and 2^31 are the edge. A random +-A segment fills the lanes with mixed signs. Exact sums
- * against the direct evaluation, and the same rows from every square checked, and from 1, 2 and
- * 7 threads. */
+ * against the direct evaluation, and the same rows from every square checked, from 1, 2 and
+ * 7 threads, and from the generic kernels where the AVX2 ones ran. */
 static void lane_bounds_at_the_tier_edge(void **state)
 {
     (void)state;
@@ -410,17 +461,7 @@ static void lane_bounds_at_the_tier_edge(void **state)
     const uint64_t half[] = {1024, 512, 0, 4096, 4096};
     const int32_t amp[] = {A, A, A, 1 << 18, (1 << 18) + 1};
     rec_t r = make_record(len, 5, 0, 99);
-    uint64_t at = 0;
-    for (size_t g = 0; g < 5; g++) {
-        for (uint64_t i = 0; i < len[g]; i++) {
-            if (half[g] > 0) {
-                r.c[at + i] = ((i / half[g]) % 2) ? -amp[g] : amp[g];
-            } else {
-                r.c[at + i] = (rnd() & 1) ? -A : A;
-            }
-        }
-        at += len[g];
-    }
+    square_waves(&r, half, amp);
     const uint64_t ms[] = {1, 2, 511, 512, 513, 1023, 1024, 1025, 2048, 3000, 4096};
     size_t n_m = sizeof ms / sizeof *ms;
     eng_t e;
@@ -438,15 +479,13 @@ static void lane_bounds_at_the_tier_edge(void **state)
     assert_true(p->m == 512 && p->status == ENG_OK);
     assert_true(eng_u192_value(&p->sum) >= top * top);
     for (unsigned t = 2; t <= 7; t += 5) {
-        eng_point_t *o = grid(&e, ms, n_m, t);
-        assert_same_rows(out, o, n_m * ENG_NSTATS);
-        free(o);
+        assert_same_grid(&e, out, ms, n_m, t);
     }
+    eng_set_scan(&e, ENG_SCAN_SSE2); /* the generic squares at the same edges */
+    assert_same_grid(&e, out, ms, n_m, 1);
     eng_close(&e);
     load(&e, &r, UINT64_MAX, 1);
-    eng_point_t *chk = grid(&e, ms, n_m, 2);
-    assert_same_rows(out, chk, n_m * ENG_NSTATS);
-    free(chk);
+    assert_same_grid(&e, out, ms, n_m, 2);
     eng_close(&e);
     free(out);
     free_record(&r);
@@ -469,13 +508,148 @@ static void octave_grid_any_thread_count(void **state)
     eng_point_t *base = grid(&e, ms, n_m, 1);
     assert_reference(&r, base, ms, n_m);
     for (unsigned t = 2; t <= 7; t += 5) {
-        eng_point_t *o = grid(&e, ms, n_m, t);
-        assert_same_rows(base, o, n_m * ENG_NSTATS);
-        free(o);
+        assert_same_grid(&e, base, ms, n_m, t);
     }
     eng_close(&e);
     free(base);
     free_record(&r);
+}
+
+/* The phase streams' vectorised running sum (engine.c, ENG_SCAN_MAX) takes records whose
+ * largest |count| is below 2^17: a fill's run of up to 2^12 counts then has partial sums below
+ * 2^29, which the 32-bit sums give exactly. Runs of 20000 counts of one sign at 2^17 - 1 (and
+ * -2^17 + 1) take every block's partial sums to that; the same record at 2^18 - 1 takes the
+ * scalar sums (and the 64-bit D path). m in the window and beyond it (own
+ * streams; all seven statistics, so the 64-bit values are built too). A segment of 130000 counts
+ * slides the window past two of its moves (engine.c, ENG_WSLIDE). Exact sums against the direct
+ * evaluation (with the fastest running sum the CPU has: AVX2 here), the same rows from the SSE2
+ * and the scalar sums, and with the counts given by eng_add_block, mapped or read in chunks. */
+static void scan_bound_and_window_moves(void **state)
+{
+    (void)state;
+    const int32_t B = (1 << 17) - 1;
+    const uint64_t len[] = {130000, 5, 45000};
+    const uint64_t ms[] = {1, 3, 4096, 4097, 8191, 8192, 8193, 12000, 20000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    for (int edge = 0; edge < 2; edge++) {
+        rec_t r = make_record(len, 3, 0, 31337);
+        for (uint64_t i = 0; i < r.total; i++) {
+            int32_t v = (edge ? 2 * B + 1 : B) - (int32_t)(rnd() % 3);
+            r.c[i] = ((i / 20000) % 2) ? -v : v;
+        }
+        eng_t e;
+        load(&e, &r, 0, 0);
+        eng_point_t *out = grid(&e, ms, n_m, 1);
+        assert_reference(&r, out, ms, n_m);
+        eng_close(&e);
+        for (int mapped = 0; mapped < 2; mapped++) {
+            load_blocks(&e, &r, mapped ? UINT64_MAX : 0);
+            assert_int_equal(eng_n_samples(&e), r.total);
+            assert_int_equal(eng_n_segments(&e), 3);
+            assert_same_grid(&e, out, ms, n_m, 2);
+            eng_close(&e);
+        }
+        /* the streams' running sums 4 at a time and one by one: the same rows */
+        for (unsigned mode = ENG_SCAN_SSE2; mode <= ENG_SCAN_SCALAR; mode++) {
+            load(&e, &r, 0, 0);
+            eng_set_scan(&e, mode);
+            assert_same_grid(&e, out, ms, n_m, 1);
+            eng_close(&e);
+        }
+        free(out);
+        free_record(&r);
+    }
+}
+
+/* D beyond its a-priori 2^31 while max|count| < 2^17 (engine.c, block_d32x): each block's D
+ * from the 32-bit copies and one exact D per block, the 32-bit squares when every |D| of the
+ * block is within 2^31, else 128 bits. Square waves of half-period 2^14: amplitude 2^16 gives
+ * |D| = 2 m A = 2^31 at m = 2^14 (the edge, still the 32-bit squares: +-2^31 square alike),
+ * 2^16 + 1 gives 2^31 + 2^15 (must take 128 bits), and a random +-(2^16 + 1) segment mixes
+ * blocks. Exact sums against the direct evaluation, and the rows of every square checked. */
+static void d_beyond_2p31_from_32_bit_values(void **state)
+{
+    (void)state;
+    const int32_t A = 1 << 16;
+    /* and segments of 2 m and 2 m + 1 at m = 2^14: one and two D terms, the walk's last block */
+    const uint64_t len[] = {5 * 16384 + 5, 5 * 16384 + 3, 50001, 32768, 32769};
+    const int32_t amp[] = {A, A + 1, A + 1, A + 1, A};
+    const uint64_t half[] = {16384, 16384, 0, 16384, 8192};
+    rec_t r = make_record(len, 5, 0, 5150);
+    square_waves(&r, half, amp);
+    const uint64_t ms[] = {1, 8192, 16383, 16384, 16385, 20000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, n_m, 1);
+    assert_reference(&r, out, ms, n_m);
+    /* the terms did pass 2^31: the second segment's |D| = 2^31 + 2^15 at m = 2^14 */
+    const long double big = 0x1p31L + 0x1p15L;
+    const eng_point_t *p = &out[3 * ENG_NSTATS + ENG_OADEV];
+    assert_true(p->m == 16384 && p->status == ENG_OK);
+    assert_true(eng_u192_value(&p->sum) >= big * big);
+    assert_same_grid(&e, out, ms, n_m, 2);
+    eng_set_scan(&e, ENG_SCAN_SSE2); /* the generic squares and running sums */
+    assert_same_grid(&e, out, ms, n_m, 1);
+    eng_set_scan(&e, ENG_SCAN_AUTO);
+    /* oadev, totdev or ohdev alone: no 64-bit stream values and no stream at -m for D */
+    const eng_stat_t alone[] = {ENG_OADEV, ENG_TOTDEV, ENG_OHDEV};
+    for (size_t k = 0; k < 3; k++) {
+        unsigned masks[sizeof ms / sizeof *ms];
+        eng_point_t one[sizeof ms / sizeof *ms * ENG_NSTATS];
+        char msg[256];
+        for (size_t i = 0; i < n_m; i++) {
+            masks[i] = ENG_BIT(alone[k]);
+        }
+        assert_int_equal(eng_compute_grid(&e, n_m, ms, masks, one, msg, sizeof msg), 0);
+        for (size_t i = 0; i < n_m; i++) {
+            assert_same_rows(&out[i * ENG_NSTATS + alone[k]], &one[i * ENG_NSTATS + alone[k]], 1);
+        }
+    }
+    eng_close(&e);
+    load(&e, &r, UINT64_MAX, 1);
+    assert_same_grid(&e, out, ms, n_m, 1);
+    eng_close(&e);
+    free(out);
+    free_record(&r);
+}
+
+/* eng_add_block at the int32 limits (INT32_MIN's magnitude is 2^31: the largest |count| and
+ * so the overflow verdicts must be eng_add's) and on the sweep test's record: every row the
+ * same as from eng_add, and the spool the same counts. */
+static void add_block_is_add(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {20000, 3, 9000};
+    const uint64_t ms[] = {1, 2, 3, 1000, 4096, 4097, 8193};
+    size_t n_m = sizeof ms / sizeof *ms;
+    for (int kind = 0; kind < 2; kind++) {
+        rec_t r = make_record(len, 3, kind, 4242);
+        eng_t a, b;
+        load(&a, &r, 0, 0);
+        load_blocks(&b, &r, 0);
+        eng_point_t *oa = grid(&a, ms, n_m, 1);
+        eng_point_t *ob = grid(&b, ms, n_m, 1);
+        assert_same_rows(oa, ob, n_m * ENG_NSTATS);
+        int32_t ca[1000], cb[1000];
+        char msg[256];
+        for (uint64_t at = 0; at < r.total; at += 1000) {
+            size_t n = r.total - at < 1000 ? (size_t)(r.total - at) : 1000;
+            assert_int_equal(eng_read(&a, at, ca, n, msg, sizeof msg), 0);
+            assert_int_equal(eng_read(&b, at, cb, n, msg, sizeof msg), 0);
+            assert_memory_equal(ca, cb, n * sizeof *ca);
+            assert_memory_equal(ca, r.c + at, n * sizeof *ca);
+        }
+        size_t na, nb;
+        const eng_seg_t *sa = eng_segments(&a, &na), *sb = eng_segments(&b, &nb);
+        assert_int_equal(na, nb);
+        assert_memory_equal(sa, sb, na * sizeof *sa);
+        free(oa);
+        free(ob);
+        eng_close(&a);
+        eng_close(&b);
+        free_record(&r);
+    }
 }
 
 int main(void)
@@ -488,6 +662,9 @@ int main(void)
         cmocka_unit_test(constant_and_tiny_records),
         cmocka_unit_test(lane_bounds_at_the_tier_edge),
         cmocka_unit_test(octave_grid_any_thread_count),
+        cmocka_unit_test(scan_bound_and_window_moves),
+        cmocka_unit_test(add_block_is_add),
+        cmocka_unit_test(d_beyond_2p31_from_32_bit_values),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

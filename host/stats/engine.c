@@ -8,6 +8,10 @@
 #include <string.h>
 #include <unistd.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 static const char *const stat_names[ENG_NSTATS] = {"adev", "oadev", "mdev", "tdev",
                                                    "hdev", "ohdev", "totdev"};
 
@@ -21,6 +25,15 @@ static const char *const stat_names[ENG_NSTATS] = {"adev", "oadev", "mdev", "tde
  * 2^18 samples identifies its noise on one thread too. The values never depend on either. */
 #define ENG_THREAD_MIN_COST ((uint64_t)1 << 24)
 #define ENG_THREAD_MIN_SAMPLES ((uint64_t)1 << 18)
+
+/* x86-64: one copy of each kernel for AVX2 (8 terms per instruction) beside the generic one
+ * (SSE2, 4), chosen once at load time by the CPU it runs on (GCC's target_clones, an ifunc);
+ * the binary still runs on any x86-64. Other machines: the generic build. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define ENG_VEC_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ENG_VEC_CLONES
+#endif
 
 /* Largest m any function accepts: 3m and 4m stay far from the uint64 range. */
 #define ENG_M_MAX ((uint64_t)1 << 62)
@@ -80,7 +93,8 @@ static int grow(void **p, size_t *cap, size_t size)
     return 0;
 }
 
-int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
+/* Before a sample: refuses one after the end, opens a segment if none is. 0 or -1. */
+static int add_begin(eng_t *e, char *msg, size_t msglen)
 {
     if (e->finished) {
         snprintf(msg, msglen, "internal: sample added after the end");
@@ -96,13 +110,27 @@ int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
         e->n_seg++;
         e->seg_open = 1;
     }
-    if (e->total % ENG_PAGE == 0) {
-        if (e->n_ckpt == e->cap_ckpt &&
-            grow((void **)&e->ckpt, &e->cap_ckpt, sizeof *e->ckpt) != 0) {
-            snprintf(msg, msglen, "out of memory (checkpoints)");
-            return -1;
-        }
-        e->ckpt[e->n_ckpt++] = e->x;
+    return 0;
+}
+
+/* The checkpoint of the phase at a page start (e->total % ENG_PAGE == 0). 0 or -1. */
+static int add_ckpt(eng_t *e, char *msg, size_t msglen)
+{
+    if (e->n_ckpt == e->cap_ckpt && grow((void **)&e->ckpt, &e->cap_ckpt, sizeof *e->ckpt) != 0) {
+        snprintf(msg, msglen, "out of memory (checkpoints)");
+        return -1;
+    }
+    e->ckpt[e->n_ckpt++] = e->x;
+    return 0;
+}
+
+int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
+{
+    if (add_begin(e, msg, msglen) != 0) {
+        return -1;
+    }
+    if (e->total % ENG_PAGE == 0 && add_ckpt(e, msg, msglen) != 0) {
+        return -1;
     }
     e->wbuf[e->wlen++] = c;
     if (e->wlen == ENG_PAGE) {
@@ -117,6 +145,57 @@ int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
     uint64_t a = c < 0 ? (uint64_t)(-(int64_t)c) : (uint64_t)c;
     if (a > e->maxabs) {
         e->maxabs = a;
+    }
+    return 0;
+}
+
+/* The sum of n counts (exact: n <= ENG_PAGE, |c| <= 2^31) and their largest magnitude, in one
+ * branch-free loop the compiler vectorises. */
+ENG_VEC_CLONES static int64_t sum_maxabs(const int32_t *restrict c, size_t n, uint32_t *maxabs)
+{
+    int64_t sum = 0;
+    uint32_t mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t u = c[i] < 0 ? 0u - (uint32_t)c[i] : (uint32_t)c[i]; /* INT32_MIN: 2^31 */
+        mx = u > mx ? u : mx;
+        sum += c[i];
+    }
+    *maxabs = mx;
+    return sum;
+}
+
+int eng_add_block(eng_t *e, const int32_t *c, size_t n, char *msg, size_t msglen)
+{
+    if (n == 0) {
+        return 0;
+    }
+    if (add_begin(e, msg, msglen) != 0) {
+        return -1;
+    }
+    /* page by page: the same checkpoints, spool writes, phase and maximum as n eng_add calls
+     * (e->wlen is always e->total % ENG_PAGE) */
+    while (n > 0) {
+        if (e->wlen == 0 && add_ckpt(e, msg, msglen) != 0) {
+            return -1;
+        }
+        size_t k = ENG_PAGE - e->wlen < n ? ENG_PAGE - e->wlen : n;
+        memcpy(e->wbuf + e->wlen, c, k * sizeof *c);
+        uint32_t mx;
+        e->x += (uint64_t)sum_maxabs(c, k, &mx);
+        if (mx > e->maxabs) {
+            e->maxabs = mx;
+        }
+        e->wlen += k;
+        e->total += k;
+        e->seg[e->n_seg - 1].len += k;
+        if (e->wlen == ENG_PAGE) {
+            if (spool_write(&e->spool, e->wbuf, e->wlen * sizeof *e->wbuf, msg, msglen) != 0) {
+                return -1;
+            }
+            e->wlen = 0;
+        }
+        c += k;
+        n -= k;
     }
     return 0;
 }
@@ -146,13 +225,8 @@ int eng_finish(eng_t *e, char *msg, size_t msglen)
         return -1;
     }
     /* the page that starts at the end of the record holds only X[total] */
-    if (e->total % ENG_PAGE == 0) {
-        if (e->n_ckpt == e->cap_ckpt &&
-            grow((void **)&e->ckpt, &e->cap_ckpt, sizeof *e->ckpt) != 0) {
-            snprintf(msg, msglen, "out of memory (checkpoints)");
-            return -1;
-        }
-        e->ckpt[e->n_ckpt++] = e->x;
+    if (e->total % ENG_PAGE == 0 && add_ckpt(e, msg, msglen) != 0) {
+        return -1;
     }
     free(e->wbuf);
     e->wbuf = NULL;
@@ -314,11 +388,18 @@ static uint64_t phase_from(rdctx_t *x, rd_t *r, uint64_t a, uint64_t xa, uint64_
 
 #define ENG_BLK 4096u
 #define ENG_WIN (4u * ENG_BLK)
+/* The window's buffers hold ENG_WSLIDE blocks more than the window: it slides by advancing its
+ * start (stream_t.base) and moves its 3 ENG_BLK kept values to the front once per ENG_WSLIDE
+ * blocks instead of every block (a move per block was 3 values moved per value filled, a sixth
+ * of the oadev sweep's instructions). */
+#define ENG_WSLIDE 12u
+#define ENG_WBUF (ENG_WIN + ENG_WSLIDE * ENG_BLK)
 
 typedef struct {
     int64_t off;  /* offset from the walk position (the window: -ENG_BLK) */
     int window;   /* 1: the sliding window of ENG_WIN values */
-    uint64_t *x;  /* ENG_BLK (window: ENG_WIN) values */
+    uint64_t *x;  /* ENG_BLK (window: ENG_WBUF) values */
+    size_t base;  /* the window: element of the buffers at offset -ENG_BLK (others 0) */
     uint32_t *x32; /* the same values mod 2^32 (the vectorised kernels, "exact squares") */
     uint32_t *y32; /* the window only: Y[p] = X[a] + ... + X[a+p] mod 2^32 (mdev, ENG_T32) */
     uint32_t yq;   /* Y at the last position produced */
@@ -327,6 +408,8 @@ typedef struct {
     rd_t rd;      /* its counts */
     int used;     /* read by an active m in the current segment */
     int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
+    uint64_t nuse; /* walk positions its m read in the current segment: 0 .. nuse - 1 */
+    uint64_t a64[ENG_WBUF / ENG_BLK]; /* the 64-bit value at element k ENG_BLK (x64_at) */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */
@@ -345,6 +428,7 @@ typedef struct {
     uint64_t m;
     unsigned mask;
     int d2, adev, hdev, ohdev, md, strided;
+    int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values (block_d32x) */
     int ok_m, too_big;
     int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
@@ -371,6 +455,11 @@ typedef struct {
     stream_t *st;
     size_t n_st;
     int report; /* this worker reports progress */
+    /* the kernels (worker_kernels): the streams' running sum, the 32-bit squares of D and H */
+    uint32_t (*scan32)(uint32_t *e, const int32_t *c, size_t n, uint32_t x);
+    u128_t (*sq32_d)(const uint32_t *x0, const uint32_t *x1, const uint32_t *x2, size_t n);
+    u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
+                     const uint32_t *x2, size_t n);
     uint64_t done, total;
 } worker_t;
 
@@ -390,11 +479,94 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
     eng_add_u192(acc, &t, ovf, bits);
 }
 
+/* The phase from the counts: the running sum, serial in C (one add after the other), takes
+ * about 6 instructions a value; SSE2 forms it 4 values at a time (two shifted adds give the
+ * prefix sums within a vector, one add its start), about 3, and AVX2 8 (scan32_avx2), about 2.
+ * Mod 2^32, so the lanes' order of addition does not matter: the values are the scalar loop's. */
+#define ENG_SCAN_MAX ((uint64_t)1 << 17)
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#include <immintrin.h>
+#define ENG_SCAN_AVX2 1
+
+/* scan32_gen 8 values at a time for CPUs with AVX2 (chosen at run time, worker_kernels): the
+ * prefix sums within each 128-bit half by two shifted adds, the low half's total added to the
+ * high half, the start added; about 2 instructions a value (SSE2: 3). */
+__attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e,
+                                                            const int32_t *restrict c, size_t n,
+                                                            uint32_t x)
+{
+    size_t t = 0;
+    const uint32_t x8[8] = {x, x, x, x, x, x, x, x};
+    __m256i carry = _mm256_loadu_si256((const __m256i *)(const void *)x8);
+    const __m256i low3 = _mm256_set_epi32(3, 3, 3, 3, 0, 0, 0, 0);
+    const __m256i last = _mm256_set1_epi32(7);
+    for (; t + 8 <= n; t += 8) {
+        const __m256i c8 = _mm256_loadu_si256((const __m256i *)(const void *)(c + t));
+        __m256i v = _mm256_add_epi32(c8, _mm256_slli_si256(c8, 4));
+        v = _mm256_add_epi32(v, _mm256_slli_si256(v, 8));
+        v = _mm256_add_epi32(v, _mm256_blend_epi32(_mm256_setzero_si256(),
+                                                   _mm256_permutevar8x32_epi32(v, low3), 0xF0));
+        /* v: c0, c0+c1, .., c0+..+c7; the values are the start plus the sums before each */
+        _mm256_storeu_si256((__m256i *)(void *)(e + t),
+                            _mm256_add_epi32(carry, _mm256_sub_epi32(v, c8)));
+        carry = _mm256_add_epi32(carry, _mm256_permutevar8x32_epi32(v, last));
+    }
+    x = (uint32_t)_mm256_cvtsi256_si32(carry);
+    for (; t < n; t++) {
+        e[t] = x;
+        x += (uint32_t)c[t];
+    }
+    return x;
+}
+#endif
+
+/* e[t] = x + c[0] + ... + c[t-1] mod 2^32 for t < n; returns the same for t = n (SSE2, the
+ * generic kernel; worker_t.scan32 picks it or scan32_avx2). */
+static uint32_t scan32_gen(uint32_t *restrict e, const int32_t *restrict c, size_t n, uint32_t x)
+{
+    size_t t = 0;
+#if defined(__SSE2__)
+    const uint32_t x4[4] = {x, x, x, x};
+    __m128i carry = _mm_loadu_si128((const __m128i *)(const void *)x4);
+    for (; t + 4 <= n; t += 4) {
+        __m128i v = _mm_loadu_si128((const __m128i *)(const void *)(c + t));
+        v = _mm_add_epi32(v, _mm_slli_si128(v, 4));
+        v = _mm_add_epi32(v, _mm_slli_si128(v, 8)); /* c0, c0+c1, .., c0+..+c3 */
+        _mm_storeu_si128((__m128i *)(void *)(e + t), _mm_add_epi32(carry, _mm_slli_si128(v, 4)));
+        carry = _mm_add_epi32(carry, _mm_shuffle_epi32(v, 0xFF));
+    }
+    x = (uint32_t)_mm_cvtsi128_si32(carry);
+#endif
+    for (; t < n; t++) {
+        e[t] = x;
+        x += (uint32_t)c[t];
+    }
+    return x;
+}
+
+/* x + v for a v of magnitude below 2^31 known mod 2^32 (u), mod 2^64. */
+static inline uint64_t add_s32(uint64_t x, uint32_t u)
+{
+    return x + u - ((uint64_t)(u >> 31) << 32);
+}
+
+/* d[t] = x + (e[t] - x mod 2^32 as a signed value): the 64-bit phase values beside their 32-bit
+ * copies, exact while every partial sum of the counts is below 2^31 in magnitude. */
+ENG_VEC_CLONES static void widen_phase(uint64_t *restrict d, const uint32_t *restrict e, size_t n,
+                                       uint64_t x)
+{
+    const uint32_t x0 = (uint32_t)x;
+    for (size_t t = 0; t < n; t++) {
+        d[t] = add_s32(x, e[t] - x0);
+    }
+}
+
 /* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
  * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
  * are produced in increasing order only. */
-static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
-                        size_t at)
+static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0,
+                            size_t n, size_t at)
 {
     uint64_t *dst = s->x + at;
     uint32_t *d32 = s->x32 + at;
@@ -433,6 +605,16 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
                         x += (uint64_t)(int64_t)c[t];
                     }
                     s->yq = y;
+                } else if (w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR) {
+                    /* a run has at most ENG_BLK = 2^12 counts (stream_fill gives a block at a
+                     * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
+                     * values give the 64-bit ones (exact up to 2^19; the bound is the one
+                     * block_d32x needs, one rule for both) */
+                    uint32_t xe = w->scan32(e + j, c, (size_t)run, (uint32_t)x);
+                    if (s->need64) {
+                        widen_phase(d + j, e + j, (size_t)run, x);
+                    }
+                    x = add_s32(x, xe - (uint32_t)x);
                 } else if (s->need64) {
                     for (uint64_t t = 0; t < run; t++) {
                         d[j + t] = x;
@@ -469,52 +651,70 @@ static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_
     }
 }
 
+/* stream_fill_run a block (ENG_BLK elements from a multiple of ENG_BLK) at a time, keeping the
+ * 64-bit value of every block's first element (its position in 0 .. L: the values are produced
+ * in order, so the stream's next one is it; else 0, and no term reads it): with it the 64-bit
+ * value of any element of the block follows from the 32-bit copies (x64_at). */
+static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
+                        size_t at)
+{
+    for (size_t b = 0; b < n; b += ENG_BLK) {
+        const int64_t p = p0 + (int64_t)b;
+        s->a64[(at + b) / ENG_BLK] = p >= 0 && (uint64_t)p <= L ? s->xq : 0u;
+        stream_fill_run(w, s, a, L, p, ENG_BLK, at + b);
+    }
+}
+
+/* The 64-bit phase value at element el of stream s, from the 64-bit value at its block's start
+ * and the 32-bit copies: the two positions are fewer than ENG_BLK apart, so with max|count| below
+ * ENG_SCAN_MAX they differ by less than 2^12 x 2^17 = 2^29, which the 32-bit difference gives.
+ * For an element whose block starts at a position in 0 .. L (all that the D terms read). */
+static inline uint64_t x64_at(const stream_t *s, size_t el)
+{
+    const size_t b = el / ENG_BLK * ENG_BLK;
+    return add_s32(s->a64[b / ENG_BLK], s->x32[el] - s->x32[b]);
+}
+
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
 {
-    return w->st[r.st].x + r.delta;
+    return w->st[r.st].x + w->st[r.st].base + r.delta;
 }
 
 static inline const uint32_t *sbuf32(const worker_t *w, sref_t r)
 {
-    return w->st[r.st].x32 + r.delta;
+    return w->st[r.st].x32 + w->st[r.st].base + r.delta;
 }
 
 /* ---- exact squares, vectorised --------------------------------------------------------------
  *
  * When a term's a-priori bound is below 2^31 (ENG_T32: 2 m max|count| for D, 4 m max|count| for
  * H), the term is its phase combination computed mod 2^32 from the streams' 32-bit copies: the
- * wrapped value is the true one. Its magnitude u < 2^31 splits into 16-bit limbs, u = h 2^16 + l
- * (l < 2^16, h < 2^15), and
+ * wrapped value is the true one. Its magnitude u <= 2^31 is squared exactly in a 32 x 32 -> 64
+ * bit product (PMULUDQ: 4 or 8 terms per instruction), u^2 <= 2^62, and split into its low and
+ * high 32-bit halves,
  *
- *     u^2 = h^2 2^32 + 2 l h 2^16 + l^2,
+ *     u^2 = hi 2^32 + lo      (lo < 2^32, hi <= 2^30),
  *
- * each limb product below 2^32, so it is exact in a 32-bit lane; the three products are summed
- * in 64-bit lanes. A lane takes at most one term per element of a block of ENG_BLK = 2^12, so
- * every lane sum stays below 2^12 x 2^32 = 2^44 (no carry out, whatever the vector width the
- * compiler picks), and the block's sum of squares, below 2^12 x 2^62 = 2^74, is assembled
- * exactly in 128 bits. The loops are plain C over arrays of uint32_t, without branches, so the
- * compiler vectorises them (engine.c is built with -O3, host/host.mk); the sums are integers, so
- * the result does not depend on how it does. */
+ * which are summed in two 64-bit sums. A block has at most ENG_BLK = 2^12 terms, so the sum of
+ * the lo stays below 2^12 x 2^32 = 2^44 and that of the hi at most 2^42: no carry out, whatever
+ * lanes the compiler splits the sums into, and the block's sum of squares, below 2^74, is
+ * assembled exactly in 128 bits. (The earlier form split u into 16-bit limbs, three products a
+ * term; one widening product and two adds do the same with half the instructions.) The loops are
+ * plain C over arrays of uint32_t, without branches, so the compiler vectorises them (engine.c
+ * is built with -O3, host/host.mk); the sums are integers, so the result does not depend on how
+ * it does. */
 
 #define ENG_T32 ((u128_t)1 << 31)
 
-/* x86-64: one copy of each kernel for AVX2 (8 terms per instruction) beside the generic one
- * (SSE2, 4), chosen once at load time by the CPU it runs on (GCC's target_clones, an ifunc);
- * the binary still runs on any x86-64. Other machines: the generic build. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-#define ENG_VEC_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define ENG_VEC_CLONES
-#endif
-
-/* Adds the limb products of d^2 (d: a term mod 2^32, |d| < 2^31) to the three lane sums. */
-static inline void limb_add(uint32_t d, uint64_t *ll, uint64_t *lh, uint64_t *hh)
+/* Adds d^2 (d: a term mod 2^32, |d| <= 2^31) to the sums: *hi of the high halves, *lo of the
+ * whole squares mod 2^64 (which with *hi gives the sum of the low halves: sq_total). */
+static inline void sq_add(uint32_t d, uint64_t *lo, uint64_t *hi)
 {
-    uint32_t u = (d >> 31) ? 0u - d : d;
-    uint32_t l = u & 0xFFFFu, h = u >> 16;
-    *ll += l * l;
-    *lh += l * h;
-    *hh += h * h;
+    uint32_t s = 0u - (d >> 31);
+    uint32_t u = (d ^ s) - s; /* |d|, branch-free; -2^31 gives 2^31: its square is still right */
+    uint64_t q = (uint64_t)u * u;
+    *lo += q;
+    *hi += q >> 32;
 }
 
 /* Every |D| of a block below 2^31? (the 64-bit terms; D <-> ~D for negative D, |D| <= OR + 1:
@@ -547,39 +747,186 @@ ENG_VEC_CLONES static int small_h(const uint64_t *restrict xm, const uint64_t *r
     return (acc >> 31) == 0;
 }
 
-/* The exact sum of squares from the three limb sums. */
-static inline u128_t limb_total(uint64_t ll, uint64_t lh, uint64_t hh)
+/* The exact sum of squares from sq_add's sums: the low halves sum to lo - hi 2^32 mod 2^64,
+ * exactly, as their true sum is below 2^44 (saves masking every square). */
+static inline u128_t sq_total(uint64_t lo, uint64_t hi)
 {
-    return ((u128_t)hh << 32) + ((u128_t)lh << 17) + ll;
+    return ((u128_t)hi << 32) + (uint64_t)(lo - (hi << 32));
 }
 
-/* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| < 2^31) */
-ENG_VEC_CLONES static u128_t sq32_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
-                     const uint32_t *restrict x2, size_t n)
+/* sum of D^2 over n <= ENG_BLK positions, D = x2 - 2 x1 + x0 (|D| <= 2^31): the generic
+ * kernel (SSE2, or what the compiler makes of it elsewhere) */
+static u128_t sq32_d_gen(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                         const uint32_t *restrict x2, size_t n)
 {
-    uint64_t ll = 0, lh = 0, hh = 0;
+    uint64_t lo = 0, hi = 0;
     for (size_t i = 0; i < n; i++) {
-        limb_add(x2[i] - 2u * x1[i] + x0[i], &ll, &lh, &hh);
+        sq_add(x2[i] - 2u * x1[i] + x0[i], &lo, &hi);
     }
-    return limb_total(ll, lh, hh);
+    return sq_total(lo, hi);
 }
 
-/* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| < 2^31) */
-ENG_VEC_CLONES static u128_t sq32_h(const uint32_t *restrict xm, const uint32_t *restrict x0,
-                     const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
+/* sum of H^2 over n <= ENG_BLK positions, H = x2 - 3 x1 + 3 x0 - xm (|H| <= 2^31) */
+static u128_t sq32_h_gen(const uint32_t *restrict xm, const uint32_t *restrict x0,
+                         const uint32_t *restrict x1, const uint32_t *restrict x2, size_t n)
 {
-    uint64_t ll = 0, lh = 0, hh = 0;
+    uint64_t lo = 0, hi = 0;
     for (size_t i = 0; i < n; i++) {
-        limb_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &ll, &lh, &hh);
+        sq_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &lo, &hi);
     }
-    return limb_total(ll, lh, hh);
+    return sq_total(lo, hi);
+}
+
+#if defined(ENG_SCAN_AVX2)
+/* The same with AVX2 intrinsics (GCC's own vectorisation of the loops above spends three
+ * shuffles a vector on widening the products and three instructions on |d|): |d| by VPABSD
+ * (-2^31 gives 2^31, as unsigned), the squares of the even and the odd 32-bit lanes by two
+ * VPMULUDQ, their sum s (two squares, below 2^63) into the lo and hi sums of sq_add, so a
+ * vector of 8 terms costs about 10 instructions beside its loads. Each lane sums at most
+ * ENG_BLK / 8 values of s: the hi sums below 2^9 x 2^31, and sq_total's argument holds for the
+ * s as it does for single squares (their low halves sum below 2^43). */
+__attribute__((target("avx2"))) static inline void sq8_add(__m256i d, __m256i *lo, __m256i *hi)
+{
+    const __m256i u = _mm256_abs_epi32(d);
+    const __m256i s = _mm256_add_epi64(_mm256_mul_epu32(u, u),
+                                       _mm256_mul_epu32(_mm256_srli_epi64(u, 32),
+                                                        _mm256_srli_epi64(u, 32)));
+    *lo = _mm256_add_epi64(*lo, s);
+    *hi = _mm256_add_epi64(*hi, _mm256_srli_epi64(s, 32));
+}
+
+/* The lane sums and a scalar tail's into sq_total's form. */
+__attribute__((target("avx2"))) static u128_t sq8_total(__m256i lo, __m256i hi, uint64_t lo_s,
+                                                        uint64_t hi_s)
+{
+    uint64_t l[4], h[4];
+    _mm256_storeu_si256((__m256i *)(void *)l, lo);
+    _mm256_storeu_si256((__m256i *)(void *)h, hi);
+    return sq_total(lo_s + l[0] + l[1] + l[2] + l[3], hi_s + h[0] + h[1] + h[2] + h[3]);
+}
+
+__attribute__((target("avx2"))) static u128_t sq32_d_avx2(const uint32_t *restrict x0,
+                                                          const uint32_t *restrict x1,
+                                                          const uint32_t *restrict x2, size_t n)
+{
+    __m256i lo = _mm256_setzero_si256(), hi = _mm256_setzero_si256();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(x2 + i));
+        const __m256i b = _mm256_loadu_si256((const __m256i *)(const void *)(x1 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(x0 + i));
+        sq8_add(_mm256_add_epi32(_mm256_sub_epi32(a, _mm256_add_epi32(b, b)), c), &lo, &hi);
+    }
+    uint64_t lo_s = 0, hi_s = 0;
+    for (; i < n; i++) {
+        sq_add(x2[i] - 2u * x1[i] + x0[i], &lo_s, &hi_s);
+    }
+    return sq8_total(lo, hi, lo_s, hi_s);
+}
+
+__attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restrict xm,
+                                                          const uint32_t *restrict x0,
+                                                          const uint32_t *restrict x1,
+                                                          const uint32_t *restrict x2, size_t n)
+{
+    __m256i lo = _mm256_setzero_si256(), hi = _mm256_setzero_si256();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(x2 + i));
+        const __m256i b = _mm256_loadu_si256((const __m256i *)(const void *)(x1 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(x0 + i));
+        const __m256i z = _mm256_loadu_si256((const __m256i *)(const void *)(xm + i));
+        const __m256i t = _mm256_sub_epi32(c, b); /* H = x2 - xm + 3 (x0 - x1) */
+        const __m256i h = _mm256_add_epi32(_mm256_sub_epi32(a, z),
+                                           _mm256_add_epi32(_mm256_add_epi32(t, t), t));
+        sq8_add(h, &lo, &hi);
+    }
+    uint64_t lo_s = 0, hi_s = 0;
+    for (; i < n; i++) {
+        sq_add(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i], &lo_s, &hi_s);
+    }
+    return sq8_total(lo, hi, lo_s, hi_s);
+}
+#endif
+
+/* The worker's kernels: the AVX2 ones where the CPU has them and eng_set_scan allows. */
+static void worker_kernels(worker_t *w, const eng_t *e)
+{
+    w->scan32 = scan32_gen;
+    w->sq32_d = sq32_d_gen;
+    w->sq32_h = sq32_h_gen;
+#if defined(ENG_SCAN_AVX2)
+    if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
+        w->scan32 = scan32_avx2;
+        w->sq32_d = sq32_d_avx2;
+        w->sq32_h = sq32_h_avx2;
+    }
+#else
+    (void)e;
+#endif
+}
+
+/* 1 if job J reads the phase at offset -m (the Hadamard and modified terms; the general path
+ * forms H whatever is asked): else that stream is neither made nor filled for it. */
+static int job_reads_m(const job_t *J)
+{
+    return !J->fast || J->hdev || J->ohdev || J->md;
 }
 
 /* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
 static int job_reads64(const job_t *J)
 {
-    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d) ||
+    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d && !J->d32x) ||
            (J->ohdev && !J->t32h);
+}
+
+/* The range of D_n - D_0 over a block (n < cnt <= ENG_BLK) from the 32-bit copies, biased by
+ * 2^31 (the differences are below 2^31 in magnitude: block_d32x), so unsigned min and max give
+ * it, vectorised. */
+ENG_VEC_CLONES static void span_d(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                                  const uint32_t *restrict x2, size_t n, uint32_t *lo,
+                                  uint32_t *hi)
+{
+    const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
+    uint32_t mn = UINT32_MAX, mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b = (x2[i] - 2u * x1[i] + x0[i]) - d0 + 0x80000000u;
+        mn = b < mn ? b : mn;
+        mx = b > mx ? b : mx;
+    }
+    *lo = mn;
+    *hi = mx;
+}
+
+/* The sum of D^2 over a block when D's a-priori bound passes 2^31 (the 32-bit squares would not
+ * be exact for every term) but max|count| is below ENG_SCAN_MAX: every D_n of the block is
+ * D_0 plus the change over at most ENG_BLK - 1 positions, which is the difference of three
+ * phase differences with coefficients 1, 2, 1 over as many counts, below 4 x 2^12 x 2^17 = 2^31:
+ * its 32-bit value gives it. D_0 is exact from the streams' 64-bit block values (x64_at). If
+ * every D_n is within 2^31 (from the range of the changes) the 32-bit squares take the block;
+ * else each D_n = D_0 + change is squared in 128 bits (below 2^116: a fast job's bound). So the
+ * 64-bit stream values are never needed for D (job_reads64). */
+static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
+{
+    const stream_t *s0 = &w->st[J->r[1].st], *s1 = &w->st[J->r[2].st], *s2 = &w->st[J->r[3].st];
+    const size_t e0 = s0->base + J->r[1].delta, e1 = s1->base + J->r[2].delta,
+                 e2 = s2->base + J->r[3].delta;
+    const uint32_t *x0 = s0->x32 + e0, *x1 = s1->x32 + e1, *x2 = s2->x32 + e2;
+    const int64_t D0 = (int64_t)(x64_at(s2, e2) - 2u * x64_at(s1, e1) + x64_at(s0, e0));
+    uint32_t lo, hi;
+    span_d(x0, x1, x2, cnt, &lo, &hi);
+    const int64_t top = (int64_t)1 << 31;
+    if (D0 + ((int64_t)lo - top) >= -top && D0 + ((int64_t)hi - top) <= top) {
+        return w->sq32_d(x0, x1, x2, cnt);
+    }
+    const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
+    u128_t sd = 0;
+    for (size_t i = 0; i < cnt; i++) {
+        const uint32_t u = (x2[i] - 2u * x1[i] + x0[i]) - d0;
+        const int64_t d = (int64_t)add_s32((uint64_t)D0, u);
+        sd += (u128_t)((s128_t)d * d);
+    }
+    return sd;
 }
 
 /* The walk positions [n0, n1) of one m (element i of every buffer is position n0 + i): every
@@ -681,8 +1028,10 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
     if (d2) {
         u128_t sd = 0;
-        if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
-            sd = sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
+        if (J->d32x) {
+            sd = block_d32x(w, J, (size_t)cnt);
+        } else if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
+            sd = w->sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
                         (size_t)cnt);
         } else {
             for (uint64_t i = 0; i < cnt; i++) {
@@ -695,7 +1044,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     if (ohd && i0 < cnt) {
         u128_t sh = 0;
         if (J->t32h || small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0))) {
-            sh = sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
+            sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {
             for (uint64_t i = i0; i < cnt; i++) {
@@ -715,9 +1064,9 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         const uint64_t is = n0 + 1 < m ? min64(m - 1 - n0, cnt) : 0;
         if (is < cnt) {
             const stream_t *win = &w->st[J->r[1].st];
-            ss = sq32_h(win->y32 + J->r[0].delta + is, win->y32 + J->r[1].delta + is,
-                        win->y32 + J->r[2].delta + is, win->y32 + J->r[3].delta + is,
-                        (size_t)(cnt - is));
+            const uint32_t *y = win->y32 + win->base + is;
+            ss = w->sq32_h(y + J->r[0].delta, y + J->r[1].delta, y + J->r[2].delta,
+                           y + J->r[3].delta, (size_t)(cnt - is));
         }
         unsigned o = 0;
         u192_add128(&J->A.md.exact, ss, &o, 1u);
@@ -835,6 +1184,7 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
     for (size_t s = 0; s < w->n_st; s++) {
         w->st[s].used = 0;
         w->st[s].need64 = 0;
+        w->st[s].nuse = 0;
     }
     for (size_t j = 0; j < w->n_jobs; j++) {
         job_t *J = &w->jobs[j];
@@ -856,9 +1206,11 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         J->seg_d2.hi = 0;
         J->seg_ovf = 0;
         nmax = J->nend > nmax ? J->nend : nmax;
-        for (unsigned k = 0; k < 4; k++) {
-            w->st[J->r[k].st].used = 1;
-            w->st[J->r[k].st].need64 |= job_reads64(J);
+        for (unsigned k = job_reads_m(J) ? 0u : 1u; k < 4; k++) {
+            stream_t *S = &w->st[J->r[k].st];
+            S->used = 1;
+            S->need64 |= job_reads64(J);
+            S->nuse = J->nend > S->nuse ? J->nend : S->nuse;
         }
     }
     if (nmax > 0) {
@@ -876,21 +1228,28 @@ static void sweep_segment(worker_t *w, const eng_seg_t *g)
         for (uint64_t n0 = 0; n0 < nmax; n0 += ENG_BLK) {
             for (size_t s = 0; s < w->n_st; s++) {
                 stream_t *S = &w->st[s];
-                if (!S->used) {
-                    continue;
+                if (!S->used || n0 >= S->nuse) {
+                    continue; /* no m reads it from here on: its values would go unread */
                 }
                 if (S->window && n0 > 0) {
-                    if (S->need64) {
-                        memmove(S->x, S->x + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x);
-                    }
-                    memmove(S->x32, S->x32 + ENG_BLK, (ENG_WIN - ENG_BLK) * sizeof *S->x32);
-                    if (S->y32 != NULL) {
-                        memmove(S->y32, S->y32 + ENG_BLK,
-                                (ENG_WIN - ENG_BLK) * sizeof *S->y32);
+                    S->base += ENG_BLK;
+                    if (S->base + ENG_WIN > ENG_WBUF) {
+                        const size_t keep = ENG_WIN - ENG_BLK;
+                        if (S->need64) {
+                            memmove(S->x, S->x + S->base, keep * sizeof *S->x);
+                        }
+                        memmove(S->x32, S->x32 + S->base, keep * sizeof *S->x32);
+                        memmove(S->a64, S->a64 + S->base / ENG_BLK,
+                                keep / ENG_BLK * sizeof *S->a64);
+                        if (S->y32 != NULL) {
+                            memmove(S->y32, S->y32 + S->base, keep * sizeof *S->y32);
+                        }
+                        S->base = 0;
                     }
                     stream_fill(w, S, a, L, (int64_t)(n0 + 2 * ENG_BLK), ENG_BLK,
-                                ENG_WIN - ENG_BLK);
+                                S->base + ENG_WIN - ENG_BLK);
                 } else if (S->window) {
+                    S->base = 0;
                     stream_fill(w, S, a, L, -(int64_t)ENG_BLK, ENG_WIN, 0);
                 } else {
                     stream_fill(w, S, a, L, (int64_t)n0 + S->off, ENG_BLK, 0);
@@ -940,7 +1299,7 @@ static int worker_streams(worker_t *w)
         const int64_t offs[4] = {-m, 0, m, 2 * m};
         for (unsigned k = 0; k < 4; k++) {
             int64_t o = offs[k];
-            if (J->strided || !J->ok_m || J->too_big) {
+            if (J->strided || !J->ok_m || J->too_big || (k == 0 && !job_reads_m(J))) {
                 J->r[k].st = 0;
                 J->r[k].delta = 0;
                 continue;
@@ -984,7 +1343,8 @@ static int worker_streams(worker_t *w)
         w->n_st = 1;
     }
     for (size_t s = 0; s < w->n_st; s++) {
-        size_t len = w->st[s].window ? ENG_WIN : ENG_BLK;
+        size_t len = w->st[s].window ? ENG_WBUF : ENG_BLK;
+        w->st[s].base = 0;
         w->st[s].x = calloc(len, sizeof *w->st[s].x);
         w->st[s].x32 = calloc(len, sizeof *w->st[s].x32);
         w->st[s].y32 = NULL;
@@ -1034,6 +1394,7 @@ static void *task_run(void *arg)
     w.e = t->e;
     w.x.e = t->e;
     w.report = t->report;
+    worker_kernels(&w, t->e);
     t->failed = 0;
     int ok = rd_init(t->e, &w.rp) == 0;
     for (unsigned i = 0; i < 3; i++) {
@@ -1133,6 +1494,7 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
+    J->d32x = J->fast && J->d2 && !J->t32d && e->maxabs < ENG_SCAN_MAX;
     /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
     J->t32s = J->fast && J->md && m <= ENG_BLK && (u128_t)e->maxabs * 2u * m * m < ENG_T32;
 }
@@ -1199,10 +1561,12 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
 }
 
 /* The cost of one m in a sweep, in tenths of a nanosecond per walk position times its walk
- * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread): a sum of
- * squares takes 3 (vectorised, ENG_T32) or 10 (128-bit), mdev's running sum 15, and every
- * stream beyond the window (offsets 2m, and -m for the Hadamard and modified statistics) 7.
- * The split over threads only balances with it; the values never depend on it. */
+ * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
+ * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
+ * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
+ * mdev's running sum 15 (3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset
+ * 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit values). The split
+ * over threads only balances with it; the values never depend on it. */
 static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
     if (J->strided || !J->ok_m || J->too_big) {
@@ -1212,17 +1576,22 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
     if (!J->fast) {
         c += 40;
     } else {
-        c += J->d2 ? (J->t32d ? 3u : 15u) : 0u;
-        c += J->ohdev ? (J->t32h ? 3u : 15u) : 0u;
-        c += J->md ? 15u : 0u;
+        c += J->d2 ? (J->t32d ? 2u : (J->d32x ? 3u : 15u)) : 0u;
+        c += J->ohdev ? (J->t32h ? 2u : 15u) : 0u;
+        c += J->md ? (J->t32s ? 3u : 15u) : 0u;
     }
     if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
-        c += 12;
+        c += 3;
     }
     if ((J->ohdev || J->hdev || J->md) && J->m > ENG_BLK) {
-        c += 12;
+        c += 4;
     }
     return c * (eng_terms(e, ENG_OADEV, J->m) + 1);
+}
+
+void eng_set_scan(eng_t *e, unsigned mode)
+{
+    e->scan = mode;
 }
 
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
