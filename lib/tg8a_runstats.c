@@ -827,11 +827,67 @@ static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int3
 
 #endif
 
+#if !defined(__OPTIMIZE_SIZE__)
+/* Rate-only samples a chunk at a time (a record without temperature: the host tool's load, a
+ * rate-only DMA buffer). A chunk whose every rate lies within the extremes seen so far changes
+ * neither the extremes nor the open partial, so it is only the rate-only group's n, sum and sum
+ * of squares: with u = rate - rmin in [0, rspan], rspan < 2^24 and at most 2^16 samples, the sums
+ * of u and u^2 are below 2^40 and 2^64, and those of d = rate - r0 = u - (r0 - rmin) follow from
+ * them modulo 2^64 exactly (|sum d| < 2^40, sum d^2 < 2^64). With room for one add below 2^64 in
+ * every wide word (the per-sample fast path's test) the one add is the same integer as the
+ * chunk's adds one by one. Two passes over the chunk, the test and the sums, so that neither loop
+ * has an exit and both vectorise. Returns the samples taken: the chunk, or 0 (the caller takes
+ * them one by one). */
+#define RATE_RUN_CHUNK 256u
+static RS_NOINLINE size_t rate_run(tg8a_rs_t *s, const int32_t *rate, size_t m)
+{
+    if ((s->flags & (F_R0 | F_FROZEN)) != F_R0 || s->rspan >= ((uint32_t)1u << 24) ||
+        !rsum_room(&s->ro)) {
+        return 0u;
+    }
+    const uint32_t rmin = (uint32_t)s->rmin, rspan = s->rspan;
+    uint32_t umax = 0u;
+    for (size_t i = 0; i < m; i++) {
+        uint32_t u = (uint32_t)rate[i] - rmin; /* wraps above rspan when rate < rmin */
+        umax = u > umax ? u : umax;
+    }
+    if (umax > rspan) {
+        return 0u;
+    }
+    uint64_t su = 0u, suu = 0u;
+    for (size_t i = 0; i < m; i++) {
+        uint32_t u = (uint32_t)rate[i] - rmin;
+        su += u;
+        suu += (uint64_t)u * u;
+    }
+    const uint64_t off = (uint32_t)s->r0 - rmin, mm = (uint64_t)m;
+    s96_add64_fast(&s->ro.sr, (int64_t)(su - mm * off));
+    u96_add_fast(&s->ro.srr, suu - 2u * off * su + mm * off * off);
+    s->ro.n += mm;
+    return m;
+}
+#endif
+
 tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
                                 tg8a_status_t st)
 {
     if (temp == NULL) {
-        for (size_t i = 0; i < n; i++) {
+        size_t i = 0;
+#if !defined(__OPTIMIZE_SIZE__)
+        while (n - i >= RATE_RUN_CHUNK) {
+            if (rate_run(s, rate + i, RATE_RUN_CHUNK) != 0u) {
+                i += RATE_RUN_CHUNK;
+                continue;
+            }
+            /* a new extreme or a state near a limit: this chunk one by one */
+            for (size_t e = i + RATE_RUN_CHUNK; i < e; i++) {
+                if (add_rate_one(s, rate[i]) != TG8A_OK) {
+                    st = TG8A_E_OVERFLOW;
+                }
+            }
+        }
+#endif
+        for (; i < n; i++) {
             if (add_rate_one(s, rate[i]) != TG8A_OK) {
                 st = TG8A_E_OVERFLOW;
             }

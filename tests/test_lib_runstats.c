@@ -695,6 +695,109 @@ static void partial_sums_exact(void **state)
     assert_true(checks > 20);
 }
 
+/* Rate-only blocks (tg8a_rs_add_block with no temperature: chunks of 256 summed at once while
+ * they stay within the extremes) against sums kept here sample by sample in 128-bit integers, and
+ * against the same samples added one by one: white noise with rare jumps (new extremes inside a
+ * chunk: that chunk goes one by one), a stretch whose extremes span more than 2^24 (every chunk
+ * one by one), blocks of 1..1500 samples (chunk tails), paired samples between them (an open
+ * partial that a new rate-only extreme must close). Every sum and extreme must be exact, and the
+ * two feeds' raw states and read-outs identical. */
+static void rate_only_blocks_exact(void **state)
+{
+    (void)state;
+    tg8a_rs_cfg_t cfg = {0x1p-14, 0.0, 0.5, 0.0, 0.0, 0.0};
+    tg8a_rs_t s, one;
+    assert_int_equal(tg8a_rs_init(&s, &cfg), TG8A_OK);
+    assert_int_equal(tg8a_rs_init(&one, &cfg), TG8A_OK);
+    rng_t g;
+    rng_seed(&g, 77);
+    enum { MAXB = 1500 };
+    static int32_t buf[MAXB];
+    int have = 0;
+    int32_t r0 = 0, rmin = 0, rmax = 0, base = 0;
+    sv_i128_t ro_sr = 0, ro_srr = 0;
+    uint64_t nro = 0, npr = 0;
+    /* first: new extremes one count beyond the old ones in the middle of a chunk (the first
+     * chunk sets the references and extremes 0..6) */
+    have = 1;
+    rmax = 6;
+    for (int k = 0; k < 3; k++) {
+        for (size_t i = 0; i < 512; i++) {
+            buf[i] = rmin + (int32_t)(i % 7u);
+        }
+        buf[300] = k == 0 ? buf[300] : k == 1 ? rmax + 1 : rmin - 1;
+        for (size_t i = 0; i < 512; i++) {
+            ro_sr += (sv_i128_t)buf[i] - r0;
+            ro_srr += ((sv_i128_t)buf[i] - r0) * ((sv_i128_t)buf[i] - r0);
+            nro++;
+            assert_int_equal(tg8a_rs_add_rate(&one, buf[i]), TG8A_OK);
+        }
+        rmax = k == 1 ? rmax + 1 : rmax;
+        rmin = k == 2 ? rmin - 1 : rmin;
+        assert_int_equal(tg8a_rs_add_block(&s, buf, NULL, 512), TG8A_OK);
+        tg8a_rs_raw_t a;
+        assert_int_equal(tg8a_rs_raw(&s, &a), TG8A_OK);
+        assert_int_equal(a.rmin, rmin);
+        assert_int_equal(a.rmax, rmax);
+        assert_true(s96_value(&a.rate_only.sr) == ro_sr && u96_value(&a.rate_only.srr) == ro_srr);
+    }
+    for (int round = 0; round < 600; round++) {
+        uint64_t u = rng_next(&g);
+        size_t nb = 1u + (size_t)(u % MAXB);
+        int wide = round >= 200 && round < 260; /* extremes 2^25 apart */
+        for (size_t i = 0; i < nb; i++) {
+            uint64_t v = rng_next(&g);
+            if ((v & 0x1FFFu) == 0u) {
+                base += (int32_t)((v >> 13) % 20001u) - 10000; /* a jump: new extremes */
+            }
+            int32_t r = base + (int32_t)((v >> 32) % 4001u) - 2000;
+            if (wide && (v & 0xFFFu) == 1u) {
+                r = (v >> 20) & 1u ? (1 << 25) : -(1 << 25);
+            }
+            buf[i] = r;
+            if (!have) {
+                r0 = rmin = rmax = r;
+                have = 1;
+            }
+            rmin = r < rmin ? r : rmin;
+            rmax = r > rmax ? r : rmax;
+            ro_sr += (sv_i128_t)r - r0;
+            ro_srr += ((sv_i128_t)r - r0) * ((sv_i128_t)r - r0);
+            nro++;
+            assert_int_equal(tg8a_rs_add_rate(&one, r), TG8A_OK);
+        }
+        assert_int_equal(tg8a_rs_add_block(&s, buf, NULL, nb), TG8A_OK);
+        if ((u >> 40) % 3u == 0u) { /* a few paired samples inside the extremes: a partial opens */
+            for (int k = 0; k < 5; k++) {
+                int32_t r = rmin + (int32_t)(((uint32_t)rmax - (uint32_t)rmin) / 2u);
+                assert_int_equal(tg8a_rs_add(&s, r, 40), TG8A_OK);
+                assert_int_equal(tg8a_rs_add(&one, r, 40), TG8A_OK);
+                npr++;
+            }
+        }
+    }
+    tg8a_rs_raw_t a, b;
+    assert_int_equal(tg8a_rs_raw(&s, &a), TG8A_OK);
+    assert_int_equal(tg8a_rs_raw(&one, &b), TG8A_OK);
+    assert_int_equal(a.rate_only.n, nro);
+    assert_true(s96_value(&a.rate_only.sr) == ro_sr);
+    assert_true(u96_value(&a.rate_only.srr) == ro_srr);
+    assert_int_equal(a.rmin, rmin);
+    assert_int_equal(a.rmax, rmax);
+    assert_int_equal(a.paired.n, npr);
+    assert_true(memcmp(&a.paired, &b.paired, sizeof a.paired) == 0);
+    assert_true(memcmp(&a.rate_only, &b.rate_only, sizeof a.rate_only) == 0);
+    assert_int_equal(a.r0, b.r0);
+    assert_int_equal(b.rmin, rmin);
+    assert_int_equal(b.rmax, rmax);
+    tg8a_rs_result_t ra, rb;
+    memset(&ra, 0, sizeof ra); /* the padding too, for the memcmp below */
+    memset(&rb, 0, sizeof rb);
+    assert_int_equal(tg8a_rs_get(&s, &ra), TG8A_OK);
+    assert_int_equal(tg8a_rs_get(&one, &rb), TG8A_OK);
+    assert_true(memcmp(&ra, &rb, sizeof ra) == 0);
+}
+
 /* The block path at the partial's bound: every difference from the references at +-(2^16 - 1),
  * the largest magnitude of its class (B = 16: partials of 2^15 samples), so the windows span
  * 2^17 - 2 counts and the block loop's offset sums come within 2^17 of 2^32 before they are
@@ -948,6 +1051,7 @@ int main(void)
         cmocka_unit_test(bad_arguments),
         cmocka_unit_test(range_errors),
         cmocka_unit_test(partial_sums_exact),
+        cmocka_unit_test(rate_only_blocks_exact),
         cmocka_unit_test(window_mean_direct),
         cmocka_unit_test(window_mean_invalid),
         cmocka_unit_test(block_runs_at_the_bound),

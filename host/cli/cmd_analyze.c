@@ -1027,7 +1027,12 @@ static int analyze_run(const analyze_args_t *a)
             return CLI_EXIT_ERROR;
         }
     }
-    an_noise(&d);
+    /* the noise terms (a fixed 0.1 s or so of fits) only where they are printed or used: the
+     * table, the JSON (and the Kalibr file, which goes with them) and the deviation plot; the
+     * CSV holds the rows alone */
+    if (!a->csv || ex.plot != NULL) {
+        an_noise(&d);
+    }
     if (d.warn[0] != '\0') {
         /* one warning per line, each with the command's prefix */
         char *save = NULL;
