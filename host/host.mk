@@ -35,6 +35,8 @@ $(TG8A): $(HOST_OBJS) $(BUILD)/host/libtg8a.a
 # squares, vectorised"): GCC's -O2 cost model leaves them scalar, -O3 does not. Generic x86-64
 # code: the binary runs on any x86-64.
 $(HOST_DIR)/obj/stats/engine.o: CFLAGS += -O3
+# The same for the noise identification's integer sums (stats/noiseid.c, "rate records").
+$(HOST_DIR)/obj/stats/noiseid.o: CFLAGS += -O3
 
 -include $(HOST_OBJS:.o=.d)
 

@@ -21,6 +21,24 @@ typedef struct {
     double spp;   /* sum (w_prev + w) over pairs */
 } lag_acc_t;
 
+/* A signed integer of up to NID_BIG 64-bit limbs (magnitude and sign), for the exact sums of
+ * rate records and what is formed from them (see "rate records" below). */
+#define NID_BIG 12 /* limbs of 64 bits: the largest value formed, below 2^600 (seg_end_rate) */
+
+typedef struct {
+    int neg;
+    int ovf; /* a result did not fit: the value is unknown (NaN) */
+    unsigned len; /* limbs in use, d[len - 1] != 0 (0 for zero) */
+    uint64_t d[NID_BIG];
+} big_t;
+
+/* The pooled sums of one difference order of a rate record (as lag_acc_t; each segment's part
+ * computed exactly and rounded once). */
+typedef struct {
+    uint64_t n, np;
+    long double s, ss, sp, spp;
+} rate_acc_t;
+
 /* One level (m = base 2^k) of the cascade. */
 typedef struct {
     int wanted;
@@ -47,6 +65,12 @@ typedef struct {
     uint64_t ny, npair;
     double sy, syy, sdd;           /* B1: of y - y_ref, and of successive differences */
     lag_acc_t acc[4];
+    /* rate records (one pass): the segment's first point, v_0 .. v_3, v_{j-1} .. v_{j-4} */
+    int64_t ref;
+    s128_t vf[4], vh[4];
+    big_t mS, mT, mQ0, mXX[4];         /* the segment's exact sums */
+    big_t zs, zss, dd;                 /* B1: sum z, sum z^2, sum (Dz)^2, pooled */
+    rate_acc_t racc[4];
 } level_t;
 
 typedef struct {
@@ -55,6 +79,8 @@ typedef struct {
     int pass; /* 0 = A, 1 = B */
     uint64_t base;
     int top; /* highest level used */
+    int k32; /* rate records: the highest level whose m max|count| < 2^23 (-1: none) */
+    uint64_t maxabs; /* max |count| */
     level_t lv[NID_LEVELS];
     /* level-0 block in progress */
     uint64_t cnt;
@@ -252,6 +278,10 @@ static void seg_begin(cascade_t *c, uint64_t L)
         l->n_seg = L / l->m + (c->phase ? 1u : 0u);
         l->have_y = 0;
         l->n_hist = 0;
+        l->mS = l->mT = l->mQ0 = (big_t){0, 0, 0, {0}};
+        for (int d = 0; d < 4; d++) {
+            l->mXX[d] = l->mS;
+        }
         if (c->pass == 0) {
             l->a0 = l->a1 = l->a2 = 0.0L;
             l->ia0 = l->ia1 = 0;
@@ -288,135 +318,687 @@ static void seg_fit(cascade_t *c)
     }
 }
 
-/* ---- rate records, level by level ------------------------------------------------------------
+/* ---- rate records: one pass, exact integer sums ---------------------------------------------
  *
- * The same sums as block() and point_freq(), point for point and operation for operation (so
- * the same doubles, bit for bit), but a chunk of counts at a time and one level after the other:
- * the level-0 block sums of the chunk in an array, each level's points in one loop with the
- * sums in locals, the next level's points the pairwise sums of this one's (with the pending
- * half carried between chunks, as block() carries it). Only the integer parts can be exact in
- * any order; the doubles of pass B are added in the order of the points, as before. Used while
- * every block sum fits int64 (m below 2^32: |sum| < 2^31 m); the first few points of a series
- * (before its difference chain is full) and the B1 sums go through point_freq(). */
+ * The lag-1 sums of a rate series need no trend fit before them. Let v_j = z_j - z_0 be a
+ * level's points in a segment (j = 0 .. n-1; an offset does not change r1), t_j = 2j - n + 1,
+ * S = sum v, T = sum j v, Q0 = sum v^2, and for the differences x = D^d v (d = 1, 2, 3; the
+ * d-th difference, at j = d .. n-1) XX_d = sum x_j^2 and XP_d = sum x_j x_{j-1}. All are
+ * integers, summed exactly in one pass, and the least-squares line and everything r1 needs
+ * follow from them and the first and last four v (all in exact big integers, then one
+ * division): with Stt = sum t^2 = n (n^2 - 1) / 3, U = sum v t = 2T - (n - 1) S, G = n Stt and
+ * e_j = v_j - S/n - (U/Stt) t_j the residual,
+ *     sum e = 0,   G sum e^2 = Stt (n Q0 - S^2) - n U^2,   G e_0, G e_{n-1} integers,
+ *     sum e_{j-1} e_j = (2 sum e^2 - e_0^2 - e_{n-1}^2 - sum (De)^2) / 2,
+ * and De = Dv - b with b = 2U/Stt (the line's step): the first difference's sums are XX_1 and
+ * XP_1 shifted by b; from the second on the line is gone, the sums are those of D^d v.
+ * The points of a level come a chunk at a time in an array (the level-0 block sums of the
+ * chunk, then each level the pairwise sums of the one below, the pending half carried between
+ * chunks). A chunk whose points are all within 2^24 of z_0 is summed in 64-bit integers (each
+ * |x| <= 8 |v| < 2^27, so every product is below 2^54; the loop is cut in runs short enough
+ * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; within 2^52 in 128-bit
+ * integers (runs of at most 2^16 products below 2^110); beyond (2^24 counts of 2^31), point
+ * by point in big integers. Each run's sums are added to the level's big integers. */
 
-/* Pass A, no B1 sums: ia0 = sum z', ia1 = sum z' (2j - n + 1), exact (see point_freq). */
-static void pts_a(level_t *l, const int64_t *y, size_t n)
+
+static void big_trim(big_t *a)
 {
-    size_t i = 0;
-    if (n > 0 && l->j == 0) {
-        point_freq(l, 0, 0, y[0]);
-        i = 1;
+    while (a->len > 0 && a->d[a->len - 1] == 0) {
+        a->len--;
     }
-    const s128_t iz0 = l->iz0;
-    s128_t ia0 = l->ia0, ia1 = l->ia1;
-    int64_t t2 = (int64_t)(2 * l->j) - (int64_t)l->n_seg + 1;
-    l->j += n - i;
-    for (; i < n; i++, t2 += 2) {
-        s128_t zp = (s128_t)y[i] - iz0;
-        ia0 += zp;
-        ia1 += zp * t2;
+    if (a->len == 0) {
+        a->neg = 0;
     }
-    l->ia0 = ia0;
-    l->ia1 = ia1;
 }
 
-/* Pass B with a full difference chain of 3 or 4 (four = 1) orders: the sums in scalar locals
- * (the chain written out: GCC -O2 keeps a local array indexed in a loop in memory). */
-#define NID_STEP(d)                                                                            \
-    do {                                                                                       \
-        double prev = h##d;                                                                    \
-        s##d += w;                                                                             \
-        ss##d += w * w;                                                                        \
-        sp##d += prev * w;                                                                     \
-        spp##d += prev + w;                                                                    \
-        h##d = w;                                                                              \
-        w = w - prev;                                                                          \
-    } while (0)
-#define NID_LOAD(d)                                                                            \
-    double s##d = l->acc[d].s, ss##d = l->acc[d].ss, sp##d = l->acc[d].sp,                     \
-           spp##d = l->acc[d].spp, h##d = l->hist[d]
-#define NID_STORE(d)                                                                           \
-    do {                                                                                       \
-        l->acc[d].n += n;                                                                      \
-        l->acc[d].np += n;                                                                     \
-        l->acc[d].s = s##d;                                                                    \
-        l->acc[d].ss = ss##d;                                                                  \
-        l->acc[d].sp = sp##d;                                                                  \
-        l->acc[d].spp = spp##d;                                                                \
-        l->hist[d] = h##d;                                                                     \
-    } while (0)
-
-/* (always inlined: its two calls then have the chain's length constant, 1.9x faster) */
-static inline __attribute__((always_inline)) void pts_b_full(level_t *l, const int64_t *y,
-                                                             size_t n, const int four)
+static void big_s128(big_t *r, s128_t v)
 {
-    NID_LOAD(0);
-    NID_LOAD(1);
-    NID_LOAD(2);
-    NID_LOAD(3);
-    const s128_t iz0 = l->iz0;
-    const double dc0 = l->dc0, dc1 = l->dc1;
-    int64_t t2 = (int64_t)(2 * l->j) - (int64_t)l->n_seg + 1;
-    for (size_t i = 0; i < n; i++, t2 += 2) {
-        s128_t zp = (s128_t)y[i] - iz0;
-        double zd = (zp >= INT64_MIN && zp <= INT64_MAX) ? (double)(int64_t)zp : (double)ld_of(zp);
-        double w = zd - (dc0 + dc1 * 0.5 * (double)t2);
-        NID_STEP(0);
-        NID_STEP(1);
-        NID_STEP(2);
-        if (four) {
-            NID_STEP(3);
+    u128_t mag = v < 0 ? -(u128_t)v : (u128_t)v;
+    r->neg = v < 0;
+    r->ovf = 0;
+    r->d[0] = (uint64_t)mag;
+    r->d[1] = (uint64_t)(mag >> 64);
+    r->len = 2;
+    big_trim(r);
+}
+
+static int mag_cmp(const big_t *a, const big_t *b)
+{
+    if (a->len != b->len) {
+        return a->len < b->len ? -1 : 1;
+    }
+    for (unsigned i = a->len; i-- > 0;) {
+        if (a->d[i] != b->d[i]) {
+            return a->d[i] < b->d[i] ? -1 : 1;
         }
     }
-    NID_STORE(0);
-    NID_STORE(1);
-    NID_STORE(2);
-    if (four) {
-        NID_STORE(3);
-    }
-    l->j += n;
+    return 0;
 }
 
-/* The points y[0 .. n) of level l in the current pass. */
-static void level_points(const cascade_t *c, level_t *l, const int64_t *y, size_t n)
+/* r = a + b (sub: a - b); r may be a or b */
+static void big_add(big_t *r, const big_t *a, const big_t *b, int sub)
 {
-    if (c->pass == 0) {
-        if (l->b1) {
-            for (size_t i = 0; i < n; i++) {
-                point_freq(l, 0, c->orders, y[i]);
+    big_t t;
+    int bneg = b->len > 0 && (b->neg ^ sub);
+    t.ovf = a->ovf | b->ovf;
+    if (a->neg == bneg || a->len == 0 || b->len == 0) {
+        unsigned n = a->len > b->len ? a->len : b->len;
+        uint64_t carry = 0;
+        for (unsigned i = 0; i < n; i++) {
+            u128_t s = (u128_t)(i < a->len ? a->d[i] : 0u) + (i < b->len ? b->d[i] : 0u) + carry;
+            t.d[i] = (uint64_t)s;
+            carry = (uint64_t)(s >> 64);
+        }
+        if (carry != 0) {
+            if (n < NID_BIG) {
+                t.d[n++] = carry;
+            } else {
+                t.ovf = 1;
             }
-        } else {
-            pts_a(l, y, n);
+        }
+        t.len = n;
+        t.neg = a->len > 0 ? a->neg : bneg;
+    } else {
+        const big_t *x = a, *y = b; /* |x| >= |y|, the sign of x */
+        int neg = a->neg;
+        if (mag_cmp(a, b) < 0) {
+            x = b;
+            y = a;
+            neg = bneg;
+        }
+        uint64_t borrow = 0;
+        for (unsigned i = 0; i < x->len; i++) {
+            uint64_t yi = i < y->len ? y->d[i] : 0u;
+            uint64_t di = x->d[i] - yi - borrow;
+            borrow = (x->d[i] < yi || (x->d[i] == yi && borrow)) ? 1u : 0u;
+            t.d[i] = di;
+        }
+        t.len = x->len;
+        t.neg = neg;
+    }
+    big_trim(&t);
+    *r = t;
+}
+
+/* r = a b (r may be a or b) */
+static void big_mul(big_t *r, const big_t *a, const big_t *b)
+{
+    big_t t;
+    memset(t.d, 0, sizeof t.d);
+    t.ovf = a->ovf | b->ovf;
+    t.neg = a->neg ^ b->neg;
+    for (unsigned i = 0; i < a->len; i++) {
+        uint64_t carry = 0;
+        for (unsigned k = 0; k < b->len; k++) {
+            if (i + k >= NID_BIG) {
+                t.ovf |= (a->d[i] != 0 && b->d[k] != 0) || carry != 0;
+                carry = 0;
+                break;
+            }
+            u128_t p = (u128_t)a->d[i] * b->d[k] + t.d[i + k] + carry;
+            t.d[i + k] = (uint64_t)p;
+            carry = (uint64_t)(p >> 64);
+        }
+        if (carry != 0) {
+            if (i + b->len < NID_BIG) {
+                t.d[i + b->len] = carry;
+            } else {
+                t.ovf = 1;
+            }
+        }
+    }
+    t.len = a->len + b->len < NID_BIG ? a->len + b->len : NID_BIG;
+    big_trim(&t);
+    *r = t;
+}
+
+/* a /= 2 (a even) */
+static void big_half(big_t *a)
+{
+    for (unsigned i = 0; i < a->len; i++) {
+        a->d[i] = (a->d[i] >> 1) | (i + 1 < a->len ? a->d[i + 1] << 63 : 0u);
+    }
+    big_trim(a);
+}
+
+/* acc += v */
+static void big_acc(big_t *acc, s128_t v)
+{
+    big_t t;
+    big_s128(&t, v);
+    big_add(acc, acc, &t, 0);
+}
+
+/* acc += a b */
+static void big_accmul(big_t *acc, s128_t a, s128_t b)
+{
+    big_t x, y;
+    big_s128(&x, a);
+    big_s128(&y, b);
+    big_mul(&x, &x, &y);
+    big_add(acc, acc, &x, 0);
+}
+
+/* r = a b c (small factors) */
+static void big_mul3(big_t *r, const big_t *a, const big_t *b, const big_t *c)
+{
+    big_mul(r, a, b);
+    big_mul(r, r, c);
+}
+
+static long double big_ld(const big_t *a)
+{
+    if (a->ovf) {
+        return (long double)NAN;
+    }
+    long double r = 0.0L;
+    unsigned lo = a->len > 3 ? a->len - 3 : 0;
+    for (unsigned i = a->len; i-- > lo;) {
+        r = r * 0x1p64L + (long double)a->d[i];
+    }
+    r = ldexpl(r, (int)(64 * lo));
+    return a->neg ? -r : r;
+}
+
+/* One point v of a level (the generic path: the first four points of a segment, and levels
+ * whose points are too far from the first for 128-bit products). */
+static void pt_gen(level_t *l, s128_t v)
+{
+    const uint64_t j = l->j;
+    const s128_t *h = l->vh;
+    if (j < 4) {
+        l->vf[j] = v;
+    }
+    big_acc(&l->mS, v);
+    big_accmul(&l->mT, v, (s128_t)j);
+    big_accmul(&l->mQ0, v, v);
+    /* the differences x_d = D^d v at j, d = 1 .. min(j, 4) */
+    s128_t x[5] = {v, h[0], h[1], h[2], h[3]};
+    for (uint64_t d = 1; d <= 4 && d <= j; d++) {
+        for (uint64_t k = 0; k + d <= 4; k++) {
+            x[k] = x[k] - x[k + 1];
+        }
+        big_accmul(&l->mXX[d - 1], x[0], x[0]);
+    }
+    l->vh[3] = h[2];
+    l->vh[2] = h[1];
+    l->vh[1] = h[0];
+    l->vh[0] = v;
+    l->j = j + 1;
+}
+
+/* x86-64: one copy of the 64-bit kernel for AVX2 beside the generic one, picked at load time
+ * by the CPU (as engine.c does, see ENG_VEC_CLONES there); the sums are integers, so the values
+ * do not depend on which runs. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define NID_VEC_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define NID_VEC_CLONES
+#endif
+
+/* The sums of one run: s, t (sum i v with i from 0 in the run), q0 = sum v^2, xx[d-1] =
+ * sum (D^d v)^2. (The lag-1 sums of the differences follow from these: see seg_end_rate.) */
+typedef struct {
+    int64_t s, t, q0, xx[4];
+} sum64_t;
+
+typedef struct {
+    s128_t s, t, q0, xx[4];
+} sum128_t;
+
+/* A run of n points a[4 .. n+4) with the four before them in a[0 .. 4) (|a| < 2^23, n small
+ * enough for the bound in level_rate). */
+NID_VEC_CLONES static void kern32(const int32_t *restrict a, size_t n, sum64_t *o)
+{
+    int64_t s = 0, t = 0, q0 = 0, xx1 = 0, xx2 = 0, xx3 = 0, xx4 = 0;
+    const int32_t m = (int32_t)n; /* (n <= 2^16: a 32-bit index multiplies as the others) */
+    for (int32_t i = 0; i < m; i++) {
+        int32_t v0 = a[i + 4], v1 = a[i + 3], v2 = a[i + 2], v3 = a[i + 1], v4 = a[i];
+        int32_t x1 = v0 - v1, x1p = v1 - v2, x1q = v2 - v3, x1r = v3 - v4;
+        int32_t x2 = x1 - x1p, x2p = x1p - x1q, x2q = x1q - x1r;
+        int32_t x3 = x2 - x2p, x3p = x2p - x2q;
+        int32_t x4 = x3 - x3p;
+        s += v0;
+        t += (int64_t)i * v0;
+        q0 += (int64_t)v0 * v0;
+        xx1 += (int64_t)x1 * x1;
+        xx2 += (int64_t)x2 * x2;
+        xx3 += (int64_t)x3 * x3;
+        xx4 += (int64_t)x4 * x4;
+    }
+    *o = (sum64_t){s, t, q0, {xx1, xx2, xx3, xx4}};
+}
+
+/* The same in 128 bits (|a| < 2^51, n <= 2^16: each square below 2^110). */
+static void kern64(const int64_t *a, size_t n, sum128_t *o)
+{
+    s128_t s = 0, t = 0, q0 = 0, xx1 = 0, xx2 = 0, xx3 = 0, xx4 = 0;
+    for (size_t i = 0; i < n; i++) {
+        int64_t v0 = a[i + 4], v1 = a[i + 3], v2 = a[i + 2], v3 = a[i + 1], v4 = a[i];
+        int64_t x1 = v0 - v1, x1p = v1 - v2, x1q = v2 - v3, x1r = v3 - v4;
+        int64_t x2 = x1 - x1p, x2p = x1p - x1q, x2q = x1q - x1r;
+        int64_t x3 = x2 - x2p, x3p = x2p - x2q;
+        int64_t x4 = x3 - x3p;
+        s += v0;
+        t += (s128_t)i * v0;
+        q0 += (s128_t)v0 * v0;
+        xx1 += (s128_t)x1 * x1;
+        xx2 += (s128_t)x2 * x2;
+        xx3 += (s128_t)x3 * x3;
+        xx4 += (s128_t)x4 * x4;
+    }
+    *o = (sum128_t){s, t, q0, {xx1, xx2, xx3, xx4}};
+}
+
+/* Adds a run's sums (its first point the level's j0-th) to the level's. */
+static void run_add(level_t *l, uint64_t j0, const sum128_t *r)
+{
+    big_acc(&l->mS, r->s);
+    big_acc(&l->mT, (s128_t)j0 * r->s + r->t); /* j0 < 2^48, |s| < 2^68 */
+    big_acc(&l->mQ0, r->q0);
+    for (int d = 0; d < 4; d++) {
+        big_acc(&l->mXX[d], r->xx[d]);
+    }
+}
+
+static s128_t abs128(s128_t v)
+{
+    return v < 0 ? -v : v;
+}
+
+/* The points y[0 .. n) (n <= NID_CHUNK) of level l of a rate record; s32 and s64 hold
+ * NID_CHUNK + 4 values each. */
+NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, int32_t *s32,
+                                      int64_t *s64)
+{
+    size_t i = 0;
+    for (; i < n && l->j < 4; i++) {
+        if (l->j == 0) {
+            l->ref = y[i];
+        }
+        pt_gen(l, (s128_t)y[i] - l->ref);
+    }
+    if (i == n) {
+        return;
+    }
+    const size_t cnt = n - i;
+    const int64_t ref = l->ref;
+    const uint64_t j0 = l->j;
+    /* the 32-bit copy (used if the points are near enough) and an upper bound of every |v|
+     * (|v| <= v ^ (v >> 63): the OR of them is below 2^24 when every |v| is), in one loop;
+     * the same bound of the block sums themselves rules out a wrapped y - ref */
+    int32_t *a = s32;
+    uint64_t bits = 0, ybits = 0;
+    for (size_t k = 0; k < cnt; k++) {
+        int64_t yk = y[i + k], v = (int64_t)((uint64_t)yk - (uint64_t)ref);
+        a[4 + k] = (int32_t)v;
+        bits |= (uint64_t)(v ^ (v >> 63));
+        ybits |= (uint64_t)(yk ^ (yk >> 63));
+    }
+    ybits |= (uint64_t)(ref ^ (ref >> 63));
+    s128_t vmax = ybits >> 62 ? (s128_t)1 << 64 : (s128_t)bits; /* (|y|, |ref| < 2^62: exact) */
+    for (size_t k = 0; k < 4; k++) {
+        if (abs128(l->vh[k]) > vmax) {
+            vmax = abs128(l->vh[k]);
+        }
+    }
+    if (vmax < ((s128_t)1 << 23)) {
+        /* runs of B >= 256 points: every sum below B 256 vmax^2 <= 2^62 (|D^4 v| <= 16 vmax;
+         * t: B^2 vmax < 2^55) */
+        for (size_t k = 0; k < 4; k++) {
+            a[k] = (int32_t)l->vh[3 - k];
+        }
+        uint64_t vm = (uint64_t)vmax + 1u, B = ((uint64_t)1 << 54) / (vm * vm);
+        for (size_t o = 0; o < cnt;) {
+            size_t nb = cnt - o < B ? cnt - o : (size_t)B;
+            sum64_t r;
+            kern32(a + o, nb, &r);
+            sum128_t w = {r.s, r.t, r.q0, {r.xx[0], r.xx[1], r.xx[2], r.xx[3]}};
+            run_add(l, j0 + o, &w);
+            o += nb;
+        }
+        for (size_t k = 0; k < 4; k++) {
+            l->vh[k] = a[cnt + 3 - k];
+        }
+    } else if (vmax < ((s128_t)1 << 51)) {
+        int64_t *b = s64;
+        for (int k = 0; k < 4; k++) {
+            b[k] = (int64_t)l->vh[3 - k];
+        }
+        for (size_t k = 0; k < cnt; k++) {
+            b[4 + k] = y[i + k] - ref;
+        }
+        sum128_t w;
+        kern64(b, cnt, &w);
+        run_add(l, j0, &w);
+        for (size_t k = 0; k < 4; k++) {
+            l->vh[k] = b[cnt + 3 - k];
+        }
+    } else {
+        for (; i < n; i++) {
+            pt_gen(l, (s128_t)y[i] - ref);
         }
         return;
     }
-    size_t i = 0;
-    for (; i < n && l->n_hist < c->orders; i++) {
-        point_freq(l, 1, c->orders, y[i]);
+    l->j = j0 + cnt;
+}
+
+/* r = sum over pairs x_j x_{j-1} of the d-th differences (d >= 1) from the sums of squares:
+ * (x_j - x_{j-1}) is the next difference, so 2 r = 2 XX_d - first^2 - last^2 - XX_{d+1}. */
+static void lag_sum(big_t *r, const level_t *l, int d, s128_t first, s128_t last)
+{
+    big_t t;
+    big_add(r, &l->mXX[d - 1], &l->mXX[d - 1], 0);
+    big_add(r, r, &l->mXX[d], 1);
+    big_s128(&t, first);
+    big_mul(&t, &t, &t);
+    big_add(r, r, &t, 1);
+    big_s128(&t, last);
+    big_mul(&t, &t, &t);
+    big_add(r, r, &t, 1);
+    big_half(r);
+}
+
+/* pooled += a / b (the division in long double) */
+static void pool(long double *sum, const big_t *a, const big_t *b)
+{
+    *sum += big_ld(a) / big_ld(b);
+}
+
+/* The end of a segment of a rate record: level l's series there into the pooled sums. Bounds
+ * (n < 2^48 points, |v| < 2^65): Stt < 2^144, G < 2^192, U < 2^161, Q0 < 2^178, so the
+ * largest value, below, stays under 2^600 (NID_BIG limbs). */
+static void seg_end_rate(level_t *l)
+{
+    const uint64_t n = l->j;
+    if (n == 0) {
+        return;
     }
-    if (i < n) {
-        if (c->orders == 4) {
-            pts_b_full(l, y + i, n - i, 1);
-        } else {
-            pts_b_full(l, y + i, n - i, 0);
+    const s128_t *f = l->vf, *h = l->vh; /* v_0 .. v_3; v_{n-1} .. v_{n-4} */
+    big_t N, N1, t1, t2, t3;
+    big_s128(&N, (s128_t)n);
+    big_s128(&N1, (s128_t)n - 1);
+    if (l->b1) {
+        /* B1: the block sums z = v + z_0, pooled over segments */
+        big_t R;
+        big_s128(&R, l->ref);
+        big_add(&l->zs, &l->zs, &l->mS, 0);
+        big_mul(&t1, &N, &R);
+        big_add(&l->zs, &l->zs, &t1, 0);
+        big_add(&l->zss, &l->zss, &l->mQ0, 0);
+        big_mul3(&t2, &R, &R, &N);
+        big_add(&l->zss, &l->zss, &t2, 0);
+        big_mul(&t2, &R, &l->mS);
+        big_add(&l->zss, &l->zss, &t2, 0);
+        big_add(&l->zss, &l->zss, &t2, 0);
+        big_add(&l->dd, &l->dd, &l->mXX[0], 0);
+        l->ny += n;
+        l->npair += n - 1;
+    }
+    rate_acc_t *a = l->racc;
+    a[0].n += n;
+    a[0].np += n - 1;
+    if (n < 2) {
+        return; /* one point: its residual is 0 */
+    }
+    /* Stt = (n - 1) n (n + 1) / 3, the factor divisible by 3 divided first */
+    uint64_t fac[3] = {n - 1, n, n + 1};
+    for (int k = 0; k < 3; k++) {
+        if (fac[k] % 3 == 0) {
+            fac[k] /= 3;
+            break;
         }
-        l->n_hist = 4;
+    }
+    big_t Stt, G, U, E0, En, DEN, A, B;
+    big_s128(&t1, (s128_t)fac[0]);
+    big_s128(&t2, (s128_t)fac[1]);
+    big_s128(&t3, (s128_t)fac[2]);
+    big_mul3(&Stt, &t1, &t2, &t3);
+    big_mul(&G, &N, &Stt);
+    /* U = 2T - (n - 1) S */
+    big_add(&U, &l->mT, &l->mT, 0);
+    big_mul(&t1, &N1, &l->mS);
+    big_add(&U, &U, &t1, 1);
+    /* DEN = G sum e^2 = Stt (n Q0 - S^2) - n U^2 */
+    big_mul(&A, &N, &l->mQ0);
+    big_mul(&t1, &l->mS, &l->mS);
+    big_add(&A, &A, &t1, 1);
+    big_mul(&DEN, &Stt, &A);
+    big_mul3(&t1, &N, &U, &U);
+    big_add(&DEN, &DEN, &t1, 1);
+    /* G e_0 = v_0 G - S Stt + U n (n - 1), G e_{n-1} = v_{n-1} G - S Stt - U n (n - 1) */
+    big_t SS, UN;
+    big_mul(&SS, &l->mS, &Stt);
+    big_mul3(&UN, &U, &N, &N1);
+    big_s128(&t1, f[0]);
+    big_mul(&E0, &t1, &G);
+    big_add(&E0, &E0, &SS, 1);
+    big_add(&E0, &E0, &UN, 0);
+    big_s128(&t1, h[0]);
+    big_mul(&En, &t1, &G);
+    big_add(&En, &En, &SS, 1);
+    big_add(&En, &En, &UN, 1);
+    /* 2 G^2 sum e_{j-1} e_j = 2 DEN G - E0^2 - En^2 - (XX_1 G^2 - 4 U n G D1 + 4 (n-1) U^2 n^2)
+     * with D1 = v_{n-1} - v_0 (= sum Dv) */
+    const s128_t D1 = h[0] - f[0];
+    big_t G2, SP;
+    big_mul(&G2, &G, &G);
+    big_mul(&SP, &DEN, &G);
+    big_add(&SP, &SP, &SP, 0);
+    big_mul(&t1, &E0, &E0);
+    big_add(&SP, &SP, &t1, 1);
+    big_mul(&t1, &En, &En);
+    big_add(&SP, &SP, &t1, 1);
+    big_mul(&t1, &l->mXX[0], &G2);
+    big_add(&SP, &SP, &t1, 1);
+    big_s128(&t2, 4 * D1);
+    big_mul3(&t1, &U, &N, &G);
+    big_mul(&t1, &t1, &t2);
+    big_add(&SP, &SP, &t1, 0);
+    big_s128(&t2, 4);
+    big_mul3(&t1, &U, &U, &N);
+    big_mul3(&t1, &t1, &N, &N1);
+    big_mul(&t1, &t1, &t2);
+    big_add(&SP, &SP, &t1, 1);
+    big_add(&A, &E0, &En, 0);
+    A.neg = A.len > 0 && !A.neg; /* -(E0 + En) */
+    pool(&a[0].ss, &DEN, &G);
+    big_add(&B, &G2, &G2, 0);
+    pool(&a[0].sp, &SP, &B);
+    pool(&a[0].spp, &A, &G);
+    /* first difference: x = Dv at j = 1 .. n-1, w = x - b, b = 2U/Stt */
+    const uint64_t n1 = n - 1, np1 = n - 2;
+    a[1].n += n1;
+    a[1].np += np1;
+    big_t X, XS, S2, Nn, Np;
+    big_s128(&X, D1);
+    big_s128(&XS, 2 * D1 - (f[1] - f[0]) - (h[0] - h[1]));
+    big_s128(&Nn, (s128_t)n1);
+    big_s128(&Np, (s128_t)np1);
+    big_mul(&S2, &Stt, &Stt);
+    big_s128(&t3, 2);
+    /* s = (X Stt - 2 n1 U) / Stt */
+    big_mul(&t1, &X, &Stt);
+    big_mul3(&t2, &t3, &Nn, &U);
+    big_add(&t1, &t1, &t2, 1);
+    pool(&a[1].s, &t1, &Stt);
+    /* ss = (XX Stt^2 - 4 U X Stt + 4 n1 U^2) / Stt^2 */
+    big_t F4;
+    big_s128(&F4, 4);
+    big_mul(&t1, &l->mXX[0], &S2);
+    big_mul3(&t2, &F4, &U, &X);
+    big_mul(&t2, &t2, &Stt);
+    big_add(&t1, &t1, &t2, 1);
+    big_mul3(&t2, &F4, &Nn, &U);
+    big_mul(&t2, &t2, &U);
+    big_add(&t1, &t1, &t2, 0);
+    pool(&a[1].ss, &t1, &S2);
+    /* sp = (XP Stt^2 - 2 U XS Stt + 4 np1 U^2) / Stt^2 */
+    big_t XP;
+    lag_sum(&XP, l, 1, f[1] - f[0], h[0] - h[1]);
+    big_mul(&t1, &XP, &S2);
+    big_mul3(&t2, &t3, &U, &XS);
+    big_mul(&t2, &t2, &Stt);
+    big_add(&t1, &t1, &t2, 1);
+    big_mul3(&t2, &F4, &Np, &U);
+    big_mul(&t2, &t2, &U);
+    big_add(&t1, &t1, &t2, 0);
+    pool(&a[1].sp, &t1, &S2);
+    /* spp = (XS Stt - 4 np1 U) / Stt */
+    big_mul(&t1, &XS, &Stt);
+    big_mul3(&t2, &F4, &Np, &U);
+    big_add(&t1, &t1, &t2, 1);
+    pool(&a[1].spp, &t1, &Stt);
+    /* second and third differences: the line is gone, the sums are the integers' */
+    for (int d = 2; d <= 3 && n > (uint64_t)d; d++) {
+        const uint64_t nd = n - (uint64_t)d;
+        s128_t first, last, xsum;
+        if (d == 2) {
+            first = f[2] - 2 * f[1] + f[0];
+            last = h[0] - 2 * h[1] + h[2];
+            xsum = (h[0] - h[1]) - (f[1] - f[0]);
+        } else {
+            first = f[3] - 3 * f[2] + 3 * f[1] - f[0];
+            last = h[0] - 3 * h[1] + 3 * h[2] - h[3];
+            xsum = (h[0] - 2 * h[1] + h[2]) - (f[2] - 2 * f[1] + f[0]);
+        }
+        a[d].n += nd;
+        a[d].np += nd - 1;
+        a[d].s += ld_of(xsum);
+        a[d].ss += big_ld(&l->mXX[d - 1]);
+        big_t XPd;
+        lag_sum(&XPd, l, d, first, last);
+        a[d].sp += big_ld(&XPd);
+        a[d].spp += ld_of(2 * xsum - first - last);
     }
 }
 
-/* feed() for rate records: ybuf holds 2 NID_CHUNK values. */
-static void feed_rate(cascade_t *c, const int32_t *v, size_t n, int64_t *ybuf)
+/* The buffers of a rate record's cascade (a chunk's points at each level). */
+typedef struct {
+    int32_t cnt[NID_CHUNK + 4];           /* the counts read, after 4 slots for a history */
+    int32_t p32[2][NID_CHUNK / 2u + 8u];  /* direct levels' points, after 4 history slots */
+    int64_t y[2][NID_CHUNK];              /* the other levels' points */
+    int64_t s64[NID_CHUNK + 4];           /* level_rate's copies */
+    int32_t s32[NID_CHUNK + 4];
+} rate_buf_t;
+
+/* The points a[0 .. n) of a level whose block sums are all below 2^23 in magnitude (bound =
+ * m max|count|, c->k32): summed with z_0 = 0 (any offset will do, see above) straight from
+ * the array; a[-4 .. 0) is free for the level's history. */
+NID_VEC_CLONES static void level_direct(level_t *l, int32_t *a, size_t n, uint64_t bound)
+{
+    int32_t *h = a - 4;
+    for (size_t k = 0; k < 4; k++) {
+        h[3 - k] = (int32_t)l->vh[k];
+    }
+    size_t i = 0;
+    for (; i < n && l->j < 4; i++) {
+        pt_gen(l, a[i]);
+    }
+    if (i < n) {
+        /* runs as in level_rate */
+        const uint64_t j0 = l->j, vm = bound + 1u, B = ((uint64_t)1 << 54) / (vm * vm);
+        for (size_t o = i; o < n;) {
+            size_t nb = n - o < B ? n - o : (size_t)B;
+            sum64_t r;
+            kern32(h + o, nb, &r);
+            sum128_t w = {r.s, r.t, r.q0, {r.xx[0], r.xx[1], r.xx[2], r.xx[3]}};
+            run_add(l, j0 + (o - i), &w);
+            o += nb;
+        }
+        l->j = j0 + (n - i);
+    }
+    for (size_t k = 0; k < 4; k++) {
+        l->vh[k] = h[n + 3 - k];
+    }
+}
+
+/* The next level's points: the pairwise sums of cur[0 .. nc), the first of a pair possibly
+ * the half block pending from the previous chunk (l->half), the last possibly pending. */
+#define NID_PAIRS(name, tin, tout)                                                             \
+    static size_t name(level_t *l, const tin *restrict cur, size_t nc, tout *restrict nxt)     \
+    {                                                                                          \
+        size_t nn = 0, i = 0;                                                                  \
+        if (l->have_half && nc > 0) {                                                          \
+            nxt[nn++] = (tout)((tout)cur[0] + (tout)l->half);                                  \
+            l->have_half = 0;                                                                  \
+            i = 1;                                                                             \
+        }                                                                                      \
+        const size_t np = (nc - i) / 2;                                                        \
+        const tin *src = cur + i;                                                              \
+        for (size_t p = 0; p < np; p++) {                                                      \
+            nxt[nn + p] = (tout)((tout)src[2 * p] + (tout)src[2 * p + 1]);                     \
+        }                                                                                      \
+        nn += np;                                                                              \
+        i += 2 * np;                                                                           \
+        if (i < nc) {                                                                          \
+            l->half = cur[i];                                                                  \
+            l->have_half = 1;                                                                  \
+        }                                                                                      \
+        return nn;                                                                             \
+    }
+NID_VEC_CLONES NID_PAIRS(pairs_32, int32_t, int32_t)
+NID_VEC_CLONES NID_PAIRS(pairs_32_64, int32_t, int64_t)
+NID_VEC_CLONES NID_PAIRS(pairs_64, int64_t, int64_t)
+
+/* feed() for rate records: the counts v[0 .. n), v[-4 .. 0) free. Levels up to c->k32 in
+ * 32-bit arrays (level_direct), the others in 64-bit ones (level_rate). */
+static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
 {
     const uint64_t b = c->base;
-    int64_t *cur = ybuf, *nxt = ybuf + NID_CHUNK;
+    int64_t *cur = rb->y[0], *nxt = rb->y[1];
     size_t nc = 0;
-    /* level 0: blocks of b counts, the partial block carried in c->cnt, c->sum */
-    if (b == 1) {
+    int k = 0;
+    if (c->k32 >= 0) {
+        int32_t *bufs[2] = {rb->p32[0] + 4, rb->p32[1] + 4}, *c32 = v;
+        int which = 0;
+        if (b == 1) {
+            nc = n;
+        } else {
+            /* blocks of b counts (|sum| < 2^23), the partial block carried in c->cnt, c->sum */
+            int32_t sum = (int32_t)c->sum;
+            uint64_t cnt = c->cnt;
+            c32 = bufs[0];
+            which = 1;
+            for (size_t i = 0; i < n; i++) {
+                sum += v[i];
+                if (++cnt == b) {
+                    c32[nc++] = sum;
+                    cnt = 0;
+                    sum = 0;
+                }
+            }
+            c->sum = sum;
+            c->cnt = cnt;
+        }
+        for (;;) {
+            if (nc == 0) {
+                return;
+            }
+            level_t *l = &c->lv[k];
+            if (l->wanted) {
+                level_direct(l, c32, nc, l->m * c->maxabs);
+            }
+            if (k == c->top) {
+                return;
+            }
+            k++;
+            if (k > c->k32) {
+                nc = pairs_32_64(l, c32, nc, cur);
+                break;
+            }
+            int32_t *n32 = bufs[which];
+            which ^= 1;
+            nc = pairs_32(l, c32, nc, n32);
+            c32 = n32;
+        }
+    } else if (b == 1) {
         for (size_t i = 0; i < n; i++) {
             cur[i] = v[i];
         }
         nc = n;
     } else {
+        /* blocks of b counts, the partial block carried in c->cnt, c->sum */
         int64_t sum = (int64_t)c->sum;
         uint64_t cnt = c->cnt;
         for (size_t i = 0; i < n; i++) {
@@ -430,32 +1012,18 @@ static void feed_rate(cascade_t *c, const int32_t *v, size_t n, int64_t *ybuf)
         c->sum = sum;
         c->cnt = cnt;
     }
-    for (int k = 0; k <= c->top && nc > 0; k++) {
+    for (; k <= c->top && nc > 0; k++) {
         level_t *l = &c->lv[k];
         if (l->wanted) {
-            level_points(c, l, cur, nc);
+            level_rate(l, cur, nc, rb->s32, rb->s64);
         }
         if (k == c->top) {
             break;
         }
-        /* the next level: pairs, the first of a pair possibly from the previous chunk */
-        size_t nn = 0, i = 0;
-        if (l->have_half) {
-            nxt[nn++] = cur[0] + (int64_t)l->half;
-            l->have_half = 0;
-            i = 1;
-        }
-        for (; i + 1 < nc; i += 2) {
-            nxt[nn++] = cur[i + 1] + cur[i];
-        }
-        if (i < nc) {
-            l->half = cur[i];
-            l->have_half = 1;
-        }
+        nc = pairs_64(l, cur, nc, nxt);
         int64_t *t = cur;
         cur = nxt;
         nxt = t;
-        nc = nn;
     }
 }
 
@@ -477,6 +1045,21 @@ static void feed(cascade_t *c, const int32_t *v, size_t n)
     }
 }
 
+/* r1 of a rate record's pooled sums (as r1_of, in long double) */
+static double r1_rate(const rate_acc_t *a)
+{
+    if (a->n < 3 || a->np < 1) {
+        return NAN;
+    }
+    long double n = (long double)a->n, mu = a->s / n;
+    long double den = a->ss - n * mu * mu;
+    long double num = a->sp - mu * a->spp + (long double)a->np * mu * mu;
+    if (!(den > 0.0L)) {
+        return NAN;
+    }
+    return (double)(num / den);
+}
+
 static double r1_of(const lag_acc_t *a)
 {
     if (a->n < 3 || a->np < 1) {
@@ -491,7 +1074,7 @@ static double r1_of(const lag_acc_t *a)
     return num / den;
 }
 
-static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_t *done,
+static int run_base(eng_t *e, cascade_t *c, int32_t *buf, rate_buf_t *rb, uint64_t *done,
                     uint64_t total, int report, char *msg, size_t msglen)
 {
     size_t n_seg;
@@ -507,16 +1090,18 @@ static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_
         if (L < m_min) {
             continue; /* not one block at any wanted m */
         }
-        for (int pass = 0; pass < 2; pass++) {
+        /* rate records (rb): one pass; else pass A, the fit, pass B */
+        for (int pass = 0; pass < (rb != NULL ? 1 : 2); pass++) {
             c->pass = pass;
             seg_begin(c, L);
             for (uint64_t off = 0; off < L;) {
                 size_t n = L - off > NID_CHUNK ? NID_CHUNK : (size_t)(L - off);
-                if (eng_read(e, a + off, buf, n, msg, msglen) != 0) {
+                int32_t *to = rb != NULL ? rb->cnt + 4 : buf;
+                if (eng_read(e, a + off, to, n, msg, msglen) != 0) {
                     return -1;
                 }
-                if (ybuf != NULL) {
-                    feed_rate(c, buf, n, ybuf);
+                if (rb != NULL) {
+                    feed_rate(c, to, n, rb);
                 } else {
                     feed(c, buf, n);
                 }
@@ -526,7 +1111,13 @@ static int run_base(eng_t *e, cascade_t *c, int32_t *buf, int64_t *ybuf, uint64_
                     progress_report(&e->progress, "noise identification", *done, total);
                 }
             }
-            if (pass == 0) {
+            if (rb != NULL) {
+                for (int k = 0; k <= c->top; k++) {
+                    if (c->lv[k].wanted) {
+                        seg_end_rate(&c->lv[k]);
+                    }
+                }
+            } else if (pass == 0) {
                 seg_fit(c);
             }
         }
@@ -547,28 +1138,28 @@ static void *upper_run(void *arg)
 {
     upper_t *u = arg;
     int32_t *buf = malloc(NID_CHUNK * sizeof *buf);
-    int64_t *ybuf = u->rate ? malloc(2 * NID_CHUNK * sizeof *ybuf) : NULL;
+    rate_buf_t *rb = u->rate ? malloc(sizeof *rb) : NULL;
     uint64_t done = 0;
     u->rc = -1;
-    if (buf == NULL || (u->rate && ybuf == NULL)) {
+    if (buf == NULL || (u->rate && rb == NULL)) {
         snprintf(u->msg, sizeof u->msg, "out of memory (noise identification)");
     } else {
-        u->rc = run_base(u->e, u->c, buf, ybuf, &done, 0, 0, u->msg, sizeof u->msg);
+        u->rc = run_base(u->e, u->c, buf, rb, &done, 0, 0, u->msg, sizeof u->msg);
     }
     free(buf);
-    free(ybuf);
+    free(rb);
     return NULL;
 }
 
 int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_series_t *out,
             char *msg, size_t msglen)
 {
-    uint64_t *base = malloc((n_m ? n_m : 1) * sizeof *base);
+    uint64_t *base = malloc(2 * (n_m ? n_m : 1) * sizeof *base);
     int32_t *buf = malloc(NID_CHUNK * sizeof *buf);
     cascade_t *c = malloc(sizeof *c);
-    int64_t *ybuf = phase ? NULL : malloc(2 * NID_CHUNK * sizeof *ybuf);
+    rate_buf_t *rb = phase ? NULL : malloc(sizeof *rb);
     int rc = -1;
-    if (base == NULL || buf == NULL || c == NULL || (!phase && ybuf == NULL)) {
+    if (base == NULL || buf == NULL || c == NULL || (!phase && rb == NULL)) {
         snprintf(msg, msglen, "out of memory (noise identification)");
         goto out;
     }
@@ -588,10 +1179,19 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
         }
         if (j == n_base) {
             base[n_base++] = b;
+            base[n_m + j] = 0;
+        }
+        if (ms[i] > base[n_m + j]) {
+            base[n_m + j] = ms[i]; /* the base's largest m */
         }
     }
     const double scale = e->scale;
-    uint64_t done = 0, total = 2 * eng_n_samples(e) * (uint64_t)n_base;
+    /* the reads of the record: one per base for rate records whose block sums fit int64 (the
+     * "fast" path below), else two */
+    uint64_t done = 0, total = 0;
+    for (size_t bi = 0; bi < n_base; bi++) {
+        total += (phase || base[n_m + bi] >= ((uint64_t)1 << 32) ? 2u : 1u) * eng_n_samples(e);
+    }
     for (size_t bi = 0; bi < n_base; bi++) {
         memset(c, 0, sizeof *c);
         c->phase = phase;
@@ -624,6 +1224,12 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
         }
         /* block sums below 2^31 m fit int64 while m < 2^32: the level-by-level path */
         const int fast = !phase && c->top >= 0 && c->lv[c->top].m < ((uint64_t)1 << 32);
+        c->maxabs = e->maxabs;
+        c->k32 = -1;
+        while (c->k32 < c->top &&
+               (u128_t)c->lv[c->k32 + 1].m * e->maxabs < ((u128_t)1 << 23)) {
+            c->k32++;
+        }
         /* two threads: the lowest wanted level here (about half the points), the others on a
          * second cascade of their own; each level's sums are its own, so the values do not
          * depend on the split */
@@ -652,7 +1258,7 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
             up.rc = -1;
             started = pthread_create(&tid, NULL, upper_run, &up) == 0;
         }
-        int rc_lo = run_base(e, c, buf, fast ? ybuf : NULL, &done, total, 1, msg, msglen);
+        int rc_lo = run_base(e, c, buf, fast ? rb : NULL, &done, total, 1, msg, msglen);
         if (split) {
             if (started) {
                 pthread_join(tid, NULL);
@@ -682,15 +1288,29 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
                 }
                 nid_series_t *o = &out[i];
                 o->m = l->m;
-                o->n_points = l->acc[0].n;
+                o->n_points = fast ? l->racc[0].n : l->acc[0].n;
                 for (int d = 0; d < 4; d++) {
-                    o->r1[d] = d < c->orders ? r1_of(&l->acc[d]) : (double)NAN;
+                    o->r1[d] = d >= c->orders ? (double)NAN
+                               : fast         ? r1_rate(&l->racc[d])
+                                              : r1_of(&l->acc[d]);
                 }
                 o->b1 = o->avar = NAN;
                 if (l->ny >= 2 && l->npair >= 1) {
                     double ny = (double)l->ny;
-                    double s2 = (l->syy - l->sy * l->sy / ny) / (ny - 1.0);
-                    double av = l->sdd / (2.0 * (double)l->npair);
+                    double s2, av;
+                    if (fast) {
+                        /* (ny sum z^2 - (sum z)^2) / (ny (ny - 1)), exact before the division */
+                        big_t t, u;
+                        big_s128(&t, (s128_t)l->ny);
+                        big_mul(&t, &t, &l->zss);
+                        big_mul(&u, &l->zs, &l->zs);
+                        big_add(&t, &t, &u, 1);
+                        s2 = (double)(big_ld(&t) / ((long double)ny * (long double)(ny - 1.0)));
+                        av = (double)(big_ld(&l->dd) / (2.0L * (long double)l->npair));
+                    } else {
+                        s2 = (l->syy - l->sy * l->sy / ny) / (ny - 1.0);
+                        av = l->sdd / (2.0 * (double)l->npair);
+                    }
                     if (av > 0.0) {
                         o->b1 = s2 / av;
                     }
@@ -704,7 +1324,7 @@ int nid_run(eng_t *e, int phase, int dmax, const uint64_t *ms, size_t n_m, nid_s
 out:
     free(base);
     free(buf);
-    free(ybuf);
+    free(rb);
     free(c);
     return rc;
 }
