@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sim/sim.h"
 #include "stats/engine.h"
 #include "stats/noiseid.h"
 #include "record/spool.h"
@@ -365,6 +366,161 @@ static void synthetic_noises(void **state)
     free(diff);
 }
 
+/* ---- the noise types of the simulator, against the direct computation ---- */
+
+/* A rate record of n counts (1e-5 deg/s per count, tau0 = 1 s) from host/sim with one noise
+ * switched on: 0 white FM (ARW), 1 flicker FM (bias instability, 16 Gauss-Markov terms over
+ * 0.1 .. 2000 s), 2 random walk FM (RRW); 3 and 4 are the first differences of 0 and 1 (white
+ * and flicker PM: the rate of a white or flicker phase); 5 is 0 scaled to counts of 2^25 on an
+ * offset of 2^29 (block sums beyond the 32-bit path of noiseid.c at every m). */
+static void sim_record(int kind, size_t n, int32_t *out)
+{
+    sim_params_t p;
+    sim_params_default(&p);
+    p.rate_hz = 1.0;
+    p.bias = p.arw = p.bias_instability = p.rrw = p.ramp = p.temp_coef = 0.0;
+    const int base = kind >= 3 && kind <= 4 ? kind - 3 : kind == 5 ? 0 : kind;
+    if (base == 0) {
+        p.arw = 1.0;
+    } else if (base == 1) {
+        p.bias_instability = 100.0;
+        p.bi_tau_min = 0.1;
+        p.bi_tau_max = 2000.0;
+        p.bi_terms = 16.0;
+    } else {
+        p.rrw = 100.0;
+    }
+    sim_t sim;
+    char err[256];
+    assert_int_equal(sim_init(&sim, &p, 20261217u + (uint64_t)kind, err, sizeof err), 0);
+    double prev = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        sim_out_t o;
+        sim_step(&sim, &o);
+        double c = o.rate[2] / 1e-5;
+        double v = kind == 3 || kind == 4 ? c - prev : kind == 5 ? 536870912.0 + 16384.0 * c : c;
+        prev = c;
+        out[i] = (int32_t)lround(v);
+    }
+}
+
+/* MVAR at m of a one-segment rate record, directly from its definition (NIST SP 1065):
+ * scale^2 sum_j (sum_{i=j}^{j+m-1} (X_{i+2m} - 2 X_{i+m} + X_i))^2 / (2 m^4 (N - 3m + 1)),
+ * X the running sum of the counts (N + 1 phase points), in the units of direct()'s avar. */
+static double direct_mvar(const int32_t *y, size_t n, size_t m, double scale)
+{
+    long double *x = calloc(n + 1, sizeof *x);
+    for (size_t i = 0; i < n; i++) {
+        x[i + 1] = x[i] + y[i];
+    }
+    const size_t terms = n + 1 - 3 * m + 1;
+    long double ss = 0.0L, sj = 0.0L; /* the inner sum, slid along j (integers: exact) */
+    for (size_t i = 0; i < m; i++) {
+        sj += x[i + 2 * m] - 2.0L * x[i + m] + x[i];
+    }
+    for (size_t j = 0; j < terms; j++) {
+        ss += sj * sj;
+        if (j + 1 < terms) {
+            size_t i = j + m;
+            sj += (x[i + 2 * m] - 2.0L * x[i + m] + x[i]) - (x[j + 2 * m] - 2.0L * x[j + m] + x[j]);
+        }
+    }
+    free(x);
+    long double md = (long double)m;
+    return (double)((long double)(scale * scale) * ss / (2.0L * md * md * md * md * terms));
+}
+
+/* Each noise type at octave and odd m, from hundreds of points down to the B1 boundary (20000
+ * samples: 30 points at m = 666, 29 at 667): r1 of every order, n_points, B1 and its Allan
+ * variance against direct(); the alpha of four statistics from nid_run's series and from the
+ * direct one through the same rules (with MVAR, computed directly, where R(n) decides) equal;
+ * and, where the type is unambiguous, the alpha the simulator put in. */
+static void sim_noises_match_direct(void **state)
+{
+    (void)state;
+    const size_t n = 20000;
+    int32_t *y = malloc(n * sizeof *y);
+    const uint64_t ms[] = {1, 2, 3, 4, 8, 16, 32, 64, 96, 256, 666, 667, 1024, 2500};
+    const size_t n_m = sizeof ms / sizeof ms[0];
+    const eng_stat_t stats[4] = {ENG_OADEV, ENG_ADEV, ENG_HDEV, ENG_OHDEV};
+    /* the simulator's alpha of each kind, asserted for oadev at m <= 64 (>= 312 points): the
+     * seeded stream is the same bits everywhere (sim.h), so these are not chance; flicker FM
+     * (p -0.68 .. -1.42 there) only up to m = 16, as its Gauss-Markov sum over 0.1 .. 2000 s
+     * turns toward random walk beyond (p -1.47 at m = 32); flicker PM, the difference of it,
+     * reads p 1.3 .. 1.6 (between the PM types): agreement only (99) */
+    const int truth[6] = {0, -1, -2, 2, 99, 0};
+    unsigned n_rn = 0, n_b1 = 0;
+    for (int kind = 0; kind < 6; kind++) {
+        sim_record(kind, n, y);
+        eng_t e;
+        int32_t *segs[1] = {y};
+        make_engine(&e, segs, &n, 1);
+        nid_series_t out[sizeof ms / sizeof ms[0]];
+        char msg[256];
+        assert_int_equal(nid_run(&e, 0, 3, ms, n_m, out, msg, sizeof msg), 0);
+        for (size_t i = 0; i < n_m; i++) {
+            direct_t ref;
+            direct(segs, &n, 1, ms[i], 0, 0.5, &ref);
+            assert_true(out[i].n_points == ref.n_points);
+            for (int d = 0; d < 4; d++) {
+                if (isnan(ref.r1[d]) && isnan(out[i].r1[d])) {
+                    continue;
+                }
+                /* exact sums and one long double division against a long double two-pass
+                 * computation (valgrind: 53-bit): 1e-9 absolute on a correlation coefficient,
+                 * as in streaming_matches_direct */
+                if (!(fabs(out[i].r1[d] - ref.r1[d]) <= 1e-9)) {
+                    print_error("kind %d m %llu d %d: r1 %.17g, direct %.17g\n", kind,
+                                (unsigned long long)ms[i], d, out[i].r1[d], ref.r1[d]);
+                    fail();
+                }
+            }
+            nid_series_t dir = {ms[i], ref.n_points, {ref.r1[0], ref.r1[1], ref.r1[2], ref.r1[3]},
+                                NAN, NAN, NAN};
+            if (ref.n_points < NID_MIN_POINTS) {
+                /* exact sums on one side, long double on the other: 1e-10 relative */
+                assert_close(out[i].b1, ref.b1, 0.0, 1e-10);
+                assert_close(out[i].avar, ref.avar, 0.0, 1e-10);
+                dir.b1 = ref.b1;
+                dir.avar = ref.avar;
+                n_b1++;
+            } else {
+                assert_true(isnan(out[i].b1) && isnan(out[i].avar));
+            }
+            for (int s = 0; s < 4; s++) {
+                uint64_t terms = eng_terms(&e, stats[s], ms[i]);
+                if (terms == 0) {
+                    continue;
+                }
+                if (isnan(dir.mvar) && nid_needs_mvar(&dir, stats[s], terms, n)) {
+                    dir.mvar = out[i].mvar = direct_mvar(y, n, (size_t)ms[i], 0.5);
+                    n_rn++;
+                }
+                nid_method_t how_out, how_dir;
+                int a_out = nid_alpha(&out[i], stats[s], terms, n, 0, &how_out);
+                int a_dir = nid_alpha(&dir, stats[s], terms, n, 0, &how_dir);
+                if (a_out != a_dir || how_out != how_dir) {
+                    print_error("kind %d m %llu stat %d: alpha %d (method %d), direct %d (%d)\n",
+                                kind, (unsigned long long)ms[i], (int)stats[s], a_out,
+                                (int)how_out, a_dir, (int)how_dir);
+                    fail();
+                }
+                if (stats[s] == ENG_OADEV && truth[kind] != 99 && ms[i] <= (kind == 1 ? 16u : 64u) &&
+                    (a_out != truth[kind] || how_out != NID_LAG1)) {
+                    print_error("kind %d m %llu: oadev alpha %d (method %d), simulated %d\n", kind,
+                                (unsigned long long)ms[i], a_out, (int)how_out, truth[kind]);
+                    fail();
+                }
+            }
+        }
+        eng_close(&e);
+    }
+    /* the B1 rows: m = 667, 1024, 2500 of every kind; R(n) where B1 said PM */
+    assert_int_equal(n_b1, 18u);
+    assert_true(n_rn > 0);
+    free(y);
+}
+
 static void b1_and_rn_rules(void **state)
 {
     (void)state;
@@ -430,6 +586,7 @@ int main(void)
         cmocka_unit_test(streaming_matches_direct),
         cmocka_unit_test(chunk_edges_match_direct),
         cmocka_unit_test(synthetic_noises),
+        cmocka_unit_test(sim_noises_match_direct),
         cmocka_unit_test(b1_and_rn_rules),
     };
     return cmocka_run_group_tests_name("host_noiseid_" TG8A_VARIANT, tests, NULL, NULL);
