@@ -547,8 +547,11 @@ typedef struct {
 } sum128_t;
 
 /* A run of n points a[4 .. n+4) with the four before them in a[0 .. 4) (|a| < 2^23, n small
- * enough for the bound in level_rate). */
-NID_VEC_CLONES static void kern32(const int32_t *restrict a, size_t n, sum64_t *o)
+ * enough for the bound in level_rate); four: D^4 v too (Hadamard's third difference needs its
+ * lag-1 sum), else xx[3] = 0. (Always inlined in its two callers: the constant drops x4.) */
+static inline __attribute__((always_inline)) void kern32_body(const int32_t *restrict a,
+                                                               size_t n, sum64_t *o,
+                                                               const int four)
 {
     int64_t s = 0, t = 0, q0 = 0, xx1 = 0, xx2 = 0, xx3 = 0, xx4 = 0;
     const int32_t m = (int32_t)n; /* (n <= 2^16: a 32-bit index multiplies as the others) */
@@ -557,16 +560,38 @@ NID_VEC_CLONES static void kern32(const int32_t *restrict a, size_t n, sum64_t *
         int32_t x1 = v0 - v1, x1p = v1 - v2, x1q = v2 - v3, x1r = v3 - v4;
         int32_t x2 = x1 - x1p, x2p = x1p - x1q, x2q = x1q - x1r;
         int32_t x3 = x2 - x2p, x3p = x2p - x2q;
-        int32_t x4 = x3 - x3p;
         s += v0;
         t += (int64_t)i * v0;
         q0 += (int64_t)v0 * v0;
         xx1 += (int64_t)x1 * x1;
         xx2 += (int64_t)x2 * x2;
         xx3 += (int64_t)x3 * x3;
-        xx4 += (int64_t)x4 * x4;
+        if (four) {
+            int32_t x4 = x3 - x3p;
+            xx4 += (int64_t)x4 * x4;
+        }
     }
     *o = (sum64_t){s, t, q0, {xx1, xx2, xx3, xx4}};
+}
+
+NID_VEC_CLONES static void kern32_4(const int32_t *restrict a, size_t n, sum64_t *o)
+{
+    kern32_body(a, n, o, 1);
+}
+
+NID_VEC_CLONES static void kern32_3(const int32_t *restrict a, size_t n, sum64_t *o)
+{
+    kern32_body(a, n, o, 0);
+}
+
+/* kern32 for orders difference orders (3 or 4) */
+static void kern32(const int32_t *restrict a, size_t n, sum64_t *o, int orders)
+{
+    if (orders == 4) {
+        kern32_4(a, n, o);
+    } else {
+        kern32_3(a, n, o);
+    }
 }
 
 /* The same in 128 bits (|a| < 2^51, n <= 2^16: each square below 2^110). */
@@ -609,7 +634,7 @@ static s128_t abs128(s128_t v)
 /* The points y[0 .. n) (n <= NID_CHUNK) of level l of a rate record; s32 and s64 hold
  * NID_CHUNK + 4 values each. */
 NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, int32_t *s32,
-                                      int64_t *s64)
+                                      int64_t *s64, int orders)
 {
     size_t i = 0;
     for (; i < n && l->j < 4; i++) {
@@ -652,7 +677,7 @@ NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, in
         for (size_t o = 0; o < cnt;) {
             size_t nb = cnt - o < B ? cnt - o : (size_t)B;
             sum64_t r;
-            kern32(a + o, nb, &r);
+            kern32(a + o, nb, &r, orders);
             sum128_t w = {r.s, r.t, r.q0, {r.xx[0], r.xx[1], r.xx[2], r.xx[3]}};
             run_add(l, j0 + o, &w);
             o += nb;
@@ -708,7 +733,7 @@ static void pool(long double *sum, const big_t *a, const big_t *b)
 /* The end of a segment of a rate record: level l's series there into the pooled sums. Bounds
  * (n < 2^48 points, |v| < 2^65): Stt < 2^144, G < 2^192, U < 2^161, Q0 < 2^178, so the
  * largest value, below, stays under 2^600 (NID_BIG limbs). */
-static void seg_end_rate(level_t *l)
+static void seg_end_rate(level_t *l, int orders)
 {
     const uint64_t n = l->j;
     if (n == 0) {
@@ -850,7 +875,7 @@ static void seg_end_rate(level_t *l)
     big_add(&t1, &t1, &t2, 1);
     pool(&a[1].spp, &t1, &Stt);
     /* second and third differences: the line is gone, the sums are the integers' */
-    for (int d = 2; d <= 3 && n > (uint64_t)d; d++) {
+    for (int d = 2; d < orders && n > (uint64_t)d; d++) {
         const uint64_t nd = n - (uint64_t)d;
         s128_t first, last, xsum;
         if (d == 2) {
@@ -885,7 +910,8 @@ typedef struct {
 /* The points a[0 .. n) of a level whose block sums are all below 2^23 in magnitude (bound =
  * m max|count|, c->k32): summed with z_0 = 0 (any offset will do, see above) straight from
  * the array; a[-4 .. 0) is free for the level's history. */
-NID_VEC_CLONES static void level_direct(level_t *l, int32_t *a, size_t n, uint64_t bound)
+NID_VEC_CLONES static void level_direct(level_t *l, int32_t *a, size_t n, uint64_t bound,
+                                        int orders)
 {
     int32_t *h = a - 4;
     for (size_t k = 0; k < 4; k++) {
@@ -901,7 +927,7 @@ NID_VEC_CLONES static void level_direct(level_t *l, int32_t *a, size_t n, uint64
         for (size_t o = i; o < n;) {
             size_t nb = n - o < B ? n - o : (size_t)B;
             sum64_t r;
-            kern32(h + o, nb, &r);
+            kern32(h + o, nb, &r, orders);
             sum128_t w = {r.s, r.t, r.q0, {r.xx[0], r.xx[1], r.xx[2], r.xx[3]}};
             run_add(l, j0 + (o - i), &w);
             o += nb;
@@ -977,7 +1003,7 @@ static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
             }
             level_t *l = &c->lv[k];
             if (l->wanted) {
-                level_direct(l, c32, nc, l->m * c->maxabs);
+                level_direct(l, c32, nc, l->m * c->maxabs, c->orders);
             }
             if (k == c->top) {
                 return;
@@ -1015,7 +1041,7 @@ static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
     for (; k <= c->top && nc > 0; k++) {
         level_t *l = &c->lv[k];
         if (l->wanted) {
-            level_rate(l, cur, nc, rb->s32, rb->s64);
+            level_rate(l, cur, nc, rb->s32, rb->s64, c->orders);
         }
         if (k == c->top) {
             break;
@@ -1114,7 +1140,7 @@ static int run_base(eng_t *e, cascade_t *c, int32_t *buf, rate_buf_t *rb, uint64
             if (rb != NULL) {
                 for (int k = 0; k <= c->top; k++) {
                     if (c->lv[k].wanted) {
-                        seg_end_rate(&c->lv[k]);
+                        seg_end_rate(&c->lv[k], c->orders);
                     }
                 }
             } else if (pass == 0) {

@@ -26,12 +26,17 @@
  * alpha is then clamped to what the statistic's edf admits: [-2, 2], Hadamard [-4, 2].
  *
  * Streaming: the series at every m = b 2^k sharing an odd base b come from one block cascade
- * over the record's counts, read from the spool twice per segment (pass A: the trend fit and
- * the B1 sums; pass B: the residuals and the lag-1 sums of their differences of order 0..3),
- * so memory is constant and an octave grid costs two sequential reads of the record whatever
- * its length (rate records level by level, a chunk at a time, with the same doubles; with two
- * engine threads the lowest wanted level and the others on two threads, the same values). Segments (gaps, invalid samples) are detrended separately; no difference or lag
- * spans two of them, and the sums are pooled.
+ * over the record's counts, so memory is constant whatever the record's length. Rate records:
+ * ONE sequential read per segment, gathering exact integer sums at each level (sum v, sum j v,
+ * the sums of squares of v and of its differences of order 1..4; v the block sums less an
+ * offset), from which the least-squares line, the residuals' sums and every lag-1 sum follow
+ * exactly in big integers, one division each at the end (noiseid.c, "rate records"). The
+ * B1 sums are the same integers. Angle records (and rate records with m >= 2^32): two reads
+ * per segment (pass A: the trend fit and the B1 sums; pass B: the residuals and the lag-1
+ * sums of their differences of order 0..3, in double). With two engine threads the lowest
+ * wanted level and the others are summed on two threads, the same values. Segments (gaps,
+ * invalid samples) are detrended separately; no difference or lag spans two of them, and the
+ * sums are pooled.
  */
 #ifndef HOST_STATS_NOISEID_H
 #define HOST_STATS_NOISEID_H

@@ -1,14 +1,18 @@
 /* The host engine alone (make bench): eng_compute_grid and nid_run on a record in the spool.
  *
- *     engine-bench [SAMPLES [REPEATS [THREADS [JOBS]]]]      (defaults 1e7, 3, 1, all)
+ *     engine-bench [SAMPLES [REPEATS [THREADS [JOBS [SCALE]]]]]  (defaults 1e7, 3, 1, all, 1)
  *
  * The record: white noise (sd 300 counts) plus a random walk (steps sd 0.5), int16 counts, as
- * bench.py's analyze jobs (its own deterministic generator: no file). Timed, best of REPEATS, in
+ * bench.py's analyze jobs (its own deterministic generator: no file); SCALE multiplies it (and
+ * the counts are clipped to int32 instead: e.g. 65536 for counts as a fine automatic resolution
+ * makes them, whose block sums take noiseid.c's 128-bit path). Timed, best of REPEATS, in
  * CPU time of the whole process (all threads: the machine is shared, CPU time is what other
  * processes disturb least), wall time beside it:
  *   oadev   eng_compute_grid, oadev at every octave m = 2^k with 2m <= SAMPLES
  *   all7    the same m, all seven statistics
- *   nid     nid_run at those m (rate input, difference orders up to 3: what ci_fill runs)
+ *   nid     nid_run at those m (rate input, difference orders up to 3: what ci_fill runs when
+ *           a Hadamard statistic is asked for)
+ *   nid2    the same, orders up to 2 (the Allan family alone)
  * Prints "B <key> <value>" lines; ns_term = CPU ns per walk position of the sweep (the sum over
  * the m of the oadev terms, L - 2m + 1), nid_ns_sample = CPU ns per sample of the record.
  */
@@ -53,6 +57,18 @@ typedef struct {
     double cpu, wall;
 } best_t;
 
+/* 1 if name is one of the comma-separated jobs */
+static int has_job(const char *jobs, const char *name)
+{
+    size_t len = strlen(name);
+    for (const char *p = jobs; (p = strstr(p, name)) != NULL; p += len) {
+        if ((p == jobs || p[-1] == ',') && (p[len] == ',' || p[len] == '\0')) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static void keep(best_t *b, double c0, double w0)
 {
     double c = clk(CLOCK_PROCESS_CPUTIME_ID) - c0, w = clk(CLOCK_MONOTONIC) - w0;
@@ -69,11 +85,14 @@ int main(int argc, char **argv)
     uint64_t n = argc > 1 ? (uint64_t)strtod(argv[1], NULL) : 10000000u;
     int reps = argc > 2 ? atoi(argv[2]) : 3;
     unsigned threads = argc > 3 ? (unsigned)atoi(argv[3]) : 1u;
-    const char *jobs = argc > 4 ? argv[4] : "oadev,all7,nid"; /* which of them to time */
-    if (n < 4 || reps < 1 || threads < 1) {
-        fprintf(stderr, "usage: engine-bench [SAMPLES [REPEATS [THREADS [oadev,all7,nid]]]]\n");
+    const char *jobs = argc > 4 ? argv[4] : "oadev,all7,nid,nid2"; /* which of them to time */
+    double scale = argc > 5 ? strtod(argv[5], NULL) : 1.0;
+    if (n < 4 || reps < 1 || threads < 1 || !(scale > 0.0 && scale <= 65536.0)) {
+        fprintf(stderr, "usage: engine-bench [SAMPLES [REPEATS [THREADS [oadev,all7,nid,nid2 "
+                        "[SCALE (0, 65536]]]]]]\n");
         return 2;
     }
+    const double lim = scale == 1.0 ? 32767.0 : 2147483647.0;
     char msg[512];
     eng_t e;
     if (eng_open(&e, spool_tmpdir(NULL), 1.0, 0.01, msg, sizeof msg) != 0) {
@@ -83,8 +102,8 @@ int main(int argc, char **argv)
     double walk = 0.0;
     for (uint64_t i = 0; i < n; i++) {
         walk += 0.5 * gauss();
-        double v = 300.0 * gauss() + walk;
-        v = v < -32768.0 ? -32768.0 : (v > 32767.0 ? 32767.0 : v);
+        double v = scale * (300.0 * gauss() + walk);
+        v = v < -lim - 1.0 ? -lim - 1.0 : (v > lim ? lim : v);
         if (eng_add(&e, (int32_t)(v < 0 ? v - 0.5 : v + 0.5), msg, sizeof msg) != 0) {
             fprintf(stderr, "engine-bench: %s\n", msg);
             return 1;
@@ -112,11 +131,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "engine-bench: out of memory\n");
         return 1;
     }
-    best_t bo = {1e300, 1e300}, b7 = {1e300, 1e300}, bn = {1e300, 1e300};
+    best_t bo = {1e300, 1e300}, b7 = {1e300, 1e300}, bn = {1e300, 1e300}, b2 = {1e300, 1e300};
     long double check = 0.0L;
     for (int r = 0; r < reps; r++) {
         double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), w0 = clk(CLOCK_MONOTONIC);
-        if (strstr(jobs, "oadev") != NULL &&
+        if (has_job(jobs, "oadev") &&
             eng_compute_grid(&e, nm, ms, mo, out, msg, sizeof msg) != 0) {
             fprintf(stderr, "engine-bench: %s\n", msg);
             return 1;
@@ -125,7 +144,7 @@ int main(int argc, char **argv)
         check += out[ENG_OADEV].var;
         c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
         w0 = clk(CLOCK_MONOTONIC);
-        if (strstr(jobs, "all7") != NULL &&
+        if (has_job(jobs, "all7") &&
             eng_compute_grid(&e, nm, ms, m7, out, msg, sizeof msg) != 0) {
             fprintf(stderr, "engine-bench: %s\n", msg);
             return 1;
@@ -134,12 +153,20 @@ int main(int argc, char **argv)
         check += out[ENG_MDEV].var;
         c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
         w0 = clk(CLOCK_MONOTONIC);
-        if (strstr(jobs, "nid") != NULL && nid_run(&e, 0, 3, ms, nm, ser, msg, sizeof msg) != 0) {
+        if (has_job(jobs, "nid") && nid_run(&e, 0, 3, ms, nm, ser, msg, sizeof msg) != 0) {
             fprintf(stderr, "engine-bench: %s\n", msg);
             return 1;
         }
         keep(&bn, c0, w0);
         check += (long double)ser[0].r1[0];
+        c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
+        w0 = clk(CLOCK_MONOTONIC);
+        if (has_job(jobs, "nid2") && nid_run(&e, 0, 2, ms, nm, ser, msg, sizeof msg) != 0) {
+            fprintf(stderr, "engine-bench: %s\n", msg);
+            return 1;
+        }
+        keep(&b2, c0, w0);
+        check += (long double)ser[0].r1[2];
     }
     printf("B samples %llu\nB octaves %zu\nB threads %u\nB walk_positions %llu\n",
            (unsigned long long)n, nm, threads, (unsigned long long)walkpos);
@@ -149,6 +176,8 @@ int main(int argc, char **argv)
            1e9 * b7.cpu / (double)walkpos);
     printf("B nid_cpu_s %.4f\nB nid_wall_s %.4f\nB nid_ns_sample %.3f\n", bn.cpu, bn.wall,
            1e9 * bn.cpu / (double)n);
+    printf("B nid2_cpu_s %.4f\nB nid2_wall_s %.4f\nB nid2_ns_sample %.3f\n", b2.cpu, b2.wall,
+           1e9 * b2.cpu / (double)n);
     /* the values, so that a timing of a wrong answer shows (compare runs) */
     printf("B oadev_m1 %.17g\nB mdev_mlast %.17g\nB check %.17Lg\n", out[ENG_OADEV].dev,
            out[(nm - 1) * ENG_NSTATS + ENG_MDEV].dev, check);
