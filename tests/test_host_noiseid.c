@@ -372,7 +372,8 @@ static void synthetic_noises(void **state)
  * switched on: 0 white FM (ARW), 1 flicker FM (bias instability, 16 Gauss-Markov terms over
  * 0.1 .. 2000 s), 2 random walk FM (RRW); 3 and 4 are the first differences of 0 and 1 (white
  * and flicker PM: the rate of a white or flicker phase); 5 is 0 scaled to counts of 2^25 on an
- * offset of 2^29 (block sums beyond the 32-bit path of noiseid.c at every m). */
+ * offset of 2^29 (block sums beyond noiseid.c's 32-bit path at every m: its 16-bit limbs, and
+ * its 128-bit sums from m = 666 on). */
 static void sim_record(int kind, size_t n, int32_t *out)
 {
     sim_params_t p;
@@ -455,68 +456,78 @@ static void sim_noises_match_direct(void **state)
         eng_t e;
         int32_t *segs[1] = {y};
         make_engine(&e, segs, &n, 1);
-        nid_series_t out[sizeof ms / sizeof ms[0]];
-        char msg[256];
-        assert_int_equal(nid_run(&e, 0, 3, ms, n_m, out, msg, sizeof msg), 0);
-        for (size_t i = 0; i < n_m; i++) {
-            direct_t ref;
-            direct(segs, &n, 1, ms[i], 0, 0.5, &ref);
-            assert_true(out[i].n_points == ref.n_points);
-            for (int d = 0; d < 4; d++) {
-                if (isnan(ref.r1[d]) && isnan(out[i].r1[d])) {
-                    continue;
+        /* difference orders up to 2 (the Allan family alone) and up to 3 (Hadamard) */
+        for (int dmax = 2; dmax <= 3; dmax++) {
+            nid_series_t out[sizeof ms / sizeof ms[0]];
+            char msg[256];
+            assert_int_equal(nid_run(&e, 0, dmax, ms, n_m, out, msg, sizeof msg), 0);
+            for (size_t i = 0; i < n_m; i++) {
+                direct_t ref;
+                direct(segs, &n, 1, ms[i], 0, 0.5, &ref);
+                assert_true(out[i].n_points == ref.n_points);
+                for (int d = 0; d < 4; d++) {
+                    if (d > dmax) {
+                        assert_true(isnan(out[i].r1[d]));
+                        ref.r1[d] = NAN;
+                        continue;
+                    }
+                    if (isnan(ref.r1[d]) && isnan(out[i].r1[d])) {
+                        continue;
+                    }
+                    /* exact sums and one long double division against a long double two-pass
+                     * computation (valgrind: 53-bit): 1e-9 absolute on a correlation coefficient,
+                     * as in streaming_matches_direct */
+                    if (!(fabs(out[i].r1[d] - ref.r1[d]) <= 1e-9)) {
+                        print_error("kind %d m %llu d %d: r1 %.17g, direct %.17g\n", kind,
+                                    (unsigned long long)ms[i], d, out[i].r1[d], ref.r1[d]);
+                        fail();
+                    }
                 }
-                /* exact sums and one long double division against a long double two-pass
-                 * computation (valgrind: 53-bit): 1e-9 absolute on a correlation coefficient,
-                 * as in streaming_matches_direct */
-                if (!(fabs(out[i].r1[d] - ref.r1[d]) <= 1e-9)) {
-                    print_error("kind %d m %llu d %d: r1 %.17g, direct %.17g\n", kind,
-                                (unsigned long long)ms[i], d, out[i].r1[d], ref.r1[d]);
-                    fail();
+                nid_series_t dir = {ms[i], ref.n_points,
+                                    {ref.r1[0], ref.r1[1], ref.r1[2], ref.r1[3]}, NAN, NAN, NAN};
+                if (ref.n_points < NID_MIN_POINTS) {
+                    /* exact sums on one side, long double on the other: 1e-10 relative */
+                    assert_close(out[i].b1, ref.b1, 0.0, 1e-10);
+                    assert_close(out[i].avar, ref.avar, 0.0, 1e-10);
+                    dir.b1 = ref.b1;
+                    dir.avar = ref.avar;
+                    n_b1++;
+                } else {
+                    assert_true(isnan(out[i].b1) && isnan(out[i].avar));
                 }
-            }
-            nid_series_t dir = {ms[i], ref.n_points, {ref.r1[0], ref.r1[1], ref.r1[2], ref.r1[3]},
-                                NAN, NAN, NAN};
-            if (ref.n_points < NID_MIN_POINTS) {
-                /* exact sums on one side, long double on the other: 1e-10 relative */
-                assert_close(out[i].b1, ref.b1, 0.0, 1e-10);
-                assert_close(out[i].avar, ref.avar, 0.0, 1e-10);
-                dir.b1 = ref.b1;
-                dir.avar = ref.avar;
-                n_b1++;
-            } else {
-                assert_true(isnan(out[i].b1) && isnan(out[i].avar));
-            }
-            for (int s = 0; s < 4; s++) {
-                uint64_t terms = eng_terms(&e, stats[s], ms[i]);
-                if (terms == 0) {
-                    continue;
-                }
-                if (isnan(dir.mvar) && nid_needs_mvar(&dir, stats[s], terms, n)) {
-                    dir.mvar = out[i].mvar = direct_mvar(y, n, (size_t)ms[i], 0.5);
-                    n_rn++;
-                }
-                nid_method_t how_out, how_dir;
-                int a_out = nid_alpha(&out[i], stats[s], terms, n, 0, &how_out);
-                int a_dir = nid_alpha(&dir, stats[s], terms, n, 0, &how_dir);
-                if (a_out != a_dir || how_out != how_dir) {
-                    print_error("kind %d m %llu stat %d: alpha %d (method %d), direct %d (%d)\n",
-                                kind, (unsigned long long)ms[i], (int)stats[s], a_out,
-                                (int)how_out, a_dir, (int)how_dir);
-                    fail();
-                }
-                if (stats[s] == ENG_OADEV && truth[kind] != 99 && ms[i] <= (kind == 1 ? 16u : 64u) &&
-                    (a_out != truth[kind] || how_out != NID_LAG1)) {
-                    print_error("kind %d m %llu: oadev alpha %d (method %d), simulated %d\n", kind,
-                                (unsigned long long)ms[i], a_out, (int)how_out, truth[kind]);
-                    fail();
+                for (int s = 0; s < (dmax == 3 ? 4 : 2); s++) {
+                    uint64_t terms = eng_terms(&e, stats[s], ms[i]);
+                    if (terms == 0) {
+                        continue;
+                    }
+                    if (isnan(dir.mvar) && nid_needs_mvar(&dir, stats[s], terms, n)) {
+                        dir.mvar = out[i].mvar = direct_mvar(y, n, (size_t)ms[i], 0.5);
+                        n_rn++;
+                    }
+                    nid_method_t how_out, how_dir;
+                    int a_out = nid_alpha(&out[i], stats[s], terms, n, 0, &how_out);
+                    int a_dir = nid_alpha(&dir, stats[s], terms, n, 0, &how_dir);
+                    if (a_out != a_dir || how_out != how_dir) {
+                        print_error("kind %d m %llu stat %d: alpha %d (method %d), direct %d "
+                                    "(%d)\n", kind, (unsigned long long)ms[i], (int)stats[s],
+                                    a_out, (int)how_out, a_dir, (int)how_dir);
+                        fail();
+                    }
+                    const uint64_t m_truth = kind == 1 ? 16u : 64u;
+                    if (stats[s] == ENG_OADEV && truth[kind] != 99 && ms[i] <= m_truth &&
+                        (a_out != truth[kind] || how_out != NID_LAG1)) {
+                        print_error("kind %d m %llu: oadev alpha %d (method %d), simulated %d\n",
+                                    kind, (unsigned long long)ms[i], a_out, (int)how_out,
+                                    truth[kind]);
+                        fail();
+                    }
                 }
             }
         }
         eng_close(&e);
     }
-    /* the B1 rows: m = 667, 1024, 2500 of every kind; R(n) where B1 said PM */
-    assert_int_equal(n_b1, 18u);
+    /* the B1 rows: m = 667, 1024, 2500 of every kind and both dmax; R(n) where B1 said PM */
+    assert_int_equal(n_b1, 36u);
     assert_true(n_rn > 0);
     free(y);
 }

@@ -321,24 +321,28 @@ static void seg_fit(cascade_t *c)
 /* ---- rate records: one pass, exact integer sums ---------------------------------------------
  *
  * The lag-1 sums of a rate series need no trend fit before them. Let v_j = z_j - z_0 be a
- * level's points in a segment (j = 0 .. n-1; an offset does not change r1), t_j = 2j - n + 1,
- * S = sum v, T = sum j v, Q0 = sum v^2, and for the differences x = D^d v (d = 1, 2, 3; the
- * d-th difference, at j = d .. n-1) XX_d = sum x_j^2 and XP_d = sum x_j x_{j-1}. All are
- * integers, summed exactly in one pass, and the least-squares line and everything r1 needs
- * follow from them and the first and last four v (all in exact big integers, then one
- * division): with Stt = sum t^2 = n (n^2 - 1) / 3, U = sum v t = 2T - (n - 1) S, G = n Stt and
+ * level's points in a segment (j = 0 .. n-1; any offset will do: r1 does not change),
+ * t_j = 2j - n + 1, S = sum v, T = sum j v, Q0 = sum v^2, and XX_d = sum x_j^2 for the
+ * differences x = D^d v (d = 1 .. 4; the d-th difference, at j = d .. n-1). All are integers,
+ * summed exactly in one pass, and the least-squares line and everything r1 needs follow from
+ * them and the first and last four v (in exact big integers, then one division): with
+ * Stt = sum t^2 = n (n^2 - 1) / 3, U = sum v t = 2T - (n - 1) S, G = n Stt and
  * e_j = v_j - S/n - (U/Stt) t_j the residual,
  *     sum e = 0,   G sum e^2 = Stt (n Q0 - S^2) - n U^2,   G e_0, G e_{n-1} integers,
  *     sum e_{j-1} e_j = (2 sum e^2 - e_0^2 - e_{n-1}^2 - sum (De)^2) / 2,
- * and De = Dv - b with b = 2U/Stt (the line's step): the first difference's sums are XX_1 and
- * XP_1 shifted by b; from the second on the line is gone, the sums are those of D^d v.
+ * and De = Dv - b with b = 2U/Stt (the line's step): the first difference's sums are those of
+ * Dv shifted by b; from the second on the line is gone, the sums are those of D^d v. The lag-1
+ * sum of a difference comes from its squares: x_j - x_{j-1} is the next difference, so
+ *     sum x_j x_{j-1} = (2 XX_d - x_first^2 - x_last^2 - XX_{d+1}) / 2   (lag_sum).
  * The points of a level come a chunk at a time in an array (the level-0 block sums of the
  * chunk, then each level the pairwise sums of the one below, the pending half carried between
- * chunks). A chunk whose points are all within 2^24 of z_0 is summed in 64-bit integers (each
- * |x| <= 8 |v| < 2^27, so every product is below 2^54; the loop is cut in runs short enough
- * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; within 2^52 in 128-bit
- * integers (runs of at most 2^16 products below 2^110); beyond (2^24 counts of 2^31), point
- * by point in big integers. Each run's sums are added to the level's big integers. */
+ * chunks). A chunk whose points are all within 2^23 of z_0 is summed in 64-bit integers (each
+ * |x| <= 16 |v| < 2^27, so every product is below 2^54; the loop is cut in runs short enough
+ * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; within 2^31 the same
+ * with each point split in 16-bit limbs (kern2_body: counts of float input, up to 2^30); within
+ * 2^51 in 128-bit integers (runs of at most 2^16 products below 2^110); beyond (2^20 counts of
+ * 2^31), point by point in big integers. Each run's sums are added to the level's big
+ * integers. */
 
 
 static void big_trim(big_t *a)
@@ -615,6 +619,73 @@ static void kern64(const int64_t *a, size_t n, sum128_t *o)
     *o = (sum128_t){s, t, q0, {xx1, xx2, xx3, xx4}};
 }
 
+/* A run of points v = h 2^16 + l (0 <= l < 2^16, |v| < 2^31 so |h| <= 2^15) as two arrays
+ * laid out as kern32's: D^d v = D^d h 2^16 + D^d l with |D^d h| <= 2^19 and |D^d l| < 2^20,
+ * so (D^d v)^2 = (D^d h)^2 2^32 + 2 (D^d h)(D^d l) 2^16 + (D^d l)^2, each product below 2^40:
+ * exact in 64-bit sums over runs of up to 2^22 (n <= 2^16 here; t: sum i |h|, i |l| < 2^48). */
+static inline __attribute__((always_inline)) void kern2_body(const int32_t *restrict ah,
+                                                              const int32_t *restrict al,
+                                                              size_t n, sum128_t *o,
+                                                              const int four)
+{
+    int64_t sh = 0, sl = 0, th = 0, tl = 0, hh[5] = {0}, hl[5] = {0}, ll[5] = {0};
+    const int32_t m = (int32_t)n;
+    for (int32_t i = 0; i < m; i++) {
+        int32_t h0 = ah[i + 4], h1 = ah[i + 3], h2 = ah[i + 2], h3 = ah[i + 1], h4 = ah[i];
+        int32_t l0 = al[i + 4], l1 = al[i + 3], l2 = al[i + 2], l3 = al[i + 1], l4 = al[i];
+        int32_t a1 = h0 - h1, a1p = h1 - h2, a1q = h2 - h3, a1r = h3 - h4;
+        int32_t a2 = a1 - a1p, a2p = a1p - a1q, a2q = a1q - a1r;
+        int32_t a3 = a2 - a2p, a3p = a2p - a2q;
+        int32_t b1 = l0 - l1, b1p = l1 - l2, b1q = l2 - l3, b1r = l3 - l4;
+        int32_t b2 = b1 - b1p, b2p = b1p - b1q, b2q = b1q - b1r;
+        int32_t b3 = b2 - b2p, b3p = b2p - b2q;
+        sh += h0;
+        sl += l0;
+        th += (int64_t)i * h0;
+        tl += (int64_t)i * l0;
+        hh[0] += (int64_t)h0 * h0;
+        hl[0] += (int64_t)h0 * l0;
+        ll[0] += (int64_t)l0 * l0;
+        hh[1] += (int64_t)a1 * a1;
+        hl[1] += (int64_t)a1 * b1;
+        ll[1] += (int64_t)b1 * b1;
+        hh[2] += (int64_t)a2 * a2;
+        hl[2] += (int64_t)a2 * b2;
+        ll[2] += (int64_t)b2 * b2;
+        hh[3] += (int64_t)a3 * a3;
+        hl[3] += (int64_t)a3 * b3;
+        ll[3] += (int64_t)b3 * b3;
+        if (four) {
+            int32_t a4 = a3 - a3p, b4 = b3 - b3p;
+            hh[4] += (int64_t)a4 * a4;
+            hl[4] += (int64_t)a4 * b4;
+            ll[4] += (int64_t)b4 * b4;
+        }
+    }
+    o->s = (s128_t)sh * 65536 + sl;
+    o->t = (s128_t)th * 65536 + tl;
+    s128_t sq[5];
+    for (int e = 0; e < 5; e++) {
+        sq[e] = (s128_t)hh[e] * ((s128_t)1 << 32) + (s128_t)hl[e] * 131072 + ll[e];
+    }
+    o->q0 = sq[0];
+    for (int d = 0; d < 4; d++) {
+        o->xx[d] = sq[d + 1];
+    }
+}
+
+NID_VEC_CLONES static void kern2_4(const int32_t *restrict ah, const int32_t *restrict al,
+                                   size_t n, sum128_t *o)
+{
+    kern2_body(ah, al, n, o, 1);
+}
+
+NID_VEC_CLONES static void kern2_3(const int32_t *restrict ah, const int32_t *restrict al,
+                                   size_t n, sum128_t *o)
+{
+    kern2_body(ah, al, n, o, 0);
+}
+
 /* Adds a run's sums (its first point the level's j0-th) to the level's. */
 static void run_add(level_t *l, uint64_t j0, const sum128_t *r)
 {
@@ -634,7 +705,7 @@ static s128_t abs128(s128_t v)
 /* The points y[0 .. n) (n <= NID_CHUNK) of level l of a rate record; s32 and s64 hold
  * NID_CHUNK + 4 values each. */
 NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, int32_t *s32,
-                                      int64_t *s64, int orders)
+                                      int32_t *s32b, int64_t *s64, int orders)
 {
     size_t i = 0;
     for (; i < n && l->j < 4; i++) {
@@ -684,6 +755,29 @@ NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, in
         }
         for (size_t k = 0; k < 4; k++) {
             l->vh[k] = a[cnt + 3 - k];
+        }
+    } else if (vmax < ((s128_t)1 << 31)) {
+        /* 16-bit limbs in 32-bit lanes (kern2_body) */
+        int32_t *ah = s32, *al = s32b;
+        for (size_t k = 0; k < 4; k++) {
+            int64_t v = (int64_t)l->vh[3 - k];
+            ah[k] = (int32_t)(v >> 16);
+            al[k] = (int32_t)(v & 0xFFFF);
+        }
+        for (size_t k = 0; k < cnt; k++) {
+            int64_t v = y[i + k] - ref;
+            ah[4 + k] = (int32_t)(v >> 16);
+            al[4 + k] = (int32_t)(v & 0xFFFF);
+        }
+        sum128_t w;
+        if (orders == 4) {
+            kern2_4(ah, al, cnt, &w);
+        } else {
+            kern2_3(ah, al, cnt, &w);
+        }
+        run_add(l, j0, &w);
+        for (size_t k = 0; k < 4; k++) {
+            l->vh[k] = (s128_t)ah[cnt + 3 - k] * 65536 + al[cnt + 3 - k];
         }
     } else if (vmax < ((s128_t)1 << 51)) {
         int64_t *b = s64;
@@ -905,6 +999,7 @@ typedef struct {
     int64_t y[2][NID_CHUNK];              /* the other levels' points */
     int64_t s64[NID_CHUNK + 4];           /* level_rate's copies */
     int32_t s32[NID_CHUNK + 4];
+    int32_t s32b[NID_CHUNK + 4];
 } rate_buf_t;
 
 /* The points a[0 .. n) of a level whose block sums are all below 2^23 in magnitude (bound =
@@ -1041,7 +1136,7 @@ static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
     for (; k <= c->top && nc > 0; k++) {
         level_t *l = &c->lv[k];
         if (l->wanted) {
-            level_rate(l, cur, nc, rb->s32, rb->s64, c->orders);
+            level_rate(l, cur, nc, rb->s32, rb->s32b, rb->s64, c->orders);
         }
         if (k == c->top) {
             break;
