@@ -372,15 +372,16 @@ static void synthetic_noises(void **state)
  * switched on: 0 white FM (ARW), 1 flicker FM (bias instability, 16 Gauss-Markov terms over
  * 0.1 .. 2000 s), 2 random walk FM (RRW); 3 and 4 are the first differences of 0 and 1 (white
  * and flicker PM: the rate of a white or flicker phase); 5 is 0 scaled to counts of 2^25 on an
- * offset of 2^29 (block sums beyond noiseid.c's 32-bit path at every m: its 16-bit limbs, and
- * its 128-bit sums from m = 666 on). */
+ * offset of 2^29 (block sums beyond noiseid.c's 32-bit path at every m: its 16-bit limbs);
+ * 6 is 0 on a ramp from -2^30 to 2^30 (block sums more than 2^39 from the first from m = 256:
+ * its 128-bit sums). */
 static void sim_record(int kind, size_t n, int32_t *out)
 {
     sim_params_t p;
     sim_params_default(&p);
     p.rate_hz = 1.0;
     p.bias = p.arw = p.bias_instability = p.rrw = p.ramp = p.temp_coef = 0.0;
-    const int base = kind >= 3 && kind <= 4 ? kind - 3 : kind == 5 ? 0 : kind;
+    const int base = kind >= 3 && kind <= 4 ? kind - 3 : kind >= 5 ? 0 : kind;
     if (base == 0) {
         p.arw = 1.0;
     } else if (base == 1) {
@@ -399,7 +400,11 @@ static void sim_record(int kind, size_t n, int32_t *out)
         sim_out_t o;
         sim_step(&sim, &o);
         double c = o.rate[2] / 1e-5;
-        double v = kind == 3 || kind == 4 ? c - prev : kind == 5 ? 536870912.0 + 16384.0 * c : c;
+        double ramp = 2147483648.0 * ((double)i / (double)n - 0.5);
+        double v = kind == 3 || kind == 4 ? c - prev
+                   : kind == 5            ? 536870912.0 + 16384.0 * c
+                   : kind == 6            ? ramp + c
+                                          : c;
         prev = c;
         out[i] = (int32_t)lround(v);
     }
@@ -448,10 +453,10 @@ static void sim_noises_match_direct(void **state)
      * seeded stream is the same bits everywhere (sim.h), so these are not chance; flicker FM
      * (p -0.68 .. -1.42 there) only up to m = 16, as its Gauss-Markov sum over 0.1 .. 2000 s
      * turns toward random walk beyond (p -1.47 at m = 32); flicker PM, the difference of it,
-     * reads p 1.3 .. 1.6 (between the PM types): agreement only (99) */
-    const int truth[6] = {0, -1, -2, 2, 99, 0};
+     * reads p 1.3 .. 1.6 (between the PM types): agreement only (99), as for the ramp */
+    const int truth[7] = {0, -1, -2, 2, 99, 0, 99};
     unsigned n_rn = 0, n_b1 = 0;
-    for (int kind = 0; kind < 6; kind++) {
+    for (int kind = 0; kind < 7; kind++) {
         sim_record(kind, n, y);
         eng_t e;
         int32_t *segs[1] = {y};
@@ -527,7 +532,7 @@ static void sim_noises_match_direct(void **state)
         eng_close(&e);
     }
     /* the B1 rows: m = 667, 1024, 2500 of every kind and both dmax; R(n) where B1 said PM */
-    assert_int_equal(n_b1, 36u);
+    assert_int_equal(n_b1, 42u);
     assert_true(n_rn > 0);
     free(y);
 }

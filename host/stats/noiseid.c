@@ -338,8 +338,9 @@ static void seg_fit(cascade_t *c)
  * chunk, then each level the pairwise sums of the one below, the pending half carried between
  * chunks). A chunk whose points are all within 2^23 of z_0 is summed in 64-bit integers (each
  * |x| <= 16 |v| < 2^27, so every product is below 2^54; the loop is cut in runs short enough
- * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; within 2^31 the same
- * with each point split in 16-bit limbs (kern2_body: counts of float input, up to 2^30); within
+ * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; within 2^39 the same
+ * with each point split in 16-bit limbs (kern2_body: counts of float input, up to 2^30, and
+ * their block sums up to m = 2^8); within
  * 2^51 in 128-bit integers (runs of at most 2^16 products below 2^110); beyond (2^20 counts of
  * 2^31), point by point in big integers. Each run's sums are added to the level's big
  * integers. */
@@ -619,55 +620,62 @@ static void kern64(const int64_t *a, size_t n, sum128_t *o)
     *o = (sum128_t){s, t, q0, {xx1, xx2, xx3, xx4}};
 }
 
-/* A run of points v = h 2^16 + l (0 <= l < 2^16, |v| < 2^31 so |h| <= 2^15) as two arrays
- * laid out as kern32's: D^d v = D^d h 2^16 + D^d l with |D^d h| <= 2^19 and |D^d l| < 2^20,
- * so (D^d v)^2 = (D^d h)^2 2^32 + 2 (D^d h)(D^d l) 2^16 + (D^d l)^2, each product below 2^40:
- * exact in 64-bit sums over runs of up to 2^22 (n <= 2^16 here; t: sum i |h|, i |l| < 2^48). */
+/* Points v = h 2^16 + l (0 <= l < 2^16, |v| < 2^39 so |h| <= 2^23) as two arrays laid out as
+ * kern32's: D^d v = D^d h 2^16 + D^d l with |D^d h| <= 2^27 and |D^d l| < 2^20, so
+ *     (D^d v)^2 = (D^d h)^2 2^32 + 2 (D^d h)(D^d l) 2^16 + (D^d l)^2,
+ * each product in a 64-bit lane; the sums run in 64 bits over runs of B points (the caller's
+ * B keeps every one below 2^62: t's i |h| < 2^16 2^23 too) and in 128 bits between them. */
 static inline __attribute__((always_inline)) void kern2_body(const int32_t *restrict ah,
                                                               const int32_t *restrict al,
-                                                              size_t n, sum128_t *o,
+                                                              size_t n, size_t B, sum128_t *o,
                                                               const int four)
 {
-    int64_t sh = 0, sl = 0, th = 0, tl = 0, hh[5] = {0}, hl[5] = {0}, ll[5] = {0};
-    const int32_t m = (int32_t)n;
-    for (int32_t i = 0; i < m; i++) {
-        int32_t h0 = ah[i + 4], h1 = ah[i + 3], h2 = ah[i + 2], h3 = ah[i + 1], h4 = ah[i];
-        int32_t l0 = al[i + 4], l1 = al[i + 3], l2 = al[i + 2], l3 = al[i + 1], l4 = al[i];
-        int32_t a1 = h0 - h1, a1p = h1 - h2, a1q = h2 - h3, a1r = h3 - h4;
-        int32_t a2 = a1 - a1p, a2p = a1p - a1q, a2q = a1q - a1r;
-        int32_t a3 = a2 - a2p, a3p = a2p - a2q;
-        int32_t b1 = l0 - l1, b1p = l1 - l2, b1q = l2 - l3, b1r = l3 - l4;
-        int32_t b2 = b1 - b1p, b2p = b1p - b1q, b2q = b1q - b1r;
-        int32_t b3 = b2 - b2p, b3p = b2p - b2q;
-        sh += h0;
-        sl += l0;
-        th += (int64_t)i * h0;
-        tl += (int64_t)i * l0;
-        hh[0] += (int64_t)h0 * h0;
-        hl[0] += (int64_t)h0 * l0;
-        ll[0] += (int64_t)l0 * l0;
-        hh[1] += (int64_t)a1 * a1;
-        hl[1] += (int64_t)a1 * b1;
-        ll[1] += (int64_t)b1 * b1;
-        hh[2] += (int64_t)a2 * a2;
-        hl[2] += (int64_t)a2 * b2;
-        ll[2] += (int64_t)b2 * b2;
-        hh[3] += (int64_t)a3 * a3;
-        hl[3] += (int64_t)a3 * b3;
-        ll[3] += (int64_t)b3 * b3;
-        if (four) {
-            int32_t a4 = a3 - a3p, b4 = b3 - b3p;
-            hh[4] += (int64_t)a4 * a4;
-            hl[4] += (int64_t)a4 * b4;
-            ll[4] += (int64_t)b4 * b4;
+    s128_t S = 0, T = 0, sq[5] = {0};
+    for (size_t o0 = 0; o0 < n; o0 += B) {
+        const int32_t m = (int32_t)(n - o0 < B ? n - o0 : B);
+        const int32_t *h = ah + o0, *l = al + o0;
+        int64_t sh = 0, sl = 0, th = 0, tl = 0, hh[5] = {0}, hl[5] = {0}, ll[5] = {0};
+        for (int32_t i = 0; i < m; i++) {
+            int32_t h0 = h[i + 4], h1 = h[i + 3], h2 = h[i + 2], h3 = h[i + 1], h4 = h[i];
+            int32_t l0 = l[i + 4], l1 = l[i + 3], l2 = l[i + 2], l3 = l[i + 1], l4 = l[i];
+            int32_t a1 = h0 - h1, a1p = h1 - h2, a1q = h2 - h3, a1r = h3 - h4;
+            int32_t a2 = a1 - a1p, a2p = a1p - a1q, a2q = a1q - a1r;
+            int32_t a3 = a2 - a2p, a3p = a2p - a2q;
+            int32_t b1 = l0 - l1, b1p = l1 - l2, b1q = l2 - l3, b1r = l3 - l4;
+            int32_t b2 = b1 - b1p, b2p = b1p - b1q, b2q = b1q - b1r;
+            int32_t b3 = b2 - b2p, b3p = b2p - b2q;
+            sh += h0;
+            sl += l0;
+            th += (int64_t)i * h0;
+            tl += (int64_t)i * l0;
+            hh[0] += (int64_t)h0 * h0;
+            hl[0] += (int64_t)h0 * l0;
+            ll[0] += (int64_t)l0 * l0;
+            hh[1] += (int64_t)a1 * a1;
+            hl[1] += (int64_t)a1 * b1;
+            ll[1] += (int64_t)b1 * b1;
+            hh[2] += (int64_t)a2 * a2;
+            hl[2] += (int64_t)a2 * b2;
+            ll[2] += (int64_t)b2 * b2;
+            hh[3] += (int64_t)a3 * a3;
+            hl[3] += (int64_t)a3 * b3;
+            ll[3] += (int64_t)b3 * b3;
+            if (four) {
+                int32_t a4 = a3 - a3p, b4 = b3 - b3p;
+                hh[4] += (int64_t)a4 * a4;
+                hl[4] += (int64_t)a4 * b4;
+                ll[4] += (int64_t)b4 * b4;
+            }
+        }
+        const s128_t s_run = (s128_t)sh * 65536 + sl;
+        S += s_run;
+        T += (s128_t)th * 65536 + tl + (s128_t)o0 * s_run; /* i from the run's start */
+        for (int e = 0; e < 5; e++) {
+            sq[e] += (s128_t)hh[e] * ((s128_t)1 << 32) + (s128_t)hl[e] * 131072 + ll[e];
         }
     }
-    o->s = (s128_t)sh * 65536 + sl;
-    o->t = (s128_t)th * 65536 + tl;
-    s128_t sq[5];
-    for (int e = 0; e < 5; e++) {
-        sq[e] = (s128_t)hh[e] * ((s128_t)1 << 32) + (s128_t)hl[e] * 131072 + ll[e];
-    }
+    o->s = S;
+    o->t = T;
     o->q0 = sq[0];
     for (int d = 0; d < 4; d++) {
         o->xx[d] = sq[d + 1];
@@ -675,15 +683,15 @@ static inline __attribute__((always_inline)) void kern2_body(const int32_t *rest
 }
 
 NID_VEC_CLONES static void kern2_4(const int32_t *restrict ah, const int32_t *restrict al,
-                                   size_t n, sum128_t *o)
+                                   size_t n, size_t B, sum128_t *o)
 {
-    kern2_body(ah, al, n, o, 1);
+    kern2_body(ah, al, n, B, o, 1);
 }
 
 NID_VEC_CLONES static void kern2_3(const int32_t *restrict ah, const int32_t *restrict al,
-                                   size_t n, sum128_t *o)
+                                   size_t n, size_t B, sum128_t *o)
 {
-    kern2_body(ah, al, n, o, 0);
+    kern2_body(ah, al, n, B, o, 0);
 }
 
 /* Adds a run's sums (its first point the level's j0-th) to the level's. */
@@ -756,8 +764,9 @@ NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, in
         for (size_t k = 0; k < 4; k++) {
             l->vh[k] = a[cnt + 3 - k];
         }
-    } else if (vmax < ((s128_t)1 << 31)) {
-        /* 16-bit limbs in 32-bit lanes (kern2_body) */
+    } else if (vmax < ((s128_t)1 << 39)) {
+        /* 16-bit limbs in 32-bit lanes (kern2_body): |h| < hb <= 2^23, so the products are
+         * below 256 hb^2 <= 2^54, 16 hb 2^20 and 2^40: runs of 2^62 over the largest (>= 2^8) */
         int32_t *ah = s32, *al = s32b;
         for (size_t k = 0; k < 4; k++) {
             int64_t v = (int64_t)l->vh[3 - k];
@@ -769,11 +778,16 @@ NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, in
             ah[4 + k] = (int32_t)(v >> 16);
             al[4 + k] = (int32_t)(v & 0xFFFF);
         }
+        const uint64_t hb = (uint64_t)(vmax >> 16) + 1u;
+        uint64_t big = 256u * hb * hb;
+        big = big > (hb << 24) ? big : hb << 24;
+        big = big > ((uint64_t)1 << 40) ? big : (uint64_t)1 << 40;
+        const uint64_t B = ((uint64_t)1 << 62) / big;
         sum128_t w;
         if (orders == 4) {
-            kern2_4(ah, al, cnt, &w);
+            kern2_4(ah, al, cnt, (size_t)B, &w);
         } else {
-            kern2_3(ah, al, cnt, &w);
+            kern2_3(ah, al, cnt, (size_t)B, &w);
         }
         run_add(l, j0, &w);
         for (size_t k = 0; k < 4; k++) {
