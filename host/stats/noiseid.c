@@ -338,13 +338,12 @@ static void seg_fit(cascade_t *c)
  * chunk, then each level the pairwise sums of the one below, the pending half carried between
  * chunks). A chunk whose points are all within 2^23 of z_0 is summed in 64-bit integers (each
  * |x| <= 16 |v| < 2^27, so every product is below 2^54; the loop is cut in runs short enough
- * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; within 2^39 the same
- * with each point split in 16-bit limbs (kern2_body: counts of float input, up to 2^30, and
- * their block sums up to m = 2^8); within
- * 2^51 in 128-bit integers (runs of at most 2^16 products below 2^110); beyond (2^20 counts of
- * 2^31), point by point in big integers. Each run's sums are added to the level's big
- * integers. */
-
+ * that no 64-bit sum can pass 2^62), in a loop the compiler vectorises; the levels whose
+ * m max|count| is below 2^23 so, straight from the cascade's 32-bit arrays with z_0 taken as 0
+ * (level_direct). Within 2^39 the same loop with each point split in 16-bit limbs (kern2_body:
+ * counts of float input, up to 2^30, and their block sums up to m = 2^8); within 2^51 in
+ * 128-bit integers (runs of at most 2^16 products below 2^110); beyond (2^20 counts of 2^31),
+ * point by point in big integers. Each run's sums are added to the level's big integers. */
 
 static void big_trim(big_t *a)
 {
@@ -532,7 +531,7 @@ static void pt_gen(level_t *l, s128_t v)
     l->j = j + 1;
 }
 
-/* x86-64: one copy of the 64-bit kernel for AVX2 beside the generic one, picked at load time
+/* x86-64: one copy of each vectorised loop for AVX2 beside the generic one, picked at load time
  * by the CPU (as engine.c does, see ENG_VEC_CLONES there); the sums are integers, so the values
  * do not depend on which runs. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
@@ -710,7 +709,7 @@ static s128_t abs128(s128_t v)
     return v < 0 ? -v : v;
 }
 
-/* The points y[0 .. n) (n <= NID_CHUNK) of level l of a rate record; s32 and s64 hold
+/* The points y[0 .. n) (n <= NID_CHUNK) of level l of a rate record; s32, s32b and s64 hold
  * NID_CHUNK + 4 values each. */
 NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, int32_t *s32,
                                       int32_t *s32b, int64_t *s64, int orders)
