@@ -1075,6 +1075,42 @@ NID_VEC_CLONES NID_PAIRS(pairs_32, int32_t, int32_t)
 NID_VEC_CLONES NID_PAIRS(pairs_32_64, int32_t, int64_t)
 NID_VEC_CLONES NID_PAIRS(pairs_64, int64_t, int64_t)
 
+/* The level-0 points of base b: the sums of b counts, whole blocks in one inner loop each (the
+ * compiler vectorises it for large b), the partial block carried in *cnt, *sum. */
+#define NID_BLOCKS(name, tout)                                                                 \
+    static size_t name(const int32_t *restrict v, size_t n, uint64_t b, uint64_t *cnt,         \
+                       s128_t *sum, tout *restrict out)                                         \
+    {                                                                                          \
+        size_t nc = 0, i = 0;                                                                  \
+        int64_t s = (int64_t)*sum;                                                             \
+        uint64_t c = *cnt;                                                                     \
+        if (c > 0) {                                                                           \
+            for (; i < n && c < b; i++, c++) {                                                 \
+                s += v[i];                                                                     \
+            }                                                                                  \
+            if (c == b) {                                                                      \
+                out[nc++] = (tout)s;                                                           \
+                c = 0;                                                                         \
+                s = 0;                                                                         \
+            }                                                                                  \
+        }                                                                                      \
+        for (; c == 0 && n - i >= b; i += b) {                                                 \
+            int64_t t = 0;                                                                     \
+            for (size_t k = 0; k < b; k++) {                                                   \
+                t += v[i + k];                                                                 \
+            }                                                                                  \
+            out[nc++] = (tout)t;                                                               \
+        }                                                                                      \
+        for (; i < n; i++, c++) {                                                              \
+            s += v[i];                                                                         \
+        }                                                                                      \
+        *sum = s;                                                                              \
+        *cnt = c;                                                                              \
+        return nc;                                                                             \
+    }
+NID_VEC_CLONES NID_BLOCKS(blocks_32, int32_t)
+NID_VEC_CLONES NID_BLOCKS(blocks_64, int64_t)
+
 /* feed() for rate records: the counts v[0 .. n), v[-4 .. 0) free. Levels up to c->k32 in
  * 32-bit arrays (level_direct), the others in 64-bit ones (level_rate). */
 static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
@@ -1089,21 +1125,10 @@ static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
         if (b == 1) {
             nc = n;
         } else {
-            /* blocks of b counts (|sum| < 2^23), the partial block carried in c->cnt, c->sum */
-            int32_t sum = (int32_t)c->sum;
-            uint64_t cnt = c->cnt;
+            /* blocks of b counts (|sum| < 2^23) */
             c32 = bufs[0];
             which = 1;
-            for (size_t i = 0; i < n; i++) {
-                sum += v[i];
-                if (++cnt == b) {
-                    c32[nc++] = sum;
-                    cnt = 0;
-                    sum = 0;
-                }
-            }
-            c->sum = sum;
-            c->cnt = cnt;
+            nc = blocks_32(v, n, b, &c->cnt, &c->sum, c32);
         }
         for (;;) {
             if (nc == 0) {
@@ -1132,19 +1157,7 @@ static void feed_rate(cascade_t *c, int32_t *v, size_t n, rate_buf_t *rb)
         }
         nc = n;
     } else {
-        /* blocks of b counts, the partial block carried in c->cnt, c->sum */
-        int64_t sum = (int64_t)c->sum;
-        uint64_t cnt = c->cnt;
-        for (size_t i = 0; i < n; i++) {
-            sum += v[i];
-            if (++cnt == b) {
-                cur[nc++] = sum;
-                cnt = 0;
-                sum = 0;
-            }
-        }
-        c->sum = sum;
-        c->cnt = cnt;
+        nc = blocks_64(v, n, b, &c->cnt, &c->sum, cur);
     }
     for (; k <= c->top && nc > 0; k++) {
         level_t *l = &c->lv[k];
