@@ -273,7 +273,8 @@ static void chunk_edges_match_direct(void **state)
     }
     eng_t e;
     make_engine(&e, seg, L, 2);
-    const uint64_t ms[] = {1, 3, 6, 5, 5120, 12288, 32768, 65536};
+    /* 69999: an odd base longer than a chunk (its blocks span two or three) */
+    const uint64_t ms[] = {1, 3, 6, 5, 5120, 12288, 32768, 65536, 69999};
     const size_t n_m = sizeof ms / sizeof ms[0];
     nid_series_t out[sizeof ms / sizeof ms[0]];
     char msg[256];
