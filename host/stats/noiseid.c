@@ -550,33 +550,39 @@ typedef struct {
     s128_t s, t, q0, xx[4];
 } sum128_t;
 
-/* A run of n points a[4 .. n+4) with the four before them in a[0 .. 4) (|a| < 2^23, n small
- * enough for the bound in level_rate); four: D^4 v too (Hadamard's third difference needs its
- * lag-1 sum), else xx[3] = 0. (Always inlined in its two callers: the constant drops x4.) */
-static inline __attribute__((always_inline)) void kern32_body(const int32_t *restrict a,
-                                                               size_t n, sum64_t *o,
-                                                               const int four)
-{
-    int64_t s = 0, t = 0, q0 = 0, xx1 = 0, xx2 = 0, xx3 = 0, xx4 = 0;
-    const int32_t m = (int32_t)n; /* (n <= 2^16: a 32-bit index multiplies as the others) */
-    for (int32_t i = 0; i < m; i++) {
-        int32_t v0 = a[i + 4], v1 = a[i + 3], v2 = a[i + 2], v3 = a[i + 1], v4 = a[i];
-        int32_t x1 = v0 - v1, x1p = v1 - v2, x1q = v2 - v3, x1r = v3 - v4;
-        int32_t x2 = x1 - x1p, x2p = x1p - x1q, x2q = x1q - x1r;
-        int32_t x3 = x2 - x2p, x3p = x2p - x2q;
-        s += v0;
-        t += (int64_t)i * v0;
-        q0 += (int64_t)v0 * v0;
-        xx1 += (int64_t)x1 * x1;
-        xx2 += (int64_t)x2 * x2;
-        xx3 += (int64_t)x3 * x3;
-        if (four) {
-            int32_t x4 = x3 - x3p;
-            xx4 += (int64_t)x4 * x4;
-        }
+/* A run of n points a[4 .. n+4) with the four before them in a[0 .. 4): the sums of one run in
+ * lanes of type tacc from values of type tv; four: D^4 v too (Hadamard's third difference needs
+ * its lag-1 sum), else xx[3] = 0. (Always inlined in its callers: the constant drops x4.) The
+ * index is 32-bit (n <= 2^16), so that it multiplies in the same lanes as the others. */
+#define NID_KERN(name, tv, tacc, tsum)                                                          \
+    static inline __attribute__((always_inline)) void name(const tv *restrict a, size_t n,     \
+                                                           tsum *o, const int four)           \
+    {                                                                                          \
+        tacc s = 0, t = 0, q0 = 0, xx1 = 0, xx2 = 0, xx3 = 0, xx4 = 0;                         \
+        const int32_t m = (int32_t)n;                                                          \
+        for (int32_t i = 0; i < m; i++) {                                                      \
+            tv v0 = a[i + 4], v1 = a[i + 3], v2 = a[i + 2], v3 = a[i + 1], v4 = a[i];          \
+            tv x1 = v0 - v1, x1p = v1 - v2, x1q = v2 - v3, x1r = v3 - v4;                      \
+            tv x2 = x1 - x1p, x2p = x1p - x1q, x2q = x1q - x1r;                                \
+            tv x3 = x2 - x2p, x3p = x2p - x2q;                                                 \
+            s += v0;                                                                           \
+            t += (tacc)i * v0;                                                                 \
+            q0 += (tacc)v0 * v0;                                                               \
+            xx1 += (tacc)x1 * x1;                                                              \
+            xx2 += (tacc)x2 * x2;                                                              \
+            xx3 += (tacc)x3 * x3;                                                              \
+            if (four) {                                                                        \
+                tv x4 = x3 - x3p;                                                              \
+                xx4 += (tacc)x4 * x4;                                                          \
+            }                                                                                  \
+        }                                                                                      \
+        *o = (tsum){s, t, q0, {xx1, xx2, xx3, xx4}};                                           \
     }
-    *o = (sum64_t){s, t, q0, {xx1, xx2, xx3, xx4}};
-}
+
+/* 64-bit sums of 32-bit points (|a| < 2^23, n small enough for the bound in level_rate) */
+NID_KERN(kern32_body, int32_t, int64_t, sum64_t)
+/* 128-bit sums of 64-bit points (|a| < 2^51, n <= 2^16: each square below 2^110) */
+NID_KERN(kern64_body, int64_t, s128_t, sum128_t)
 
 NID_VEC_CLONES static void kern32_4(const int32_t *restrict a, size_t n, sum64_t *o)
 {
@@ -598,26 +604,23 @@ static void kern32(const int32_t *restrict a, size_t n, sum64_t *o, int orders)
     }
 }
 
-/* The same in 128 bits (|a| < 2^51, n <= 2^16: each square below 2^110). */
-static void kern64(const int64_t *a, size_t n, sum128_t *o)
+/* the same in 128 bits (scalar: GCC has no 64 x 64 -> 128 lanes) */
+static void kern64(const int64_t *a, size_t n, sum128_t *o, int orders)
 {
-    s128_t s = 0, t = 0, q0 = 0, xx1 = 0, xx2 = 0, xx3 = 0, xx4 = 0;
-    for (size_t i = 0; i < n; i++) {
-        int64_t v0 = a[i + 4], v1 = a[i + 3], v2 = a[i + 2], v3 = a[i + 1], v4 = a[i];
-        int64_t x1 = v0 - v1, x1p = v1 - v2, x1q = v2 - v3, x1r = v3 - v4;
-        int64_t x2 = x1 - x1p, x2p = x1p - x1q, x2q = x1q - x1r;
-        int64_t x3 = x2 - x2p, x3p = x2p - x2q;
-        int64_t x4 = x3 - x3p;
-        s += v0;
-        t += (s128_t)i * v0;
-        q0 += (s128_t)v0 * v0;
-        xx1 += (s128_t)x1 * x1;
-        xx2 += (s128_t)x2 * x2;
-        xx3 += (s128_t)x3 * x3;
-        xx4 += (s128_t)x4 * x4;
+    if (orders == 4) {
+        kern64_body(a, n, o, 1);
+    } else {
+        kern64_body(a, n, o, 0);
     }
-    *o = (sum128_t){s, t, q0, {xx1, xx2, xx3, xx4}};
 }
+
+/* the three limb products of the e-th square: high x high, high x low, low x low */
+#define NID_LIMBS(e, x, y)                                                                     \
+    do {                                                                                       \
+        hh[e] += (int64_t)(x) * (x);                                                           \
+        hl[e] += (int64_t)(x) * (y);                                                           \
+        ll[e] += (int64_t)(y) * (y);                                                           \
+    } while (0)
 
 /* Points v = h 2^16 + l (0 <= l < 2^16, |v| < 2^39 so |h| <= 2^23) as two arrays laid out as
  * kern32's: D^d v = D^d h 2^16 + D^d l with |D^d h| <= 2^27 and |D^d l| < 2^20, so
@@ -647,23 +650,13 @@ static inline __attribute__((always_inline)) void kern2_body(const int32_t *rest
             sl += l0;
             th += (int64_t)i * h0;
             tl += (int64_t)i * l0;
-            hh[0] += (int64_t)h0 * h0;
-            hl[0] += (int64_t)h0 * l0;
-            ll[0] += (int64_t)l0 * l0;
-            hh[1] += (int64_t)a1 * a1;
-            hl[1] += (int64_t)a1 * b1;
-            ll[1] += (int64_t)b1 * b1;
-            hh[2] += (int64_t)a2 * a2;
-            hl[2] += (int64_t)a2 * b2;
-            ll[2] += (int64_t)b2 * b2;
-            hh[3] += (int64_t)a3 * a3;
-            hl[3] += (int64_t)a3 * b3;
-            ll[3] += (int64_t)b3 * b3;
+            NID_LIMBS(0, h0, l0);
+            NID_LIMBS(1, a1, b1);
+            NID_LIMBS(2, a2, b2);
+            NID_LIMBS(3, a3, b3);
             if (four) {
                 int32_t a4 = a3 - a3p, b4 = b3 - b3p;
-                hh[4] += (int64_t)a4 * a4;
-                hl[4] += (int64_t)a4 * b4;
-                ll[4] += (int64_t)b4 * b4;
+                NID_LIMBS(4, a4, b4);
             }
         }
         const s128_t s_run = (s128_t)sh * 65536 + sl;
@@ -801,7 +794,7 @@ NID_VEC_CLONES static void level_rate(level_t *l, const int64_t *y, size_t n, in
             b[4 + k] = y[i + k] - ref;
         }
         sum128_t w;
-        kern64(b, cnt, &w);
+        kern64(b, cnt, &w, orders);
         run_add(l, j0, &w);
         for (size_t k = 0; k < 4; k++) {
             l->vh[k] = b[cnt + 3 - k];
@@ -835,6 +828,33 @@ static void lag_sum(big_t *r, const level_t *l, int d, s128_t first, s128_t last
 static void pool(long double *sum, const big_t *a, const big_t *b)
 {
     *sum += big_ld(a) / big_ld(b);
+}
+
+/* Sums of values x shifted by b = 2U/Stt, pooled (seg_end_rate): with sq NULL, sum (x - b) over
+ * k values from lin = 2 sum x: (lin Stt - 4 k U) / (2 Stt); else sum (x - b)(x' - b) over k
+ * pairs from sq = sum x x' and lin = sum (x + x'): (sq Stt^2 - 2 U lin Stt + 4 k U^2) / Stt^2. */
+static void shift_sum(long double *sum, const big_t *lin, const big_t *sq, uint64_t k,
+                      const big_t *U, const big_t *Stt)
+{
+    big_t t, u, K;
+    big_s128(&K, (s128_t)k * 4);
+    if (sq == NULL) {
+        big_mul(&t, lin, Stt);
+        big_mul(&u, &K, U);
+        big_add(&t, &t, &u, 1);
+        big_add(&u, Stt, Stt, 0);
+        pool(sum, &t, &u);
+        return;
+    }
+    big_mul(&t, Stt, Stt);
+    big_mul(&t, &t, sq);
+    big_mul3(&u, U, lin, Stt);
+    big_add(&t, &t, &u, 1);
+    big_add(&t, &t, &u, 1);
+    big_mul3(&u, &K, U, U);
+    big_add(&t, &t, &u, 0);
+    big_mul(&u, Stt, Stt);
+    pool(sum, &t, &u);
 }
 
 /* The end of a segment of a rate record: level l's series there into the pooled sums. Bounds
@@ -938,49 +958,23 @@ static void seg_end_rate(level_t *l, int orders)
     big_add(&B, &G2, &G2, 0);
     pool(&a[0].sp, &SP, &B);
     pool(&a[0].spp, &A, &G);
-    /* first difference: x = Dv at j = 1 .. n-1, w = x - b, b = 2U/Stt */
+    /* first difference: x = Dv at j = 1 .. n-1, w = x - b, b = 2U/Stt: with X = sum x and
+     * XS = sum over pairs (x_{j-1} + x_j),
+     *     sum w = X - n1 b,  sum w^2 = XX - b 2X + n1 b^2,
+     *     sum w_{j-1} w_j = XP - b XS + np1 b^2,  sum over pairs (w_{j-1} + w_j) = XS - 2 np1 b */
     const uint64_t n1 = n - 1, np1 = n - 2;
     a[1].n += n1;
     a[1].np += np1;
-    big_t X, XS, S2, Nn, Np;
-    big_s128(&X, D1);
-    big_s128(&XS, 2 * D1 - (f[1] - f[0]) - (h[0] - h[1]));
-    big_s128(&Nn, (s128_t)n1);
-    big_s128(&Np, (s128_t)np1);
-    big_mul(&S2, &Stt, &Stt);
-    big_s128(&t3, 2);
-    /* s = (X Stt - 2 n1 U) / Stt */
-    big_mul(&t1, &X, &Stt);
-    big_mul3(&t2, &t3, &Nn, &U);
-    big_add(&t1, &t1, &t2, 1);
-    pool(&a[1].s, &t1, &Stt);
-    /* ss = (XX Stt^2 - 4 U X Stt + 4 n1 U^2) / Stt^2 */
-    big_t F4;
-    big_s128(&F4, 4);
-    big_mul(&t1, &l->mXX[0], &S2);
-    big_mul3(&t2, &F4, &U, &X);
-    big_mul(&t2, &t2, &Stt);
-    big_add(&t1, &t1, &t2, 1);
-    big_mul3(&t2, &F4, &Nn, &U);
-    big_mul(&t2, &t2, &U);
-    big_add(&t1, &t1, &t2, 0);
-    pool(&a[1].ss, &t1, &S2);
-    /* sp = (XP Stt^2 - 2 U XS Stt + 4 np1 U^2) / Stt^2 */
-    big_t XP;
+    const s128_t xs = 2 * D1 - (f[1] - f[0]) - (h[0] - h[1]);
+    big_t X2, XS, XS2, XP;
+    big_s128(&X2, 2 * D1);
+    big_s128(&XS, xs);
+    big_s128(&XS2, 2 * xs);
     lag_sum(&XP, l, 1, f[1] - f[0], h[0] - h[1]);
-    big_mul(&t1, &XP, &S2);
-    big_mul3(&t2, &t3, &U, &XS);
-    big_mul(&t2, &t2, &Stt);
-    big_add(&t1, &t1, &t2, 1);
-    big_mul3(&t2, &F4, &Np, &U);
-    big_mul(&t2, &t2, &U);
-    big_add(&t1, &t1, &t2, 0);
-    pool(&a[1].sp, &t1, &S2);
-    /* spp = (XS Stt - 4 np1 U) / Stt */
-    big_mul(&t1, &XS, &Stt);
-    big_mul3(&t2, &F4, &Np, &U);
-    big_add(&t1, &t1, &t2, 1);
-    pool(&a[1].spp, &t1, &Stt);
+    shift_sum(&a[1].s, &X2, NULL, n1, &U, &Stt);
+    shift_sum(&a[1].ss, &X2, &l->mXX[0], n1, &U, &Stt);
+    shift_sum(&a[1].sp, &XS, &XP, np1, &U, &Stt);
+    shift_sum(&a[1].spp, &XS2, NULL, 2 * np1, &U, &Stt);
     /* second and third differences: the line is gone, the sums are the integers' */
     for (int d = 2; d < orders && n > (uint64_t)d; d++) {
         const uint64_t nd = n - (uint64_t)d;

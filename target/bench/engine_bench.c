@@ -80,6 +80,20 @@ static void keep(best_t *b, double c0, double w0)
     }
 }
 
+/* One timed nid_run (if run) with difference orders up to dmax into *b; -1 on an error. */
+static int time_nid(eng_t *e, int run, int dmax, const uint64_t *ms, size_t nm,
+                    nid_series_t *ser, best_t *b)
+{
+    char msg[512];
+    double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), w0 = clk(CLOCK_MONOTONIC);
+    if (run && nid_run(e, 0, dmax, ms, nm, ser, msg, sizeof msg) != 0) {
+        fprintf(stderr, "engine-bench: %s\n", msg);
+        return -1;
+    }
+    keep(b, c0, w0);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     uint64_t n = argc > 1 ? (uint64_t)strtod(argv[1], NULL) : 10000000u;
@@ -151,22 +165,11 @@ int main(int argc, char **argv)
         }
         keep(&b7, c0, w0);
         check += out[ENG_MDEV].var;
-        c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
-        w0 = clk(CLOCK_MONOTONIC);
-        if (has_job(jobs, "nid") && nid_run(&e, 0, 3, ms, nm, ser, msg, sizeof msg) != 0) {
-            fprintf(stderr, "engine-bench: %s\n", msg);
+        if (time_nid(&e, has_job(jobs, "nid"), 3, ms, nm, ser, &bn) != 0 ||
+            time_nid(&e, has_job(jobs, "nid2"), 2, ms, nm, ser, &b2) != 0) {
             return 1;
         }
-        keep(&bn, c0, w0);
-        check += (long double)ser[0].r1[0];
-        c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
-        w0 = clk(CLOCK_MONOTONIC);
-        if (has_job(jobs, "nid2") && nid_run(&e, 0, 2, ms, nm, ser, msg, sizeof msg) != 0) {
-            fprintf(stderr, "engine-bench: %s\n", msg);
-            return 1;
-        }
-        keep(&b2, c0, w0);
-        check += (long double)ser[0].r1[2];
+        check += (long double)ser[0].r1[0] + (long double)ser[0].r1[2];
     }
     printf("B samples %llu\nB octaves %zu\nB threads %u\nB walk_positions %llu\n",
            (unsigned long long)n, nm, threads, (unsigned long long)walkpos);
