@@ -256,7 +256,19 @@ a.pop('input'); b.pop('input')
 # a log, but for noise_model (the seven-term fit, section 16), which every record has; every key of
 # the old output keeps its value
 assert all(a[k] is None for k in set(a) - set(b) - {'noise_model'}), set(a) - set(b)
-assert {k: a[k] for k in b} == b
+# every key of the old output keeps its value: strings, integers and nulls exactly, numbers to
+# 1e-12 relative: the library's read-outs are rounded once from the exact sums since issue 12
+# (tg8a_ext), the old output came from double sequences whose cancellation cost up to ~3e-15
+# relative (a bin mean near zero: 14 ulp); a wrong field or formula is off by far more
+def same(x, y):
+    if isinstance(y, dict):
+        return isinstance(x, dict) and all(k in x and same(x[k], y[k]) for k in y)
+    if isinstance(y, list):
+        return isinstance(x, list) and len(x) == len(y) and all(map(same, x, y))
+    if isinstance(y, float) and isinstance(x, (int, float)) and not isinstance(x, bool):
+        return abs(x - y) <= 1e-12 * abs(y)
+    return type(x) == type(y) and x == y
+assert same({k: a[k] for k in b}, b)
 "
 fails_with "--channels on a version-1 log says why" "holds one rate (a log of format version 1" "$V1/sim7.log" --channels all
 

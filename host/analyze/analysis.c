@@ -780,6 +780,7 @@ static int load_direct(const an_opts_t *o, an_data_t *d, src_t *src, const char 
     if (feed_open(fd, &d->eng, &d->oct, &d->rs, !temps, tmpdir, msg, msglen) != 0) {
         goto out;
     }
+    fd->lib_off = o->rows_only;
     dstate_t st;
     memset(&st, 0, sizeof st);
     const src_format_t f = src_info(src)->format;

@@ -64,6 +64,10 @@ typedef struct {
     int show_noise;    /* the table shows the noise terms (--noise) */
     progress_t progress; /* where the passes report (zeroed: nowhere) */
     win_opts_t win;    /* time column unit, window, detrend (window.h) */
+    int rows_only;     /* only the engine's rows are wanted (a CSV without adev or hdev, which
+                          the library's cascade gives, no plot, no --comp-out): an integer
+                          record then feeds the engine alone, not the cascade and the running
+                          statistics, whose results nothing would print */
 } an_opts_t;
 
 /** Noise terms of the library's octave curve (anstats.h computes them). */

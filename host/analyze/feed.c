@@ -17,6 +17,7 @@ int feed_open(feed_t *f, eng_t *eng, tg8a_oct_t *oct, tg8a_rs_t *rs, int rs_now,
     f->with_temp = 0;
     f->n_fed = 0;
     f->n_invalid = 0;
+    f->lib_off = 0;
     f->have_spools = 0;
     f->temps.fd = f->no_temp.fd = -1;
     if (rs_now) {
@@ -42,6 +43,10 @@ static int give(feed_t *f, const int32_t *c, const int32_t *tc, size_t n, char *
     }
     if (eng_add_block(f->eng, c, n, msg, msglen) != 0) {
         return -1;
+    }
+    if (f->lib_off) {
+        f->n_fed += n;
+        return 0;
     }
     /* no saturation limits are configured, so the cascade rejects nothing; a frozen running
      * statistic reports itself at read-out, as with the single-sample calls */
@@ -114,6 +119,9 @@ int feed_breaks(feed_t *f, uint64_t invalid, uint64_t gaps, char *msg, size_t ms
     }
     for (uint64_t i = 0; i < invalid; i++) {
         eng_invalid(f->eng);
+        if (f->lib_off) {
+            continue;
+        }
         (void)tg8a_oct_add_invalid(f->oct);
         if (f->rs_now) {
             (void)tg8a_rs_add_invalid(f->rs);
@@ -122,7 +130,9 @@ int feed_breaks(feed_t *f, uint64_t invalid, uint64_t gaps, char *msg, size_t ms
     f->n_invalid += invalid;
     if (gaps > 0) {
         eng_gap(f->eng);
-        (void)tg8a_oct_gap(f->oct);
+        if (!f->lib_off) {
+            (void)tg8a_oct_gap(f->oct);
+        }
     }
     return 0;
 }
@@ -147,7 +157,7 @@ static int next_no_temp(spool_reader_t *rd, uint64_t *k, char *msg, size_t msgle
 
 int feed_replay_rs(feed_t *f, char *msg, size_t msglen)
 {
-    if (f->rs_now) {
+    if (f->rs_now || f->lib_off) {
         return 0;
     }
     if (spool_flush(&f->temps, msg, msglen) != 0 || spool_flush(&f->no_temp, msg, msglen) != 0) {

@@ -42,6 +42,8 @@ typedef struct {
     int have_spools;
     uint64_t n_fed;    /* counts given to the engine and the cascade so far */
     uint64_t n_invalid; /* invalid samples, for the running statistics */
+    int lib_off;       /* the engine alone: the cascade and the running statistics are not fed
+                          (set after feed_open; an_opts_t.rows_only) */
 } feed_t;
 
 /**

@@ -1013,6 +1013,10 @@ static int analyze_run(const analyze_args_t *a)
 
     an_data_t d;
     o.progress = term_progress();
+    o.rows_only = a->csv && ex.plot == NULL && a->comp.path == NULL;
+    for (size_t i = 0; i < a->n_stats; i++) {
+        o.rows_only &= a->stats[i] != ENG_ADEV && a->stats[i] != ENG_HDEV;
+    }
     if (an_load(&o, &d, msg, sizeof msg) != 0) {
         an_grid_free(&grid);
         return fail("%s", msg);
