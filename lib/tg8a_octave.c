@@ -415,6 +415,31 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
     }
 }
 
+#if !OCT_UNROLL
+/* Built for size, level_step is one function, called from three places with four arguments (a
+ * fifth would go on the stack, in each caller's frame on the sample path): the level and its slot
+ * in one word (the level in the low 5 bits, as in pend), the blocks and the careful bit worked
+ * out here from k and c as the callers do. */
+#define K_IDX_SHIFT 5u
+static NO_INLINE void level_step4(tg8a_oct_t *s, uint32_t k_idx, uint32_t c, int64_t *b)
+{
+    uint32_t k = k_idx & ((1u << K_IDX_SHIFT) - 1u);
+    level_step(s, k, k_idx >> K_IDX_SHIFT, c >> k, c, s->careful >> k, b);
+}
+#endif
+
+/* Level k's step for the sample at c (see level_step; careful: s->careful >> k). */
+static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint32_t c,
+                                          uint32_t careful, int64_t *b)
+{
+#if OCT_UNROLL
+    level_step(s, k, idx, c >> k, c, careful, b);
+#else
+    (void)careful;
+    level_step4(s, k | idx << K_IDX_SHIFT, c, b);
+#endif
+}
+
 /* Levels 0..log2(P) (at most the last level) have a point at every sample. */
 #define SHARED_TOP ((LOG2P < NLEV) ? (uint32_t)LOG2P : NLEV - 1u)
 /* The deferred levels: from DEFER = log2(P) + 5 up, a chain of level updates is left to the
@@ -439,7 +464,7 @@ static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
     uint32_t c = s->pend & ~PEND_LEVEL_MASK;
     int64_t b = s->pend_b;
     uint32_t shift = k - LOG2P;
-    level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
+    level_at(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c, careful >> k, &b);
     k++;
     if (k < NLEV && (c & (((uint32_t)1u << (k - LOG2P)) - 1u)) == 0u && (c >> k) != 0u) {
         s->pend = c | k;
@@ -591,7 +616,7 @@ static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_
             break;
         }
 #endif
-        level_step(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c >> k, c, careful >> k, &b);
+        level_at(s, k, hist_off(k) + ((c >> shift) & (NP - 1u)), c, careful >> k, &b);
     }
 }
 
@@ -626,7 +651,7 @@ static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
         if ((c >> k) == 0u) {
             return 0;
         }
-        level_step(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c >> k, c, careful >> k, &b);
+        level_at(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c, careful >> k, &b);
     }
     if ((c & 1u) != 0u) {
         fast_arm(s); /* an odd position has no level above log2 P */
@@ -638,8 +663,10 @@ static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
 
 /* The fast path's levels 1 .. FAST_TOP for sample c (inside a proven interval), whose block sum
  * at level 1 is b. Returns 1 when c is a point of the checked level FAST_TOP + 1 (the caller then
- * runs upper_levels with *up, a sibling frame), else 0. */
-static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up, int count)
+ * runs upper_levels with *up, a sibling frame), else 0. even: c is known to be even (a point of
+ * level log2 P + 1, whose test is then left out). */
+static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up, int count,
+                              int even)
 {
 #if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
 #pragma GCC unroll 8
@@ -648,7 +675,7 @@ static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up,
         uint32_t idx;
         if (k > LOG2P) {
             uint32_t shift = k - LOG2P;
-            if ((c & (((uint32_t)1u << shift) - 1u)) != 0u) {
+            if (!(even && shift == 1u) && (c & (((uint32_t)1u << shift) - 1u)) != 0u) {
                 return 0; /* not a point of this level, nor of any above */
             }
             idx = hist_off(k) + ((c >> shift) & (NP - 1u));
@@ -728,7 +755,7 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
     acc_nc(&s->lv[0].hvar_p, h, 1);
 #endif
     int64_t bu;
-    if (fast_up(s, c, v + last, &bu, 1)) {
+    if (fast_up(s, c, v + last, &bu, 1, 0)) {
         upper_levels(s, c, bu, FAST_TOP + 1u);
     }
     return TG8A_OK;
@@ -763,13 +790,8 @@ void tg8a_oct__pend(tg8a_oct_t *s)
     pend_after(s, s->seg_pos);
 }
 
-tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s)
-{
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    return s->magic == OCT_MAGIC ? TG8A_OK : TG8A_E_STATE;
-}
+/* tg8a_oct__check (tg8a_octave.h) tests the same marker. */
+typedef char tg8a_oct_magic_check[(OCT_MAGIC == TG8A_OCT__MAGIC) ? 1 : -1];
 
 tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 {
@@ -837,65 +859,139 @@ static HOT_INLINE void fast_counts(tg8a_oct_t *s, uint32_t c0, uint32_t c1)
     }
 }
 
+/* Level 0 of a fast run, in locals (see fast_run): the last sample, the last Allan term and the
+ * low 64 bits of level 0's sums. */
+typedef struct {
+    int32_t last;
+    int32_t ap;
+    uint64_t sa, sh, sp;
+} fast_l0_t;
+
+/* Level 0's terms of the sample at position c whose Allan term is a. */
+static HOT_INLINE void fast_l0(fast_l0_t *l, int32_t a, uint32_t c)
+{
+    l->sa += sq32(a);
+#if TG8A_OCT_HAAR
+    if ((c & 1u) == 0u) {
+        l->sp += sq32(a);
+    }
+#else
+    (void)c;
+#endif
+#if TG8A_OCT_HADAMARD
+    l->sh += sq32(a - l->ap);
+    l->ap = a;
+#endif
+}
+
+/* Samples go through fast_run's loop in pairs where runs are long enough for it: the run ends at
+ * the next point of level FAST_TOP + 1, every 2^(FAST_TOP + 1 - log2 P) samples (32 at P = 1, 16 at
+ * P = 4); at 4 (P >= 16) the samples alone that start and end each run would be most of it. */
+#define FAST_PAIRS (FAST_TOP + 1 - LOG2P >= 3)
+
+/* One sample of a fast run alone (see fast_run), at *p: 1 when the run ends with it (levels above
+ * FAST_TOP have work) or before it (none left, or out of the range), else 0. */
+static HOT_INLINE int fast_one(tg8a_oct_t *s, const int32_t **p, const int32_t *end, int32_t lo,
+                               uint32_t width, uint32_t *c, fast_l0_t *l, int64_t *b_up)
+{
+    if (*p == end || (uint32_t)**p - (uint32_t)lo > width) {
+        return 1;
+    }
+    int32_t v = *(*p)++;
+    uint32_t cn = ++*c; /* the caller keeps c + n <= 2^32 - 1, where this is add_checked's rule */
+    fast_l0(l, v - l->last, cn);
+    int32_t b = v + l->last;
+    l->last = v;
+    /* levels >= 1 touch neither level 0 nor seg_pos (they are given c) */
+    return (LOG2P > 0 || (cn & 1u) == 0u) && fast_up(s, cn, b, b_up, 0, 0);
+}
+
 /* A run of fast samples, counts[0 .. n-1] with n <= the interval left, level 0 in registers:
- * the last sample, the last Allan term and the low 64 bits of level 0's sums stay in locals (no
- * carry can leave them inside the interval, see FAST_TOP) and go back to the state once. Stops
- * before the first sample outside [lo, lo + width] (the fast range, saturation limits included)
- * and after one whose levels above FAST_TOP have work (*up = 1, *b their block sum: the caller
- * runs them, so that this stays a leaf function); returns the samples taken. Nothing here
- * starts or steps the deferred chain (fast_part does). */
+ * the low 64 bits of level 0's sums stay in locals (no carry can leave them inside the interval,
+ * see FAST_TOP) and go back to the state once. Stops before the first sample outside
+ * [lo, lo + width] (the fast range, saturation limits included) and after one whose levels above
+ * FAST_TOP have work (*up = 1, *b their block sum: the caller runs them, so that this stays a
+ * leaf function); returns the samples taken. Nothing here starts or steps the deferred chain
+ * (fast_part does). pow2: width + 1 is a power of two (the range test of two samples is then
+ * one test of their offsets or-ed). */
 static HOT_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
-                                  uint32_t width, int64_t *b_up)
+                                  uint32_t width, int pow2, int64_t *b_up)
 {
     uint32_t c = s->seg_pos;
-    int32_t last = lvl0_last(s);
     tg8a_oct_level_t *lv0 = &s->lv[0];
-    uint64_t sa = acc_low(&lv0->avar_p);
+    fast_l0_t l;
+    l.last = lvl0_last(s);
+    l.sa = acc_low(&lv0->avar_p);
+    l.ap = 0;
+    l.sh = 0u;
+    l.sp = 0u;
 #if TG8A_OCT_HADAMARD
-    int32_t ap = (int32_t)s->dif[0];
-    uint64_t sh = acc_low(&lv0->hvar_p);
+    l.ap = (int32_t)s->dif[0];
+    l.sh = acc_low(&lv0->hvar_p);
 #endif
 #if TG8A_OCT_HAAR
-    uint64_t sp = acc_low(&lv0->haar);
+    l.sp = acc_low(&lv0->haar);
 #endif
-    size_t j = 0;
-    for (; j < n; j++) {
-        int32_t v = counts[j];
-        if ((uint32_t)v - (uint32_t)lo > width) {
+    const int32_t *p = counts, *end = counts + n;
+#if FAST_PAIRS
+    /* Samples go in pairs from an odd position: the first of a pair (odd) has no level above
+     * log2 P (those have points at even positions only), so only the second can end the run,
+     * and at P = 1 only the second has levels >= 1. A pair takes the last sample and the last
+     * Allan term from the two samples before it in the buffer (loads are cheaper than the
+     * registers they would hold), so samples go alone until two are in and the next position is
+     * odd; and one goes alone at the end when one is left or a pair's second is out of range. */
+    int up = 0;
+    while ((c & 1u) != 0u || p - counts < 2) {
+        if (fast_one(s, &p, end, lo, width, &c, &l, b_up)) {
+            goto done;
+        }
+    }
+    while (end - p >= 2) {
+        int32_t v0 = p[0], v1 = p[1];
+        uint32_t u0 = (uint32_t)v0 - (uint32_t)lo, u1 = (uint32_t)v1 - (uint32_t)lo;
+        if (pow2 ? (u0 | u1) > width : (u0 > width || u1 > width)) {
             break;
         }
-        c++; /* the caller keeps c + n <= 2^32 - 1, where this is add_checked's rule */
-        int32_t a = v - last;
-        sa += sq32(a);
-#if TG8A_OCT_HAAR
-        if ((c & 1u) == 0u) {
-            sp += sq32(a);
-        }
+        l.last = p[-1];
+        l.ap = p[-1] - p[-2];
+        p += 2;
+        fast_l0(&l, v0 - l.last, c + 1u);
+        fast_l0(&l, v1 - v0, c + 2u);
+#if LOG2P > 0
+        /* an odd position: never a point of a level above log2 P (see above) */
+        (void)fast_up(s, c + 1u, v0 + l.last, b_up, 0, 0);
 #endif
-#if TG8A_OCT_HADAMARD
-        sh += sq32(a - ap);
-        ap = a;
-#endif
-        int32_t b = v + last;
-        last = v;
-        /* levels >= 1 touch neither level 0 nor seg_pos (they are given c) */
-        if ((LOG2P > 0 || (c & 1u) == 0u) && fast_up(s, c, b, b_up, 0)) {
-            j++;
+        c += 2u;
+        if (fast_up(s, c, v1 + v0, b_up, 0, 1)) {
+            up = 1;
             break;
         }
     }
+    /* the last two samples taken are in the buffer */
+    l.last = p[-1];
+    l.ap = p[-1] - p[-2];
+    if (!up) {
+        (void)fast_one(s, &p, end, lo, width, &c, &l, b_up); /* an odd position: nothing above */
+    }
+done:;
+#else
+    (void)pow2;
+    while (!fast_one(s, &p, end, lo, width, &c, &l, b_up)) {
+    }
+#endif
+    uint32_t j = (uint32_t)(p - counts);
     s->seg_pos = c;
     s->n_valid += j;
-    lvl0_set(s, last, lvl0_word(s) - (uint32_t)j);
-    acc_set_low(&lv0->avar_p, sa);
+    lvl0_set(s, l.last, lvl0_word(s) - j);
+    acc_set_low(&lv0->avar_p, l.sa);
 #if TG8A_OCT_HADAMARD
-    s->dif[0] = ap;
-    acc_set_low(&lv0->hvar_p, sh);
+    s->dif[0] = l.ap;
+    acc_set_low(&lv0->hvar_p, l.sh);
 #endif
 #if TG8A_OCT_HAAR
-    acc_set_low(&lv0->haar, sp);
+    acc_set_low(&lv0->haar, l.sp);
 #endif
-    fast_counts(s, c - (uint32_t)j, c);
+    fast_counts(s, c - j, c);
     return j;
 }
 
@@ -904,13 +1000,13 @@ static HOT_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n
 static NO_INLINE size_t fast_run_std(tg8a_oct_t *s, const int32_t *counts, size_t n,
                                      int64_t *b_up)
 {
-    return fast_run(s, counts, n, -(int32_t)FAST_LIM, 2u * FAST_LIM - 1u, b_up);
+    return fast_run(s, counts, n, -(int32_t)FAST_LIM, 2u * FAST_LIM - 1u, 1, b_up);
 }
 
 static NO_INLINE size_t fast_run_any(tg8a_oct_t *s, const int32_t *counts, size_t n, int32_t lo,
                                      uint32_t width, int64_t *b_up)
 {
-    return fast_run(s, counts, n, lo, width, b_up);
+    return fast_run(s, counts, n, lo, width, 0, b_up);
 }
 
 /* One fast run (fast_run), the chain steps of its samples, and the levels above the fast ones of
@@ -947,15 +1043,8 @@ static NO_INLINE size_t fast_part(tg8a_oct_t *s, const int32_t *counts, size_t n
 }
 #endif
 
-tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
+tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n, tg8a_status_t st)
 {
-    if (s == NULL || (counts == NULL && n != 0u)) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
-    tg8a_status_t st = TG8A_OK;
     size_t i = 0;
     /* Built for speed, runs of fast samples go through fast_part; built for size, every sample
      * takes add_sample (the same sums). */
@@ -970,12 +1059,23 @@ tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
             }
         }
 #endif
-        if (add_one(s, counts[i]) != TG8A_OK) {
-            st = TG8A_REJECTED;
+        if (add_one(s, counts[i]) != TG8A_OK && st == TG8A_OK) {
+            st = TG8A_REJECTED; /* a caller's status other than TG8A_OK wins */
         }
         i++;
     }
     return st;
+}
+
+tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
+{
+    if (s == NULL || (counts == NULL && n != 0u)) {
+        return TG8A_E_NULL;
+    }
+    if (s->magic != OCT_MAGIC) {
+        return TG8A_E_STATE;
+    }
+    return tg8a_oct__add_block(s, counts, n, TG8A_OK);
 }
 
 tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)

@@ -283,9 +283,28 @@ tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t counts);
  *         entry point runs after tg8a_oct__add_valid() (valid sample or not). */
 void tg8a_oct__pend(tg8a_oct_t *s);
 
+/** \brief Library-internal, not part of the API: the marker of an initialised state. */
+#define TG8A_OCT__MAGIC 0x7438A0C7u
+
 /** \brief Library-internal, not part of the API: TG8A_OK for an initialised state, else
- *         TG8A_E_NULL / TG8A_E_STATE (the block entries' one check per buffer). */
-tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s);
+ *         TG8A_E_NULL / TG8A_E_STATE (the block entries' one check per buffer; inline, so that
+ *         the combined entry makes no call before its first module's, which keeps its frame). */
+static inline tg8a_status_t tg8a_oct__check(const tg8a_oct_t *s)
+{
+    if (s == NULL) {
+        return TG8A_E_NULL;
+    }
+    return s->magic == TG8A_OCT__MAGIC ? TG8A_OK : TG8A_E_STATE;
+}
+
+/**
+ * \brief Library-internal, not part of the API: tg8a_oct_add_block() without the pointer and
+ *        state checks (the caller has made them).
+ * \return st if it is not TG8A_OK (a caller's own status, which wins, passed through so that it
+ *         can end with this call: no frame of its own under it), else TG8A_OK or TG8A_REJECTED.
+ */
+tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n,
+                                  tg8a_status_t st);
 
 #ifdef __cplusplus
 }

@@ -737,13 +737,8 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
     return TG8A_OK;
 }
 
-tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s)
-{
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    return s->magic == RS_MAGIC ? TG8A_OK : TG8A_E_STATE;
-}
+/* tg8a_rs__check (tg8a_runstats.h) tests the same marker. */
+typedef char tg8a_rs_magic_check[(RS_MAGIC == TG8A_RS__MAGIC) ? 1 : -1];
 
 tg8a_status_t tg8a_rs_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
@@ -806,9 +801,12 @@ static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int3
     const uint32_t tlo = (uint32_t)s->tlo, tcnt = s->tcnt;
     uint32_t su = 0u, sv = 0u;
     uint64_t suu = 0u, svv = 0u, suv = 0u;
-    size_t i = 0;
-    for (; i < m; i++) {
-        uint32_t u = (uint32_t)rate[i] - rmin, v = (uint32_t)temp[i] - tlo;
+    /* counted up from -m to 0 over the buffers' ends: the count is the index of both loads and
+     * ends the loop by itself (one register less than an index and a bound, which the sums need) */
+    const int32_t *re = rate + m, *te = temp + m;
+    ptrdiff_t k = -(ptrdiff_t)m;
+    for (; k != 0; k++) {
+        uint32_t u = (uint32_t)re[k] - rmin, v = (uint32_t)te[k] - tlo;
         if (u > rspan || v >= tcnt) {
             break;
         }
@@ -818,6 +816,7 @@ static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int3
         svv += (uint64_t)v * v;
         suv += (uint64_t)u * v;
     }
+    size_t i = (size_t)((ptrdiff_t)m + k);
     if (i != 0u) {
         run_add(s, (uint32_t)i, su, sv, suu, svv, suv);
         s->p_left -= (uint32_t)i;
@@ -827,9 +826,9 @@ static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int3
 
 #endif
 
-tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
-                                tg8a_status_t st)
+tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n)
 {
+    tg8a_status_t st = TG8A_OK;
     if (temp == NULL) {
         for (size_t i = 0; i < n; i++) {
             if (add_rate_one(s, rate[i]) != TG8A_OK) {
@@ -879,7 +878,7 @@ tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t
     if (s->magic != RS_MAGIC) {
         return TG8A_E_STATE;
     }
-    return tg8a_rs__add_block(s, rate, temp, n, TG8A_OK);
+    return tg8a_rs__add_block(s, rate, temp, n);
 }
 
 tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s)

@@ -254,18 +254,25 @@ tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *ou
  */
 tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp);
 
+/** \brief Library-internal, not part of the API: the marker of an initialised state. */
+#define TG8A_RS__MAGIC 0x72537441u
+
 /** \brief Library-internal, not part of the API: TG8A_OK for an initialised state, else
- *         TG8A_E_NULL / TG8A_E_STATE. */
-tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s);
+ *         TG8A_E_NULL / TG8A_E_STATE (inline, as tg8a_oct__check). */
+static inline tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s)
+{
+    if (s == NULL) {
+        return TG8A_E_NULL;
+    }
+    return s->magic == TG8A_RS__MAGIC ? TG8A_OK : TG8A_E_STATE;
+}
 
 /**
  * \brief Library-internal, not part of the API: tg8a_rs_add_block() without the pointer and state
  *        checks (the caller has made them).
- * \return TG8A_E_OVERFLOW if any sample hit a frozen accumulator, else st: a caller's own status
- *         passed through, so that it can end with this call (no frame of its own under it).
+ * \return TG8A_E_OVERFLOW if any sample hit a frozen accumulator, else TG8A_OK.
  */
-tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n,
-                                tg8a_status_t st);
+tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n);
 
 /** \brief Library-internal, not part of the API: a full partial into the wide sums, the next one
  *         opened in the same windows. */

@@ -5,8 +5,8 @@
  *
  * The product configuration feeds every sample to both modules (variance plus running
  * statistics). This entry checks both states before either takes a sample and then runs each
- * module's block path over the buffer, the cascade's and then the running statistics' (which
- * keeps its partial sums in registers over the block). Interleaving the two per sample would
+ * module's block path over the buffer, the running statistics' (which keeps its partial sums in
+ * registers over the block) and then the cascade's. Interleaving the two per sample would
  * read the buffer once but cost more: neither module's state would stay in registers, and the
  * second load of a sample from RAM is one instruction. The modules share no state, so every sum
  * is the same as with the single-sample calls in the same order, and so is every read-out.

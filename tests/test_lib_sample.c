@@ -134,11 +134,38 @@ static void bad_arguments(void **state)
     assert_int_equal(raw.paired.n, 0);
 }
 
+/* The running statistics' overflow wins over the cascade's TG8A_REJECTED in the combined
+ * status, and each module still takes every sample of the buffer as its own call would. */
+static void overflow_wins_over_rejected(void **state)
+{
+    (void)state;
+    static tg8a_oct_t o;
+    static tg8a_rs_t r;
+    tg8a_oct_cfg_t oc = {1.0, 1.0, -1000, 1000};
+    assert_int_equal(tg8a_oct_init(&o, &oc), TG8A_OK);
+    assert_int_equal(tg8a_rs_init(&r, NULL), TG8A_OK);
+    int32_t x[3] = {5, 2000, 7}; /* 2000 is beyond the cascade's saturation limit */
+    assert_int_equal(tg8a_sample_add_block(&o, &r, x, NULL, 3), TG8A_REJECTED);
+    /* the rate-only square sum at 2^96 - 1: the next nonzero difference from r0 = 5 overflows */
+    r.ro.srr.w[0] = UINT32_MAX;
+    r.ro.srr.w[1] = UINT32_MAX;
+    r.ro.srr.w[2] = UINT32_MAX;
+    assert_int_equal(tg8a_sample_add_block(&o, &r, x, NULL, 3), TG8A_E_OVERFLOW);
+    int32_t y[2] = {6, 8}; /* nothing saturated: the overflow alone */
+    assert_int_equal(tg8a_sample_add_block(&o, &r, y, NULL, 2), TG8A_E_OVERFLOW);
+    tg8a_oct_counts_t c;
+    assert_int_equal(tg8a_oct_counts(&o, &c), TG8A_OK);
+    assert_int_equal(c.n_valid, 6);
+    assert_int_equal(c.n_invalid, 2);
+    assert_int_equal(r.ro.n, 4); /* 5, 2000, 7, then the 5 of the second buffer (d = 0 fits) */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_as_single_calls),
         cmocka_unit_test(bad_arguments),
+        cmocka_unit_test(overflow_wins_over_rejected),
     };
     return cmocka_run_group_tests_name("sample_" TG8A_VARIANT, tests, NULL, NULL);
 }
