@@ -663,10 +663,13 @@ static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
 
 /* The fast path's levels 1 .. FAST_TOP for sample c (inside a proven interval), whose block sum
  * at level 1 is b. Returns 1 when c is a point of the checked level FAST_TOP + 1 (the caller then
- * runs upper_levels with *up, a sibling frame), else 0. even: c is known to be even (a point of
- * level log2 P + 1, whose test is then left out). */
+ * runs upper_levels with *up, a sibling frame), else 0. parity: FAST_EVEN when c is known to be
+ * even (a point of level log2 P + 1, whose test is then left out), FAST_ODD when known to be odd
+ * (a point of none above log2 P), else 0. */
+#define FAST_EVEN 1
+#define FAST_ODD 2
 static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up, int count,
-                              int even)
+                              int parity)
 {
 #if OCT_UNROLL && defined(__GNUC__) && !defined(__clang__)
 #pragma GCC unroll 8
@@ -675,7 +678,8 @@ static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up,
         uint32_t idx;
         if (k > LOG2P) {
             uint32_t shift = k - LOG2P;
-            if (!(even && shift == 1u) && (c & (((uint32_t)1u << shift) - 1u)) != 0u) {
+            int known = parity == FAST_EVEN && shift == 1u;
+            if (parity == FAST_ODD || (!known && (c & (((uint32_t)1u << shift) - 1u)) != 0u)) {
                 return 0; /* not a point of this level, nor of any above */
             }
             idx = hist_off(k) + ((c >> shift) & (NP - 1u));
@@ -884,15 +888,18 @@ static HOT_INLINE void fast_l0(fast_l0_t *l, int32_t a, uint32_t c)
 #endif
 }
 
-/* Samples go through fast_run's loop in pairs where runs are long enough for it: the run ends at
- * the next point of level FAST_TOP + 1, every 2^(FAST_TOP + 1 - log2 P) samples (32 at P = 1, 16 at
- * P = 4); at 4 (P >= 16) the samples alone that start and end each run would be most of it. */
-#define FAST_PAIRS (FAST_TOP + 1 - LOG2P >= 3)
+/* Samples go through fast_run's loop in pairs where runs are long: a run ends at the next point
+ * of level FAST_TOP + 1, every 2^(FAST_TOP + 1 - log2 P) samples, 32 at P = 1 and 2. At P = 4 (16)
+ * the pairs save about 1 instruction per sample for 1.1 KB more code at -O2, at P >= 16 (4) the
+ * samples alone that start and end each run would be most of it. */
+#define FAST_PAIRS (FAST_TOP + 1 - LOG2P >= 5)
 
 /* One sample of a fast run alone (see fast_run), at *p: 1 when the run ends with it (levels above
- * FAST_TOP have work) or before it (none left, or out of the range), else 0. */
+ * FAST_TOP have work) or before it (none left, or out of the range), else 0. parity: of its
+ * position, as fast_up's. */
 static HOT_INLINE int fast_one(tg8a_oct_t *s, const int32_t **p, const int32_t *end, int32_t lo,
-                               uint32_t width, uint32_t *c, fast_l0_t *l, int64_t *b_up)
+                               uint32_t width, uint32_t *c, fast_l0_t *l, int64_t *b_up,
+                               int parity)
 {
     if (*p == end || (uint32_t)**p - (uint32_t)lo > width) {
         return 1;
@@ -903,7 +910,8 @@ static HOT_INLINE int fast_one(tg8a_oct_t *s, const int32_t **p, const int32_t *
     int32_t b = v + l->last;
     l->last = v;
     /* levels >= 1 touch neither level 0 nor seg_pos (they are given c) */
-    return (LOG2P > 0 || (cn & 1u) == 0u) && fast_up(s, cn, b, b_up, 0, 0);
+    return (LOG2P > 0 || (parity != FAST_ODD && (cn & 1u) == 0u)) &&
+           fast_up(s, cn, b, b_up, 0, parity);
 }
 
 /* A run of fast samples, counts[0 .. n-1] with n <= the interval left, level 0 in registers:
@@ -939,18 +947,23 @@ static HOT_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n
      * and at P = 1 only the second has levels >= 1. A pair takes the last sample and the last
      * Allan term from the two samples before it in the buffer (loads are cheaper than the
      * registers they would hold), so samples go alone until two are in and the next position is
-     * odd; and one goes alone at the end when one is left or a pair's second is out of range. */
+     * odd; and one goes alone at the end when one is left or a pair's second is out of range.
+     * (The ranges of the saturation limits, fast_run_any, take every sample alone: less code.) */
     int up = 0;
+    if (!pow2) {
+        while (!fast_one(s, &p, end, lo, width, &c, &l, b_up, 0)) {
+        }
+        goto done;
+    }
     while ((c & 1u) != 0u || p - counts < 2) {
-        if (fast_one(s, &p, end, lo, width, &c, &l, b_up)) {
+        if (fast_one(s, &p, end, lo, width, &c, &l, b_up, 0)) {
             goto done;
         }
     }
     while (end - p >= 2) {
         int32_t v0 = p[0], v1 = p[1];
-        uint32_t u0 = (uint32_t)v0 - (uint32_t)lo, u1 = (uint32_t)v1 - (uint32_t)lo;
-        if (pow2 ? (u0 | u1) > width : (u0 > width || u1 > width)) {
-            break;
+        if ((((uint32_t)v0 - (uint32_t)lo) | ((uint32_t)v1 - (uint32_t)lo)) > width) {
+            break; /* width + 1 is a power of two: the test of both at once */
         }
         l.last = p[-1];
         l.ap = p[-1] - p[-2];
@@ -959,24 +972,25 @@ static HOT_INLINE size_t fast_run(tg8a_oct_t *s, const int32_t *counts, size_t n
         fast_l0(&l, v1 - v0, c + 2u);
 #if LOG2P > 0
         /* an odd position: never a point of a level above log2 P (see above) */
-        (void)fast_up(s, c + 1u, v0 + l.last, b_up, 0, 0);
+        (void)fast_up(s, c + 1u, v0 + l.last, b_up, 0, FAST_ODD);
 #endif
         c += 2u;
-        if (fast_up(s, c, v1 + v0, b_up, 0, 1)) {
+        if (fast_up(s, c, v1 + v0, b_up, 0, FAST_EVEN)) {
             up = 1;
             break;
         }
     }
-    /* the last two samples taken are in the buffer */
+    /* the last two samples taken are in the buffer (level 0's locals are not kept over the
+     * pairs: fewer live values in their loop) */
     l.last = p[-1];
     l.ap = p[-1] - p[-2];
     if (!up) {
-        (void)fast_one(s, &p, end, lo, width, &c, &l, b_up); /* an odd position: nothing above */
+        (void)fast_one(s, &p, end, lo, width, &c, &l, b_up, FAST_ODD); /* nothing above */
     }
 done:;
 #else
     (void)pow2;
-    while (!fast_one(s, &p, end, lo, width, &c, &l, b_up)) {
+    while (!fast_one(s, &p, end, lo, width, &c, &l, b_up, 0)) {
     }
 #endif
     uint32_t j = (uint32_t)(p - counts);
