@@ -415,11 +415,19 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
     }
 }
 
-#if !OCT_UNROLL
 /* Built for size, level_step is one function, called from three places with four arguments (a
  * fifth would go on the stack, in each caller's frame on the sample path): the level and its slot
  * in one word (the level in the low 5 bits, as in pend), the blocks and the careful bit worked
- * out here from k and c as the callers do. */
+ * out here from k and c as the callers do. Not on ARMv6-M (eight low registers): there the
+ * function's larger frame and the unpacking cost more instructions than the stack arguments
+ * (Cortex-M0+ -Os, the dearest of 2^20 samples: 70 more at P = 1, 12 at P = 4), and the sample
+ * path's stack budget is the M4F's. */
+#if !OCT_UNROLL && !defined(__ARM_ARCH_6M__)
+#define LEVEL_STEP4 1
+#else
+#define LEVEL_STEP4 0
+#endif
+#if LEVEL_STEP4
 #define K_IDX_SHIFT 5u
 static NO_INLINE void level_step4(tg8a_oct_t *s, uint32_t k_idx, uint32_t c, int64_t *b)
 {
@@ -432,11 +440,11 @@ static NO_INLINE void level_step4(tg8a_oct_t *s, uint32_t k_idx, uint32_t c, int
 static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint32_t c,
                                           uint32_t careful, int64_t *b)
 {
-#if OCT_UNROLL
-    level_step(s, k, idx, c >> k, c, careful, b);
-#else
+#if LEVEL_STEP4
     (void)careful;
     level_step4(s, k | idx << K_IDX_SHIFT, c, b);
+#else
+    level_step(s, k, idx, c >> k, c, careful, b);
 #endif
 }
 
