@@ -1175,20 +1175,29 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
     return 0u;
 }
 
-tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
-                           tg8a_u96_t *sum, uint32_t *n_terms)
+/* The checks every read-out of one point makes, in this order (out: its output, NULL if any
+ * output is). */
+static tg8a_status_t point_args(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
+                                const void *out)
 {
-    if (s == NULL || sum == NULL || n_terms == NULL) {
+    if (s == NULL || out == NULL) {
         return TG8A_E_NULL;
     }
     if (s->magic != OCT_MAGIC) {
         return TG8A_E_STATE;
     }
-    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR) {
+    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR || pick(s, level, est) == NULL) {
         return TG8A_E_ARG;
     }
-    if (pick(s, level, est) == NULL) {
-        return TG8A_E_ARG;
+    return TG8A_OK;
+}
+
+tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
+                           tg8a_u96_t *sum, uint32_t *n_terms)
+{
+    tg8a_status_t st = point_args(s, level, est, n_terms != NULL ? (const void *)sum : NULL);
+    if (st != TG8A_OK) {
+        return st;
     }
     tg8a_oct_acc_t acc;
     uint32_t frozen = eff_acc(s, level, est, &acc);
@@ -1199,20 +1208,26 @@ tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     return frozen ? TG8A_E_OVERFLOW : TG8A_OK;
 }
 
+/* dev (1 + rel), or dev (1 - rel) with minus, rounded once. */
+static double dev_times(const tg8a_ext_t *dev, const tg8a_ext_t *rel, int minus)
+{
+    tg8a_ext_t v;
+    tg8a_ext_u64(&v, 1u);
+    if (minus) {
+        tg8a_ext_sub(&v, &v, rel);
+    } else {
+        tg8a_ext_add(&v, &v, rel);
+    }
+    tg8a_ext_mul(&v, &v, dev);
+    return tg8a_ext_to_double(&v);
+}
+
 tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_oct_point_t *out)
 {
-    if (s == NULL || out == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
-    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR) {
-        return TG8A_E_ARG;
-    }
-    if (pick(s, level, est) == NULL) {
-        return TG8A_E_ARG;
+    tg8a_status_t st = point_args(s, level, est, out);
+    if (st != TG8A_OK) {
+        return st;
     }
     tg8a_oct_acc_t acc;
     int frozen = (int)eff_acc(s, level, est, &acc);
@@ -1264,16 +1279,10 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     tg8a_ext_u64(&v, 2u * (uint64_t)a->n);
     tg8a_ext_div(&t, &t, &v);
     tg8a_ext_sqrt(&t, &t);
-    tg8a_ext_u64(&v, 1u);
-    tg8a_ext_add(&v, &v, &t);
-    tg8a_ext_mul(&v, &v, &d);
-    out->ci_hi = tg8a_ext_to_double(&v);
+    out->ci_hi = dev_times(&d, &t, 0);
     out->ci_lo = 0.0;
     if (2u * (uint64_t)a->n > out->phases) { /* rel < 1 */
-        tg8a_ext_u64(&v, 1u);
-        tg8a_ext_sub(&v, &v, &t);
-        tg8a_ext_mul(&v, &v, &d);
-        out->ci_lo = tg8a_ext_to_double(&v);
+        out->ci_lo = dev_times(&d, &t, 1);
     }
     out->status = frozen ? TG8A_E_OVERFLOW : TG8A_OK;
     return out->status;
@@ -1286,13 +1295,10 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
         return TG8A_E_NULL;
     }
     *n_out = 0u;
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
+    tg8a_status_t st = point_args(s, 0u, est, out);
+    if (st != TG8A_OK) {
+        return st;
     }
-    if ((unsigned)est > (unsigned)TG8A_EST_HAAR || pick(s, 0u, est) == NULL) {
-        return TG8A_E_ARG;
-    }
-    tg8a_status_t st = TG8A_OK;
     for (uint32_t k = 0; k < NLEV; k++) {
         tg8a_oct_acc_t acc;
         if (eff_acc(s, k, est, &acc) == 0u && acc.n == 0u) {
@@ -1329,14 +1335,9 @@ tg8a_status_t tg8a_oct_counts(const tg8a_oct_t *s, tg8a_oct_counts_t *out)
 tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *mean,
                                    uint64_t *end_lag)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
-    if (level >= NLEV) {
-        return TG8A_E_ARG;
+    tg8a_status_t st = point_args(s, level, TG8A_EST_AVAR_P, s); /* that one exists at all */
+    if (st != TG8A_OK) {
+        return st;
     }
     /* The level's latest point ends the window; the history slot of that point holds its block
      * sum (written there when the segment held at least 2^level samples). */

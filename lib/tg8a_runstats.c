@@ -480,15 +480,15 @@ static int64_t ceil_clamped(const tg8a_ext_t *x)
 /* x = x a + b in extended precision; with dbl, each step rounded to double as the double
  * expression x * a + b would be (the bin edges, the extremes: the host's double values), else
  * left for one rounding at the end. */
-static void ext_affine(tg8a_ext_t *x, double a, double b, int dbl)
+static void ext_affine(tg8a_ext_t *x, const double *a, const double *b, int dbl)
 {
-    tg8a_ext_t t;
-    tg8a_ext_double(&t, a);
+    tg8a_ext_t t; /* a, b by address: a double argument costs a core without an FPU more code */
+    tg8a_ext_double(&t, *a);
     tg8a_ext_mul(x, x, &t);
     if (dbl) {
         tg8a_ext_round(x, x);
     }
-    tg8a_ext_double(&t, b);
+    tg8a_ext_double(&t, *b);
     tg8a_ext_add(x, x, &t);
     if (dbl) {
         tg8a_ext_round(x, x);
@@ -499,7 +499,7 @@ static void ext_affine(tg8a_ext_t *x, double a, double b, int dbl)
 static void edge_temp(tg8a_ext_t *r, const tg8a_rs_cfg_t *c, uint32_t j)
 {
     tg8a_ext_u64(r, j);
-    ext_affine(r, c->bin_width, c->bin_lo, 1);
+    ext_affine(r, &c->bin_width, &c->bin_lo, 1);
 }
 
 /* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width, i.e.
@@ -1101,9 +1101,9 @@ static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
  * it is 0 or subnormal although it should not be. Without an offset that is when x is nonzero;
  * with one, a computed 0 may be an exact cancellation of the two terms, so only a subnormal result
  * counts as an underflow there. */
-static int affine_ok(double v, int x_nonzero, double offset)
+static int affine_ok(double v, int x_nonzero, const double *offset)
 {
-    return tg8a_in_range(v, tg8a_is_zero(offset) ? x_nonzero : !tg8a_is_zero(v));
+    return tg8a_in_range(v, tg8a_is_zero(*offset) ? x_nonzero : !tg8a_is_zero(v));
 }
 
 /* x = ref + S1 / n in counts, as (ref n + S1) / n from the exact integers and one division in
@@ -1123,7 +1123,7 @@ static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1
 }
 
 /* An extreme in units: the double expression v * scale + offset. */
-static double affine_dbl(int32_t v, double scale, double offset)
+static double affine_dbl(int32_t v, const double *scale, const double *offset)
 {
     tg8a_ext_t x;
     tg8a_ext_i64(&x, v);
@@ -1163,8 +1163,8 @@ static void fit_clear(tg8a_rs_result_t *out)
 /* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
  * to physical units. Mean and std are formed from the exact integers in extended precision and
  * rounded once (within 0.5 ulp + 2^-60 relative of the exact value). */
-static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double scale,
-                      double offset, int32_t vmin, int32_t vmax)
+static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, const double *scale,
+                      const double *offset, int32_t vmin, int32_t vmax)
 {
     stat_clear(o);
     if (mp_is_zero(&m->n)) {
@@ -1187,7 +1187,7 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double
         tg8a_ext_u64(&k, 1u);
         tg8a_ext_sub(&k, &d, &k);
         tg8a_ext_mul(&d, &d, &k);
-        tg8a_ext_double(&k, scale);
+        tg8a_ext_double(&k, *scale);
         o->std = sqrt_ratio(&num, &d, &k);
         ok = ok && tg8a_in_range(o->std, !mp_is_zero(&num));
     }
@@ -1229,9 +1229,9 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             out->slope = tg8a_ext_to_double(&slope);
             /* intercept = mean rate - slope mean temperature, in units */
             (void)mean_counts(&mr, s->r0, &p.n, &p.s1);
-            ext_affine(&mr, c->scale, c->offset, 0);
+            ext_affine(&mr, &c->scale, &c->offset, 0);
             (void)mean_counts(&mt, s->t0, &p.n, &t.s1);
-            ext_affine(&mt, c->temp_scale, c->temp_offset, 0);
+            ext_affine(&mt, &c->temp_scale, &c->temp_offset, 0);
             tg8a_ext_mul(&mt, &mt, &slope);
             tg8a_ext_sub(&mr, &mr, &mt);
             out->intercept = tg8a_ext_to_double(&mr);
@@ -1283,11 +1283,11 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &q, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
+    fill_stat(&out->rate, &q, s->r0, &c->scale, &c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
     out->temp.n = npr;
-    fill_stat(&out->temp, &t, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
+    fill_stat(&out->temp, &t, s->t0, &c->temp_scale, &c->temp_offset, s->tmin, s->tmax);
 }
 
 /* One value's status into the read-out's: a value out of range has no value at all and wins over
@@ -1352,7 +1352,7 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         moments_t m;
         moments_of(&m, g);
         tg8a_rs_stat_t tmp;
-        fill_stat(&tmp, &m, s->r0, s->cfg.scale, s->cfg.offset, 0, 0);
+        fill_stat(&tmp, &m, s->r0, &s->cfg.scale, &s->cfg.offset, 0, 0);
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;
