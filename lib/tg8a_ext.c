@@ -178,23 +178,28 @@ void tg8a_ext_sub(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
 {
     /* radicand R = m 2^64 or m 2^63 (the exponent left even), in [2^126, 2^128): its integer
-     * root has 64 bits, found two radicand bits at a time (remainder below 2^66) */
+     * root has 64 bits, found two radicand bits at a time. R's bits are m's (m / 2's for the odd
+     * exponent, whose last bit pair is then m's bit 0 and a zero) and zeros after them, so one
+     * 64-bit word feeds the pairs; the remainder is below 2^67 (rem <= 2 root before a step), in
+     * a 64-bit word and a few top bits. */
     int32_t e = a->e;
-    uint64_t hi = a->m, lo = 0u;
+    uint64_t in = a->m;
+    uint32_t last = 0u; /* the 33rd bit pair */
     if ((e & 1) != 0) {
-        lo = hi << 63;
-        hi >>= 1;
+        last = (uint32_t)(in & 1u) << 1;
+        in >>= 1;
         e -= 63;
     } else {
         e -= 64;
     }
-    uint64_t rh = 0u, rl = 0u, root = 0u;
+    uint64_t rl = 0u, root = 0u;
+    uint32_t rh = 0u;
     for (uint32_t i = 0; i < 64u; i++) {
-        rh = (rh << 2) | (rl >> 62);
-        rl = (rl << 2) | (hi >> 62);
-        hi = (hi << 2) | (lo >> 62);
-        lo <<= 2;
-        uint64_t th = root >> 62, tl = (root << 2) | 1u; /* trial 4 root + 1 */
+        rh = (rh << 2) | (uint32_t)(rl >> 62);
+        rl = (rl << 2) | (in >> 62);
+        in = i == 31u ? (uint64_t)last << 62 : in << 2;
+        uint32_t th = (uint32_t)(root >> 62);
+        uint64_t tl = (root << 2) | 1u; /* trial 4 root + 1 */
         root <<= 1;
         if (rh > th || (rh == th && rl >= tl)) {
             rh = rh - th - (rl < tl ? 1u : 0u);
@@ -202,7 +207,7 @@ void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
             root |= 1u;
         }
     }
-    norm(r, 0u, root | ((rh | rl) != 0u ? 1u : 0u), e / 2, 0u);
+    norm(r, 0u, root | ((rl | rh) != 0u ? 1u : 0u), e / 2, 0u);
 }
 
 /* The bits of a rounded to nearest even in a binary format of p-bit significands with this
