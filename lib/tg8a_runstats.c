@@ -7,7 +7,8 @@
 
 #define RS_MAGIC 0x72537441u
 
-/* Keeps a read-out step's wide-integer scratch out of its caller's frame (GCC and Clang). */
+/* Keeps a read-out step's wide-integer scratch out of its caller's frame, and one copy of a
+ * read-out helper that GCC -Os would otherwise inline at each of its calls (GCC and Clang). */
 #if defined(__GNUC__)
 #define RS_NOINLINE __attribute__((noinline))
 #else
@@ -922,7 +923,7 @@ static void mp_u64(mp_t *a, uint64_t v)
     a->w[1] = (uint32_t)(v >> 32);
 }
 
-static void mp_u96(mp_t *a, const tg8a_u96_t *v)
+static RS_NOINLINE void mp_u96(mp_t *a, const tg8a_u96_t *v)
 {
     mp_zero(a);
     a->w[0] = v->w[0];
@@ -1052,7 +1053,7 @@ static int part_bin(const tg8a_rs_t *s)
 }
 
 /* The temperature sums with the open partial, as if it had been flushed. */
-static void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
+static RS_NOINLINE void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
 {
     u96_copy(st, &s->st);
     s96_add64_fast(st, s->p_st);
@@ -1143,7 +1144,7 @@ static double sqrt_ratio(const mp_t *num, tg8a_ext_t *d, const tg8a_ext_t *k)
 }
 
 /* A statistic without a value. */
-static void stat_clear(tg8a_rs_stat_t *o)
+static RS_NOINLINE void stat_clear(tg8a_rs_stat_t *o)
 {
     o->mean = 0.0;
     o->std = tg8a_nan();
@@ -1152,7 +1153,7 @@ static void stat_clear(tg8a_rs_stat_t *o)
 }
 
 /* The fit without a value. */
-static void fit_clear(tg8a_rs_result_t *out)
+static RS_NOINLINE void fit_clear(tg8a_rs_result_t *out)
 {
     out->slope = 0.0;
     out->intercept = 0.0;
@@ -1292,7 +1293,7 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
 
 /* One value's status into the read-out's: a value out of range has no value at all and wins over
  * everything; a frozen state turns a value that has one (TG8A_OK) into TG8A_E_OVERFLOW. */
-static tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8a_status_t ret)
+static RS_NOINLINE tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8a_status_t ret)
 {
     if (*st == TG8A_E_RANGE) {
         return TG8A_E_RANGE;
