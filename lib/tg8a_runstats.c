@@ -1037,11 +1037,17 @@ static void moments_of(moments_t *m, const tg8a_rs_rsum_t *g)
 
 /* The read-outs see the open partial as if it had been flushed (they take a const state): these
  * add it to copies of the wide sums, exactly (the room for it was checked when it opened). */
-static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
+static RS_NOINLINE void rsum_copy(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g)
 {
-    o->n = g->n + part_n(s);
+    o->n = g->n;
     u96_copy(&o->sr, &g->sr);
     u96_copy(&o->srr, &g->srr);
+}
+
+static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
+{
+    rsum_copy(o, g);
+    o->n += part_n(s);
     s96_add64_fast(&o->sr, s->p_sr);
     u96_add_fast(&o->srr, s->p_srr);
 }
@@ -1107,9 +1113,11 @@ static int affine_ok(double v, int x_nonzero, const double *offset)
     return tg8a_in_range(v, tg8a_is_zero(*offset) ? x_nonzero : !tg8a_is_zero(v));
 }
 
-/* x = ref + S1 / n in counts, as (ref n + S1) / n from the exact integers and one division in
- * extended precision (tg8a_ext.h); returns whether it is nonzero. */
-static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1)
+/* x = (ref + S1 / n) scale + offset: the mean in counts as (ref n + S1) / n from the exact
+ * integers and one division in extended precision (tg8a_ext.h), then in units, left unrounded;
+ * returns whether the mean in counts is nonzero. */
+static int mean_units(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1,
+                      const double *scale, const double *offset)
 {
     mp_t r, rn;
     mp_u64(&r, ref < 0 ? 0u - (uint64_t)(int64_t)ref : (uint64_t)ref);
@@ -1120,7 +1128,9 @@ static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1
     mp_ext(x, &r);
     mp_ext(&d, n);
     tg8a_ext_div(x, x, &d);
-    return x->m != 0u;
+    int nz = x->m != 0u;
+    ext_affine(x, scale, offset, 0);
+    return nz;
 }
 
 /* An extreme in units: the double expression v * scale + offset. */
@@ -1130,6 +1140,13 @@ static double affine_dbl(int32_t v, const double *scale, const double *offset)
     tg8a_ext_i64(&x, v);
     ext_affine(&x, scale, offset, 1);
     return tg8a_ext_to_double(&x);
+}
+
+/* *o = v scale + offset (an extreme); returns whether it is in range. */
+static int extreme(double *o, int32_t v, const double *scale, const double *offset)
+{
+    *o = affine_dbl(v, scale, offset);
+    return affine_ok(*o, v != 0, offset);
 }
 
 /* sqrt(num / d) k, rounded once; d is overwritten. */
@@ -1174,13 +1191,11 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, const 
     }
     o->status = TG8A_OK;
     tg8a_ext_t x, d, k;
-    int nz = mean_counts(&x, ref, &m->n, &m->s1);
-    ext_affine(&x, scale, offset, 0);
+    int nz = mean_units(&x, ref, &m->n, &m->s1, scale, offset);
     o->mean = tg8a_ext_to_double(&x);
-    o->min = affine_dbl(vmin, scale, offset);
-    o->max = affine_dbl(vmax, scale, offset);
-    int ok = affine_ok(o->mean, nz, offset) && affine_ok(o->min, vmin != 0, offset) &&
-             affine_ok(o->max, vmax != 0, offset);
+    /* each 0 or 1: all three evaluated, no branches */
+    int ok = affine_ok(o->mean, nz, offset) & extreme(&o->min, vmin, scale, offset) &
+             extreme(&o->max, vmax, scale, offset);
     mp_ext(&d, &m->n);
     if (d.e > -63) { /* n >= 2: std = sqrt((n S2 - S1^2) / (n (n - 1))) scale */
         mp_t num;
@@ -1229,10 +1244,8 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             tg8a_ext_mul(&slope, &slope, &k);
             out->slope = tg8a_ext_to_double(&slope);
             /* intercept = mean rate - slope mean temperature, in units */
-            (void)mean_counts(&mr, s->r0, &p.n, &p.s1);
-            ext_affine(&mr, &c->scale, &c->offset, 0);
-            (void)mean_counts(&mt, s->t0, &p.n, &t.s1);
-            ext_affine(&mt, &c->temp_scale, &c->temp_offset, 0);
+            (void)mean_units(&mr, s->r0, &p.n, &p.s1, &c->scale, &c->offset);
+            (void)mean_units(&mt, s->t0, &p.n, &t.s1, &c->temp_scale, &c->temp_offset);
             tg8a_ext_mul(&mt, &mt, &slope);
             tg8a_ext_sub(&mr, &mr, &mt);
             out->intercept = tg8a_ext_to_double(&mr);
@@ -1380,9 +1393,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
     temp_sums(s, &out->st, &out->stt, &out->srt);
-    out->rate_only.n = s->ro.n;
-    u96_copy(&out->rate_only.sr, &s->ro.sr);
-    u96_copy(&out->rate_only.srr, &s->ro.srr);
+    rsum_copy(&out->rate_only, &s->ro);
     out->rmin = s->rmin;
     out->rmax = rate_max(s);
     out->tmin = s->tmin;
@@ -1408,9 +1419,7 @@ tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *ou
     if (part_bin(s) == (int)b) {
         rsum_plus_part(out, g, s);
     } else {
-        out->n = g->n;
-        u96_copy(&out->sr, &g->sr);
-        u96_copy(&out->srr, &g->srr);
+        rsum_copy(out, g);
     }
     return bin_is_frozen(s, b) ? TG8A_E_OVERFLOW : TG8A_OK;
 }
