@@ -133,36 +133,24 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
         xneg = yneg;
         yneg = a->neg;
     }
-    if (y->m == 0u) {
-        r->m = x->m;
-        r->e = x->e;
-        r->neg = xneg;
-        return;
-    }
-    /* y's mantissa in 128 bits, shifted right by d below x's, the bits shifted out kept as a
-     * sticky bit 0 (a value strictly between two even integers stays between them, so the sum
-     * rounds to odd at 64 bits as the exact one would); beyond 129 places only the sticky bit
-     * is left either way. One place per step: a read-out's few additions, not a sample's. */
+    /* Both mantissas in 128 bits one place below the top (room for the carry of a sum), y's
+     * shifted right by d more, the bits shifted out kept as a sticky bit 0 (a value strictly
+     * between two even integers stays between them, so the result rounds to odd at 64 bits as
+     * the exact one would: a sum keeps bits from 63 up, a difference with d >= 2 from 62 up, and
+     * one with d <= 1 loses nothing). Beyond 129 places only the sticky bit is left either way;
+     * a zero y (any exponent) stays zero. One place per step: a read-out's few additions. */
     uint32_t d = (uint32_t)(x->e - y->e);
-    uint64_t xm = x->m, yh = y->m, yl = 0u;
+    uint64_t xh = x->m >> 1, xl = x->m << 63, yh = y->m >> 1, yl = y->m << 63;
     for (d = d > 129u ? 129u : d; d > 0u; d--) {
         yl = (yl >> 1) | (yh << 63) | (yl & 1u);
         yh >>= 1;
     }
-    uint64_t hi, lo = 0u - yl;
-    int32_t e = x->e - 64;
-    if (xneg == yneg) {
-        lo = yl;
-        hi = xm + yh;
-        if (hi < xm) { /* carry out of 128 bits: halve, keeping the dropped bit as sticky */
-            lo = (lo >> 1) | (hi << 63) | (lo & 1u);
-            hi = (hi >> 1) | ((uint64_t)1u << 63);
-            e++;
-        }
-    } else {
-        hi = xm - yh - (yl != 0u ? 1u : 0u);
+    uint64_t lo = xl + yl, hi = xh + yh + (lo < xl ? 1u : 0u);
+    if (xneg != yneg) {
+        lo = xl - yl;
+        hi = xh - yh - (xl < yl ? 1u : 0u);
     }
-    norm(r, hi, lo, e, xneg);
+    norm(r, hi, lo, x->e - 63, xneg);
 }
 
 void tg8a_ext_add(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
