@@ -1023,6 +1023,15 @@ static void mp_ext(tg8a_ext_t *r, const mp_t *a)
     tg8a_ext_words(r, a->w, MPW, (uint32_t)a->neg);
 }
 
+/* r = num / den of exact integers, one rounding to odd (den nonzero). */
+static void mp_ratio(tg8a_ext_t *r, const mp_t *num, const mp_t *den)
+{
+    tg8a_ext_t d;
+    mp_ext(r, num);
+    mp_ext(&d, den);
+    tg8a_ext_div(r, r, &d);
+}
+
 /* Exact moments of one group of differences: n, S1 (signed), S2. */
 typedef struct {
     mp_t n, s1, s2;
@@ -1124,10 +1133,7 @@ static int mean_units(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1,
     r.neg = ref < 0;
     mp_mul(&rn, &r, n);
     mp_add(&r, &rn, s1, 0);
-    tg8a_ext_t d;
-    mp_ext(x, &r);
-    mp_ext(&d, n);
-    tg8a_ext_div(x, x, &d);
+    mp_ratio(x, &r, n);
     int nz = x->m != 0u;
     ext_affine(x, scale, offset, 0);
     return nz;
@@ -1239,8 +1245,7 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             tg8a_ext_double(&k, c->scale);
             tg8a_ext_double(&x, c->temp_scale);
             tg8a_ext_div(&k, &k, &x); /* counts/count -> units/deg C */
-            mp_ext(&slope, &cc);
-            tg8a_ext_div(&slope, &slope, &ae);
+            mp_ratio(&slope, &cc, &a);
             tg8a_ext_mul(&slope, &slope, &k);
             out->slope = tg8a_ext_to_double(&slope);
             /* intercept = mean rate - slope mean temperature, in units */
@@ -1255,9 +1260,7 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             mp_mul(&w2, &cc, &cc);
             out->r2 = 1.0;
             if (!mp_is_zero(&b)) {
-                mp_ext(&x, &w2);
-                mp_ext(&mt, &w1);
-                tg8a_ext_div(&x, &x, &mt);
+                mp_ratio(&x, &w2, &w1);
                 out->r2 = tg8a_ext_to_double(&x);
             }
             /* w1 = residual numerator A B - C^2 >= 0, exact; slope_se = sqrt(w1 / A^2 /
