@@ -133,36 +133,24 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
         xneg = yneg;
         yneg = a->neg;
     }
-    if (y->m == 0u) {
-        r->m = x->m;
-        r->e = x->e;
-        r->neg = xneg;
-        return;
-    }
-    /* y's mantissa in 128 bits, shifted right by d below x's, the bits shifted out kept as a
-     * sticky bit 0 (a value strictly between two even integers stays between them, so the sum
-     * rounds to odd at 64 bits as the exact one would); beyond 129 places only the sticky bit
-     * is left either way. One place per step: a read-out's few additions, not a sample's. */
+    /* Both mantissas in 128 bits one place below the top (room for the carry of a sum), y's
+     * shifted right by d more, the bits shifted out kept as a sticky bit 0 (a value strictly
+     * between two even integers stays between them, so the result rounds to odd at 64 bits as
+     * the exact one would: a sum keeps bits from 63 up, a difference with d >= 2 from 62 up, and
+     * one with d <= 1 loses nothing). Beyond 129 places only the sticky bit is left either way;
+     * a zero y (any exponent) stays zero. One place per step: a read-out's few additions. */
     uint32_t d = (uint32_t)(x->e - y->e);
-    uint64_t xm = x->m, yh = y->m, yl = 0u;
+    uint64_t xh = x->m >> 1, xl = x->m << 63, yh = y->m >> 1, yl = y->m << 63;
     for (d = d > 129u ? 129u : d; d > 0u; d--) {
         yl = (yl >> 1) | (yh << 63) | (yl & 1u);
         yh >>= 1;
     }
-    uint64_t hi, lo = 0u - yl;
-    int32_t e = x->e - 64;
-    if (xneg == yneg) {
-        lo = yl;
-        hi = xm + yh;
-        if (hi < xm) { /* carry out of 128 bits: halve, keeping the dropped bit as sticky */
-            lo = (lo >> 1) | (hi << 63) | (lo & 1u);
-            hi = (hi >> 1) | ((uint64_t)1u << 63);
-            e++;
-        }
-    } else {
-        hi = xm - yh - (yl != 0u ? 1u : 0u);
+    uint64_t lo = xl + yl, hi = xh + yh + (lo < xl ? 1u : 0u);
+    if (xneg != yneg) {
+        lo = xl - yl;
+        hi = xh - yh - (xl < yl ? 1u : 0u);
     }
-    norm(r, hi, lo, e, xneg);
+    norm(r, hi, lo, x->e - 63, xneg);
 }
 
 void tg8a_ext_add(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
@@ -178,23 +166,28 @@ void tg8a_ext_sub(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
 {
     /* radicand R = m 2^64 or m 2^63 (the exponent left even), in [2^126, 2^128): its integer
-     * root has 64 bits, found two radicand bits at a time (remainder below 2^66) */
+     * root has 64 bits, found two radicand bits at a time. R's bits are m's (m / 2's for the odd
+     * exponent, whose last bit pair is then m's bit 0 and a zero) and zeros after them, so one
+     * 64-bit word feeds the pairs; the remainder is below 2^67 (rem <= 2 root before a step), in
+     * a 64-bit word and a few top bits. */
     int32_t e = a->e;
-    uint64_t hi = a->m, lo = 0u;
+    uint64_t in = a->m;
+    uint32_t last = 0u; /* the 33rd bit pair */
     if ((e & 1) != 0) {
-        lo = hi << 63;
-        hi >>= 1;
+        last = (uint32_t)(in & 1u) << 1;
+        in >>= 1;
         e -= 63;
     } else {
         e -= 64;
     }
-    uint64_t rh = 0u, rl = 0u, root = 0u;
+    uint64_t rl = 0u, root = 0u;
+    uint32_t rh = 0u;
     for (uint32_t i = 0; i < 64u; i++) {
-        rh = (rh << 2) | (rl >> 62);
-        rl = (rl << 2) | (hi >> 62);
-        hi = (hi << 2) | (lo >> 62);
-        lo <<= 2;
-        uint64_t th = root >> 62, tl = (root << 2) | 1u; /* trial 4 root + 1 */
+        rh = (rh << 2) | (uint32_t)(rl >> 62);
+        rl = (rl << 2) | (in >> 62);
+        in = i == 31u ? (uint64_t)last << 62 : in << 2;
+        uint32_t th = (uint32_t)(root >> 62);
+        uint64_t tl = (root << 2) | 1u; /* trial 4 root + 1 */
         root <<= 1;
         if (rh > th || (rh == th && rl >= tl)) {
             rh = rh - th - (rl < tl ? 1u : 0u);
@@ -202,7 +195,7 @@ void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
             root |= 1u;
         }
     }
-    norm(r, 0u, root | ((rh | rl) != 0u ? 1u : 0u), e / 2, 0u);
+    norm(r, 0u, root | ((rl | rh) != 0u ? 1u : 0u), e / 2, 0u);
 }
 
 /* The bits of a rounded to nearest even in a binary format of p-bit significands with this

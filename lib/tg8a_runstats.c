@@ -7,7 +7,8 @@
 
 #define RS_MAGIC 0x72537441u
 
-/* Keeps a read-out step's wide-integer scratch out of its caller's frame (GCC and Clang). */
+/* Keeps a read-out step's wide-integer scratch out of its caller's frame, and one copy of a
+ * read-out helper that GCC -Os would otherwise inline at each of its calls (GCC and Clang). */
 #if defined(__GNUC__)
 #define RS_NOINLINE __attribute__((noinline))
 #else
@@ -480,15 +481,15 @@ static int64_t ceil_clamped(const tg8a_ext_t *x)
 /* x = x a + b in extended precision; with dbl, each step rounded to double as the double
  * expression x * a + b would be (the bin edges, the extremes: the host's double values), else
  * left for one rounding at the end. */
-static void ext_affine(tg8a_ext_t *x, double a, double b, int dbl)
+static void ext_affine(tg8a_ext_t *x, const double *a, const double *b, int dbl)
 {
-    tg8a_ext_t t;
-    tg8a_ext_double(&t, a);
+    tg8a_ext_t t; /* a, b by address: a double argument costs a core without an FPU more code */
+    tg8a_ext_double(&t, *a);
     tg8a_ext_mul(x, x, &t);
     if (dbl) {
         tg8a_ext_round(x, x);
     }
-    tg8a_ext_double(&t, b);
+    tg8a_ext_double(&t, *b);
     tg8a_ext_add(x, x, &t);
     if (dbl) {
         tg8a_ext_round(x, x);
@@ -499,7 +500,7 @@ static void ext_affine(tg8a_ext_t *x, double a, double b, int dbl)
 static void edge_temp(tg8a_ext_t *r, const tg8a_rs_cfg_t *c, uint32_t j)
 {
     tg8a_ext_u64(r, j);
-    ext_affine(r, c->bin_width, c->bin_lo, 1);
+    ext_affine(r, &c->bin_width, &c->bin_lo, 1);
 }
 
 /* The bin edge j in counts: the smallest count whose temperature is >= lo + j * width, i.e.
@@ -977,7 +978,7 @@ static void mp_u64(mp_t *a, uint64_t v)
     a->w[1] = (uint32_t)(v >> 32);
 }
 
-static void mp_u96(mp_t *a, const tg8a_u96_t *v)
+static RS_NOINLINE void mp_u96(mp_t *a, const tg8a_u96_t *v)
 {
     mp_zero(a);
     a->w[0] = v->w[0];
@@ -1077,6 +1078,15 @@ static void mp_ext(tg8a_ext_t *r, const mp_t *a)
     tg8a_ext_words(r, a->w, MPW, (uint32_t)a->neg);
 }
 
+/* r = num / den of exact integers, one rounding to odd (den nonzero). */
+static void mp_ratio(tg8a_ext_t *r, const mp_t *num, const mp_t *den)
+{
+    tg8a_ext_t d;
+    mp_ext(r, num);
+    mp_ext(&d, den);
+    tg8a_ext_div(r, r, &d);
+}
+
 /* Exact moments of one group of differences: n, S1 (signed), S2. */
 typedef struct {
     mp_t n, s1, s2;
@@ -1091,11 +1101,17 @@ static void moments_of(moments_t *m, const tg8a_rs_rsum_t *g)
 
 /* The read-outs see the open partial as if it had been flushed (they take a const state): these
  * add it to copies of the wide sums, exactly (the room for it was checked when it opened). */
-static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
+static RS_NOINLINE void rsum_copy(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g)
 {
-    o->n = g->n + part_n(s);
+    o->n = g->n;
     u96_copy(&o->sr, &g->sr);
     u96_copy(&o->srr, &g->srr);
+}
+
+static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
+{
+    rsum_copy(o, g);
+    o->n += part_n(s);
     s96_add64_fast(&o->sr, s->p_sr);
     u96_add_fast(&o->srr, s->p_srr);
 }
@@ -1107,7 +1123,7 @@ static int part_bin(const tg8a_rs_t *s)
 }
 
 /* The temperature sums with the open partial, as if it had been flushed. */
-static void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
+static RS_NOINLINE void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
 {
     u96_copy(st, &s->st);
     s96_add64_fast(st, s->p_st);
@@ -1156,34 +1172,42 @@ static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
  * it is 0 or subnormal although it should not be. Without an offset that is when x is nonzero;
  * with one, a computed 0 may be an exact cancellation of the two terms, so only a subnormal result
  * counts as an underflow there. */
-static int affine_ok(double v, int x_nonzero, double offset)
+static int affine_ok(double v, int x_nonzero, const double *offset)
 {
-    return tg8a_in_range(v, tg8a_is_zero(offset) ? x_nonzero : !tg8a_is_zero(v));
+    return tg8a_in_range(v, tg8a_is_zero(*offset) ? x_nonzero : !tg8a_is_zero(v));
 }
 
-/* x = ref + S1 / n in counts, as (ref n + S1) / n from the exact integers and one division in
- * extended precision (tg8a_ext.h); returns whether it is nonzero. */
-static int mean_counts(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1)
+/* x = (ref + S1 / n) scale + offset: the mean in counts as (ref n + S1) / n from the exact
+ * integers and one division in extended precision (tg8a_ext.h), then in units, left unrounded;
+ * returns whether the mean in counts is nonzero. */
+static int mean_units(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1,
+                      const double *scale, const double *offset)
 {
     mp_t r, rn;
     mp_u64(&r, ref < 0 ? 0u - (uint64_t)(int64_t)ref : (uint64_t)ref);
     r.neg = ref < 0;
     mp_mul(&rn, &r, n);
     mp_add(&r, &rn, s1, 0);
-    tg8a_ext_t d;
-    mp_ext(x, &r);
-    mp_ext(&d, n);
-    tg8a_ext_div(x, x, &d);
-    return x->m != 0u;
+    mp_ratio(x, &r, n);
+    int nz = x->m != 0u;
+    ext_affine(x, scale, offset, 0);
+    return nz;
 }
 
 /* An extreme in units: the double expression v * scale + offset. */
-static double affine_dbl(int32_t v, double scale, double offset)
+static double affine_dbl(int32_t v, const double *scale, const double *offset)
 {
     tg8a_ext_t x;
     tg8a_ext_i64(&x, v);
     ext_affine(&x, scale, offset, 1);
     return tg8a_ext_to_double(&x);
+}
+
+/* *o = v scale + offset (an extreme); returns whether it is in range. */
+static int extreme(double *o, int32_t v, const double *scale, const double *offset)
+{
+    *o = affine_dbl(v, scale, offset);
+    return affine_ok(*o, v != 0, offset);
 }
 
 /* sqrt(num / d) k, rounded once; d is overwritten. */
@@ -1198,7 +1222,7 @@ static double sqrt_ratio(const mp_t *num, tg8a_ext_t *d, const tg8a_ext_t *k)
 }
 
 /* A statistic without a value. */
-static void stat_clear(tg8a_rs_stat_t *o)
+static RS_NOINLINE void stat_clear(tg8a_rs_stat_t *o)
 {
     o->mean = 0.0;
     o->std = tg8a_nan();
@@ -1207,7 +1231,7 @@ static void stat_clear(tg8a_rs_stat_t *o)
 }
 
 /* The fit without a value. */
-static void fit_clear(tg8a_rs_result_t *out)
+static RS_NOINLINE void fit_clear(tg8a_rs_result_t *out)
 {
     out->slope = 0.0;
     out->intercept = 0.0;
@@ -1218,8 +1242,8 @@ static void fit_clear(tg8a_rs_result_t *out)
 /* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
  * to physical units. Mean and std are formed from the exact integers in extended precision and
  * rounded once (within 0.5 ulp + 2^-60 relative of the exact value). */
-static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double scale,
-                      double offset, int32_t vmin, int32_t vmax)
+static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, const double *scale,
+                      const double *offset, int32_t vmin, int32_t vmax)
 {
     stat_clear(o);
     if (mp_is_zero(&m->n)) {
@@ -1228,13 +1252,11 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double
     }
     o->status = TG8A_OK;
     tg8a_ext_t x, d, k;
-    int nz = mean_counts(&x, ref, &m->n, &m->s1);
-    ext_affine(&x, scale, offset, 0);
+    int nz = mean_units(&x, ref, &m->n, &m->s1, scale, offset);
     o->mean = tg8a_ext_to_double(&x);
-    o->min = affine_dbl(vmin, scale, offset);
-    o->max = affine_dbl(vmax, scale, offset);
-    int ok = affine_ok(o->mean, nz, offset) && affine_ok(o->min, vmin != 0, offset) &&
-             affine_ok(o->max, vmax != 0, offset);
+    /* each 0 or 1: all three evaluated, no branches */
+    int ok = affine_ok(o->mean, nz, offset) & extreme(&o->min, vmin, scale, offset) &
+             extreme(&o->max, vmax, scale, offset);
     mp_ext(&d, &m->n);
     if (d.e > -63) { /* n >= 2: std = sqrt((n S2 - S1^2) / (n (n - 1))) scale */
         mp_t num;
@@ -1242,7 +1264,7 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, double
         tg8a_ext_u64(&k, 1u);
         tg8a_ext_sub(&k, &d, &k);
         tg8a_ext_mul(&d, &d, &k);
-        tg8a_ext_double(&k, scale);
+        tg8a_ext_double(&k, *scale);
         o->std = sqrt_ratio(&num, &d, &k);
         ok = ok && tg8a_in_range(o->std, !mp_is_zero(&num));
     }
@@ -1278,15 +1300,12 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             tg8a_ext_double(&k, c->scale);
             tg8a_ext_double(&x, c->temp_scale);
             tg8a_ext_div(&k, &k, &x); /* counts/count -> units/deg C */
-            mp_ext(&slope, &cc);
-            tg8a_ext_div(&slope, &slope, &ae);
+            mp_ratio(&slope, &cc, &a);
             tg8a_ext_mul(&slope, &slope, &k);
             out->slope = tg8a_ext_to_double(&slope);
             /* intercept = mean rate - slope mean temperature, in units */
-            (void)mean_counts(&mr, s->r0, &p.n, &p.s1);
-            ext_affine(&mr, c->scale, c->offset, 0);
-            (void)mean_counts(&mt, s->t0, &p.n, &t.s1);
-            ext_affine(&mt, c->temp_scale, c->temp_offset, 0);
+            (void)mean_units(&mr, s->r0, &p.n, &p.s1, &c->scale, &c->offset);
+            (void)mean_units(&mt, s->t0, &p.n, &t.s1, &c->temp_scale, &c->temp_offset);
             tg8a_ext_mul(&mt, &mt, &slope);
             tg8a_ext_sub(&mr, &mr, &mt);
             out->intercept = tg8a_ext_to_double(&mr);
@@ -1296,9 +1315,7 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             mp_mul(&w2, &cc, &cc);
             out->r2 = 1.0;
             if (!mp_is_zero(&b)) {
-                mp_ext(&x, &w2);
-                mp_ext(&mt, &w1);
-                tg8a_ext_div(&x, &x, &mt);
+                mp_ratio(&x, &w2, &w1);
                 out->r2 = tg8a_ext_to_double(&x);
             }
             /* w1 = residual numerator A B - C^2 >= 0, exact; slope_se = sqrt(w1 / A^2 /
@@ -1338,16 +1355,16 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &q, s->r0, c->scale, c->offset, s->rmin, rate_max(s));
+    fill_stat(&out->rate, &q, s->r0, &c->scale, &c->offset, s->rmin, rate_max(s));
 
     /* temperature: the paired samples */
     out->temp.n = npr;
-    fill_stat(&out->temp, &t, s->t0, c->temp_scale, c->temp_offset, s->tmin, s->tmax);
+    fill_stat(&out->temp, &t, s->t0, &c->temp_scale, &c->temp_offset, s->tmin, s->tmax);
 }
 
 /* One value's status into the read-out's: a value out of range has no value at all and wins over
  * everything; a frozen state turns a value that has one (TG8A_OK) into TG8A_E_OVERFLOW. */
-static tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8a_status_t ret)
+static RS_NOINLINE tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8a_status_t ret)
 {
     if (*st == TG8A_E_RANGE) {
         return TG8A_E_RANGE;
@@ -1407,7 +1424,7 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         moments_t m;
         moments_of(&m, g);
         tg8a_rs_stat_t tmp;
-        fill_stat(&tmp, &m, s->r0, s->cfg.scale, s->cfg.offset, 0, 0);
+        fill_stat(&tmp, &m, s->r0, &s->cfg.scale, &s->cfg.offset, 0, 0);
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;
@@ -1434,9 +1451,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
     temp_sums(s, &out->st, &out->stt, &out->srt);
-    out->rate_only.n = s->ro.n;
-    u96_copy(&out->rate_only.sr, &s->ro.sr);
-    u96_copy(&out->rate_only.srr, &s->ro.srr);
+    rsum_copy(&out->rate_only, &s->ro);
     out->rmin = s->rmin;
     out->rmax = rate_max(s);
     out->tmin = s->tmin;
@@ -1462,9 +1477,7 @@ tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *ou
     if (part_bin(s) == (int)b) {
         rsum_plus_part(out, g, s);
     } else {
-        out->n = g->n;
-        u96_copy(&out->sr, &g->sr);
-        u96_copy(&out->srr, &g->srr);
+        rsum_copy(out, g);
     }
     return bin_is_frozen(s, b) ? TG8A_E_OVERFLOW : TG8A_OK;
 }
