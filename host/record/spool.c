@@ -89,10 +89,13 @@ int spool_attach(spool_t *s, int fd, const char *label, char *msg, size_t msglen
     return init_common(s, fd, label, msg, msglen);
 }
 
-static int write_all(spool_t *s, const unsigned char *p, size_t n, char *msg, size_t msglen)
+/* Writes n bytes at the file offset (off = APPEND) or at off. */
+#define APPEND UINT64_MAX
+static int write_all(spool_t *s, const unsigned char *p, size_t n, uint64_t off, char *msg,
+                     size_t msglen)
 {
     while (n > 0) {
-        ssize_t w = write(s->fd, p, n);
+        ssize_t w = off == APPEND ? write(s->fd, p, n) : pwrite(s->fd, p, n, (off_t)off);
         if (w < 0) {
             if (errno == EINTR) {
                 continue;
@@ -106,6 +109,9 @@ static int write_all(spool_t *s, const unsigned char *p, size_t n, char *msg, si
         }
         p += w;
         n -= (size_t)w;
+        if (off != APPEND) {
+            off += (uint64_t)w;
+        }
     }
     return 0;
 }
@@ -115,7 +121,7 @@ int spool_flush(spool_t *s, char *msg, size_t msglen)
     if (s->len == 0) {
         return 0;
     }
-    int r = write_all(s, s->buf, s->len, msg, msglen);
+    int r = write_all(s, s->buf, s->len, APPEND, msg, msglen);
     s->len = 0;
     return r;
 }
@@ -157,6 +163,44 @@ int spool_pread(const spool_t *s, void *p, size_t n, uint64_t off, char *msg, si
         b += r;
         n -= (size_t)r;
         off += (uint64_t)r;
+    }
+    return 0;
+}
+
+int spool_widen16(spool_t *s, char *msg, size_t msglen)
+{
+    if (s->map != NULL || s->size % sizeof(int16_t) != 0) {
+        snprintf(msg, msglen, "internal: the spool file in %s cannot be widened", s->dir);
+        return -1;
+    }
+    if (spool_flush(s, msg, msglen) != 0) {
+        return -1;
+    }
+    /* the write buffer (empty now) takes a chunk's int32 values */
+    enum { CHUNK = SPOOL_BUF / sizeof(int32_t) };
+    int16_t in[CHUNK];
+    int32_t *out = (int32_t *)(void *)s->buf;
+    uint64_t n = s->size / sizeof(int16_t), end = n;
+    while (end > 0) {
+        size_t c = end < CHUNK ? (size_t)end : CHUNK;
+        uint64_t j = end - c;
+        /* values j .. end - 1 are written over bytes 4j .. 4 end, at or after the 2 j where the
+         * values not yet read end */
+        if (spool_pread(s, in, c * sizeof *in, j * sizeof *in, msg, msglen) != 0) {
+            return -1;
+        }
+        for (size_t i = 0; i < c; i++) {
+            out[i] = in[i];
+        }
+        if (write_all(s, s->buf, c * sizeof *out, j * sizeof *out, msg, msglen) != 0) {
+            return -1;
+        }
+        end = j;
+    }
+    s->size = n * sizeof(int32_t);
+    if (lseek(s->fd, (off_t)s->size, SEEK_SET) < 0) {
+        snprintf(msg, msglen, "cannot seek in the spool file in %s: %s", s->dir, strerror(errno));
+        return -1;
     }
     return 0;
 }

@@ -48,6 +48,16 @@ int spool_write(spool_t *s, const void *p, size_t n, char *msg, size_t msglen);
 /** \brief Writes out the buffer (call before reading). Returns 0 or -1 with a message. */
 int spool_flush(spool_t *s, char *msg, size_t msglen);
 
+/**
+ * \brief Rewrites a spool of int16 values as the same values in int32 (native byte order), in
+ *        place: the buffer is flushed, then the file is read back to front in chunks, each
+ *        written widened at twice its offset, so no value is overwritten before it is read.
+ *        Costs one read of the spool and one write of twice its bytes; the disk holds no more
+ *        than the result. Later writes append after it. Not for a mapped spool. Returns 0, or
+ *        -1 with a message.
+ */
+int spool_widen16(spool_t *s, char *msg, size_t msglen);
+
 /** \brief Reads exactly n bytes at off (after spool_flush). Returns 0 or -1 with a message. */
 int spool_pread(const spool_t *s, void *p, size_t n, uint64_t off, char *msg, size_t msglen);
 

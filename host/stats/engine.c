@@ -68,6 +68,7 @@ int eng_open(eng_t *e, const char *tmpdir, double scale, double tau0, char *msg,
     eng_set_threads(e, nproc > 0 ? (unsigned)nproc : 1u);
     e->threads_auto = 1;
     e->map_max = ENG_MAP_MAX;
+    e->narrow = 1;
     e->wbuf = malloc(ENG_PAGE * sizeof *e->wbuf);
     if (e->wbuf == NULL) {
         snprintf(msg, msglen, "out of memory");
@@ -124,6 +125,38 @@ static int add_ckpt(eng_t *e, char *msg, size_t msglen)
     return 0;
 }
 
+/* Narrows n counts to int16 into d in one branch-free loop the compiler vectorises; returns
+ * nonzero when one of them does not fit (d is then not used: GCC converts out-of-range values
+ * modulo 2^16, and they are thrown away). */
+ENG_VEC_CLONES static uint32_t narrow16(int16_t *restrict d, const int32_t *restrict c, size_t n)
+{
+    uint32_t out = 0;
+    for (size_t i = 0; i < n; i++) {
+        out |= (uint32_t)c[i] + 0x8000u; /* at most 0xffff exactly when c[i] fits int16 */
+        d[i] = (int16_t)c[i];
+    }
+    return out >> 16;
+}
+
+/* Writes the page buffer (wlen counts) to the spool: 2 bytes per count while every count so far
+ * fits int16, else 4. The first page with a count outside int16 widens what was spooled before
+ * it to 4 bytes per count, once per record (spool_widen16: one read of the spool so far and one
+ * write of twice its bytes), before any such count is written. */
+static int write_page(eng_t *e, char *msg, size_t msglen)
+{
+    if (e->narrow) {
+        int16_t n16[ENG_PAGE];
+        if (narrow16(n16, e->wbuf, e->wlen) == 0) {
+            return spool_write(&e->spool, n16, e->wlen * sizeof *n16, msg, msglen);
+        }
+        if (spool_widen16(&e->spool, msg, msglen) != 0) {
+            return -1;
+        }
+        e->narrow = 0;
+    }
+    return spool_write(&e->spool, e->wbuf, e->wlen * sizeof *e->wbuf, msg, msglen);
+}
+
 int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
 {
     if (add_begin(e, msg, msglen) != 0) {
@@ -134,7 +167,7 @@ int eng_add(eng_t *e, int32_t c, char *msg, size_t msglen)
     }
     e->wbuf[e->wlen++] = c;
     if (e->wlen == ENG_PAGE) {
-        if (spool_write(&e->spool, e->wbuf, e->wlen * sizeof *e->wbuf, msg, msglen) != 0) {
+        if (write_page(e, msg, msglen) != 0) {
             return -1;
         }
         e->wlen = 0;
@@ -189,7 +222,7 @@ int eng_add_block(eng_t *e, const int32_t *c, size_t n, char *msg, size_t msglen
         e->total += k;
         e->seg[e->n_seg - 1].len += k;
         if (e->wlen == ENG_PAGE) {
-            if (spool_write(&e->spool, e->wbuf, e->wlen * sizeof *e->wbuf, msg, msglen) != 0) {
+            if (write_page(e, msg, msglen) != 0) {
                 return -1;
             }
             e->wlen = 0;
@@ -211,13 +244,14 @@ void eng_invalid(eng_t *e)
     e->seg_open = 0;
 }
 
+static int counts_in_memory(eng_t *e, char *msg, size_t msglen);
+
 int eng_finish(eng_t *e, char *msg, size_t msglen)
 {
     if (e->finished) {
         return 0;
     }
-    if (e->wlen > 0 &&
-        spool_write(&e->spool, e->wbuf, e->wlen * sizeof *e->wbuf, msg, msglen) != 0) {
+    if (e->wlen > 0 && write_page(e, msg, msglen) != 0) {
         return -1;
     }
     e->wlen = 0;
@@ -230,13 +264,8 @@ int eng_finish(eng_t *e, char *msg, size_t msglen)
     }
     free(e->wbuf);
     e->wbuf = NULL;
-    /* small spools are read in place (see "reading the counts") */
-    if (e->spool.size <= e->map_max) {
-        const void *map;
-        if (spool_map(&e->spool, &map, msg, msglen) != 0) {
-            return -1;
-        }
-        e->cnt = map;
+    if (counts_in_memory(e, msg, msglen) != 0) {
+        return -1;
     }
     e->seg_open = 0;
     e->finished = 1;
@@ -250,20 +279,90 @@ static inline uint64_t min64(uint64_t a, uint64_t b)
 
 /* ---- reading the counts -------------------------------------------------------------------
  *
- * Small spools (up to ENG_MAP_MAX bytes) are mapped at eng_finish and read in place. Larger ones
- * are read by each reader (a stream of the sweep, a walk of the totdev ends, ...) with pread in
- * chunks of ENG_RD counts: a mapping would either hold the whole record in the resident set (its
- * pages count there once touched) or have to give its pages back behind the readers, and every
- * madvise(MADV_DONTNEED) flushes the TLB of each CPU the process ran on: measured on the 2-core
- * VM this was written on, 8.4 s of kernel time per 1e7 samples, ten times the whole computation.
+ * Small records (counts of up to ENG_MAP_MAX bytes as int32) are held in memory at eng_finish
+ * and read in place: a 4-byte spool mapped, a 2-byte one widened into an array once (the same
+ * resident set as the mapping of its 4-byte form). Larger ones are read by each reader (a stream
+ * of the sweep, a walk of the totdev ends, ...) with pread in chunks of ENG_RD counts: a mapping
+ * would either hold the whole record in the resident set (its pages count there once touched) or
+ * have to give its pages back behind the readers, and every madvise(MADV_DONTNEED) flushes the
+ * TLB of each CPU the process ran on: measured on the 2-core VM this was written on, 8.4 s of
+ * kernel time per 1e7 samples, ten times the whole computation.
+ *
+ * Every stream re-reads the spool (one reader per offset), so the bytes per count are what the
+ * kernel copies: a record whose counts all fit int16 (the TG-8A's, the usual case) is spooled
+ * in 2 bytes per count and widened to int32 per chunk as it is read (widen16), half the bytes
+ * of the 4-byte form; the readers see int32 counts either way.
  */
 
-#define ENG_RD 16384u /* counts per read (64 KiB) */
+/* Counts per read: 64 KiB of a 4-byte spool; 48 KiB of a 2-byte one, widened ENG_RD_WIDE at a
+ * time (a stream's block), so a reader holds 64 KiB either way. */
+#define ENG_RD 16384u
+#define ENG_RD16 24576u
+#define ENG_RD_WIDE 4096u
+
+/* int16 counts to int32, in a loop the compiler vectorises. */
+ENG_VEC_CLONES static void widen16(int32_t *restrict d, const int16_t *restrict s, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        d[i] = s[i];
+    }
+}
+
+/* The counts [start, start + n) of the spool as int32 into d, whichever form it holds (a 2-byte
+ * spool through stage, ENG_RD counts per pread). 0, or -1 with a message. */
+static int spool_counts(const eng_t *e, int32_t *d, int16_t *stage, uint64_t start, size_t n,
+                        char *msg, size_t msglen)
+{
+    if (!e->narrow) {
+        return spool_pread(&e->spool, d, n * sizeof *d, start * sizeof *d, msg, msglen);
+    }
+    while (n > 0) {
+        size_t k = n < ENG_RD ? n : ENG_RD;
+        if (spool_pread(&e->spool, stage, k * sizeof *stage, start * sizeof *stage, msg,
+                        msglen) != 0) {
+            return -1;
+        }
+        widen16(d, stage, k);
+        d += k;
+        start += k;
+        n -= k;
+    }
+    return 0;
+}
+
+/* At eng_finish: a small record's counts in memory (e->cnt), as described above. */
+static int counts_in_memory(eng_t *e, char *msg, size_t msglen)
+{
+    if (e->total == 0 || e->total > e->map_max / sizeof *e->cnt) {
+        return 0;
+    }
+    if (!e->narrow) {
+        const void *map;
+        if (spool_map(&e->spool, &map, msg, msglen) != 0) {
+            return -1;
+        }
+        e->cnt = map;
+        return 0;
+    }
+    int16_t *stage = malloc(ENG_RD * sizeof *stage);
+    e->mem = malloc((size_t)e->total * sizeof *e->mem);
+    if (stage == NULL || e->mem == NULL) {
+        free(stage);
+        snprintf(msg, msglen, "out of memory (the record's counts)");
+        return -1;
+    }
+    int rc = spool_counts(e, e->mem, stage, 0, (size_t)e->total, msg, msglen);
+    free(stage);
+    e->cnt = e->mem;
+    return rc;
+}
 
 typedef struct {
-    const int32_t *cb; /* counts pos .. pos + len - 1 (the mapping, or own) */
-    int32_t *own;      /* ENG_RD counts, when the spool is not mapped */
+    const int32_t *cb; /* counts pos .. pos + len - 1 (in memory, or own) */
+    int32_t *own;      /* counts read: ENG_RD of a 4-byte spool, ENG_RD_WIDE of a 2-byte one */
+    int16_t *s16;      /* a 2-byte spool: ENG_RD16 counts as read, spos .. spos + slen - 1 */
     uint64_t pos, len;
+    uint64_t spos, slen;
 } rd_t;
 
 typedef struct {
@@ -275,39 +374,69 @@ typedef struct {
 static int rd_init(const eng_t *e, rd_t *r)
 {
     r->own = NULL;
+    r->s16 = NULL;
+    r->pos = r->len = r->spos = r->slen = 0;
     if (e->cnt != NULL) {
         r->cb = e->cnt;
-        r->pos = 0;
         r->len = e->total;
         return 0;
     }
-    r->own = malloc(ENG_RD * sizeof *r->own);
+    if (e->narrow) {
+        r->own = malloc(ENG_RD_WIDE * sizeof *r->own);
+        r->s16 = malloc(ENG_RD16 * sizeof *r->s16);
+    } else {
+        r->own = malloc(ENG_RD * sizeof *r->own);
+    }
     r->cb = r->own;
-    r->pos = 0;
-    r->len = 0;
-    return r->own == NULL ? -1 : 0;
+    return r->own == NULL || (e->narrow && r->s16 == NULL) ? -1 : 0;
 }
 
 static void rd_free(rd_t *r)
 {
     free(r->own);
+    free(r->s16);
     r->own = NULL;
+    r->s16 = NULL;
     r->cb = NULL;
 }
 
-/* Loads the chunk holding spool index idx (idx < total): from idx on, or ending at idx (back). */
+/* The first of n <= max counts around idx (idx in [lo, hi)): from idx on, or ending at idx (back). */
+static inline uint64_t rd_from(uint64_t idx, int back, uint64_t lo, uint64_t hi, uint64_t max,
+                               uint64_t *n)
+{
+    uint64_t start = idx;
+    if (back) {
+        start = idx + 1 - lo >= max ? idx + 1 - max : lo;
+    }
+    *n = min64(max, hi - start);
+    return start;
+}
+
+/* Loads the counts around spool index idx (idx < total): from idx on, or ending at idx (back).
+ * A 4-byte spool is read ENG_RD counts at a time into own; a 2-byte one ENG_RD16 at a time
+ * into s16 and widened into own ENG_RD_WIDE at a time as the reader reaches them (own then stays
+ * in the first-level cache for the stream that reads it next). */
 static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx, int back)
 {
     const eng_t *e = x->e;
-    uint64_t start = idx;
-    if (back) {
-        start = idx + 1 >= ENG_RD ? idx + 1 - ENG_RD : 0;
-    }
-    uint64_t n = min64(ENG_RD, e->total - start);
-    if (spool_pread(&e->spool, r->own, (size_t)n * sizeof *r->own, start * sizeof *r->own,
-                    x->msg, sizeof x->msg) != 0) {
-        x->failed = 2;
-        memset(r->own, 0, (size_t)n * sizeof *r->own);
+    uint64_t n, start;
+    if (!e->narrow) {
+        start = rd_from(idx, back, 0, e->total, ENG_RD, &n);
+        if (spool_counts(e, r->own, NULL, start, (size_t)n, x->msg, sizeof x->msg) != 0) {
+            x->failed = 2;
+            memset(r->own, 0, (size_t)n * sizeof *r->own);
+        }
+    } else {
+        if (idx - r->spos >= r->slen) { /* also idx < spos */
+            r->spos = rd_from(idx, back, 0, e->total, ENG_RD16, &r->slen);
+            if (spool_pread(&e->spool, r->s16, (size_t)r->slen * sizeof *r->s16,
+                            r->spos * sizeof *r->s16, x->msg, sizeof x->msg) != 0) {
+                x->failed = 2;
+                memset(r->s16, 0, (size_t)r->slen * sizeof *r->s16);
+            }
+        }
+        start = rd_from(idx, back, r->spos, r->spos + r->slen, ENG_RD_WIDE, &n);
+        widen16(r->own, r->s16 + (start - r->spos), (size_t)n);
     }
     r->pos = start;
     r->len = n;
@@ -1594,6 +1723,18 @@ void eng_set_scan(eng_t *e, unsigned mode)
     e->scan = mode;
 }
 
+void eng_set_wide(eng_t *e)
+{
+    if (e->total == 0) {
+        e->narrow = 0;
+    }
+}
+
+unsigned eng_count_bytes(const eng_t *e)
+{
+    return e->narrow ? 2u : 4u;
+}
+
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked)
 {
     e->map_max = map_max;
@@ -1716,7 +1857,12 @@ int eng_read(eng_t *e, uint64_t start, int32_t *buf, size_t n, char *msg, size_t
     if (n == 0) {
         return 0;
     }
-    return spool_pread(&e->spool, buf, n * sizeof *buf, start * sizeof *buf, msg, msglen);
+    if (e->cnt != NULL) {
+        memcpy(buf, e->cnt + start, n * sizeof *buf);
+        return 0;
+    }
+    int16_t stage[ENG_RD];
+    return spool_counts(e, buf, stage, start, n, msg, msglen);
 }
 
 uint64_t eng_n_samples(const eng_t *e)
@@ -1744,6 +1890,8 @@ void eng_close(eng_t *e)
 {
     spool_close(&e->spool);
     e->cnt = NULL;
+    free(e->mem);
+    e->mem = NULL;
     free(e->wbuf);
     free(e->ckpt);
     free(e->seg);

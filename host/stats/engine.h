@@ -228,7 +228,9 @@ typedef struct {
     uint64_t n_invalid;
     uint64_t maxabs; /* largest |count|: bounds every difference, checked before each m */
     int finished;
-    const int32_t *cnt; /* a small spool mapped (after eng_finish), else NULL */
+    int narrow;         /* 1: the spool holds 2 bytes per count (every count so far fits int16) */
+    const int32_t *cnt; /* a small record's counts in memory (after eng_finish), else NULL */
+    int32_t *mem;       /* ... when widened from a 2-byte spool (cnt points at it) */
     unsigned threads;   /* eng_compute_grid's threads (eng_set_threads) */
     int threads_auto;   /* threads from the CPU count (eng_open): small work stays on one */
     uint64_t map_max;   /* spools up to this many bytes are mapped (eng_set_read_mode) */
@@ -297,6 +299,14 @@ unsigned eng_threads(const eng_t *e);
  *        the block sums. Call before eng_finish.
  */
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked);
+
+/** \brief Spools 4 bytes per count from the start, as for a record with a count outside int16
+ *         (for tests: the 2-byte form must give the same results). Call before the first count;
+ *         later it does nothing. */
+void eng_set_wide(eng_t *e);
+
+/** \brief Bytes per count in the spool: 2 while every count added fits int16, else 4. */
+unsigned eng_count_bytes(const eng_t *e);
 
 /** Which kernels eng_set_scan has the sweep use (the values never depend on it). */
 #define ENG_SCAN_AUTO 0u    /* the fastest the CPU has (AVX2, else the generic SSE2 ones) */
