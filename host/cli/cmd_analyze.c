@@ -116,7 +116,7 @@ static const char usage_opts[] =
     "                   noise_bounds; noise_fit; noise_model; psd; autocorrelation; the\n"
     "                   contract: docs/DESIGN.md section 4.8).\n"
     "  --tmpdir DIR     where the spool files go (default $TMPDIR, else /tmp); about 12 bytes\n"
-    "                   per sample (20 with a temperature).\n";
+    "                   per sample (20 with a temperature), 2 fewer when every count fits int16.\n";
 
 /* the help goes on (one string would pass C99's 4095-character minimum) */
 static const char usage_spectra[] =

@@ -308,24 +308,26 @@ ENG_VEC_CLONES static void widen16(int32_t *restrict d, const int16_t *restrict 
     }
 }
 
-/* The counts [start, start + n) of the spool as int32 into d, whichever form it holds (a 2-byte
- * spool through stage, ENG_RD counts per pread). 0, or -1 with a message. */
-static int spool_counts(const eng_t *e, int32_t *d, int16_t *stage, uint64_t start, size_t n,
-                        char *msg, size_t msglen)
+/* The counts [start, start + n) of the spool as int32 into d, whichever form it holds, in one
+ * pread: a 2-byte spool's bytes land in the upper half of d and are widened from the front a
+ * piece at a time through a copy (the writes of the values up to p + k end at byte 4 (p + k), at
+ * or before 2 n + 2 (p + k), where the bytes not yet copied begin). 0, or -1 with a message. */
+static int spool_counts(const eng_t *e, int32_t *d, uint64_t start, size_t n, char *msg,
+                        size_t msglen)
 {
     if (!e->narrow) {
         return spool_pread(&e->spool, d, n * sizeof *d, start * sizeof *d, msg, msglen);
     }
-    while (n > 0) {
-        size_t k = n < ENG_RD ? n : ENG_RD;
-        if (spool_pread(&e->spool, stage, k * sizeof *stage, start * sizeof *stage, msg,
-                        msglen) != 0) {
-            return -1;
-        }
-        widen16(d, stage, k);
-        d += k;
-        start += k;
-        n -= k;
+    unsigned char *hi = (unsigned char *)d + n * sizeof(int16_t);
+    if (spool_pread(&e->spool, hi, n * sizeof(int16_t), start * sizeof(int16_t), msg, msglen) !=
+        0) {
+        return -1;
+    }
+    int16_t piece[ENG_RD_WIDE];
+    for (size_t p = 0; p < n; p += ENG_RD_WIDE) {
+        size_t k = n - p < ENG_RD_WIDE ? n - p : ENG_RD_WIDE;
+        memcpy(piece, hi + p * sizeof *piece, k * sizeof *piece);
+        widen16(d + p, piece, k);
     }
     return 0;
 }
@@ -344,17 +346,13 @@ static int counts_in_memory(eng_t *e, char *msg, size_t msglen)
         e->cnt = map;
         return 0;
     }
-    int16_t *stage = malloc(ENG_RD * sizeof *stage);
     e->mem = malloc((size_t)e->total * sizeof *e->mem);
-    if (stage == NULL || e->mem == NULL) {
-        free(stage);
+    if (e->mem == NULL) {
         snprintf(msg, msglen, "out of memory (the record's counts)");
         return -1;
     }
-    int rc = spool_counts(e, e->mem, stage, 0, (size_t)e->total, msg, msglen);
-    free(stage);
     e->cnt = e->mem;
-    return rc;
+    return spool_counts(e, e->mem, 0, (size_t)e->total, msg, msglen);
 }
 
 typedef struct {
@@ -422,7 +420,7 @@ static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx, int back)
     uint64_t n, start;
     if (!e->narrow) {
         start = rd_from(idx, back, 0, e->total, ENG_RD, &n);
-        if (spool_counts(e, r->own, NULL, start, (size_t)n, x->msg, sizeof x->msg) != 0) {
+        if (spool_counts(e, r->own, start, (size_t)n, x->msg, sizeof x->msg) != 0) {
             x->failed = 2;
             memset(r->own, 0, (size_t)n * sizeof *r->own);
         }
@@ -1861,8 +1859,7 @@ int eng_read(eng_t *e, uint64_t start, int32_t *buf, size_t n, char *msg, size_t
         memcpy(buf, e->cnt + start, n * sizeof *buf);
         return 0;
     }
-    int16_t stage[ENG_RD];
-    return spool_counts(e, buf, stage, start, n, msg, msglen);
+    return spool_counts(e, buf, start, n, msg, msglen);
 }
 
 uint64_t eng_n_samples(const eng_t *e)

@@ -2,9 +2,13 @@
  * averaging factor m, from the whole record, in constant memory.
  *
  * Rate samples enter as int32 counts (units per count = scale, sampling interval tau0) through
- * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file; every
- * ENG_PAGE counts the phase X (the running sum of counts, mod 2^64: differences of it are exact)
- * is checkpointed in memory. eng_finish() maps a small spool read-only.
+ * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file, 2 bytes per
+ * count while every count so far fits int16 (the TG-8A's counts: the usual case); the first page
+ * with a count outside int16 widens what was spooled before it to 4 bytes, once, and the record
+ * goes on in 4 (engine.c, write_page). Every ENG_PAGE counts the phase X (the running sum of
+ * counts, mod 2^64: differences of it are exact) is checkpointed in memory. eng_finish() holds
+ * a small record's counts in memory (a 4-byte spool mapped, a 2-byte one widened into an array);
+ * every reader sees int32 counts whichever form the spool has.
  *
  * eng_compute_grid() advances every statistic asked for, at every m of a batch (ENG_BATCH m),
  * along ONE sweep over each segment (engine.c, "the sweep"). At walk position n each m reads
@@ -30,9 +34,11 @@
  * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
  * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
- * each with a 64 KiB read chunk); a spool of up
- * to 8 MiB is mapped and read in place, a larger one read by the streams with pread, so the
- * resident set does not grow with the record (engine.c, "reading the counts", says why).
+ * each with a 64 KiB read chunk: 16384 counts of a 4-byte
+ * spool, or 24576 of a 2-byte one as read and 4096 of them widened); a record whose counts take
+ * up to 8 MiB as int32 is held in memory and read in place, a larger one read by the streams
+ * with pread, so the resident set does not grow with the record (engine.c, "reading the
+ * counts", says why).
  *
  * Terms per segment of L rate samples (N = L + 1 phase points); a segment contributes only a
  * positive count, and the totals are sums over segments:
@@ -233,7 +239,7 @@ typedef struct {
     int32_t *mem;       /* ... when widened from a 2-byte spool (cnt points at it) */
     unsigned threads;   /* eng_compute_grid's threads (eng_set_threads) */
     int threads_auto;   /* threads from the CPU count (eng_open): small work stays on one */
-    uint64_t map_max;   /* spools up to this many bytes are mapped (eng_set_read_mode) */
+    uint64_t map_max;   /* counts of up to this many bytes as int32 are held in memory */
     int all_checked;    /* every square takes the checked add (eng_set_read_mode) */
     unsigned scan;      /* how the streams' running sums are formed (eng_set_scan) */
     progress_t progress; /* where the passes over the record report (zeroed: nowhere) */
@@ -293,8 +299,9 @@ void eng_set_threads(eng_t *e, unsigned n);
 unsigned eng_threads(const eng_t *e);
 
 /**
- * \brief How the engine reads, for tests of every path (results never depend on it): spools of
- *        up to map_max bytes are mapped at eng_finish (default 8 MiB), larger ones read in
+ * \brief How the engine reads, for tests of every path (results never depend on it): records
+ *        whose counts take up to map_max bytes as int32 are held in memory at eng_finish
+ *        (default 8 MiB; a 4-byte spool mapped, a 2-byte one widened), larger ones read in
  *        chunks; all_checked = 1 makes every square take the per-term checked add instead of
  *        the block sums. Call before eng_finish.
  */
