@@ -295,10 +295,11 @@ static inline uint64_t min64(uint64_t a, uint64_t b)
  */
 
 /* Counts per read: 64 KiB of a 4-byte spool; 48 KiB of a 2-byte one, widened ENG_RD_WIDE at a
- * time (a stream's block), so a reader holds 64 KiB either way. */
+ * time (half a stream's block: 8 KiB, still in the first-level cache when the stream's running
+ * sum reads it), so a reader of a 2-byte spool holds 56 KiB. */
 #define ENG_RD 16384u
 #define ENG_RD16 24576u
-#define ENG_RD_WIDE 4096u
+#define ENG_RD_WIDE 2048u
 
 /* int16 counts to int32, in a loop the compiler vectorises. */
 ENG_VEC_CLONES static void widen16(int32_t *restrict d, const int16_t *restrict s, size_t n)

@@ -35,7 +35,7 @@
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
  * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
  * each with a 64 KiB read chunk: 16384 counts of a 4-byte
- * spool, or 24576 of a 2-byte one as read and 4096 of them widened); a record whose counts take
+ * spool, or 56 KiB: 24576 of a 2-byte one as read and 2048 of them widened); a record whose counts take
  * up to 8 MiB as int32 is held in memory and read in place, a larger one read by the streams
  * with pread, so the resident set does not grow with the record (engine.c, "reading the
  * counts", says why).
