@@ -399,7 +399,8 @@ static void rd_free(rd_t *r)
     r->cb = NULL;
 }
 
-/* The first of n <= max counts around idx (idx in [lo, hi)): from idx on, or ending at idx (back). */
+/* The first of n <= max counts around idx (idx in [lo, hi)): from idx on, or ending at idx
+ * (back). */
 static inline uint64_t rd_from(uint64_t idx, int back, uint64_t lo, uint64_t hi, uint64_t max,
                                uint64_t *n)
 {

@@ -2,13 +2,13 @@
  * averaging factor m, from the whole record, in constant memory.
  *
  * Rate samples enter as int32 counts (units per count = scale, sampling interval tau0) through
- * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file, 2 bytes per
- * count while every count so far fits int16 (the TG-8A's counts: the usual case); the first page
- * with a count outside int16 widens what was spooled before it to 4 bytes, once, and the record
- * goes on in 4 (engine.c, write_page). Every ENG_PAGE counts the phase X (the running sum of
- * counts, mod 2^64: differences of it are exact) is checkpointed in memory. eng_finish() holds
- * a small record's counts in memory (a 4-byte spool mapped, a 2-byte one widened into an array);
- * every reader sees int32 counts whichever form the spool has.
+ * eng_add(); eng_gap()/eng_invalid() end a segment. The counts go to an unlinked spool file,
+ * 2 bytes per count while every count so far fits int16 (the TG-8A's counts: the usual case);
+ * the first page with a count outside int16 widens what was spooled before it to 4 bytes, once,
+ * and the record goes on in 4 (engine.c, write_page). Every ENG_PAGE counts the phase X (the
+ * running sum of counts, mod 2^64: differences of it are exact) is checkpointed in memory.
+ * eng_finish() holds a small record's counts in memory (a 4-byte spool mapped, a 2-byte one
+ * widened into an array); every reader sees int32 counts whichever form the spool has.
  *
  * eng_compute_grid() advances every statistic asked for, at every m of a batch (ENG_BATCH m),
  * along ONE sweep over each segment (engine.c, "the sweep"). At walk position n each m reads
@@ -34,11 +34,10 @@
  * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
  * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
- * each with a 64 KiB read chunk: 16384 counts of a 4-byte
- * spool, or 56 KiB: 24576 of a 2-byte one as read and 2048 of them widened); a record whose counts take
- * up to 8 MiB as int32 is held in memory and read in place, a larger one read by the streams
- * with pread, so the resident set does not grow with the record (engine.c, "reading the
- * counts", says why).
+ * each with a read chunk: 64 KiB, 16384 counts of a 4-byte spool, or 56 KiB, 24576 counts of a
+ * 2-byte one as read and 2048 of them widened); a record whose counts take up to 8 MiB as int32
+ * is held in memory and read in place, a larger one read by the streams with pread, so the
+ * resident set does not grow with the record (engine.c, "reading the counts", says why).
  *
  * Terms per segment of L rate samples (N = L + 1 phase points); a segment contributes only a
  * positive count, and the totals are sums over segments:
