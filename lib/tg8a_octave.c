@@ -39,6 +39,12 @@
 #else
 #define CHECKED_INLINE inline ALWAYS_INLINE
 #endif
+/* The fast paths (the fast interval of the low levels, fast_arm, and the block runs over it):
+ * left out of the size-first build (TG8A_OPT_SMALL), where every sample takes the checked path
+ * (level_step, whose unchecked terms for a level without big sums stay: a 32-bit square instead of
+ * a 96-bit checked add, at little code). They do the same additions in the same order, so every
+ * sum is the same either way. */
+#define OCT_FAST (!TG8A_OPT_SMALL)
 #define LOG2P TG8A_OCT_LOG2P
 #define NP TG8A_OCT_PHASES
 #define NLEV TG8A_OCT_LEVELS
@@ -88,7 +94,8 @@ static void acc_clear(tg8a_oct_acc_t *a)
 /* The checked path: adds d^2 unless the estimator is frozen; on overflow of the sum or the count
  * the accumulator keeps its last exact value and the level is marked frozen for that estimator. */
 /* Always inlined, also built for size: its frame on top of level_step's was what took the
- * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). */
+ * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). Size-first (TG8A_OPT_SMALL)
+ * it is inlined into acc_term only, one copy for every term. */
 static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a,
                                          tg8a_oct_estimator_t est, uint32_t level, int64_t d)
 {
@@ -133,6 +140,28 @@ static HOT_INLINE void acc_fast(tg8a_oct_acc_t *a, int32_t d)
     a->sum.w[1] = new_w1;
     a->sum.w[2] = w2;
     a->n = n + 1u;
+}
+
+/* One term of a level: size-first (TG8A_OPT_SMALL), one out-of-line function for every term,
+ * the unchecked add where level_step found it safe (fast), else the checked one; the fast build
+ * writes its unchecked terms out in level_step and comes here with fast = 0 only (inlined). */
+#if TG8A_OPT_SMALL
+#define ACC_TERM_INLINE NO_INLINE
+#else
+#define ACC_TERM_INLINE inline ALWAYS_INLINE
+#endif
+static ACC_TERM_INLINE void acc_term(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est,
+                                     uint32_t level, int64_t d, int fast)
+{
+#if TG8A_OPT_SMALL
+    if (fast) {
+        acc_fast(a, (int32_t)d);
+        return;
+    }
+#else
+    (void)fast;
+#endif
+    acc_add(s, a, est, level, d);
 }
 
 /* int64 -> int32 test on the two halves: true iff the high word is the low word's sign extension
@@ -201,33 +230,37 @@ static HOT_INLINE uint32_t hist_off(uint32_t k)
  * pair: c is a multiple of 2m (the Haar estimator's points). */
 /* The checked path of one level's terms: a big term (it could bring a sum near 2^96), a frozen
  * estimator, or a count near 2^32. Out of line: it is rare, and keeping it out of the loop
- * leaves the registers to the common case. */
-static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h, int hada,
-                                int aligned, int pair)
+ * leaves the registers to the common case. Size-first (TG8A_OPT_SMALL) every level update comes
+ * here, with fast set when the terms are small and the level is not careful (see acc_term): the
+ * fast build's unchecked adds, one copy for all the terms. */
+static void level_terms(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h, int hada, int aligned,
+                        int pair, int fast)
 {
     tg8a_oct_level_t *lv = &s->lv[k];
-    s->careful |= (uint32_t)1u << k; /* from now on this level takes this path */
-    acc_add(s, &lv->avar_p, TG8A_EST_AVAR_P, k, a);
+    if (!fast) {
+        s->careful |= (uint32_t)1u << k; /* from now on this level takes this path */
+    }
+    acc_term(s, &lv->avar_p, TG8A_EST_AVAR_P, k, a, fast);
 #if TG8A_OCT_PHASES > 1
     if (aligned) {
-        acc_add(s, &lv->avar, TG8A_EST_AVAR, k, a);
+        acc_term(s, &lv->avar, TG8A_EST_AVAR, k, a, fast);
     }
 #else
     (void)aligned;
 #endif
 #if TG8A_OCT_HAAR
     if (pair) {
-        acc_add(s, &lv->haar, TG8A_EST_HAAR, k, a);
+        acc_term(s, &lv->haar, TG8A_EST_HAAR, k, a, fast);
     }
 #else
     (void)pair;
 #endif
 #if TG8A_OCT_HADAMARD
     if (hada) {
-        acc_add(s, &lv->hvar_p, TG8A_EST_HVAR_P, k, h);
+        acc_term(s, &lv->hvar_p, TG8A_EST_HVAR_P, k, h, fast);
 #if TG8A_OCT_PHASES > 1
         if (aligned) {
-            acc_add(s, &lv->hvar, TG8A_EST_HVAR, k, h);
+            acc_term(s, &lv->hvar, TG8A_EST_HVAR, k, h, fast);
         }
 #endif
     }
@@ -236,6 +269,15 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
     (void)hada;
 #endif
 }
+
+#if !TG8A_OPT_SMALL
+/* (the fast build's checked path: its unchecked terms are written out in level_step) */
+static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h, int hada,
+                                int aligned, int pair)
+{
+    level_terms(s, k, a, h, hada, aligned, pair, 0);
+}
+#endif
 
 tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
 {
@@ -356,11 +398,14 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
         /* a sample that comes here stops the fast path until fast_arm starts it again; it
          * counts the clean run (a word below CLEAN_FLAG: a fast interval, all in range) */
         b_back = lvl0_last(s);
-        uint32_t w = lvl0_word(s), clean = 0u;
+        uint32_t clean = 0u;
+#if OCT_FAST
+        uint32_t w = lvl0_word(s);
         if ((uint32_t)bk + FAST_LIM < 2u * FAST_LIM) {
             clean = w >= CLEAN_FLAG ? w - CLEAN_FLAG : CLEAN_OK;
             clean += clean < CLEAN_OK;
         }
+#endif
         lvl0_set(s, (int32_t)bk, CLEAN_FLAG | clean);
     } else {
         b_back = s->blk[idx];
@@ -370,7 +415,6 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
     if (blocks < 2u) {
         return;
     }
-    tg8a_oct_level_t *lv = &s->lv[k];
     int64_t a = bk - b_back;
 #if TG8A_OCT_HADAMARD
     int hada = blocks >= 3u;
@@ -395,7 +439,13 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
 #endif
     (void)m;
     (void)c;
+#if TG8A_OPT_SMALL
+    int fast = (careful & 1u) == 0u && fits_int32(a) && (!TG8A_OCT_HADAMARD || fits_int32(h));
+    /* size-first: the unchecked and the checked terms through one function (acc_term) */
+    level_terms(s, k, a, h, hada, aligned, pair, fast);
+#else
     if ((careful & 1u) == 0u && fits_int32(a) && (!TG8A_OCT_HADAMARD || fits_int32(h))) {
+        tg8a_oct_level_t *lv = &s->lv[k];
         acc_fast(&lv->avar_p, (int32_t)a);
 #if TG8A_OCT_PHASES > 1
         if (aligned) {
@@ -420,6 +470,7 @@ static HOT_INLINE void level_step(tg8a_oct_t *s, uint32_t k, uint32_t idx, uint3
     } else {
         level_terms_checked(s, k, a, h, hada, aligned, pair);
     }
+#endif
 }
 
 /* Built for size, level_step is one function, called from three places with four arguments (a
@@ -569,6 +620,7 @@ static HOT_INLINE uint32_t room(const tg8a_oct_acc_t *a, uint32_t bits, uint32_t
 
 /* The proof of the fast path's interval after sample c (see FAST_TOP): starts one if the state
  * allows. Bounded work: a few tests per accumulator of the fast levels. */
+#if OCT_FAST
 static NO_INLINE void fast_arm(tg8a_oct_t *s)
 {
     uint32_t left = FAST_MAX;
@@ -609,6 +661,7 @@ static NO_INLINE void fast_arm(tg8a_oct_t *s)
         lvl0_set(s, lvl0_last(s), left);
     }
 }
+#endif
 
 /* The checked levels from k0 up for sample c, whose block sum at level k0 is b (all k0 > log2
  * P). Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
@@ -669,7 +722,9 @@ static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
         level_at(s, k, hist_off(k) + (c & ((1u << k) - 1u)), c, careful >> k, &b);
     }
     if ((c & 1u) != 0u) {
+#if OCT_FAST
         fast_arm(s); /* an odd position has no level above log2 P */
+#endif
         return 0;
     }
     *bp = b;
@@ -748,7 +803,7 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
         return reject(s);
     }
     uint32_t left = lvl0_word(s);
-    if (left - 1u >= CLEAN_FLAG - 1u || (uint32_t)v + FAST_LIM >= 2u * FAST_LIM) {
+    if (!OCT_FAST || left - 1u >= CLEAN_FLAG - 1u || (uint32_t)v + FAST_LIM >= 2u * FAST_LIM) {
         int64_t b;
         if (add_checked(s, v, &b)) {
             upper_levels(s, s->seg_pos, b, SHARED_TOP + 1u);
@@ -839,7 +894,7 @@ static ADD_ONE_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
     return st;
 }
 
-#if OCT_UNROLL
+#if OCT_UNROLL && OCT_FAST
 /* The term counts of a fast run over the positions (c0, c1]: every one of them was a point of
  * levels 0 and up to log2 P with all terms, and of level k > log2 P when a multiple of 2^(k -
  * log2 P); the aligned estimators take the multiples of 2^k (k >= 1), Haar those of 2^(k+1). */
@@ -1078,7 +1133,7 @@ tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n
     /* Built for speed, runs of fast samples go through fast_part; built for size, every sample
      * takes add_sample (the same sums). */
     while (i < n) {
-#if OCT_UNROLL
+#if OCT_UNROLL && OCT_FAST
         uint32_t left = lvl0_word(s);
         if (left - 1u < CLEAN_FLAG - 1u) {
             size_t j = fast_part(s, counts + i, n - i < left ? n - i : left);

@@ -87,4 +87,32 @@
 #define TG8A_NOISE_MAX_POINTS 64
 #endif
 
+/**
+ * 1: the size-first build. The octave cascade keeps one exact per-sample path, its checked one
+ * (every level update through one function, which still adds a small term unchecked where the
+ * level has no big sums), and the block entry loops over it: the fast interval of the low levels
+ * (fast_arm) and the block runs over it are left out. The running statistics keep their 64-bit
+ * partial sums (without them a sample costs about three times the instructions, which the
+ * Cortex-M0+ budget does not allow) but open a new partial for every sample outside the open
+ * one, add with one checked path (copies, no undo code), and loop over one copy of the sample
+ * path; the rate-only samples take the checked add. 0: every fast path. The sums are exact either
+ * way, so every read-out is bit for bit the same in both builds, the state structs have the same
+ * layout, and the worst sample is bounded as before (the deferred queue is kept).
+ * Default: 1 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
+ * Cost at the defaults, octave + runstats, -Os, P = 1 / 4 (target/report.py): flash 1144 / 1372 B
+ * less on the Cortex-M0+ (11780 / 12256 B), 872 / 1136 B less on the Cortex-M4F (10672 / 11068
+ * B); instructions per sample 1.4 / 1.7 times those of the fast paths at -Os on the M0+ (636 /
+ * 1264 instead of 444 / 756), 1.9 / 2.1 times on the M4F (318 / 726 instead of 164 / 347);
+ * sample-path stack 244 B on the M4F (204 / 228 with the fast paths), 272 / 304 B on the M0+
+ * (256 / 288). RAM: none.
+ */
+#if defined(__OPTIMIZE_SIZE__)
+#define TG8A__OPTIMIZE_SIZE 1 /* (library-internal: the compiler optimises for size) */
+#else
+#define TG8A__OPTIMIZE_SIZE 0
+#endif
+#ifndef TG8A_OPT_SMALL
+#define TG8A_OPT_SMALL TG8A__OPTIMIZE_SIZE
+#endif
+
 #endif /* TG8A_OPTS_H */

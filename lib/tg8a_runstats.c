@@ -234,6 +234,15 @@ static RS_INLINE void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
     }
 }
 
+/* g += the partial's rate sums, n samples (exact: the room was checked when it opened); the
+ * drain and the read-outs' view of the open partial share it. */
+static RS_INLINE void rsum_add_part(tg8a_rs_rsum_t *g, uint32_t n, const tg8a_rs_t *s)
+{
+    g->n += n;
+    s96_add64_fast(&g->sr, s->p_sr);
+    u96_add_fast(&g->srr, s->p_srr);
+}
+
 /* Samples in the open partial (0 if none). */
 static uint32_t part_n(const tg8a_rs_t *s)
 {
@@ -249,9 +258,13 @@ static void part_drain(tg8a_rs_t *s)
 {
     uint32_t n = part_n(s);
     if (n != 0u) {
+#if TG8A_OPT_SMALL
+        rsum_add_part(&s->pr, n, s); /* one copy of the three adds (the -O2 code keeps its own) */
+#else
         s->pr.n += n;
         s96_add64_fast(&s->pr.sr, s->p_sr);
         u96_add_fast(&s->pr.srr, s->p_srr);
+#endif
         s96_add64_fast(&s->st, s->p_st);
         u96_add_fast(&s->stt, s->p_stt);
         s96_add64_fast(&s->srt, s->p_srt);
@@ -261,10 +274,14 @@ static void part_drain(tg8a_rs_t *s)
         } else if (cur > NBIN) {
             s->n_over += n;
         } else {
+#if TG8A_OPT_SMALL
+            rsum_add_part(&s->bin[cur - 1u].s, n, s);
+#else
             tg8a_rs_rsum_t *g = &s->bin[cur - 1u].s;
             g->n += n;
             s96_add64_fast(&g->sr, s->p_sr);
             u96_add_fast(&g->srr, s->p_srr);
+#endif
         }
     }
     s->p_sr = 0;
@@ -363,6 +380,14 @@ RS_NOINLINE void tg8a_rs__next(tg8a_rs_t *s)
  * first. false: no partial is open, the sample is not taken. */
 static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
+#if TG8A_OPT_SMALL
+    /* size-first: the partial is always flushed and a new one opened (no resizing, no shortcut
+     * for the bin: the same sums, in less code) */
+    part_flush(s);
+    const uint32_t n = 0u;
+    int b = bin_of(s, temp);
+    uint32_t cur = (uint32_t)(b + 1);
+#else
     uint32_t n = part_n(s);
     uint32_t cur = flag_field(s, F_CUR_SHIFT);
     /* mostly the sample is a new extreme in the bin of the partial before: no search then */
@@ -376,6 +401,7 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
             n = 0u;
         }
     }
+#endif
     int32_t rmax0 = rate_max(s);
     int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > rmax0 ? rate : rmax0;
     int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
@@ -398,10 +424,12 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
     d = e > d ? e : d;
     uint32_t bits = bit_length(d);
     uint32_t lg = 31u - bits < 16u ? 31u - bits : 16u;
+#if !TG8A_OPT_SMALL
     if (bits > 30u || n >= ((uint32_t)1u << lg)) {
         part_flush(s);
         n = 0u;
     }
+#endif
     if (bits > 30u || (n == 0u && !part_room(s, cur))) {
         part_flush(s); /* none may stay open: the careful path adds to the wide sums directly */
         return false;
@@ -602,6 +630,32 @@ static void track_rate(tg8a_rs_t *s, int32_t rate)
 
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
  * Kept out of line so that the fast path below has few live values and no large frame. */
+#if TG8A_OPT_SMALL
+/* Adds one sample to the main sums, all five or none. Size-first, the five are worked on in a
+ * copy, written back only when every add took the sample (no undo code, for 60 bytes of the
+ * careful path's frame: the M4F's sample path stays within 256 B). */
+static RS_NOINLINE bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    tg8a_u96_t *const sum[5] = {&s->pr.sr, &s->pr.srr, &s->st, &s->stt, &s->srt};
+    tg8a_u96_t w[5];
+    for (uint32_t i = 0; i < 5u; i++) {
+        u96_copy(&w[i], sum[i]);
+    }
+    /* |r - r0| and |t - t0| are below 2^32: their squares and product fit in uint64 */
+    int64_t dr = (int64_t)rate - s->r0, dt = (int64_t)temp - s->t0;
+    if (s->pr.n == UINT64_MAX || !tg8a_s96_add(&w[0], dr) ||
+        !tg8a_u96_add_square(&w[1], tg8a_abs64(dr)) || !tg8a_s96_add(&w[2], dt) ||
+        !tg8a_u96_add_square(&w[3], tg8a_abs64(dt)) ||
+        !s96_add_mag(&w[4], tg8a_abs64(dr) * tg8a_abs64(dt), (dr < 0) != (dt < 0))) {
+        return false;
+    }
+    for (uint32_t i = 0; i < 5u; i++) {
+        u96_copy(sum[i], &w[i]);
+    }
+    s->pr.n++;
+    return true;
+}
+#else
 /* Undoes the first `step` adds of main_add by their exact inverses (each add that succeeded is
  * reverted to the value before it). */
 static RS_NOINLINE void main_undo(tg8a_rs_t *s, int32_t rate, int32_t temp, int step)
@@ -650,8 +704,15 @@ static RS_NOINLINE bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
     main_undo(s, rate, temp, step);
     return false;
 }
+#endif
 
-static RS_NOINLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int32_t temp)
+/* (size-first, inlined into its one caller, tg8a_rs__slow: one frame less on the sample path) */
+#if TG8A_OPT_SMALL
+#define CAREFUL_INLINE inline
+#else
+#define CAREFUL_INLINE RS_NOINLINE
+#endif
+static CAREFUL_INLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
     set_refs(s, rate);
     if ((s->flags & F_T0) == 0u) {
@@ -711,8 +772,16 @@ RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp
 }
 
 /* The sample path: the inline fast half is tg8a_rs__add (tg8a_runstats.h), the same code for every
- * entry point. */
+ * entry point; size-first (TG8A_OPT_SMALL), one out-of-line copy of it that tg8a_rs_add and the
+ * block loop call. */
+#if TG8A_OPT_SMALL
+static RS_NOINLINE tg8a_status_t add_one(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    return tg8a_rs__add(s, rate, temp);
+}
+#else
 #define add_one tg8a_rs__add
+#endif
 
 static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
 {
@@ -725,11 +794,15 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
     if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan) {
         part_flush(s);
     }
+#if TG8A_OPT_SMALL
+    if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) { /* size-first: the checked add only */
+#else
     if (rsum_room(&s->ro)) {
         bool neg;
         uint32_t mag = diff32(rate, s->r0, &neg);
         rsum_add_fast(&s->ro, mag, neg, (uint64_t)mag * mag);
     } else if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) {
+#endif
         s->flags |= F_FROZEN;
         part_flush(s); /* frozen: the partial's samples were taken before, they stay in */
         return TG8A_E_OVERFLOW;
@@ -763,9 +836,9 @@ tg8a_status_t tg8a_rs_add_rate(tg8a_rs_t *s, int32_t rate)
     return add_rate_one(s, rate);
 }
 
-#if !defined(__OPTIMIZE_SIZE__)
-/* (Built for speed only: for size, tg8a_rs__add_block takes one sample at a time, which is the
- * same arithmetic in less code.) */
+#if !TG8A_OPT_SMALL
+/* (Built for speed only: size-first (TG8A_OPT_SMALL), tg8a_rs__add_block takes one sample at a
+ * time, which is the same arithmetic in less code.) */
 
 /* Adds a run of n samples of the open partial, given as sums of their offsets from the windows'
  * lower edges (u = rate - rmin, v = temp - tlo), to the partial sums. With c = rmin - r0 and
@@ -827,7 +900,7 @@ static RS_NOINLINE size_t fast_run(tg8a_rs_t *s, const int32_t *rate, const int3
 
 #endif
 
-#if !defined(__OPTIMIZE_SIZE__)
+#if !TG8A_OPT_SMALL
 /* Rate-only samples a chunk at a time (a record without temperature: the host tool's load, a
  * rate-only DMA buffer). A chunk whose every rate lies within the extremes seen so far changes
  * neither the extremes nor the open partial, so it is only the rate-only group's n, sum and sum
@@ -873,7 +946,7 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
     tg8a_status_t st = TG8A_OK;
     if (temp == NULL) {
         size_t i = 0;
-#if !defined(__OPTIMIZE_SIZE__)
+#if !TG8A_OPT_SMALL
         while (n - i >= RATE_RUN_CHUNK) {
             if (rate_run(s, rate + i, RATE_RUN_CHUNK) != 0u) {
                 i += RATE_RUN_CHUNK;
@@ -894,13 +967,9 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
         }
         return st;
     }
-#if defined(__OPTIMIZE_SIZE__)
-    /* the test written out (tg8a_rs__add may stay out of line: one frame more under the slow
-     * path) */
+#if TG8A_OPT_SMALL
     for (size_t i = 0; i < n; i++) {
-        if (tg8a_rs__inside(s, rate[i], temp[i])) {
-            tg8a_rs__take(s, rate[i], temp[i]);
-        } else if (tg8a_rs__slow(s, rate[i], temp[i]) != TG8A_OK) {
+        if (add_one(s, rate[i], temp[i]) != TG8A_OK) {
             st = TG8A_E_OVERFLOW;
         }
     }
@@ -1111,9 +1180,7 @@ static RS_NOINLINE void rsum_copy(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g)
 static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
 {
     rsum_copy(o, g);
-    o->n += part_n(s);
-    s96_add64_fast(&o->sr, s->p_sr);
-    u96_add_fast(&o->srr, s->p_srr);
+    rsum_add_part(o, part_n(s), s);
 }
 
 /* The partial's bin as an index into bin[] (-1 below, NBIN above), when a partial is open. */

@@ -19,13 +19,15 @@ CMOCKA_LIBS   := $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 SANITIZE      := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 TEST_DIR      := $(BUILD)/tests
 
-# Library variants: the default options, the non-overlapped build, many phases, and the optional
-# branches (Haar on, Hadamard off).
-TEST_VARIANTS   := p4 p1 p16 haar
+# Library variants: the default options, the non-overlapped build, many phases, the optional
+# branches (Haar on, Hadamard off), and the size-first build (TG8A_OPT_SMALL, what -Os selects)
+# at the default options, so that the host tests both per-sample paths.
+TEST_VARIANTS   := p4 p1 p16 haar small
 VARIANT_p4      := -DTG8A_VARIANT=\"p4\"
 VARIANT_p1      := -DTG8A_VARIANT=\"p1\" -DTG8A_OCT_PHASES=1
 VARIANT_p16     := -DTG8A_VARIANT=\"p16\" -DTG8A_OCT_PHASES=16
 VARIANT_haar    := -DTG8A_VARIANT=\"haar\" -DTG8A_OCT_PHASES=2 -DTG8A_OCT_HAAR=1 -DTG8A_OCT_HADAMARD=0
+VARIANT_small   := -DTG8A_VARIANT=\"small\" -DTG8A_OPT_SMALL=1
 
 TEST_LIB_SRCS   := $(sort $(wildcard tests/test_lib_*.c))
 TEST_HOST_SRCS  := $(sort $(wildcard tests/test_host_*.c))
@@ -113,12 +115,12 @@ TEST_VG_QUICK  := $(filter-out %/test_lib_noise7_p4,\
                   $(filter $(TEST_DIR)/vg/test_lib_%_p4,$(TEST_BINS_vg)))
 TEST_VG_FULL   := $(filter-out $(TEST_VG_QUICK),$(TEST_BINS_vg))
 
-# The noise-fit suites (five- and seven-term) of the p1, p16 and haar variants run in make
+# The noise-fit suites (five- and seven-term) of the p1, p16, haar and small variants run in make
 # test-full: they are make test's slowest library suites (6-10 CPU-seconds each under the
 # sanitizers, 47 together) and the fit code they run is the same in every variant (lib/tg8a_noise
 # has no variant option): only the cascade that makes their curves differs, and each variant's
 # cascade keeps its own suites (octave, vectors, numeric, published) in make test.
-TEST_SAN_FULL  := $(foreach v,p1 p16 haar,$(TEST_DIR)/san/test_lib_noise_$(v) $(TEST_DIR)/san/test_lib_noise7_$(v))
+TEST_SAN_FULL  := $(foreach v,p1 p16 haar small,$(TEST_DIR)/san/test_lib_noise_$(v) $(TEST_DIR)/san/test_lib_noise7_$(v))
 TEST_SAN_QUICK := $(filter-out $(TEST_SAN_FULL),$(TEST_BINS_san))
 
 .PHONY: test-build test-build-full test-full test-extra memcheck
