@@ -614,6 +614,147 @@ static void d_beyond_2p31_from_32_bit_values(void **state)
     free_record(&r);
 }
 
+/* The rows of every statistic at m on an engine over r: the fastest kernels (AUTO: the AVX-512
+ * IFMA ones where the CPU has them), the generic ones (SSE2), on 2 threads, and every square
+ * checked (the general path: mdev's S term by term in 128 bits) all give base, byte for byte. */
+static void assert_every_path(const rec_t *r, const eng_point_t *base, const uint64_t *ms,
+                              size_t n_m)
+{
+    eng_t e;
+    load(&e, r, 0, 0);
+    eng_set_scan(&e, ENG_SCAN_SSE2);
+    assert_same_grid(&e, base, ms, n_m, 1);
+    eng_set_scan(&e, ENG_SCAN_AUTO);
+    assert_same_grid(&e, base, ms, n_m, 2);
+    eng_close(&e);
+    load(&e, r, UINT64_MAX, 1);
+    assert_same_grid(&e, base, ms, n_m, 1);
+    eng_close(&e);
+}
+
+/* mdev's inner sums where their a-priori bound passes 2^31 (engine.c, "mdev's inner sums"): a
+ * block of 64-bit S is summed when every S of it is in [-2^62, 2^62), else term by term (and
+ * from 2^64 on in long double). Counts on a ramp, c_i = k (i - h), have D = k m^2 and every
+ * S = k m^3 (the third difference of the cubic phase): at m = 2^17, k = 2047, 2048, -2048,
+ * -2049 and 8192 give S = 2^62 - 2^51 (in), 2^62 (the first value out), -2^62 (in), -2^62 - 2^51
+ * (out) and 2^64 (long double), all with max|count| below 2^31. Each segment has 4096 terms, so
+ * mdev's variance is S^2 / (2 m^4) x 0.5^2 = k^2 m^2 / 8, exact in a double: asserted equal.
+ * Then a quadratic plus a ramp, whose S rise linearly from 0.33 2^62 through 2^62 in the middle
+ * of a block (checked here) to 1.33 2^62: the exact sum of S^2 (every |S| < 2^63 there) from
+ * the direct evaluation, and every kernel and path giving the same rows. */
+static void mdev_inner_sums_at_the_2p62_check(void **state)
+{
+    (void)state;
+    const uint64_t m = (uint64_t)1 << 17;
+    const int64_t ks[] = {2047, 2048, -2048, -2049, 8192};
+    for (size_t t = 0; t < sizeof ks / sizeof *ks; t++) {
+        const uint64_t len[] = {3 * m - 2 + 4096};
+        rec_t r = make_record(len, 1, 2, 1);
+        const int64_t h = (int64_t)len[0] / 2;
+        for (uint64_t i = 0; i < r.total; i++) {
+            r.c[i] = (int32_t)(ks[t] * ((int64_t)i - h));
+        }
+        eng_t e;
+        load(&e, &r, 0, 0);
+        eng_point_t *out = grid(&e, &m, 1, 1);
+        eng_close(&e);
+        const eng_point_t *p = &out[ENG_MDEV];
+        assert_true(p->status == ENG_OK && p->n_terms == 4096);
+        const double want = (double)(ks[t] * ks[t]) * 0x1p31; /* k^2 2^34 / 8 */
+        if (p->var != want) {
+            fail_msg("k = %lld: mdev variance %.17g, expected %.17g", (long long)ks[t], p->var,
+                     want);
+        }
+        assert_every_path(&r, out, &m, 1);
+        free(out);
+        free_record(&r);
+    }
+    const uint64_t len[] = {3 * m - 2 + 4 * 4096};
+    rec_t r = make_record(len, 1, 2, 1);
+    const int64_t h = (int64_t)len[0] / 2;
+    for (uint64_t i = 0; i < r.total; i++) {
+        const int64_t u = (int64_t)i - h;
+        r.c[i] = (int32_t)(2 * u * u / 32 - 2 * h * h / 64 + 1700 * u);
+    }
+    /* the direct evaluation: S_j from the second integral of the phase, summed exactly */
+    const uint64_t L = r.total;
+    s128_t *P = malloc((L + 2) * sizeof *P);
+    s128_t x = 0;
+    P[0] = 0;
+    for (uint64_t i = 0; i <= L; i++) {
+        P[i + 1] = P[i] + x;
+        x += i < L ? r.c[i] : 0;
+    }
+    eng_u192_t want = {0, 0};
+    unsigned ovf = 0;
+    const s128_t edge = (s128_t)1 << 62;
+    uint64_t first = 0, n = 0;
+    for (uint64_t j = 0; j + 3 * m <= L + 1; j++, n++) {
+        s128_t S = (P[j + 3 * m] - P[j + 2 * m]) - 2 * (P[j + 2 * m] - P[j + m]) +
+                   (P[j + m] - P[j]);
+        assert_true(S > 0 && S < ((s128_t)1 << 63));
+        if (S >= edge && first == 0) {
+            first = j;
+        }
+        eng_add_sq(&want, (int64_t)S, &ovf, 1u);
+    }
+    free(P);
+    assert_int_equal(ovf, 0);
+    /* S_j is formed at walk position j + m - 1; the first at 2^62 and beyond, mid-block, with
+     * blocks of 64-bit S before and a block starting beyond 2^62 after it */
+    assert_true(first > 0 && (first + m - 1) % 4096 > 8 && (first + m - 1) % 4096 < 4088);
+    assert_true(first + 4096 < n);
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, &m, 1, 1);
+    eng_close(&e);
+    const eng_point_t *p = &out[ENG_MDEV];
+    assert_true(p->status == ENG_OK && p->n_terms == n);
+    /* the engine's own formula (engine.c, job_out) from the exact sum: the same double */
+    const long double md = (long double)m;
+    const double var = (double)(eng_u192_value(&want) / (2.0L * md * md * md * md * (long double)n) *
+                                (0.5L * 0.5L));
+    if (p->var != var) {
+        fail_msg("mdev variance %.17g, expected %.17g", p->var, var);
+    }
+    assert_every_path(&r, out, &m, 1);
+    free(out);
+    free_record(&r);
+    /* A square wave of amplitude 2^31 - 1 and half-period m = 2^20: S_0 = -2 A m, near 0, and
+     * the block after it takes S past 2^63 (where 64 bits would wrap) to about 8 x 2^62, with
+     * terms of 2^64 and more: only the check stands between the block sum and a wrapped value
+     * (then the term-by-term sums, in long double beyond 2^64). */
+    const uint64_t mw = (uint64_t)1 << 20;
+    const uint64_t lw[] = {3 * mw - 2 + 2 * 4096};
+    const int32_t half_amp[] = {INT32_MAX};
+    r = make_record(lw, 1, 2, 1);
+    square_waves(&r, &mw, half_amp);
+    {
+        /* the premise: S_0 within 2^62, and S of the next block beyond 2^64 */
+        s128_t *Q = malloc((r.total + 2) * sizeof *Q);
+        s128_t xq = 0;
+        Q[0] = 0;
+        for (uint64_t i = 0; i <= r.total; i++) {
+            Q[i + 1] = Q[i] + xq;
+            xq += i < r.total ? r.c[i] : 0;
+        }
+        const uint64_t j = 4096;
+        const s128_t S0 = (Q[3 * mw] - Q[2 * mw]) - 2 * (Q[2 * mw] - Q[mw]) + Q[mw];
+        const s128_t Sj = (Q[j + 3 * mw] - Q[j + 2 * mw]) - 2 * (Q[j + 2 * mw] - Q[j + mw]) +
+                          (Q[j + mw] - Q[j]);
+        free(Q);
+        assert_true(S0 == -2 * (s128_t)INT32_MAX * (s128_t)mw);
+        assert_true(Sj > ((s128_t)1 << 64));
+    }
+    load(&e, &r, 0, 0);
+    out = grid(&e, &mw, 1, 1);
+    eng_close(&e);
+    assert_true(out[ENG_MDEV].status == ENG_OK && out[ENG_MDEV].n_terms == 2 * 4096);
+    assert_every_path(&r, out, &mw, 1);
+    free(out);
+    free_record(&r);
+}
+
 /* eng_add_block at the int32 limits (INT32_MIN's magnitude is 2^31: the largest |count| and
  * so the overflow verdicts must be eng_add's) and on the sweep test's record: every row the
  * same as from eng_add, and the spool the same counts. */
@@ -665,6 +806,7 @@ int main(void)
         cmocka_unit_test(scan_bound_and_window_moves),
         cmocka_unit_test(add_block_is_add),
         cmocka_unit_test(d_beyond_2p31_from_32_bit_values),
+        cmocka_unit_test(mdev_inner_sums_at_the_2p62_check),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

@@ -430,7 +430,7 @@ typedef struct {
     int d2, adev, hdev, ohdev, md, strided;
     int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values (block_d32x) */
     int ok_m, too_big;
-    int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
+    int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
     int t32d, t32h;        /* D (H) below 2^31: the vectorised squares (sq32_d, sq32_h) */
     int t32s;              /* mdev's S below 2^31 and m in the window: sq32_h over Y */
@@ -460,6 +460,8 @@ typedef struct {
     u128_t (*sq32_d)(const uint32_t *x0, const uint32_t *x1, const uint32_t *x2, size_t n);
     u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
                      const uint32_t *x2, size_t n);
+    int (*s2)(const uint64_t *xm, const uint64_t *x0, const uint64_t *x1, const uint64_t *x2,
+              size_t n, int64_t *S, eng_u192_t *out);
     uint64_t done, total;
 } worker_t;
 
@@ -849,17 +851,156 @@ __attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restri
 }
 #endif
 
+/* ---- mdev's inner sums beyond the 32-bit squares ------------------------------------------
+ *
+ * Where S's a-priori bound 2 m^2 max|count| passes 2^31 (no ENG_T32 form), the fast path forms
+ * S_{j+1} = S_j + H_j in 64 bits and sums S^2 exactly a block at a time, with a check made after
+ * the fact instead of an a-priori bound: H is exact (|H| <= 4 m max|count| < 2^58 in a fast
+ * job), so if the block starts with S in [-2^62, 2^62) and every S the block computes mod 2^64
+ * is in it too, each true S_i = S_{i-1} + H_i lies in (-2^63, 2^63) and is the computed one
+ * (induction). A block that fails the check is done term by term in 128 bits (eng_add_s2: its
+ * terms of 2^64 and more continue in long double, in order, as in the general path); one that
+ * passes adds only exact squares of at most 2^124, whose sum over fewer than 2^63 terms stays
+ * below 2^187: the 192-bit block sum added to the exact part is the value the term-by-term adds
+ * give. Kernels: s2_gen (one term after the other, any CPU) and, where the CPU has AVX-512 with
+ * IFMA and eng_set_scan allows, s2_ifma. */
+
+#define ENG_S2_MAX ((uint64_t)1 << 62)
+
+/* Adds v 2^k (0 < k < 128) to a 192-bit sum that stays below 2^192. */
+static inline void u192_add_shl(eng_u192_t *acc, u128_t v, unsigned k)
+{
+    eng_u192_t t = {v << k, (uint64_t)(v >> (128u - k))};
+    unsigned o = 0;
+    eng_add_u192(acc, &t, &o, 1u); /* the sums here stay below 2^192: o stays 0 */
+}
+
+/* sum of S_i^2, S_i = S_{i-1} + H_i (H_i = x2 - 3 x1 + 3 x0 - xm, i < n; S_{-1} = *S) into *out
+ * and S_{n-1} into *S; returns 1 (nothing written) if some |S_i| reaches 2^62 (see above). */
+static int s2_gen(const uint64_t *restrict xm, const uint64_t *restrict x0,
+                  const uint64_t *restrict x1, const uint64_t *restrict x2, size_t n, int64_t *S,
+                  eng_u192_t *out)
+{
+    uint64_t s = (uint64_t)*S, out_of = 0, hi = 0;
+    u128_t lo = 0;
+    for (size_t i = 0; i < n; i++) {
+        s += x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
+        out_of |= s + ENG_S2_MAX; /* bit 63 set: s outside [-2^62, 2^62) */
+        const u128_t q = (u128_t)((s128_t)(int64_t)s * (int64_t)s), t = lo + q;
+        hi += t < q;
+        lo = t;
+    }
+    if (out_of >> 63) {
+        return 1;
+    }
+    out->lo = lo;
+    out->hi = hi;
+    *S = (int64_t)s;
+    return 0;
+}
+
+#if defined(ENG_SCAN_AVX2)
+/* s2_gen 8 terms at a time (AVX-512F and IFMA, chosen at run time: worker_kernels). H in 64-bit
+ * lanes, S by a prefix sum within the vector (three shifted adds) plus the running start, |S| by
+ * VPABSQ, split into u = uh 2^52 + ul (ul < 2^52, uh <= 2^10 as |S| <= 2^62), and
+ *     u^2 = ul^2 + 2 uh ul 2^52 + uh^2 2^104
+ * from 52 x 52-bit products (VPMADD52LUQ/HUQ: the low and the high 52 bits of each product added
+ * to a 64-bit lane): ul^2 = B 2^52 + A, uh ul = D 2^52 + C, uh^2 = E, each part below 2^52. A
+ * lane sums at most ENG_BLK / 8 = 2^9 of each, below 2^61: no carry out, and the block's sum is
+ * assembled exactly. About 2.5 times the scalar loop's speed on the x86-64 VM it was written on
+ * (an AVX2 form with 32 x 32-bit products was no faster than the scalar loop there). */
+__attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const uint64_t *restrict xm,
+                                                                 const uint64_t *restrict x0,
+                                                                 const uint64_t *restrict x1,
+                                                                 const uint64_t *restrict x2,
+                                                                 size_t n, int64_t *S,
+                                                                 eng_u192_t *out)
+{
+    const __m512i z = _mm512_setzero_si512();
+    const __m512i m52 = _mm512_set1_epi64((long long)(((uint64_t)1 << 52) - 1u));
+    const __m512i last = _mm512_set1_epi64(7);
+    const __m512i bias = _mm512_set1_epi64((long long)ENG_S2_MAX);
+    __m512i run = _mm512_set1_epi64((long long)*S), big = z;
+    __m512i A = z, B = z, C = z, D = z, E = z;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m512i a = _mm512_loadu_si512((const void *)(x2 + i));
+        const __m512i b = _mm512_loadu_si512((const void *)(x1 + i));
+        const __m512i c = _mm512_loadu_si512((const void *)(x0 + i));
+        const __m512i d = _mm512_loadu_si512((const void *)(xm + i));
+        const __m512i t = _mm512_sub_epi64(c, b); /* H = x2 - xm + 3 (x0 - x1) */
+        const __m512i h = _mm512_add_epi64(_mm512_sub_epi64(a, d),
+                                           _mm512_add_epi64(_mm512_add_epi64(t, t), t));
+        __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
+        p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 6));
+        p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
+        const __m512i s = _mm512_add_epi64(run, p);
+        run = _mm512_add_epi64(run, _mm512_permutexvar_epi64(last, p));
+        const __m512i u = _mm512_abs_epi64(s);
+        big = _mm512_or_si512(big, _mm512_add_epi64(s, bias)); /* as s2_gen's out_of */
+        const __m512i uh = _mm512_srli_epi64(u, 52), ul = _mm512_and_si512(u, m52);
+        A = _mm512_madd52lo_epu64(A, ul, ul);
+        B = _mm512_madd52hi_epu64(B, ul, ul);
+        C = _mm512_madd52lo_epu64(C, uh, ul);
+        D = _mm512_madd52hi_epu64(D, uh, ul);
+        E = _mm512_madd52lo_epu64(E, uh, uh);
+    }
+    /* the lanes summed in uint64 (GCC's _mm512_reduce_add_epi64 adds them as signed values,
+     * which may overflow: undefined behaviour, although the hardware wraps) */
+    uint64_t v[7][8];
+    _mm512_storeu_si512((void *)v[0], run);
+    _mm512_storeu_si512((void *)v[1], big);
+    _mm512_storeu_si512((void *)v[2], A);
+    _mm512_storeu_si512((void *)v[3], B);
+    _mm512_storeu_si512((void *)v[4], C);
+    _mm512_storeu_si512((void *)v[5], D);
+    _mm512_storeu_si512((void *)v[6], E);
+    uint64_t tot[7] = {v[0][0], 0, 0, 0, 0, 0, 0};
+    for (unsigned k = 0; k < 8; k++) {
+        tot[1] |= v[1][k];
+        for (unsigned q = 2; q < 7; q++) {
+            tot[q] += v[q][k];
+        }
+    }
+    uint64_t s = tot[0], bg = tot[1], hi = 0;
+    u128_t lo = 0; /* the tail, as s2_gen */
+    for (; i < n; i++) {
+        s += x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
+        bg |= s + ENG_S2_MAX;
+        const u128_t q = (u128_t)((s128_t)(int64_t)s * (int64_t)s), t = lo + q;
+        hi += t < q;
+        lo = t;
+    }
+    if (bg >> 63) {
+        return 1;
+    }
+    eng_u192_t r = {lo, hi};
+    unsigned o = 0;
+    u192_add128(&r, tot[2], &o, 1u);
+    u192_add_shl(&r, (u128_t)tot[3] + 2u * (u128_t)tot[4], 52);
+    u192_add_shl(&r, 2u * (u128_t)tot[5] + tot[6], 104);
+    *out = r;
+    *S = (int64_t)s;
+    return 0;
+}
+#endif
+
 /* The worker's kernels: the AVX2 ones where the CPU has them and eng_set_scan allows. */
 static void worker_kernels(worker_t *w, const eng_t *e)
 {
     w->scan32 = scan32_gen;
     w->sq32_d = sq32_d_gen;
     w->sq32_h = sq32_h_gen;
+    w->s2 = s2_gen;
 #if defined(ENG_SCAN_AVX2)
     if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
         w->scan32 = scan32_avx2;
         w->sq32_d = sq32_d_avx2;
         w->sq32_h = sq32_h_avx2;
+    }
+    if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("avx512ifma")) {
+        w->s2 = s2_ifma;
     }
 #else
     (void)e;
@@ -996,11 +1137,11 @@ static void job_block_general(const worker_t *w, job_t *J, uint64_t n0, uint64_t
     }
 }
 
-/* The walk positions [n0, n1) of one m when every bound allows block sums (no chk_* set): the
- * non-overlapped terms first (every m-th position), then one loop for the overlapped sums, whose
- * squares go to 128-bit block sums. mdev's inner sums are below 2m^2 max|count| < 2^58 here, so
- * they are int64 and no S^2 would have continued in long double: the exact block sum added to
- * the exact part is the value the term-by-term adds give. */
+/* The walk positions [n0, n1) of one m when the bounds of D and H allow block sums (chk_d and
+ * chk_h not set): the non-overlapped terms first (every m-th position), then one loop for each
+ * overlapped sum, whose squares go to exact block sums. mdev's inner sums: from the window's Y
+ * below the 32-bit bound (t32s), else a block at a time in 64 bits with the check after the fact
+ * ("mdev's inner sums"), term by term in 128 bits for a block that fails it. */
 static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
 {
     const uint64_t m = J->m;
@@ -1072,20 +1213,33 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         u192_add128(&J->A.md.exact, ss, &o, 1u);
         return;
     }
-    int64_t S = (int64_t)J->S;
+    s128_t S = J->S;
     for (uint64_t i = 0; i < i0; i++) {
         S += (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
         if (n0 + i == m - 1) {
-            ss += (u128_t)((s128_t)S * S); /* S_0 */
+            eng_add_s2(&J->A.md, S); /* S_0 */
         }
     }
-    for (uint64_t i = i0; i < cnt; i++) {
-        S += (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
-        ss += (u128_t)((s128_t)S * S);                          /* S_{n-m+1} */
+    if (i0 < cnt) {
+        /* S_{n-m+1} = S_{n-m} + H_{n-m}: a block of 64-bit S where they stay below 2^62 (see
+         * "mdev's inner sums"), else term by term as the general path */
+        eng_u192_t b;
+        int64_t s64 = (int64_t)S;
+        if (S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX &&
+            w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0), &s64, &b) == 0) {
+            unsigned o = 0;
+            eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
+            S = s64;
+        } else {
+            eng_s2_t mds = J->A.md;
+            for (uint64_t i = i0; i < cnt; i++) {
+                S += (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
+                eng_add_s2(&mds, S);                                     /* S_{n-m+1} */
+            }
+            J->A.md = mds;
+        }
     }
     J->S = S;
-    unsigned o = 0;
-    u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
 }
 
 /* Only non-overlapped terms (adev, hdev): the phase at n, n+m, n+2m, n+3m, stepped by m. */
@@ -1486,12 +1640,9 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     if (J->ok_m && !J->too_big) {
         J->chk_d = e->all_checked || needs_check((u128_t)e->maxabs * 2u * m);
         J->chk_h = e->all_checked || needs_check((u128_t)e->maxabs * 4u * m);
-        /* |S_j| <= m * 2m max|count|; needs_check's 2^58 also keeps S in int64 and a block of
-         * S^2 below 2^128, and fewer than 2^63 blocks of it below 2^192 */
-        u128_t bs = (u128_t)e->maxabs * 2u * m;
-        J->chk_s = e->all_checked || bs >= ((u128_t)1 << 58) || needs_check(bs * m);
     }
-    J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
+    /* mdev needs no a-priori bound of S here: job_block_fast checks each block's S */
+    J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h;
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
     J->d32x = J->fast && J->d2 && !J->t32d && e->maxabs < ENG_SCAN_MAX;
@@ -1564,7 +1715,7 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
  * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
  * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
  * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
- * mdev's running sum 15 (3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset
+ * mdev's running sum 6 (s2_ifma; 3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset
  * 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit values). The split
  * over threads only balances with it; the values never depend on it. */
 static uint64_t job_cost(const eng_t *e, const job_t *J)
@@ -1578,7 +1729,7 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
     } else {
         c += J->d2 ? (J->t32d ? 2u : (J->d32x ? 3u : 15u)) : 0u;
         c += J->ohdev ? (J->t32h ? 2u : 15u) : 0u;
-        c += J->md ? (J->t32s ? 3u : 15u) : 0u;
+        c += J->md ? (J->t32s ? 3u : 6u) : 0u;
     }
     if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
         c += 3;
