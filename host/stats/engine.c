@@ -449,6 +449,7 @@ typedef struct {
     rdctx_t x;    /* the engine, and a read error */
     rd_t rp;      /* reader for the phase at a point */
     rd_t rw[3];   /* readers for the walks of totdev's ends and the strided terms */
+    uint64_t *edge; /* totdev_end's runs: 3 ENG_BLK phase values and ENG_BLK counts */
     const eng_t *e;
     job_t *jobs;
     size_t n_jobs;
@@ -1149,19 +1150,25 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
                    *x2 = sbuf(w, J->r[3]);
     const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
     if (J->adev || J->hdev) {
+        /* block sums, as for the overlapped terms (the same bounds: chk_d and chk_h not set) */
+        u128_t sa = 0, sb = 0;
         uint64_t n = n0 + J->cd;
         for (; n < n1; n += m) {
             const uint64_t i = n - n0;
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            if (J->adev) {
-                eng_add_sq(&J->A.s[ENG_ADEV], d, &J->A.ovf, ENG_BIT(ENG_ADEV));
-            }
+            const int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+            sa += (u128_t)((s128_t)d * d);
             if (J->hdev && n >= m) {
-                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
-                eng_add_sq(&J->A.s[ENG_HDEV], h, &J->A.ovf, ENG_BIT(ENG_HDEV));
+                const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                sb += (u128_t)((s128_t)h * h);
             }
         }
         J->cd = n - n1;
+        if (J->adev) {
+            u192_add128(&J->A.s[ENG_ADEV], sa, &J->A.ovf, ENG_BIT(ENG_ADEV));
+        }
+        if (J->hdev) {
+            u192_add128(&J->A.s[ENG_HDEV], sb, &J->A.ovf, ENG_BIT(ENG_HDEV));
+        }
     }
     const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
     const uint64_t cnt = n1 - n0;
@@ -1276,40 +1283,89 @@ static void job_strided(worker_t *w, job_t *J, uint64_t a, uint64_t L)
     }
 }
 
+/* The counts [idx, idx + n) (within the record): in the reader's buffer where it holds them
+ * all, else copied into buf. */
+static const int32_t *counts_at(worker_t *w, rd_t *r, uint64_t idx, size_t n, int32_t *buf)
+{
+    uint64_t av;
+    const int32_t *c = rd_get(&w->x, r, idx, &av);
+    if (av >= n) {
+        return c;
+    }
+    for (size_t t = 0; t < n;) {
+        c = rd_get(&w->x, r, idx + t, &av);
+        const size_t k = (size_t)min64(av, n - t);
+        memcpy(buf + t, c, k * sizeof *buf);
+        t += k;
+    }
+    return buf;
+}
+
+/* One end of totdev's reflected terms, j = 1 .. m - 1 (positions from the segment start a):
+ *     t_j = X[bv + j] - 2 X[bu + j] + c0 - X[bw - j]
+ * given xu = X[bu], xv = X[bv], xw = X[bw]. The three phases are formed a run of ENG_BLK at a
+ * time from the counts (X[bw - j] backward), then the squares summed: in 128 bits per run when
+ * the terms' bound (2 m max|count|, D's) allows block sums (chk 0), else each checked. */
+static void totdev_end(worker_t *w, uint64_t a, uint64_t m, const uint64_t b[3], uint64_t xu,
+                       uint64_t xv, uint64_t xw, uint64_t c0, int chk, eng_u192_t *s,
+                       unsigned *ovf)
+{
+    uint64_t *U = w->edge, *V = U + ENG_BLK, *W = V + ENG_BLK;
+    int32_t *cb = (int32_t *)(void *)(W + ENG_BLK);
+    const unsigned bit = ENG_BIT(ENG_TOTDEV);
+    for (uint64_t j1 = 1; j1 < m; j1 += ENG_BLK) {
+        const size_t k = (size_t)min64(ENG_BLK, m - j1);
+        const int32_t *c = counts_at(w, &w->rw[0], a + b[0] + j1 - 1, k, cb);
+        for (size_t t = 0; t < k; t++) { /* U[t] = X[bu + j1 + t] */
+            xu += (uint64_t)(int64_t)c[t];
+            U[t] = xu;
+        }
+        c = counts_at(w, &w->rw[1], a + b[1] + j1 - 1, k, cb);
+        for (size_t t = 0; t < k; t++) { /* V[t] = X[bv + j1 + t] */
+            xv += (uint64_t)(int64_t)c[t];
+            V[t] = xv;
+        }
+        /* W[t] = X[bw - j1 - t] = X[bw - j1 - t + 1] - c[bw - j1 - t] */
+        c = counts_at(w, &w->rw[2], a + b[2] - j1 - k + 1, k, cb);
+        for (size_t t = 0; t < k; t++) {
+            xw -= (uint64_t)(int64_t)c[k - 1 - t];
+            W[t] = xw;
+        }
+        if (chk) {
+            for (size_t t = 0; t < k; t++) {
+                eng_add_sq(s, (int64_t)(V[t] - 2u * U[t] + c0 - W[t]), ovf, bit);
+            }
+        } else {
+            u128_t sd = 0;
+            for (size_t t = 0; t < k; t++) {
+                const int64_t d = (int64_t)(V[t] - 2u * U[t] + c0 - W[t]);
+                sd += (u128_t)((s128_t)d * d);
+            }
+            u192_add128(s, sd, ovf, bit);
+        }
+    }
+}
+
 /* totdev's reflected terms at both ends of a segment (i = 1..m-1 and i = L-m+1..L-1; the middle
- * ones are D_n). Phase reflection: x*[-j] = 2 x[0] - x[j], x*[L+j] = 2 x[L] - x[L-j]. Every
- * phase is walked by one count per step, forward or backward, from where it starts. */
-static eng_u192_t totdev_edges(worker_t *w, uint64_t a, uint64_t L, uint64_t m, unsigned *ovf)
+ * ones are D_n). Phase reflection: x*[-j] = 2 x[0] - x[j], x*[L+j] = 2 x[L] - x[L-j]: the term at
+ * i = j is X[m+j] - 2 X[j] + 2 X[0] - X[m-j], at i = L-m+j it is X[L-2m+j] - 2 X[L-m+j] + 2 X[L]
+ * - X[L-j] (totdev_end). */
+static eng_u192_t totdev_edges(worker_t *w, uint64_t a, uint64_t L, uint64_t m, int chk,
+                               unsigned *ovf)
 {
     eng_u192_t s = {0, 0};
     if (m < 2) {
         return s;
     }
     rdctx_t *x = &w->x;
-    rd_t *r0 = &w->rw[0], *r1 = &w->rw[1], *r2 = &w->rw[2];
-    uint64_t x0 = phase_at(x, &w->rp, a);
-    uint64_t xr = phase_from(x, &w->rp, a, x0, m - 1);  /* X[a + m - i] */
-    uint64_t xi = x0 + (uint64_t)rd_one(x, r1, a, 0);  /* X[a + i] */
-    uint64_t xim = phase_from(x, &w->rp, a, x0, m + 1); /* X[a + i + m] */
-    for (uint64_t i = 1; i < m; i++) {
-        eng_add_sq(&s, (int64_t)(2u * x0 - xr - 2u * xi + xim), ovf, ENG_BIT(ENG_TOTDEV));
-        xr -= (uint64_t)rd_one(x, r0, a + m - i - 1, 1);
-        xi += (uint64_t)rd_one(x, r1, a + i, 0);
-        xim += (uint64_t)rd_one(x, r2, a + i + m, 0);
-    }
-    uint64_t xL = phase_from(x, &w->rp, a, x0, L);
-    uint64_t i0 = L - m + 1;
-    uint64_t xi_m = phase_from(x, &w->rp, a, x0, i0 - m); /* X[a + i - m] */
-    uint64_t xj = phase_from(x, &w->rp, a, x0, i0);       /* X[a + i] */
-    uint64_t xb = phase_from(x, &w->rp, a, x0, L - 1);    /* X[a + 2L - i - m] */
-    for (uint64_t i = i0; i < L; i++) {
-        eng_add_sq(&s, (int64_t)(xi_m - 2u * xj + 2u * xL - xb), ovf, ENG_BIT(ENG_TOTDEV));
-        if (i + 1 < L) {
-            xi_m += (uint64_t)rd_one(x, r0, a + i - m, 0);
-            xj += (uint64_t)rd_one(x, r1, a + i, 0);
-            xb -= (uint64_t)rd_one(x, r2, a + 2 * L - i - m - 1, 1);
-        }
-    }
+    const uint64_t x0 = phase_at(x, &w->rp, a);
+    const uint64_t xm = phase_from(x, &w->rp, a, x0, m);
+    const uint64_t left[3] = {0, m, m};
+    totdev_end(w, a, m, left, x0, xm, xm, 2u * x0, chk, &s, ovf);
+    const uint64_t xL = phase_from(x, &w->rp, a, x0, L);
+    const uint64_t right[3] = {L - m, L - 2 * m, L};
+    totdev_end(w, a, m, right, phase_from(x, &w->rp, a, x0, L - m),
+               phase_from(x, &w->rp, a, x0, L - 2 * m), xL, 2u * xL, chk, &s, ovf);
     return s;
 }
 
@@ -1322,7 +1378,7 @@ static void job_seg_end(worker_t *w, job_t *J, uint64_t a, uint64_t L)
     }
     if ((J->mask & ENG_BIT(ENG_TOTDEV)) && L >= 2) {
         unsigned o = 0;
-        eng_u192_t t = totdev_edges(w, a, L, J->m, &o);
+        eng_u192_t t = totdev_edges(w, a, L, J->m, J->chk_d, &o);
         eng_add_u192(&t, &J->seg_d2, &o, ENG_BIT(ENG_TOTDEV));
         eng_add_u192(&J->A.s[ENG_TOTDEV], &t, &J->A.ovf, ENG_BIT(ENG_TOTDEV));
         J->A.ovf |= o;
@@ -1554,6 +1610,8 @@ static void *task_run(void *arg)
     for (unsigned i = 0; i < 3; i++) {
         ok = rd_init(t->e, &w.rw[i]) == 0 && ok;
     }
+    w.edge = malloc(3 * ENG_BLK * sizeof *w.edge + ENG_BLK * sizeof(int32_t));
+    ok = ok && w.edge != NULL;
     size_t nb = (t->n_jobs + ENG_BATCH - 1) / ENG_BATCH;
     for (size_t i = 0; i < t->e->n_seg; i++) {
         w.total += t->e->seg[i].len;
@@ -1574,6 +1632,7 @@ static void *task_run(void *arg)
     for (unsigned i = 0; i < 3; i++) {
         rd_free(&w.rw[i]);
     }
+    free(w.edge);
     if (!ok) {
         t->failed = 1;
         snprintf(t->msg, sizeof t->msg, "out of memory (engine streams)");
