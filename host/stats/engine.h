@@ -18,19 +18,22 @@
  * overflow would be reported for that value, never wrapped); a block of 4096 squares is summed
  * in 128 bits first when the a-priori bound 2m max|count| (D) or 4m max|count| (H) is below
  * 2^58, which keeps that block sum below 2^128. Sums of S^2 are exact while each S is below 2^64
- * and continue in long double beyond, term by term in the textbook order. Terms whose bound is
+ * and continue in long double beyond, term by term in the textbook order; in such a job a block
+ * of S is formed in 64 bits and its squares summed exactly in one go when every S of it is in
+ * [-2^62, 2^62), checked after the fact (engine.c, "mdev's inner sums": AVX-512 IFMA where the
+ * CPU has it), else term by term. Terms whose bound is
  * below 2^31 are formed mod 2^32 from 32-bit copies of the streams and squared exactly in
  * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares,
  * vectorised"; mdev's S there from the window's running sum of the phase, without the running
  * form); with max|count| below 2^17 a D beyond that bound is still formed from the 32-bit
  * copies and one exact 64-bit value per block (engine.c, block_d32x), and the streams are built
  * 4 values at a time (scan32). totdev (NIST SP 1065) reflects each segment's phase at both
- * ends; its middle terms are the oadev terms, the m - 1 terms at each end are walked count by
- * count. The batches are split over threads
+ * ends; its middle terms are the oadev terms, the m - 1 terms at each end are formed from the
+ * counts a run of 4096 at a time (totdev_end). The batches are split over threads
  * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
  * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
- * each with a 64 KiB read chunk); a spool of up
+ * each with a 64 KiB read chunk) and 112 KiB per thread for totdev's runs; a spool of up
  * to 8 MiB is mapped and read in place, a larger one read by the streams with pread, so the
  * resident set does not grow with the record (engine.c, "reading the counts", says why).
  *
@@ -299,13 +302,15 @@ unsigned eng_threads(const eng_t *e);
 void eng_set_read_mode(eng_t *e, uint64_t map_max, int all_checked);
 
 /** Which kernels eng_set_scan has the sweep use (the values never depend on it). */
-#define ENG_SCAN_AUTO 0u    /* the fastest the CPU has (AVX2, else the generic SSE2 ones) */
+#define ENG_SCAN_AUTO 0u    /* the fastest the CPU has (AVX2 and AVX-512 IFMA, else the
+                               generic ones) */
 #define ENG_SCAN_SSE2 1u    /* the generic kernels even where the AVX2 ones would run */
 #define ENG_SCAN_SCALAR 2u  /* ... and the streams' running sums one value after the other, as
                                for counts of 2^17 and more */
 
-/** \brief Sets which kernels the sweep uses (ENG_SCAN_*: the streams' running sums and the
- *         32-bit squares), for tests of every path; eng_open sets ENG_SCAN_AUTO. */
+/** \brief Sets which kernels the sweep uses (ENG_SCAN_*: the streams' running sums, the
+ *         32-bit squares and mdev's 64-bit blocks), for tests of every path; eng_open sets
+ *         ENG_SCAN_AUTO. */
 void eng_set_scan(eng_t *e, unsigned mode);
 
 /**
