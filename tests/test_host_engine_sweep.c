@@ -712,8 +712,8 @@ static void mdev_inner_sums_at_the_2p62_check(void **state)
     assert_true(p->status == ENG_OK && p->n_terms == n);
     /* the engine's own formula (engine.c, job_out) from the exact sum: the same double */
     const long double md = (long double)m;
-    const double var = (double)(eng_u192_value(&want) / (2.0L * md * md * md * md * (long double)n) *
-                                (0.5L * 0.5L));
+    const long double den = 2.0L * md * md * md * md * (long double)n;
+    const double var = (double)(eng_u192_value(&want) / den * (0.5L * 0.5L));
     if (p->var != var) {
         fail_msg("mdev variance %.17g, expected %.17g", p->var, var);
     }

@@ -1774,8 +1774,9 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
  * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
  * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
  * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
- * mdev's running sum 6 (s2_ifma; 3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset
- * 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit values). The split
+ * mdev's 64-bit blocks 6 (s2_ifma; 3 from the window's Y, ENG_T32), a stream beyond the
+ * window 3 (offset 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit
+ * values). The split
  * over threads only balances with it; the values never depend on it. */
 static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
