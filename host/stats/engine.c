@@ -461,8 +461,8 @@ typedef struct {
     u128_t (*sq32_d)(const uint32_t *x0, const uint32_t *x1, const uint32_t *x2, size_t n);
     u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
                      const uint32_t *x2, size_t n);
-    int (*s2)(const uint64_t *xm, const uint64_t *x0, const uint64_t *x1, const uint64_t *x2,
-              size_t n, int64_t *S, eng_u192_t *out);
+    int (*s2)(const void *xm, const void *x0, const void *x1, const void *x2, int wide, size_t n,
+              int64_t *S, eng_u192_t *out);
     uint64_t done, total;
 } worker_t;
 
@@ -876,28 +876,50 @@ static inline void u192_add_shl(eng_u192_t *acc, u128_t v, unsigned k)
     eng_add_u192(acc, &t, &o, 1u); /* the sums here stay below 2^192: o stays 0 */
 }
 
-/* sum of S_i^2, S_i = S_{i-1} + H_i (H_i = x2 - 3 x1 + 3 x0 - xm, i < n; S_{-1} = *S) into *out
- * and S_{n-1} into *S; returns 1 (nothing written) if some |S_i| reaches 2^62 (see above). */
-static int s2_gen(const uint64_t *restrict xm, const uint64_t *restrict x0,
-                  const uint64_t *restrict x1, const uint64_t *restrict x2, size_t n, int64_t *S,
-                  eng_u192_t *out)
+/* The running state of a block: S mod 2^64, the OR of S + 2^62 (bit 63 set: some S outside
+ * [-2^62, 2^62)), the sum of S^2 (lo + hi 2^128). */
+typedef struct {
+    uint64_t s, out_of, hi;
+    u128_t lo;
+} s2_acc_t;
+
+static inline void s2_term(s2_acc_t *a, uint64_t h)
 {
-    uint64_t s = (uint64_t)*S, out_of = 0, hi = 0;
-    u128_t lo = 0;
-    for (size_t i = 0; i < n; i++) {
-        s += x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
-        out_of |= s + ENG_S2_MAX; /* bit 63 set: s outside [-2^62, 2^62) */
-        const u128_t q = (u128_t)((s128_t)(int64_t)s * (int64_t)s), t = lo + q;
-        hi += t < q;
-        lo = t;
-    }
-    if (out_of >> 63) {
+    a->s += h;
+    a->out_of |= a->s + ENG_S2_MAX;
+    const u128_t q = (u128_t)((s128_t)(int64_t)a->s * (int64_t)a->s), t = a->lo + q;
+    a->hi += t < q;
+    a->lo = t;
+}
+
+/* 0 and the block's sum and last S, or 1 (nothing written) if the check failed. */
+static int s2_end(const s2_acc_t *a, int64_t *S, eng_u192_t *out)
+{
+    if (a->out_of >> 63) {
         return 1;
     }
-    out->lo = lo;
-    out->hi = hi;
-    *S = (int64_t)s;
+    out->lo = a->lo;
+    out->hi = a->hi;
+    *S = (int64_t)a->s;
     return 0;
+}
+
+/* sum of S_i^2, S_i = S_{i-1} + H_i (H_i = x2 - 3 x1 + 3 x0 - xm, i < n; S_{-1} = *S) into *out
+ * and S_{n-1} into *S; returns 1 (nothing written) if some S_i is outside [-2^62, 2^62) (see
+ * above). wide: the pointers are the 64-bit phase values; else their 32-bit copies, where H's
+ * a-priori bound is below 2^31 (t32h: the 32-bit H is the true one), so the 64-bit values need
+ * not be built for it. The test of wide is hoisted out of the loop (-O3 unswitches it). */
+static int s2_gen(const void *pm, const void *p0, const void *p1, const void *p2, int wide,
+                  size_t n, int64_t *S, eng_u192_t *out)
+{
+    const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
+    const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
+    s2_acc_t a = {(uint64_t)*S, 0, 0, 0};
+    for (size_t i = 0; i < n; i++) {
+        s2_term(&a, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
+                         : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+    }
+    return s2_end(&a, S, out);
 }
 
 #if defined(ENG_SCAN_AVX2)
@@ -910,80 +932,120 @@ static int s2_gen(const uint64_t *restrict xm, const uint64_t *restrict x0,
  * lane sums at most ENG_BLK / 8 = 2^9 of each, below 2^61: no carry out, and the block's sum is
  * assembled exactly. About 2.5 times the scalar loop's speed on the x86-64 VM it was written on
  * (an AVX2 form with 32 x 32-bit products was no faster than the scalar loop there). */
-__attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const uint64_t *restrict xm,
-                                                                 const uint64_t *restrict x0,
-                                                                 const uint64_t *restrict x1,
-                                                                 const uint64_t *restrict x2,
-                                                                 size_t n, int64_t *S,
-                                                                 eng_u192_t *out)
+typedef struct {
+    __m512i run, big, A, B, C, D, E;
+} s2v_t;
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_init(s2v_t *v, int64_t S)
+{
+    v->run = _mm512_set1_epi64((long long)S);
+    v->big = v->A = v->B = v->C = v->D = v->E = _mm512_setzero_si512();
+}
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
 {
     const __m512i z = _mm512_setzero_si512();
     const __m512i m52 = _mm512_set1_epi64((long long)(((uint64_t)1 << 52) - 1u));
-    const __m512i last = _mm512_set1_epi64(7);
-    const __m512i bias = _mm512_set1_epi64((long long)ENG_S2_MAX);
-    __m512i run = _mm512_set1_epi64((long long)*S), big = z;
-    __m512i A = z, B = z, C = z, D = z, E = z;
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        const __m512i a = _mm512_loadu_si512((const void *)(x2 + i));
-        const __m512i b = _mm512_loadu_si512((const void *)(x1 + i));
-        const __m512i c = _mm512_loadu_si512((const void *)(x0 + i));
-        const __m512i d = _mm512_loadu_si512((const void *)(xm + i));
-        const __m512i t = _mm512_sub_epi64(c, b); /* H = x2 - xm + 3 (x0 - x1) */
-        const __m512i h = _mm512_add_epi64(_mm512_sub_epi64(a, d),
-                                           _mm512_add_epi64(_mm512_add_epi64(t, t), t));
-        __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
-        p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 6));
-        p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
-        const __m512i s = _mm512_add_epi64(run, p);
-        run = _mm512_add_epi64(run, _mm512_permutexvar_epi64(last, p));
-        const __m512i u = _mm512_abs_epi64(s);
-        big = _mm512_or_si512(big, _mm512_add_epi64(s, bias)); /* as s2_gen's out_of */
-        const __m512i uh = _mm512_srli_epi64(u, 52), ul = _mm512_and_si512(u, m52);
-        A = _mm512_madd52lo_epu64(A, ul, ul);
-        B = _mm512_madd52hi_epu64(B, ul, ul);
-        C = _mm512_madd52lo_epu64(C, uh, ul);
-        D = _mm512_madd52hi_epu64(D, uh, ul);
-        E = _mm512_madd52lo_epu64(E, uh, uh);
+    __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
+    p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 6));
+    p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
+    const __m512i s = _mm512_add_epi64(v->run, p);
+    v->run = _mm512_add_epi64(v->run, _mm512_permutexvar_epi64(_mm512_set1_epi64(7), p));
+    const __m512i u = _mm512_abs_epi64(s);
+    v->big = _mm512_or_si512(v->big, _mm512_add_epi64(s, _mm512_set1_epi64((long long)ENG_S2_MAX)));
+    const __m512i uh = _mm512_srli_epi64(u, 52), ul = _mm512_and_si512(u, m52);
+    v->A = _mm512_madd52lo_epu64(v->A, ul, ul);
+    v->B = _mm512_madd52hi_epu64(v->B, ul, ul);
+    v->C = _mm512_madd52lo_epu64(v->C, uh, ul);
+    v->D = _mm512_madd52hi_epu64(v->D, uh, ul);
+    v->E = _mm512_madd52lo_epu64(v->E, uh, uh);
+}
+
+/* The lanes into the scalar state (the tail goes on with s2_term) and their parts: summed in
+ * uint64 (GCC's _mm512_reduce_add_epi64 adds them as signed values, which may overflow:
+ * undefined behaviour, although the hardware wraps). */
+__attribute__((target("avx512f,avx512ifma"))) static void s2v_lanes(const s2v_t *v, s2_acc_t *a,
+                                                                    uint64_t tot[5])
+{
+    uint64_t l[7][8];
+    _mm512_storeu_si512((void *)l[0], v->run);
+    _mm512_storeu_si512((void *)l[1], v->big);
+    _mm512_storeu_si512((void *)l[2], v->A);
+    _mm512_storeu_si512((void *)l[3], v->B);
+    _mm512_storeu_si512((void *)l[4], v->C);
+    _mm512_storeu_si512((void *)l[5], v->D);
+    _mm512_storeu_si512((void *)l[6], v->E);
+    a->s = l[0][0];
+    a->out_of = 0;
+    a->hi = 0;
+    a->lo = 0;
+    for (unsigned q = 0; q < 5; q++) {
+        tot[q] = 0;
     }
-    /* the lanes summed in uint64 (GCC's _mm512_reduce_add_epi64 adds them as signed values,
-     * which may overflow: undefined behaviour, although the hardware wraps) */
-    uint64_t v[7][8];
-    _mm512_storeu_si512((void *)v[0], run);
-    _mm512_storeu_si512((void *)v[1], big);
-    _mm512_storeu_si512((void *)v[2], A);
-    _mm512_storeu_si512((void *)v[3], B);
-    _mm512_storeu_si512((void *)v[4], C);
-    _mm512_storeu_si512((void *)v[5], D);
-    _mm512_storeu_si512((void *)v[6], E);
-    uint64_t tot[7] = {v[0][0], 0, 0, 0, 0, 0, 0};
     for (unsigned k = 0; k < 8; k++) {
-        tot[1] |= v[1][k];
-        for (unsigned q = 2; q < 7; q++) {
-            tot[q] += v[q][k];
+        a->out_of |= l[1][k];
+        for (unsigned q = 0; q < 5; q++) {
+            tot[q] += l[2 + q][k];
         }
     }
-    uint64_t s = tot[0], bg = tot[1], hi = 0;
-    u128_t lo = 0; /* the tail, as s2_gen */
-    for (; i < n; i++) {
-        s += x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i];
-        bg |= s + ENG_S2_MAX;
-        const u128_t q = (u128_t)((s128_t)(int64_t)s * (int64_t)s), t = lo + q;
-        hi += t < q;
-        lo = t;
-    }
-    if (bg >> 63) {
+}
+
+/* s2_end with the lanes' parts added: A + (B + 2 C) 2^52 + (2 D + E) 2^104. */
+static int s2v_end(const s2_acc_t *a, const uint64_t tot[5], int64_t *S, eng_u192_t *out)
+{
+    eng_u192_t r;
+    if (s2_end(a, S, &r) != 0) {
         return 1;
     }
-    eng_u192_t r = {lo, hi};
     unsigned o = 0;
-    u192_add128(&r, tot[2], &o, 1u);
-    u192_add_shl(&r, (u128_t)tot[3] + 2u * (u128_t)tot[4], 52);
-    u192_add_shl(&r, 2u * (u128_t)tot[5] + tot[6], 104);
+    u192_add128(&r, tot[0], &o, 1u);
+    u192_add_shl(&r, (u128_t)tot[1] + 2u * (u128_t)tot[2], 52);
+    u192_add_shl(&r, 2u * (u128_t)tot[3] + tot[4], 104);
     *out = r;
-    *S = (int64_t)s;
     return 0;
 }
+
+/* s2_gen so (the 32-bit copies: H formed in 32-bit lanes and widened with its sign,
+ * VPMOVSXDQ). */
+__attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm, const void *p0,
+                                                                 const void *p1, const void *p2,
+                                                                 int wide, size_t n, int64_t *S,
+                                                                 eng_u192_t *out)
+{
+    const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
+    const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
+    s2v_t v;
+    s2v_init(&v, *S);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        __m512i h; /* H = x2 - xm + 3 (x0 - x1) */
+        if (wide) {
+            const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
+                                               _mm512_loadu_si512((const void *)(x1 + i)));
+            h = _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
+                                                  _mm512_loadu_si512((const void *)(xm + i))),
+                                 _mm512_add_epi64(_mm512_add_epi64(t, t), t));
+        } else {
+            const __m256i t =
+                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)),
+                                 _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i)));
+            h = _mm512_cvtepi32_epi64(_mm256_add_epi32(
+                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y2 + i)),
+                                 _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
+                _mm256_add_epi32(_mm256_add_epi32(t, t), t)));
+        }
+        s2v_add(&v, h);
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    for (; i < n; i++) {
+        s2_term(&acc, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
+                           : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+    }
+    return s2v_end(&acc, tot, S, out);
+}
+
 #endif
 
 /* The worker's kernels: the AVX2 ones where the CPU has them and eng_set_scan allows. */
@@ -1015,10 +1077,13 @@ static int job_reads_m(const job_t *J)
     return !J->fast || J->hdev || J->ohdev || J->md;
 }
 
-/* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
+/* 1 if job J reads the streams' 64-bit values: the general path, and the terms of a fast job
+ * whose bounds pass 2^31 (D and H within it are formed from the 32-bit copies, D beyond it by
+ * block_d32x, mdev's S below its 32-bit bound from the window's Y). */
 static int job_reads64(const job_t *J)
 {
-    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d && !J->d32x) ||
+    return !J->fast || (J->adev && !J->t32d) || (J->hdev && !J->t32h) ||
+           (J->md && !J->t32s && !J->t32h) || (J->d2 && !J->t32d && !J->d32x) ||
            (J->ohdev && !J->t32h);
 }
 
@@ -1148,18 +1213,40 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const uint64_t m = J->m;
     const uint64_t *xm = sbuf(w, J->r[0]), *x0 = sbuf(w, J->r[1]), *x1 = sbuf(w, J->r[2]),
                    *x2 = sbuf(w, J->r[3]);
+    const uint32_t *ym = sbuf32(w, J->r[0]), *y0 = sbuf32(w, J->r[1]), *y1 = sbuf32(w, J->r[2]),
+                   *y2 = sbuf32(w, J->r[3]);
     const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
+    /* D and H from the 32-bit copies where their bounds are below 2^31 (then the 64-bit values
+     * are not built for them: job_reads64) */
+#define ENG_D_AT(i)                                                                             \
+    (J->t32d ? (int64_t)(int32_t)(y2[i] - 2u * y1[i] + y0[i])                                    \
+             : (int64_t)(x2[i] - 2u * x1[i] + x0[i]))
+#define ENG_H_AT(i)                                                                             \
+    (J->t32h ? (int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i])                       \
+             : (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]))
     if (J->adev || J->hdev) {
         /* block sums, as for the overlapped terms (the same bounds: chk_d and chk_h not set) */
         u128_t sa = 0, sb = 0;
         uint64_t n = n0 + J->cd;
-        for (; n < n1; n += m) {
-            const uint64_t i = n - n0;
-            const int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            sa += (u128_t)((s128_t)d * d);
-            if (J->hdev && n >= m) {
-                const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
-                sb += (u128_t)((s128_t)h * h);
+        if (J->t32h) { /* (then t32d too) */
+            for (; n < n1; n += m) {
+                const uint64_t i = n - n0;
+                const int64_t d = (int32_t)(y2[i] - 2u * y1[i] + y0[i]);
+                sa += (u128_t)((s128_t)d * d);
+                if (J->hdev && n >= m) {
+                    const int64_t h = (int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]);
+                    sb += (u128_t)((s128_t)h * h);
+                }
+            }
+        } else {
+            for (; n < n1; n += m) {
+                const uint64_t i = n - n0;
+                const int64_t d = ENG_D_AT(i);
+                sa += (u128_t)((s128_t)d * d);
+                if (J->hdev && n >= m) {
+                    const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                    sb += (u128_t)((s128_t)h * h);
+                }
             }
         }
         J->cd = n - n1;
@@ -1222,7 +1309,7 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     }
     s128_t S = J->S;
     for (uint64_t i = 0; i < i0; i++) {
-        S += (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+        S += ENG_D_AT(i);
         if (n0 + i == m - 1) {
             eng_add_s2(&J->A.md, S); /* S_0 */
         }
@@ -1232,21 +1319,25 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
          * "mdev's inner sums"), else term by term as the general path */
         eng_u192_t b;
         int64_t s64 = (int64_t)S;
+        const size_t k = (size_t)(cnt - i0);
         if (S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX &&
-            w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0), &s64, &b) == 0) {
+            (J->t32h ? w->s2(ym + i0, y0 + i0, y1 + i0, y2 + i0, 0, k, &s64, &b)
+                     : w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, 1, k, &s64, &b)) == 0) {
             unsigned o = 0;
             eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
             S = s64;
         } else {
             eng_s2_t mds = J->A.md;
             for (uint64_t i = i0; i < cnt; i++) {
-                S += (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
-                eng_add_s2(&mds, S);                                     /* S_{n-m+1} */
+                S += ENG_H_AT(i);    /* H_{n-m} */
+                eng_add_s2(&mds, S); /* S_{n-m+1} */
             }
             J->A.md = mds;
         }
     }
     J->S = S;
+#undef ENG_D_AT
+#undef ENG_H_AT
 }
 
 /* Only non-overlapped terms (adev, hdev): the phase at n, n+m, n+2m, n+3m, stepped by m. */

@@ -21,8 +21,9 @@
  * and continue in long double beyond, term by term in the textbook order; in such a job a block
  * of S is formed in 64 bits and its squares summed exactly in one go when every S of it is in
  * [-2^62, 2^62), checked after the fact (engine.c, "mdev's inner sums": AVX-512 IFMA where the
- * CPU has it), else term by term. Terms whose bound is
- * below 2^31 are formed mod 2^32 from 32-bit copies of the streams and squared exactly in
+ * CPU has it; from the 32-bit copies where H's bound is below 2^31), else term by term. Terms
+ * whose bound is below 2^31 are formed mod 2^32 from 32-bit copies of the streams (the 64-bit
+ * values are built only for the terms beyond it) and squared exactly in
  * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares,
  * vectorised"; mdev's S there from the window's running sum of the phase, without the running
  * form); with max|count| below 2^17 a D beyond that bound is still formed from the 32-bit
