@@ -463,6 +463,7 @@ typedef struct {
                      const uint32_t *x2, size_t n);
     int (*s2)(const void *xm, const void *x0, const void *x1, const void *x2, int wide, size_t n,
               int64_t *S, eng_u192_t *out);
+    int ifma; /* the AVX-512 IFMA squares of 64-bit terms (sq_d32x_ifma, sq_h64_ifma) */
     uint64_t done, total;
 } worker_t;
 
@@ -942,15 +943,23 @@ __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_init(s2v_t 
     v->big = v->A = v->B = v->C = v->D = v->E = _mm512_setzero_si512();
 }
 
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_sq(s2v_t *v, __m512i s);
+
 __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
 {
     const __m512i z = _mm512_setzero_si512();
-    const __m512i m52 = _mm512_set1_epi64((long long)(((uint64_t)1 << 52) - 1u));
     __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
     p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 6));
     p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
     const __m512i s = _mm512_add_epi64(v->run, p);
     v->run = _mm512_add_epi64(v->run, _mm512_permutexvar_epi64(_mm512_set1_epi64(7), p));
+    s2v_sq(v, s);
+}
+
+/* The squares of 8 terms of magnitude at most 2^62 into the lane sums (and the check). */
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_sq(s2v_t *v, __m512i s)
+{
+    const __m512i m52 = _mm512_set1_epi64((long long)(((uint64_t)1 << 52) - 1u));
     const __m512i u = _mm512_abs_epi64(s);
     v->big = _mm512_or_si512(v->big, _mm512_add_epi64(s, _mm512_set1_epi64((long long)ENG_S2_MAX)));
     const __m512i uh = _mm512_srli_epi64(u, 52), ul = _mm512_and_si512(u, m52);
@@ -1046,6 +1055,72 @@ __attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm,
     return s2v_end(&acc, tot, S, out);
 }
 
+/* The lane sums of s2v_sq as one sum, below 2^128 for terms below 2^58 (a fast job's bounds). */
+static u128_t sqv_total(const uint64_t tot[5])
+{
+    return tot[0] + (((u128_t)tot[1] + 2u * (u128_t)tot[2]) << 52) +
+           ((2u * (u128_t)tot[3] + tot[4]) << 104);
+}
+
+/* The sum of D^2 over a block of block_d32x's terms beyond 2^31, D = D0 + the 32-bit change
+ * (sign-extended) from the block's first D, 8 at a time (the 128-bit loop elsewhere). */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t sq_d32x_ifma(const uint32_t *x0,
+                                                                         const uint32_t *x1,
+                                                                         const uint32_t *x2,
+                                                                         size_t n, int64_t D0)
+{
+    const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
+    const __m256i v0 = _mm256_set1_epi32((int)d0);
+    const __m512i b = _mm512_set1_epi64((long long)D0);
+    s2v_t v;
+    s2v_init(&v, 0);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(x2 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(x1 + i));
+        const __m256i e = _mm256_loadu_si256((const __m256i *)(const void *)(x0 + i));
+        const __m256i u = _mm256_sub_epi32(_mm256_add_epi32(_mm256_sub_epi32(a, c),
+                                                            _mm256_sub_epi32(e, c)), v0);
+        s2v_sq(&v, _mm512_add_epi64(b, _mm512_cvtepi32_epi64(u)));
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    u128_t sd = sqv_total(tot);
+    for (; i < n; i++) {
+        const int64_t d = (int64_t)add_s32((uint64_t)D0, (x2[i] - 2u * x1[i] + x0[i]) - d0);
+        sd += (u128_t)((s128_t)d * d);
+    }
+    return sd;
+}
+
+/* The sum of H^2 over a block of 64-bit phase values, 8 at a time (ohdev beyond 2^31). */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t sq_h64_ifma(const uint64_t *xm,
+                                                                        const uint64_t *x0,
+                                                                        const uint64_t *x1,
+                                                                        const uint64_t *x2,
+                                                                        size_t n)
+{
+    s2v_t v;
+    s2v_init(&v, 0);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
+                                           _mm512_loadu_si512((const void *)(x1 + i)));
+        s2v_sq(&v, _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
+                                                     _mm512_loadu_si512((const void *)(xm + i))),
+                                    _mm512_add_epi64(_mm512_add_epi64(t, t), t)));
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    u128_t sh = sqv_total(tot);
+    for (; i < n; i++) {
+        const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+        sh += (u128_t)((s128_t)h * h);
+    }
+    return sh;
+}
 #endif
 
 /* The worker's kernels: the AVX2 ones where the CPU has them and eng_set_scan allows. */
@@ -1064,6 +1139,7 @@ static void worker_kernels(worker_t *w, const eng_t *e)
     if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx512f") &&
         __builtin_cpu_supports("avx512ifma")) {
         w->s2 = s2_ifma;
+        w->ifma = 1;
     }
 #else
     (void)e;
@@ -1126,6 +1202,11 @@ static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
     if (D0 + ((int64_t)lo - top) >= -top && D0 + ((int64_t)hi - top) <= top) {
         return w->sq32_d(x0, x1, x2, cnt);
     }
+#if defined(ENG_SCAN_AVX2)
+    if (w->ifma) {
+        return sq_d32x_ifma(x0, x1, x2, cnt, D0);
+    }
+#endif
     const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
     u128_t sd = 0;
     for (size_t i = 0; i < cnt; i++) {
@@ -1282,7 +1363,12 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
             sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {
-            for (uint64_t i = i0; i < cnt; i++) {
+#if defined(ENG_SCAN_AVX2)
+            if (w->ifma) {
+                sh = sq_h64_ifma(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0));
+            }
+#endif
+            for (uint64_t i = w->ifma ? cnt : i0; i < cnt; i++) {
                 int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
                 sh += (u128_t)((s128_t)h * h);
             }
