@@ -399,43 +399,37 @@ static void rd_free(rd_t *r)
     r->cb = NULL;
 }
 
-/* The first of n <= max counts around idx (idx in [lo, hi)): from idx on, or ending at idx
- * (back). */
-static inline uint64_t rd_from(uint64_t idx, int back, uint64_t lo, uint64_t hi, uint64_t max,
-                               uint64_t *n)
+/* n <= max counts from idx (< hi) on; returns idx, where they start. */
+static inline uint64_t rd_from(uint64_t idx, uint64_t hi, uint64_t max, uint64_t *n)
 {
-    uint64_t start = idx;
-    if (back) {
-        start = idx + 1 - lo >= max ? idx + 1 - max : lo;
-    }
-    *n = min64(max, hi - start);
-    return start;
+    *n = min64(max, hi - idx);
+    return idx;
 }
 
-/* Loads the counts around spool index idx (idx < total): from idx on, or ending at idx (back).
+/* Loads the counts from spool index idx (idx < total) on.
  * A 4-byte spool is read ENG_RD counts at a time into own; a 2-byte one ENG_RD16 at a time
  * into s16 and widened into own ENG_RD_WIDE at a time as the reader reaches them (own then stays
  * in the first-level cache for the stream that reads it next). */
-static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx, int back)
+static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx)
 {
     const eng_t *e = x->e;
     uint64_t n, start;
     if (!e->narrow) {
-        start = rd_from(idx, back, 0, e->total, ENG_RD, &n);
+        start = rd_from(idx, e->total, ENG_RD, &n);
         if (spool_counts(e, r->own, start, (size_t)n, x->msg, sizeof x->msg) != 0) {
             x->failed = 2;
             memset(r->own, 0, (size_t)n * sizeof *r->own);
         }
     } else {
         if (idx - r->spos >= r->slen) { /* also idx < spos */
-            r->spos = rd_from(idx, back, 0, e->total, ENG_RD16, &r->slen);
+            r->spos = rd_from(idx, e->total, ENG_RD16, &r->slen);
             if (spool_pread(&e->spool, r->s16, (size_t)r->slen * sizeof *r->s16,
                             r->spos * sizeof *r->s16, x->msg, sizeof x->msg) != 0) {
                 x->failed = 2;
                 memset(r->s16, 0, (size_t)r->slen * sizeof *r->s16);
             }
         }
-        start = rd_from(idx, back, r->spos, r->spos + r->slen, ENG_RD_WIDE, &n);
+        start = rd_from(idx, r->spos + r->slen, ENG_RD_WIDE, &n);
         widen16(r->own, r->s16 + (start - r->spos), (size_t)n);
     }
     r->pos = start;
@@ -446,19 +440,10 @@ static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx, int back)
 static inline const int32_t *rd_get(rdctx_t *x, rd_t *r, uint64_t idx, uint64_t *avail)
 {
     if (idx - r->pos >= r->len) { /* also idx < pos: the difference wraps */
-        rd_load(x, r, idx, 0);
+        rd_load(x, r, idx);
     }
     *avail = r->len - (idx - r->pos);
     return r->cb + (idx - r->pos);
-}
-
-/* One count, read in chunks forward (back = 0) or backward. */
-static inline int64_t rd_one(rdctx_t *x, rd_t *r, uint64_t idx, int back)
-{
-    if (idx - r->pos >= r->len) {
-        rd_load(x, r, idx, back);
-    }
-    return r->cb[idx - r->pos];
 }
 
 /* Sum of the counts [i0, i1): at most m max|count| < 2^63 for the spans used (m checked). */
@@ -559,7 +544,7 @@ typedef struct {
     int d2, adev, hdev, ohdev, md, strided;
     int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values (block_d32x) */
     int ok_m, too_big;
-    int chk_d, chk_h, chk_s; /* 1: per-term checked adds (bounds too large for block sums) */
+    int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
     int t32d, t32h;        /* D (H) below 2^31: the vectorised squares (sq32_d, sq32_h) */
     int t32s;              /* mdev's S below 2^31 and m in the window: sq32_h over Y */
@@ -578,6 +563,7 @@ typedef struct {
     rdctx_t x;    /* the engine, and a read error */
     rd_t rp;      /* reader for the phase at a point */
     rd_t rw[3];   /* readers for the walks of totdev's ends and the strided terms */
+    uint64_t *edge; /* totdev_end's runs: 3 ENG_BLK phase values and ENG_BLK counts */
     const eng_t *e;
     job_t *jobs;
     size_t n_jobs;
@@ -589,6 +575,9 @@ typedef struct {
     u128_t (*sq32_d)(const uint32_t *x0, const uint32_t *x1, const uint32_t *x2, size_t n);
     u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
                      const uint32_t *x2, size_t n);
+    int (*s2)(const void *xm, const void *x0, const void *x1, const void *x2, int wide, size_t n,
+              int64_t *S, eng_u192_t *out);
+    int ifma; /* the AVX-512 IFMA squares of 64-bit terms (sq_d32x_ifma, sq_h64_ifma) */
     uint64_t done, total;
 } worker_t;
 
@@ -978,17 +967,293 @@ __attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restri
 }
 #endif
 
+/* ---- mdev's inner sums beyond the 32-bit squares ------------------------------------------
+ *
+ * Where S's a-priori bound 2 m^2 max|count| passes 2^31 (no ENG_T32 form), the fast path forms
+ * S_{j+1} = S_j + H_j in 64 bits and sums S^2 exactly a block at a time, with a check made after
+ * the fact instead of an a-priori bound: H is exact (|H| <= 4 m max|count| < 2^58 in a fast
+ * job), so if the block starts with S in [-2^62, 2^62) and every S the block computes mod 2^64
+ * is in it too, each true S_i = S_{i-1} + H_i lies in (-2^63, 2^63) and is the computed one
+ * (induction). A block that fails the check is done term by term in 128 bits (eng_add_s2: its
+ * terms of 2^64 and more continue in long double, in order, as in the general path); one that
+ * passes adds only exact squares of at most 2^124, whose sum over fewer than 2^63 terms stays
+ * below 2^187: the 192-bit block sum added to the exact part is the value the term-by-term adds
+ * give. Kernels: s2_gen (one term after the other, any CPU) and, where the CPU has AVX-512 with
+ * IFMA and eng_set_scan allows, s2_ifma. */
+
+#define ENG_S2_MAX ((uint64_t)1 << 62)
+
+/* Adds v 2^k (0 < k < 128) to a 192-bit sum that stays below 2^192. */
+static inline void u192_add_shl(eng_u192_t *acc, u128_t v, unsigned k)
+{
+    eng_u192_t t = {v << k, (uint64_t)(v >> (128u - k))};
+    unsigned o = 0;
+    eng_add_u192(acc, &t, &o, 1u); /* the sums here stay below 2^192: o stays 0 */
+}
+
+/* The running state of a block: S mod 2^64, the OR of S + 2^62 (bit 63 set: some S outside
+ * [-2^62, 2^62)), the sum of S^2 (lo + hi 2^128). */
+typedef struct {
+    uint64_t s, out_of, hi;
+    u128_t lo;
+} s2_acc_t;
+
+static inline void s2_term(s2_acc_t *a, uint64_t h)
+{
+    a->s += h;
+    a->out_of |= a->s + ENG_S2_MAX;
+    const u128_t q = (u128_t)((s128_t)(int64_t)a->s * (int64_t)a->s), t = a->lo + q;
+    a->hi += t < q;
+    a->lo = t;
+}
+
+/* 0 and the block's sum and last S, or 1 (nothing written) if the check failed. */
+static int s2_end(const s2_acc_t *a, int64_t *S, eng_u192_t *out)
+{
+    if (a->out_of >> 63) {
+        return 1;
+    }
+    out->lo = a->lo;
+    out->hi = a->hi;
+    *S = (int64_t)a->s;
+    return 0;
+}
+
+/* sum of S_i^2, S_i = S_{i-1} + H_i (H_i = x2 - 3 x1 + 3 x0 - xm, i < n; S_{-1} = *S) into *out
+ * and S_{n-1} into *S; returns 1 (nothing written) if some S_i is outside [-2^62, 2^62) (see
+ * above). wide: the pointers are the 64-bit phase values; else their 32-bit copies, where H's
+ * a-priori bound is below 2^31 (t32h: the 32-bit H is the true one), so the 64-bit values need
+ * not be built for it. The test of wide is hoisted out of the loop (-O3 unswitches it). */
+static int s2_gen(const void *pm, const void *p0, const void *p1, const void *p2, int wide,
+                  size_t n, int64_t *S, eng_u192_t *out)
+{
+    const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
+    const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
+    s2_acc_t a = {(uint64_t)*S, 0, 0, 0};
+    for (size_t i = 0; i < n; i++) {
+        s2_term(&a, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
+                         : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+    }
+    return s2_end(&a, S, out);
+}
+
+#if defined(ENG_SCAN_AVX2)
+/* s2_gen 8 terms at a time (AVX-512F and IFMA, chosen at run time: worker_kernels). H in 64-bit
+ * lanes, S by a prefix sum within the vector (three shifted adds) plus the running start, |S| by
+ * VPABSQ, split into u = uh 2^52 + ul (ul < 2^52, uh <= 2^10 as |S| <= 2^62), and
+ *     u^2 = ul^2 + 2 uh ul 2^52 + uh^2 2^104
+ * from 52 x 52-bit products (VPMADD52LUQ/HUQ: the low and the high 52 bits of each product added
+ * to a 64-bit lane): ul^2 = B 2^52 + A, uh ul = D 2^52 + C, uh^2 = E, each part below 2^52. A
+ * lane sums at most ENG_BLK / 8 = 2^9 of each, below 2^61: no carry out, and the block's sum is
+ * assembled exactly. About 2.5 times the scalar loop's speed on the x86-64 VM it was written on
+ * (an AVX2 form with 32 x 32-bit products was no faster than the scalar loop there). */
+typedef struct {
+    __m512i run, big, A, B, C, D, E;
+} s2v_t;
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_init(s2v_t *v, int64_t S)
+{
+    v->run = _mm512_set1_epi64((long long)S);
+    v->big = v->A = v->B = v->C = v->D = v->E = _mm512_setzero_si512();
+}
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_sq(s2v_t *v, __m512i s);
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
+{
+    const __m512i z = _mm512_setzero_si512();
+    __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
+    p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 6));
+    p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
+    const __m512i s = _mm512_add_epi64(v->run, p);
+    v->run = _mm512_add_epi64(v->run, _mm512_permutexvar_epi64(_mm512_set1_epi64(7), p));
+    s2v_sq(v, s);
+}
+
+/* The squares of 8 terms of magnitude at most 2^62 into the lane sums (and the check). */
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_sq(s2v_t *v, __m512i s)
+{
+    const __m512i m52 = _mm512_set1_epi64((long long)(((uint64_t)1 << 52) - 1u));
+    const __m512i u = _mm512_abs_epi64(s);
+    v->big = _mm512_or_si512(v->big, _mm512_add_epi64(s, _mm512_set1_epi64((long long)ENG_S2_MAX)));
+    const __m512i uh = _mm512_srli_epi64(u, 52), ul = _mm512_and_si512(u, m52);
+    v->A = _mm512_madd52lo_epu64(v->A, ul, ul);
+    v->B = _mm512_madd52hi_epu64(v->B, ul, ul);
+    v->C = _mm512_madd52lo_epu64(v->C, uh, ul);
+    v->D = _mm512_madd52hi_epu64(v->D, uh, ul);
+    v->E = _mm512_madd52lo_epu64(v->E, uh, uh);
+}
+
+/* The lanes into the scalar state (the tail goes on with s2_term) and their parts: summed in
+ * uint64 (GCC's _mm512_reduce_add_epi64 adds them as signed values, which may overflow:
+ * undefined behaviour, although the hardware wraps). */
+__attribute__((target("avx512f,avx512ifma"))) static void s2v_lanes(const s2v_t *v, s2_acc_t *a,
+                                                                    uint64_t tot[5])
+{
+    uint64_t l[7][8];
+    _mm512_storeu_si512((void *)l[0], v->run);
+    _mm512_storeu_si512((void *)l[1], v->big);
+    _mm512_storeu_si512((void *)l[2], v->A);
+    _mm512_storeu_si512((void *)l[3], v->B);
+    _mm512_storeu_si512((void *)l[4], v->C);
+    _mm512_storeu_si512((void *)l[5], v->D);
+    _mm512_storeu_si512((void *)l[6], v->E);
+    a->s = l[0][0];
+    a->out_of = 0;
+    a->hi = 0;
+    a->lo = 0;
+    for (unsigned q = 0; q < 5; q++) {
+        tot[q] = 0;
+    }
+    for (unsigned k = 0; k < 8; k++) {
+        a->out_of |= l[1][k];
+        for (unsigned q = 0; q < 5; q++) {
+            tot[q] += l[2 + q][k];
+        }
+    }
+}
+
+/* s2_end with the lanes' parts added: A + (B + 2 C) 2^52 + (2 D + E) 2^104. */
+static int s2v_end(const s2_acc_t *a, const uint64_t tot[5], int64_t *S, eng_u192_t *out)
+{
+    eng_u192_t r;
+    if (s2_end(a, S, &r) != 0) {
+        return 1;
+    }
+    unsigned o = 0;
+    u192_add128(&r, tot[0], &o, 1u);
+    u192_add_shl(&r, (u128_t)tot[1] + 2u * (u128_t)tot[2], 52);
+    u192_add_shl(&r, 2u * (u128_t)tot[3] + tot[4], 104);
+    *out = r;
+    return 0;
+}
+
+/* s2_gen so (the 32-bit copies: H formed in 32-bit lanes and widened with its sign,
+ * VPMOVSXDQ). */
+__attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm, const void *p0,
+                                                                 const void *p1, const void *p2,
+                                                                 int wide, size_t n, int64_t *S,
+                                                                 eng_u192_t *out)
+{
+    const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
+    const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
+    s2v_t v;
+    s2v_init(&v, *S);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        __m512i h; /* H = x2 - xm + 3 (x0 - x1) */
+        if (wide) {
+            const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
+                                               _mm512_loadu_si512((const void *)(x1 + i)));
+            h = _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
+                                                  _mm512_loadu_si512((const void *)(xm + i))),
+                                 _mm512_add_epi64(_mm512_add_epi64(t, t), t));
+        } else {
+            const __m256i t =
+                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)),
+                                 _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i)));
+            h = _mm512_cvtepi32_epi64(_mm256_add_epi32(
+                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y2 + i)),
+                                 _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
+                _mm256_add_epi32(_mm256_add_epi32(t, t), t)));
+        }
+        s2v_add(&v, h);
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    for (; i < n; i++) {
+        s2_term(&acc, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
+                           : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+    }
+    return s2v_end(&acc, tot, S, out);
+}
+
+/* The lane sums of s2v_sq as one sum, below 2^128 for terms below 2^58 (a fast job's bounds). */
+static u128_t sqv_total(const uint64_t tot[5])
+{
+    return tot[0] + (((u128_t)tot[1] + 2u * (u128_t)tot[2]) << 52) +
+           ((2u * (u128_t)tot[3] + tot[4]) << 104);
+}
+
+/* The sum of D^2 over a block of block_d32x's terms beyond 2^31, D = D0 + the 32-bit change
+ * (sign-extended) from the block's first D, 8 at a time (the 128-bit loop elsewhere). */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t sq_d32x_ifma(const uint32_t *x0,
+                                                                         const uint32_t *x1,
+                                                                         const uint32_t *x2,
+                                                                         size_t n, int64_t D0)
+{
+    const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
+    const __m256i v0 = _mm256_set1_epi32((int)d0);
+    const __m512i b = _mm512_set1_epi64((long long)D0);
+    s2v_t v;
+    s2v_init(&v, 0);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(x2 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(x1 + i));
+        const __m256i e = _mm256_loadu_si256((const __m256i *)(const void *)(x0 + i));
+        const __m256i u = _mm256_sub_epi32(_mm256_add_epi32(_mm256_sub_epi32(a, c),
+                                                            _mm256_sub_epi32(e, c)), v0);
+        s2v_sq(&v, _mm512_add_epi64(b, _mm512_cvtepi32_epi64(u)));
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    u128_t sd = sqv_total(tot);
+    for (; i < n; i++) {
+        const int64_t d = (int64_t)add_s32((uint64_t)D0, (x2[i] - 2u * x1[i] + x0[i]) - d0);
+        sd += (u128_t)((s128_t)d * d);
+    }
+    return sd;
+}
+
+/* The sum of H^2 over a block of 64-bit phase values, 8 at a time (ohdev beyond 2^31). */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t sq_h64_ifma(const uint64_t *xm,
+                                                                        const uint64_t *x0,
+                                                                        const uint64_t *x1,
+                                                                        const uint64_t *x2,
+                                                                        size_t n)
+{
+    s2v_t v;
+    s2v_init(&v, 0);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
+                                           _mm512_loadu_si512((const void *)(x1 + i)));
+        s2v_sq(&v, _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
+                                                     _mm512_loadu_si512((const void *)(xm + i))),
+                                    _mm512_add_epi64(_mm512_add_epi64(t, t), t)));
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    u128_t sh = sqv_total(tot);
+    for (; i < n; i++) {
+        const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+        sh += (u128_t)((s128_t)h * h);
+    }
+    return sh;
+}
+#endif
+
 /* The worker's kernels: the AVX2 ones where the CPU has them and eng_set_scan allows. */
 static void worker_kernels(worker_t *w, const eng_t *e)
 {
     w->scan32 = scan32_gen;
     w->sq32_d = sq32_d_gen;
     w->sq32_h = sq32_h_gen;
+    w->s2 = s2_gen;
 #if defined(ENG_SCAN_AVX2)
     if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
         w->scan32 = scan32_avx2;
         w->sq32_d = sq32_d_avx2;
         w->sq32_h = sq32_h_avx2;
+    }
+    if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("avx512ifma")) {
+        w->s2 = s2_ifma;
+        w->ifma = 1;
     }
 #else
     (void)e;
@@ -1002,10 +1267,13 @@ static int job_reads_m(const job_t *J)
     return !J->fast || J->hdev || J->ohdev || J->md;
 }
 
-/* 1 if job J reads the streams' 64-bit values (anything but the vectorised squares). */
+/* 1 if job J reads the streams' 64-bit values: the general path, and the terms of a fast job
+ * whose bounds pass 2^31 (D and H within it are formed from the 32-bit copies, D beyond it by
+ * block_d32x, mdev's S below its 32-bit bound from the window's Y). */
 static int job_reads64(const job_t *J)
 {
-    return !J->fast || J->adev || J->hdev || J->md || (J->d2 && !J->t32d && !J->d32x) ||
+    return !J->fast || (J->adev && !J->t32d) || (J->hdev && !J->t32h) ||
+           (J->md && !J->t32s && !J->t32h) || (J->d2 && !J->t32d && !J->d32x) ||
            (J->ohdev && !J->t32h);
 }
 
@@ -1048,6 +1316,11 @@ static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
     if (D0 + ((int64_t)lo - top) >= -top && D0 + ((int64_t)hi - top) <= top) {
         return w->sq32_d(x0, x1, x2, cnt);
     }
+#if defined(ENG_SCAN_AVX2)
+    if (w->ifma) {
+        return sq_d32x_ifma(x0, x1, x2, cnt, D0);
+    }
+#endif
     const uint32_t d0 = x2[0] - 2u * x1[0] + x0[0];
     u128_t sd = 0;
     for (size_t i = 0; i < cnt; i++) {
@@ -1125,31 +1398,59 @@ static void job_block_general(const worker_t *w, job_t *J, uint64_t n0, uint64_t
     }
 }
 
-/* The walk positions [n0, n1) of one m when every bound allows block sums (no chk_* set): the
- * non-overlapped terms first (every m-th position), then one loop for the overlapped sums, whose
- * squares go to 128-bit block sums. mdev's inner sums are below 2m^2 max|count| < 2^58 here, so
- * they are int64 and no S^2 would have continued in long double: the exact block sum added to
- * the exact part is the value the term-by-term adds give. */
+/* The walk positions [n0, n1) of one m when the bounds of D and H allow block sums (chk_d and
+ * chk_h not set): the non-overlapped terms first (every m-th position), then one loop for each
+ * overlapped sum, whose squares go to exact block sums. mdev's inner sums: from the window's Y
+ * below the 32-bit bound (t32s), else a block at a time in 64 bits with the check after the fact
+ * ("mdev's inner sums"), term by term in 128 bits for a block that fails it. */
 static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
 {
     const uint64_t m = J->m;
     const uint64_t *xm = sbuf(w, J->r[0]), *x0 = sbuf(w, J->r[1]), *x1 = sbuf(w, J->r[2]),
                    *x2 = sbuf(w, J->r[3]);
+    const uint32_t *ym = sbuf32(w, J->r[0]), *y0 = sbuf32(w, J->r[1]), *y1 = sbuf32(w, J->r[2]),
+                   *y2 = sbuf32(w, J->r[3]);
     const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
+    /* D and H from the 32-bit copies where their bounds are below 2^31 (then the 64-bit values
+     * are not built for them: job_reads64) */
+#define ENG_D_AT(i)                                                                             \
+    (J->t32d ? (int64_t)(int32_t)(y2[i] - 2u * y1[i] + y0[i])                                    \
+             : (int64_t)(x2[i] - 2u * x1[i] + x0[i]))
+#define ENG_H_AT(i)                                                                             \
+    (J->t32h ? (int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i])                       \
+             : (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]))
     if (J->adev || J->hdev) {
+        /* block sums, as for the overlapped terms (the same bounds: chk_d and chk_h not set) */
+        u128_t sa = 0, sb = 0;
         uint64_t n = n0 + J->cd;
-        for (; n < n1; n += m) {
-            const uint64_t i = n - n0;
-            int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
-            if (J->adev) {
-                eng_add_sq(&J->A.s[ENG_ADEV], d, &J->A.ovf, ENG_BIT(ENG_ADEV));
+        if (J->t32h) { /* (then t32d too) */
+            for (; n < n1; n += m) {
+                const uint64_t i = n - n0;
+                const int64_t d = (int32_t)(y2[i] - 2u * y1[i] + y0[i]);
+                sa += (u128_t)((s128_t)d * d);
+                if (J->hdev && n >= m) {
+                    const int64_t h = (int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]);
+                    sb += (u128_t)((s128_t)h * h);
+                }
             }
-            if (J->hdev && n >= m) {
-                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
-                eng_add_sq(&J->A.s[ENG_HDEV], h, &J->A.ovf, ENG_BIT(ENG_HDEV));
+        } else {
+            for (; n < n1; n += m) {
+                const uint64_t i = n - n0;
+                const int64_t d = ENG_D_AT(i);
+                sa += (u128_t)((s128_t)d * d);
+                if (J->hdev && n >= m) {
+                    const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                    sb += (u128_t)((s128_t)h * h);
+                }
             }
         }
         J->cd = n - n1;
+        if (J->adev) {
+            u192_add128(&J->A.s[ENG_ADEV], sa, &J->A.ovf, ENG_BIT(ENG_ADEV));
+        }
+        if (J->hdev) {
+            u192_add128(&J->A.s[ENG_HDEV], sb, &J->A.ovf, ENG_BIT(ENG_HDEV));
+        }
     }
     const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
     const uint64_t cnt = n1 - n0;
@@ -1176,7 +1477,12 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
             sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {
-            for (uint64_t i = i0; i < cnt; i++) {
+#if defined(ENG_SCAN_AVX2)
+            if (w->ifma) {
+                sh = sq_h64_ifma(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0));
+            }
+#endif
+            for (uint64_t i = w->ifma ? cnt : i0; i < cnt; i++) {
                 int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
                 sh += (u128_t)((s128_t)h * h);
             }
@@ -1201,20 +1507,37 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         u192_add128(&J->A.md.exact, ss, &o, 1u);
         return;
     }
-    int64_t S = (int64_t)J->S;
+    s128_t S = J->S;
     for (uint64_t i = 0; i < i0; i++) {
-        S += (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
+        S += ENG_D_AT(i);
         if (n0 + i == m - 1) {
-            ss += (u128_t)((s128_t)S * S); /* S_0 */
+            eng_add_s2(&J->A.md, S); /* S_0 */
         }
     }
-    for (uint64_t i = i0; i < cnt; i++) {
-        S += (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]); /* H_{n-m} */
-        ss += (u128_t)((s128_t)S * S);                          /* S_{n-m+1} */
+    if (i0 < cnt) {
+        /* S_{n-m+1} = S_{n-m} + H_{n-m}: a block of 64-bit S where they stay below 2^62 (see
+         * "mdev's inner sums"), else term by term as the general path */
+        eng_u192_t b;
+        int64_t s64 = (int64_t)S;
+        const size_t k = (size_t)(cnt - i0);
+        if (S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX &&
+            (J->t32h ? w->s2(ym + i0, y0 + i0, y1 + i0, y2 + i0, 0, k, &s64, &b)
+                     : w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, 1, k, &s64, &b)) == 0) {
+            unsigned o = 0;
+            eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
+            S = s64;
+        } else {
+            eng_s2_t mds = J->A.md;
+            for (uint64_t i = i0; i < cnt; i++) {
+                S += ENG_H_AT(i);    /* H_{n-m} */
+                eng_add_s2(&mds, S); /* S_{n-m+1} */
+            }
+            J->A.md = mds;
+        }
     }
     J->S = S;
-    unsigned o = 0;
-    u192_add128(&J->A.md.exact, ss, &o, 1u); /* below 2^192: o stays 0 (see job_init) */
+#undef ENG_D_AT
+#undef ENG_H_AT
 }
 
 /* Only non-overlapped terms (adev, hdev): the phase at n, n+m, n+2m, n+3m, stepped by m. */
@@ -1251,40 +1574,89 @@ static void job_strided(worker_t *w, job_t *J, uint64_t a, uint64_t L)
     }
 }
 
+/* The counts [idx, idx + n) (within the record): in the reader's buffer where it holds them
+ * all, else copied into buf. */
+static const int32_t *counts_at(worker_t *w, rd_t *r, uint64_t idx, size_t n, int32_t *buf)
+{
+    uint64_t av;
+    const int32_t *c = rd_get(&w->x, r, idx, &av);
+    if (av >= n) {
+        return c;
+    }
+    for (size_t t = 0; t < n;) {
+        c = rd_get(&w->x, r, idx + t, &av);
+        const size_t k = (size_t)min64(av, n - t);
+        memcpy(buf + t, c, k * sizeof *buf);
+        t += k;
+    }
+    return buf;
+}
+
+/* One end of totdev's reflected terms, j = 1 .. m - 1 (positions from the segment start a):
+ *     t_j = X[bv + j] - 2 X[bu + j] + c0 - X[bw - j]
+ * given xu = X[bu], xv = X[bv], xw = X[bw]. The three phases are formed a run of ENG_BLK at a
+ * time from the counts (X[bw - j] backward), then the squares summed: in 128 bits per run when
+ * the terms' bound (2 m max|count|, D's) allows block sums (chk 0), else each checked. */
+static void totdev_end(worker_t *w, uint64_t a, uint64_t m, const uint64_t b[3], uint64_t xu,
+                       uint64_t xv, uint64_t xw, uint64_t c0, int chk, eng_u192_t *s,
+                       unsigned *ovf)
+{
+    uint64_t *U = w->edge, *V = U + ENG_BLK, *W = V + ENG_BLK;
+    int32_t *cb = (int32_t *)(void *)(W + ENG_BLK);
+    const unsigned bit = ENG_BIT(ENG_TOTDEV);
+    for (uint64_t j1 = 1; j1 < m; j1 += ENG_BLK) {
+        const size_t k = (size_t)min64(ENG_BLK, m - j1);
+        const int32_t *c = counts_at(w, &w->rw[0], a + b[0] + j1 - 1, k, cb);
+        for (size_t t = 0; t < k; t++) { /* U[t] = X[bu + j1 + t] */
+            xu += (uint64_t)(int64_t)c[t];
+            U[t] = xu;
+        }
+        c = counts_at(w, &w->rw[1], a + b[1] + j1 - 1, k, cb);
+        for (size_t t = 0; t < k; t++) { /* V[t] = X[bv + j1 + t] */
+            xv += (uint64_t)(int64_t)c[t];
+            V[t] = xv;
+        }
+        /* W[t] = X[bw - j1 - t] = X[bw - j1 - t + 1] - c[bw - j1 - t] */
+        c = counts_at(w, &w->rw[2], a + b[2] - j1 - k + 1, k, cb);
+        for (size_t t = 0; t < k; t++) {
+            xw -= (uint64_t)(int64_t)c[k - 1 - t];
+            W[t] = xw;
+        }
+        if (chk) {
+            for (size_t t = 0; t < k; t++) {
+                eng_add_sq(s, (int64_t)(V[t] - 2u * U[t] + c0 - W[t]), ovf, bit);
+            }
+        } else {
+            u128_t sd = 0;
+            for (size_t t = 0; t < k; t++) {
+                const int64_t d = (int64_t)(V[t] - 2u * U[t] + c0 - W[t]);
+                sd += (u128_t)((s128_t)d * d);
+            }
+            u192_add128(s, sd, ovf, bit);
+        }
+    }
+}
+
 /* totdev's reflected terms at both ends of a segment (i = 1..m-1 and i = L-m+1..L-1; the middle
- * ones are D_n). Phase reflection: x*[-j] = 2 x[0] - x[j], x*[L+j] = 2 x[L] - x[L-j]. Every
- * phase is walked by one count per step, forward or backward, from where it starts. */
-static eng_u192_t totdev_edges(worker_t *w, uint64_t a, uint64_t L, uint64_t m, unsigned *ovf)
+ * ones are D_n). Phase reflection: x*[-j] = 2 x[0] - x[j], x*[L+j] = 2 x[L] - x[L-j]: the term at
+ * i = j is X[m+j] - 2 X[j] + 2 X[0] - X[m-j], at i = L-m+j it is X[L-2m+j] - 2 X[L-m+j] + 2 X[L]
+ * - X[L-j] (totdev_end). */
+static eng_u192_t totdev_edges(worker_t *w, uint64_t a, uint64_t L, uint64_t m, int chk,
+                               unsigned *ovf)
 {
     eng_u192_t s = {0, 0};
     if (m < 2) {
         return s;
     }
     rdctx_t *x = &w->x;
-    rd_t *r0 = &w->rw[0], *r1 = &w->rw[1], *r2 = &w->rw[2];
-    uint64_t x0 = phase_at(x, &w->rp, a);
-    uint64_t xr = phase_from(x, &w->rp, a, x0, m - 1);  /* X[a + m - i] */
-    uint64_t xi = x0 + (uint64_t)rd_one(x, r1, a, 0);  /* X[a + i] */
-    uint64_t xim = phase_from(x, &w->rp, a, x0, m + 1); /* X[a + i + m] */
-    for (uint64_t i = 1; i < m; i++) {
-        eng_add_sq(&s, (int64_t)(2u * x0 - xr - 2u * xi + xim), ovf, ENG_BIT(ENG_TOTDEV));
-        xr -= (uint64_t)rd_one(x, r0, a + m - i - 1, 1);
-        xi += (uint64_t)rd_one(x, r1, a + i, 0);
-        xim += (uint64_t)rd_one(x, r2, a + i + m, 0);
-    }
-    uint64_t xL = phase_from(x, &w->rp, a, x0, L);
-    uint64_t i0 = L - m + 1;
-    uint64_t xi_m = phase_from(x, &w->rp, a, x0, i0 - m); /* X[a + i - m] */
-    uint64_t xj = phase_from(x, &w->rp, a, x0, i0);       /* X[a + i] */
-    uint64_t xb = phase_from(x, &w->rp, a, x0, L - 1);    /* X[a + 2L - i - m] */
-    for (uint64_t i = i0; i < L; i++) {
-        eng_add_sq(&s, (int64_t)(xi_m - 2u * xj + 2u * xL - xb), ovf, ENG_BIT(ENG_TOTDEV));
-        if (i + 1 < L) {
-            xi_m += (uint64_t)rd_one(x, r0, a + i - m, 0);
-            xj += (uint64_t)rd_one(x, r1, a + i, 0);
-            xb -= (uint64_t)rd_one(x, r2, a + 2 * L - i - m - 1, 1);
-        }
-    }
+    const uint64_t x0 = phase_at(x, &w->rp, a);
+    const uint64_t xm = phase_from(x, &w->rp, a, x0, m);
+    const uint64_t left[3] = {0, m, m};
+    totdev_end(w, a, m, left, x0, xm, xm, 2u * x0, chk, &s, ovf);
+    const uint64_t xL = phase_from(x, &w->rp, a, x0, L);
+    const uint64_t right[3] = {L - m, L - 2 * m, L};
+    totdev_end(w, a, m, right, phase_from(x, &w->rp, a, x0, L - m),
+               phase_from(x, &w->rp, a, x0, L - 2 * m), xL, 2u * xL, chk, &s, ovf);
     return s;
 }
 
@@ -1297,7 +1669,7 @@ static void job_seg_end(worker_t *w, job_t *J, uint64_t a, uint64_t L)
     }
     if ((J->mask & ENG_BIT(ENG_TOTDEV)) && L >= 2) {
         unsigned o = 0;
-        eng_u192_t t = totdev_edges(w, a, L, J->m, &o);
+        eng_u192_t t = totdev_edges(w, a, L, J->m, J->chk_d, &o);
         eng_add_u192(&t, &J->seg_d2, &o, ENG_BIT(ENG_TOTDEV));
         eng_add_u192(&J->A.s[ENG_TOTDEV], &t, &J->A.ovf, ENG_BIT(ENG_TOTDEV));
         J->A.ovf |= o;
@@ -1529,6 +1901,8 @@ static void *task_run(void *arg)
     for (unsigned i = 0; i < 3; i++) {
         ok = rd_init(t->e, &w.rw[i]) == 0 && ok;
     }
+    w.edge = malloc(3 * ENG_BLK * sizeof *w.edge + ENG_BLK * sizeof(int32_t));
+    ok = ok && w.edge != NULL;
     size_t nb = (t->n_jobs + ENG_BATCH - 1) / ENG_BATCH;
     for (size_t i = 0; i < t->e->n_seg; i++) {
         w.total += t->e->seg[i].len;
@@ -1549,6 +1923,7 @@ static void *task_run(void *arg)
     for (unsigned i = 0; i < 3; i++) {
         rd_free(&w.rw[i]);
     }
+    free(w.edge);
     if (!ok) {
         t->failed = 1;
         snprintf(t->msg, sizeof t->msg, "out of memory (engine streams)");
@@ -1615,12 +1990,9 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     if (J->ok_m && !J->too_big) {
         J->chk_d = e->all_checked || needs_check((u128_t)e->maxabs * 2u * m);
         J->chk_h = e->all_checked || needs_check((u128_t)e->maxabs * 4u * m);
-        /* |S_j| <= m * 2m max|count|; needs_check's 2^58 also keeps S in int64 and a block of
-         * S^2 below 2^128, and fewer than 2^63 blocks of it below 2^192 */
-        u128_t bs = (u128_t)e->maxabs * 2u * m;
-        J->chk_s = e->all_checked || bs >= ((u128_t)1 << 58) || needs_check(bs * m);
     }
-    J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h && (!J->md || !J->chk_s);
+    /* mdev needs no a-priori bound of S here: job_block_fast checks each block's S */
+    J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h;
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
     J->d32x = J->fast && J->d2 && !J->t32d && e->maxabs < ENG_SCAN_MAX;
@@ -1693,8 +2065,9 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
  * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
  * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
  * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
- * mdev's running sum 15 (3 from the window's Y, ENG_T32), a stream beyond the window 3 (offset
- * 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit values). The split
+ * mdev's 64-bit blocks 6 (s2_ifma; 3 from the window's Y, ENG_T32), a stream beyond the
+ * window 3 (offset 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit
+ * values). The split
  * over threads only balances with it; the values never depend on it. */
 static uint64_t job_cost(const eng_t *e, const job_t *J)
 {
@@ -1707,7 +2080,7 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
     } else {
         c += J->d2 ? (J->t32d ? 2u : (J->d32x ? 3u : 15u)) : 0u;
         c += J->ohdev ? (J->t32h ? 2u : 15u) : 0u;
-        c += J->md ? (J->t32s ? 3u : 15u) : 0u;
+        c += J->md ? (J->t32s ? 3u : 6u) : 0u;
     }
     if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
         c += 3;
