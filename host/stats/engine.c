@@ -406,6 +406,18 @@ static inline uint64_t rd_from(uint64_t idx, uint64_t hi, uint64_t max, uint64_t
     return idx;
 }
 
+/* Reads a 2-byte spool's counts from index idx (idx < total) on into s16. */
+static void rd_load16(rdctx_t *x, rd_t *r, uint64_t idx)
+{
+    const eng_t *e = x->e;
+    r->spos = rd_from(idx, e->total, ENG_RD16, &r->slen);
+    if (spool_pread(&e->spool, r->s16, (size_t)r->slen * sizeof *r->s16,
+                    r->spos * sizeof *r->s16, x->msg, sizeof x->msg) != 0) {
+        x->failed = 2;
+        memset(r->s16, 0, (size_t)r->slen * sizeof *r->s16);
+    }
+}
+
 /* Loads the counts from spool index idx (idx < total) on.
  * A 4-byte spool is read ENG_RD counts at a time into own; a 2-byte one ENG_RD16 at a time
  * into s16 and widened into own ENG_RD_WIDE at a time as the reader reaches them (own then stays
@@ -422,12 +434,7 @@ static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx)
         }
     } else {
         if (idx - r->spos >= r->slen) { /* also idx < spos */
-            r->spos = rd_from(idx, e->total, ENG_RD16, &r->slen);
-            if (spool_pread(&e->spool, r->s16, (size_t)r->slen * sizeof *r->s16,
-                            r->spos * sizeof *r->s16, x->msg, sizeof x->msg) != 0) {
-                x->failed = 2;
-                memset(r->s16, 0, (size_t)r->slen * sizeof *r->s16);
-            }
+            rd_load16(x, r, idx);
         }
         start = rd_from(idx, r->spos + r->slen, ENG_RD_WIDE, &n);
         widen16(r->own, r->s16 + (start - r->spos), (size_t)n);
@@ -444,6 +451,18 @@ static inline const int32_t *rd_get(rdctx_t *x, rd_t *r, uint64_t idx, uint64_t 
     }
     *avail = r->len - (idx - r->pos);
     return r->cb + (idx - r->pos);
+}
+
+/* A 2-byte spool read in chunks (r->s16 set): its int16 counts from idx on (idx < total), as
+ * read, without the widening (the streams' running sum reads them so: scan16_avx2); *avail >= 1
+ * of them. The widened buffer of rd_get stays valid: it is a copy. */
+static inline const int16_t *rd_get16(rdctx_t *x, rd_t *r, uint64_t idx, uint64_t *avail)
+{
+    if (idx - r->spos >= r->slen) { /* also idx < spos */
+        rd_load16(x, r, idx);
+    }
+    *avail = r->slen - (idx - r->spos);
+    return r->s16 + (idx - r->spos);
 }
 
 /* Sum of the counts [i0, i1): at most m max|count| < 2^63 for the spans used (m checked). */
@@ -572,6 +591,8 @@ typedef struct {
     int report; /* this worker reports progress */
     /* the kernels (worker_kernels): the streams' running sum, the 32-bit squares of D and H */
     uint32_t (*scan32)(uint32_t *e, const int32_t *c, size_t n, uint32_t x);
+    /* the same over a 2-byte spool's int16 counts as read (NULL: widened, then scan32) */
+    uint32_t (*scan16)(uint32_t *e, const int16_t *c, size_t n, uint32_t x);
     u128_t (*sq32_d)(const uint32_t *x0, const uint32_t *x1, const uint32_t *x2, size_t n);
     u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
                      const uint32_t *x2, size_t n);
@@ -610,32 +631,58 @@ static inline void u192_add128(eng_u192_t *acc, u128_t v, unsigned *ovf, unsigne
 /* scan32_gen 8 values at a time for CPUs with AVX2 (chosen at run time, worker_kernels): the
  * prefix sums within each 128-bit half by two shifted adds, the low half's total added to the
  * high half, the start added; about 2 instructions a value (SSE2: 3). */
-__attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e,
-                                                            const int32_t *restrict c, size_t n,
-                                                            uint32_t x)
+__attribute__((target("avx2"))) static inline void scan8(uint32_t *restrict e, __m256i c8,
+                                                         __m256i *carry)
+{
+    const __m256i low3 = _mm256_set_epi32(3, 3, 3, 3, 0, 0, 0, 0);
+    const __m256i last = _mm256_set1_epi32(7);
+    __m256i v = _mm256_add_epi32(c8, _mm256_slli_si256(c8, 4));
+    v = _mm256_add_epi32(v, _mm256_slli_si256(v, 8));
+    v = _mm256_add_epi32(v, _mm256_blend_epi32(_mm256_setzero_si256(),
+                                               _mm256_permutevar8x32_epi32(v, low3), 0xF0));
+    /* v: c0, c0+c1, .., c0+..+c7; the values are the start plus the sums before each */
+    _mm256_storeu_si256((__m256i *)(void *)e, _mm256_add_epi32(*carry, _mm256_sub_epi32(v, c8)));
+    *carry = _mm256_add_epi32(*carry, _mm256_permutevar8x32_epi32(v, last));
+}
+
+/* The running sum 8 counts at a time over int32 counts (c32) or, c32 NULL, int16 ones (c16:
+ * VPMOVSXWD sign-extends 8 of them into the vector scan8 takes); inlined into both kernels. */
+__attribute__((target("avx2"), always_inline)) static inline uint32_t
+scan_avx2(uint32_t *restrict e, const int32_t *restrict c32, const int16_t *restrict c16,
+          size_t n, uint32_t x)
 {
     size_t t = 0;
     const uint32_t x8[8] = {x, x, x, x, x, x, x, x};
     __m256i carry = _mm256_loadu_si256((const __m256i *)(const void *)x8);
-    const __m256i low3 = _mm256_set_epi32(3, 3, 3, 3, 0, 0, 0, 0);
-    const __m256i last = _mm256_set1_epi32(7);
     for (; t + 8 <= n; t += 8) {
-        const __m256i c8 = _mm256_loadu_si256((const __m256i *)(const void *)(c + t));
-        __m256i v = _mm256_add_epi32(c8, _mm256_slli_si256(c8, 4));
-        v = _mm256_add_epi32(v, _mm256_slli_si256(v, 8));
-        v = _mm256_add_epi32(v, _mm256_blend_epi32(_mm256_setzero_si256(),
-                                                   _mm256_permutevar8x32_epi32(v, low3), 0xF0));
-        /* v: c0, c0+c1, .., c0+..+c7; the values are the start plus the sums before each */
-        _mm256_storeu_si256((__m256i *)(void *)(e + t),
-                            _mm256_add_epi32(carry, _mm256_sub_epi32(v, c8)));
-        carry = _mm256_add_epi32(carry, _mm256_permutevar8x32_epi32(v, last));
+        const __m256i c8 =
+            c32 != NULL ? _mm256_loadu_si256((const __m256i *)(const void *)(c32 + t))
+                        : _mm256_cvtepi16_epi32(_mm_loadu_si128((const __m128i *)(c16 + t)));
+        scan8(e + t, c8, &carry);
     }
     x = (uint32_t)_mm256_cvtsi256_si32(carry);
     for (; t < n; t++) {
         e[t] = x;
-        x += (uint32_t)c[t];
+        const int32_t v = c32 != NULL ? c32[t] : c16[t];
+        x += (uint32_t)v;
     }
     return x;
+}
+
+__attribute__((target("avx2"))) static uint32_t scan32_avx2(uint32_t *restrict e,
+                                                            const int32_t *restrict c, size_t n,
+                                                            uint32_t x)
+{
+    return scan_avx2(e, c, NULL, n, x);
+}
+
+/* scan32_avx2 over a 2-byte spool's int16 counts as read, so the reader's widening pass into
+ * int32 (widen16) and its buffer are skipped; the values are scan32's over the widened counts. */
+__attribute__((target("avx2"))) static uint32_t scan16_avx2(uint32_t *restrict e,
+                                                            const int16_t *restrict c, size_t n,
+                                                            uint32_t x)
+{
+    return scan_avx2(e, NULL, c, n, x);
 }
 #endif
 
@@ -709,10 +756,34 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
             uint64_t x = s->xq;
             uint64_t *d = dst + i;
             uint32_t *e = d32 + i;
+            const int scan = w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR;
             for (uint64_t j = 0; j < adds;) {
-                uint64_t av;
+                uint64_t av, run;
+                if (scan && y32 == NULL) {
+                    /* a run has at most ENG_BLK = 2^12 counts (stream_fill gives a block at a
+                     * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
+                     * values give the 64-bit ones (exact up to 2^19; the bound is the one
+                     * block_d32x needs, one rule for both). A 2-byte spool's counts are read
+                     * as they are (scan16) where the CPU has the kernel. */
+                    uint32_t xe;
+                    if (w->scan16 != NULL && s->rd.s16 != NULL) {
+                        const int16_t *c16 = rd_get16(&w->x, &s->rd, a + p + j, &av);
+                        run = min64(av, adds - j);
+                        xe = w->scan16(e + j, c16, (size_t)run, (uint32_t)x);
+                    } else {
+                        const int32_t *c = rd_get(&w->x, &s->rd, a + p + j, &av);
+                        run = min64(av, adds - j);
+                        xe = w->scan32(e + j, c, (size_t)run, (uint32_t)x);
+                    }
+                    if (s->need64) {
+                        widen_phase(d + j, e + j, (size_t)run, x);
+                    }
+                    x = add_s32(x, xe - (uint32_t)x);
+                    j += run;
+                    continue;
+                }
                 const int32_t *c = rd_get(&w->x, &s->rd, a + p + j, &av);
-                uint64_t run = min64(av, adds - j);
+                run = min64(av, adds - j);
                 if (y32 != NULL) {
                     uint32_t y = s->yq, *f = y32 + i;
                     for (uint64_t t = 0; t < run; t++) {
@@ -723,16 +794,6 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                         x += (uint64_t)(int64_t)c[t];
                     }
                     s->yq = y;
-                } else if (w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR) {
-                    /* a run has at most ENG_BLK = 2^12 counts (stream_fill gives a block at a
-                     * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
-                     * values give the 64-bit ones (exact up to 2^19; the bound is the one
-                     * block_d32x needs, one rule for both) */
-                    uint32_t xe = w->scan32(e + j, c, (size_t)run, (uint32_t)x);
-                    if (s->need64) {
-                        widen_phase(d + j, e + j, (size_t)run, x);
-                    }
-                    x = add_s32(x, xe - (uint32_t)x);
                 } else if (s->need64) {
                     for (uint64_t t = 0; t < run; t++) {
                         d[j + t] = x;
@@ -1241,12 +1302,14 @@ __attribute__((target("avx512f,avx512ifma"))) static u128_t sq_h64_ifma(const ui
 static void worker_kernels(worker_t *w, const eng_t *e)
 {
     w->scan32 = scan32_gen;
+    w->scan16 = NULL;
     w->sq32_d = sq32_d_gen;
     w->sq32_h = sq32_h_gen;
     w->s2 = s2_gen;
 #if defined(ENG_SCAN_AVX2)
     if (e->scan == ENG_SCAN_AUTO && __builtin_cpu_supports("avx2")) {
         w->scan32 = scan32_avx2;
+        w->scan16 = scan16_avx2;
         w->sq32_d = sq32_d_avx2;
         w->sq32_h = sq32_h_avx2;
     }
@@ -1303,6 +1366,9 @@ ENG_VEC_CLONES static void span_d(const uint32_t *restrict x0, const uint32_t *r
  * every D_n is within 2^31 (from the range of the changes) the 32-bit squares take the block;
  * else each D_n = D_0 + change is squared in 128 bits (below 2^116: a fast job's bound). So the
  * 64-bit stream values are never needed for D (job_reads64). */
+static u128_t sq_d_from32(const worker_t *w, const uint32_t *x0, const uint32_t *x1,
+                          const uint32_t *x2, size_t cnt, int64_t D0);
+
 static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
 {
     const stream_t *s0 = &w->st[J->r[1].st], *s1 = &w->st[J->r[2].st], *s2 = &w->st[J->r[3].st];
@@ -1310,6 +1376,15 @@ static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
                  e2 = s2->base + J->r[3].delta;
     const uint32_t *x0 = s0->x32 + e0, *x1 = s1->x32 + e1, *x2 = s2->x32 + e2;
     const int64_t D0 = (int64_t)(x64_at(s2, e2) - 2u * x64_at(s1, e1) + x64_at(s0, e0));
+    return sq_d_from32(w, x0, x1, x2, cnt, D0);
+}
+
+/* The sum of squares of the n <= ENG_BLK terms x2 - 2 x1 + x0 whose 32-bit copies are given,
+ * the first one's exact value D0 known, every term's change from it below 2^31 in magnitude
+ * and every term below 2^58 (block_d32x says why; totdev_end's reflected terms alike). */
+static u128_t sq_d_from32(const worker_t *w, const uint32_t *x0, const uint32_t *x1,
+                          const uint32_t *x2, size_t cnt, int64_t D0)
+{
     uint32_t lo, hi;
     span_d(x0, x1, x2, cnt, &lo, &hi);
     const int64_t top = (int64_t)1 << 31;
@@ -1592,6 +1667,47 @@ static const int32_t *counts_at(worker_t *w, rd_t *r, uint64_t idx, size_t n, in
     return buf;
 }
 
+/* totdev_end's runs where max|count| is below ENG_SCAN_MAX and the terms' bound allows block
+ * sums: the three phase sequences of a run in 32-bit copies by the streams' running sum
+ * (scan32), each term t_j = V - 2 U + W' with W' = c0 - X[bw - j], so the squares are those of
+ * the D terms (sq_d_from32): within a run of k <= ENG_BLK terms each sequence changes by at
+ * most (k - 1) max|count| < 2^12 x 2^17, so a term's change from the run's first one is below
+ * 4 x 2^29 = 2^31, and the first one is exact from the 64-bit phases kept between runs. The
+ * buffers: four of ENG_BLK + 1 uint32_t in w->edge. */
+static void totdev_end32(worker_t *w, uint64_t a, uint64_t m, const uint64_t b[3], uint64_t xu,
+                         uint64_t xv, uint64_t xw, uint64_t c0, eng_u192_t *s, unsigned *ovf)
+{
+    uint32_t *U = (uint32_t *)(void *)w->edge, *V = U + ENG_BLK + 1, *G = V + ENG_BLK + 1;
+    uint32_t *Wp = G + ENG_BLK + 1;
+    int32_t *cb = (int32_t *)(void *)(w->edge + 3 * ENG_BLK);
+    for (uint64_t j1 = 1; j1 < m; j1 += ENG_BLK) {
+        const size_t k = (size_t)min64(ENG_BLK, m - j1);
+        /* U[t] = X[bu + j1 - 1 + t] for t <= k (xu: X[bu + j1 - 1]); the run's are U + 1 */
+        const int32_t *c = counts_at(w, &w->rw[0], a + b[0] + j1 - 1, k, cb);
+        U[k] = w->scan32(U, c, k, (uint32_t)xu);
+        c = counts_at(w, &w->rw[1], a + b[1] + j1 - 1, k, cb);
+        V[k] = w->scan32(V, c, k, (uint32_t)xv);
+        /* W'[t] = c0 - X[bw - j1 - t] = c0 - xw + (the k counts before bw - j1 + 1, from the
+         * (k - t)-th last on) = c0 - xw + total - G[k - 1 - t], G the counts' running sum from
+         * 0 (xw: X[bw - j1 + 1]) */
+        c = counts_at(w, &w->rw[2], a + b[2] - j1 - k + 1, k, cb);
+        const uint32_t total = w->scan32(G, c, k, 0u);
+        const uint32_t base = (uint32_t)(c0 - xw) + total;
+        for (size_t t = 0; t < k; t++) {
+            Wp[t] = base - G[k - 1 - t];
+        }
+        /* the first term exact: each phase from its 64-bit value before the run and the
+         * change over at most ENG_BLK counts (below 2^29) */
+        const uint64_t u0 = add_s32(xu, U[1] - (uint32_t)xu), v0 = add_s32(xv, V[1] - (uint32_t)xv),
+                       w0 = add_s32(c0 - xw, Wp[0] - (uint32_t)(c0 - xw));
+        const u128_t sd = sq_d_from32(w, Wp, U + 1, V + 1, k, (int64_t)(v0 - 2u * u0 + w0));
+        u192_add128(s, sd, ovf, ENG_BIT(ENG_TOTDEV));
+        xu = add_s32(xu, U[k] - (uint32_t)xu);
+        xv = add_s32(xv, V[k] - (uint32_t)xv);
+        xw = add_s32(xw, 0u - total);
+    }
+}
+
 /* One end of totdev's reflected terms, j = 1 .. m - 1 (positions from the segment start a):
  *     t_j = X[bv + j] - 2 X[bu + j] + c0 - X[bw - j]
  * given xu = X[bu], xv = X[bv], xw = X[bw]. The three phases are formed a run of ENG_BLK at a
@@ -1604,6 +1720,10 @@ static void totdev_end(worker_t *w, uint64_t a, uint64_t m, const uint64_t b[3],
     uint64_t *U = w->edge, *V = U + ENG_BLK, *W = V + ENG_BLK;
     int32_t *cb = (int32_t *)(void *)(W + ENG_BLK);
     const unsigned bit = ENG_BIT(ENG_TOTDEV);
+    if (!chk && w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR) {
+        totdev_end32(w, a, m, b, xu, xv, xw, c0, s, ovf);
+        return;
+    }
     for (uint64_t j1 = 1; j1 < m; j1 += ENG_BLK) {
         const size_t k = (size_t)min64(ENG_BLK, m - j1);
         const int32_t *c = counts_at(w, &w->rw[0], a + b[0] + j1 - 1, k, cb);

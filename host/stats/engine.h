@@ -34,12 +34,14 @@
  * copies and one exact 64-bit value per block (engine.c, block_d32x), and the streams are built
  * 4 values at a time (scan32). totdev (NIST SP 1065) reflects each segment's phase at both
  * ends; its middle terms are the oadev terms, the m - 1 terms at each end are formed from the
- * counts a run of 4096 at a time (totdev_end). The batches are split over threads
+ * counts a run of 4096 at a time (totdev_end; with max|count| below 2^17 in 32-bit copies by the
+ * running sum and squared as D's beyond 2^31 are: totdev_end32). The batches are split over threads
  * (contiguous runs of m of about equal estimated cost, each with its own sums): results do not
  * depend on the thread count. Memory: 8 bytes of checkpoint per 4096 counts, 16 per segment, the
  * streams (at most 1 + 3 ENG_BATCH buffers of 48 KiB per thread, the window 16 times that,
  * each with a read chunk: 64 KiB, 16384 counts of a 4-byte spool, or 56 KiB, 24576 counts of a
- * 2-byte one as read and 2048 of them widened) and 112 KiB per thread for totdev's runs; a record
+ * 2-byte one as read and 2048 of them widened: the streams' running sum reads the 2-byte
+ * counts as read, scan16) and 112 KiB per thread for totdev's runs; a record
  * whose counts take up to 8 MiB as int32 is held in memory and read in place, a larger one read
  * by the streams with pread, so the
  * resident set does not grow with the record (engine.c, "reading the counts", says why).
