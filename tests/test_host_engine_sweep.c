@@ -632,6 +632,39 @@ static void assert_every_path(const rec_t *r, const eng_point_t *base, const uin
     eng_close(&e);
 }
 
+/* ohdev's H beyond its a-priori 2^31 with max|count| below 2^16 (engine.c, small_h32): a block
+ * takes the 32-bit squares when H_0 (exact) plus the range of the 32-bit changes keeps every
+ * |H| within 2^31, else the 64-bit terms. Square waves of half-period 2^14: amplitude 2^15 gives
+ * |H| = 4 m A = 2^31 at m = 2^14 (both signs: the edge, still the 32-bit squares), 2^15 + 1 gives
+ * 2^31 + 2^16 (must not take them); half-period 8193 and amplitude 2^16 - 1 (max|count| at the
+ * kernel's limit) give 4 m A = 2^31 + 98332 at m = 8193, the first m whose a-priori bound passes
+ * 2^31 (m = 8192 is below it); a random +-(2^16 - 1) segment mixes blocks. Exact sums against the
+ * direct evaluation, the terms beyond 2^31 shown to be there, and the rows of every path. */
+static void h_beyond_2p31_from_32_bit_changes(void **state)
+{
+    (void)state;
+    const uint64_t len[] = {6 * 16384 + 3, 6 * 16384 + 1, 70001, 6 * 8193 + 5};
+    const int32_t amp[] = {1 << 15, (1 << 15) + 1, 65535, 65535};
+    const uint64_t half[] = {16384, 16384, 0, 8193};
+    rec_t r = make_record(len, 4, 0, 2718);
+    square_waves(&r, half, amp);
+    const uint64_t ms[] = {1, 8192, 8193, 16383, 16384, 16385, 20000};
+    size_t n_m = sizeof ms / sizeof *ms;
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, n_m, 1);
+    eng_close(&e);
+    assert_reference(&r, out, ms, n_m);
+    /* the second segment's |H| = 2^31 + 2^16 at m = 2^14 (4 of its terms at least) */
+    const long double big = 0x1p31L + 0x1p16L;
+    const eng_point_t *p = &out[4 * ENG_NSTATS + ENG_OHDEV];
+    assert_true(p->m == 16384 && p->status == ENG_OK);
+    assert_true(eng_u192_value(&p->sum) >= 4.0L * big * big);
+    assert_every_path(&r, out, ms, n_m);
+    free(out);
+    free_record(&r);
+}
+
 /* mdev's inner sums where their a-priori bound passes 2^31 (engine.c, "mdev's inner sums"): a
  * block of 64-bit S is summed when every S of it is in [-2^62, 2^62), else term by term (and
  * from 2^64 on in long double). Counts on a ramp, c_i = k (i - h), have D = k m^2 and every
@@ -806,6 +839,7 @@ int main(void)
         cmocka_unit_test(scan_bound_and_window_moves),
         cmocka_unit_test(add_block_is_add),
         cmocka_unit_test(d_beyond_2p31_from_32_bit_values),
+        cmocka_unit_test(h_beyond_2p31_from_32_bit_changes),
         cmocka_unit_test(mdev_inner_sums_at_the_2p62_check),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);

@@ -926,6 +926,43 @@ ENG_VEC_CLONES static int small_h(const uint64_t *restrict xm, const uint64_t *r
     return (acc >> 31) == 0;
 }
 
+/* The range of H_n - H_0 over a block (n < cnt <= ENG_BLK) from the 32-bit copies, biased by
+ * 2^31 as span_d's (the changes are below 2^31 in magnitude where max|count| is below 2^16:
+ * small_h32). */
+ENG_VEC_CLONES static void span_h(const uint32_t *restrict xm, const uint32_t *restrict x0,
+                                  const uint32_t *restrict x1, const uint32_t *restrict x2,
+                                  size_t n, uint32_t *lo, uint32_t *hi)
+{
+    const uint32_t h0 = x2[0] - 3u * x1[0] + 3u * x0[0] - xm[0];
+    uint32_t mn = UINT32_MAX, mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b = (x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]) - h0 + 0x80000000u;
+        mn = b < mn ? b : mn;
+        mx = b > mx ? b : mx;
+    }
+    *lo = mn;
+    *hi = mx;
+}
+
+/* small_h for a block of n >= 1 terms, from the 32-bit copies (y) where max|count| is below
+ * 2^16: H_i - H_0 is the change of X[.+2m] - 3 X[.+m] + 3 X[.] - X[.-m] over i < 2^12
+ * positions, at most 8 x 2^12 x 2^16 = 2^31 - 8 x 2^16 in magnitude, so its 32-bit value gives
+ * it, and with H_0 exact from the 64-bit values (x) every |H_i| <= 2^31 follows from the range
+ * (2^31 wraps to -2^31, whose square the 32-bit path gets alike): half the bytes small_h reads. */
+static int small_h32(const uint64_t *xm, const uint64_t *x0, const uint64_t *x1,
+                     const uint64_t *x2, const uint32_t *ym, const uint32_t *y0,
+                     const uint32_t *y1, const uint32_t *y2, size_t n, uint64_t maxabs)
+{
+    if (maxabs >= ((uint64_t)1 << 16)) {
+        return small_h(xm, x0, x1, x2, n);
+    }
+    const int64_t H0 = (int64_t)(x2[0] - 3u * x1[0] + 3u * x0[0] - xm[0]);
+    uint32_t lo, hi;
+    span_h(ym, y0, y1, y2, n, &lo, &hi);
+    const int64_t top = (int64_t)1 << 31;
+    return H0 + ((int64_t)lo - top) >= -top && H0 + ((int64_t)hi - top) <= top;
+}
+
 /* The exact sum of squares from sq_add's sums: the low halves sum to lo - hi 2^32 mod 2^64,
  * exactly, as their true sum is below 2^44 (saves masking every square). */
 static inline u128_t sq_total(uint64_t lo, uint64_t hi)
@@ -1548,7 +1585,8 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     }
     if (ohd && i0 < cnt) {
         u128_t sh = 0;
-        if (J->t32h || small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0))) {
+        if (J->t32h || small_h32(xm + i0, x0 + i0, x1 + i0, x2 + i0, ym + i0, y0 + i0, y1 + i0,
+                                 y2 + i0, (size_t)(cnt - i0), w->e->maxabs)) {
             sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
                         sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
         } else {

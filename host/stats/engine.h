@@ -31,8 +31,9 @@
  * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares,
  * vectorised"; mdev's S there from the window's running sum of the phase, without the running
  * form); with max|count| below 2^17 a D beyond that bound is still formed from the 32-bit
- * copies and one exact 64-bit value per block (engine.c, block_d32x), and the streams are built
- * 4 values at a time (scan32). totdev (NIST SP 1065) reflects each segment's phase at both
+ * copies and one exact 64-bit value per block (engine.c, block_d32x; with max|count| below
+ * 2^16 whether a block of H beyond it is within 2^31 is decided so too: small_h32), and the
+ * streams are built 4 values at a time (scan32). totdev (NIST SP 1065) reflects each segment's phase at both
  * ends; its middle terms are the oadev terms, the m - 1 terms at each end are formed from the
  * counts a run of 4096 at a time (totdev_end; with max|count| below 2^17 in 32-bit copies by the
  * running sum and squared as D's beyond 2^31 are: totdev_end32). The batches are split over threads
