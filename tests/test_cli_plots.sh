@@ -113,8 +113,16 @@ def dev(gp, js, title):
     y0, y1 = rng(s, 'y')
     if not (y0 <= lo and y1 >= hi):
         fail('y range [%g, %g] does not hold the data and its bars [%g, %g]' % (y0, y1, lo, hi))
-    # never stretched by a line: a margin of at most 6 % of the span (plot.c), well under 3x
-    # for these curves of 3 to 4 decades
+    # the bias-instability line is flat at sqrt(2 ln 2 / pi) B (IEEE 952 C.4), below the
+    # curve's minimum: the frame goes down to it so that its line shows
+    b = d['noise'].get('bias_instability')
+    if b is not None:
+        level = math.sqrt(2.0 * math.log(2.0) / math.pi) * b['value']
+        if not y0 < level:
+            fail('y range [%g, %g] hides the B line at %g' % (y0, y1, level))
+        lo = min(lo, level)
+    # never stretched by any other line: a margin of at most 6 % of the span (plot.c), well
+    # under 3x for these curves of 3 to 4 decades
     if y0 < lo / 3 or y1 > hi * 3:
         fail('y range [%g, %g] stretched beyond the data [%g, %g]' % (y0, y1, lo, hi))
     taus = [r['tau_s'] for r in rows]
@@ -267,6 +275,17 @@ check "PSD plot: PNG 1200x720, the log bins spread over the frame (not a flat li
     PC png "$work/psd.png" 1200 720 "$C" 0.4
 check "PSD plot: y range from the data, (deg/s)^2/Hz label, the PSD terms' values in the legend" \
     PC psd "$work/sim.2.gp" "$work/sim.out"
+
+# a unit with bias instability (the demo's, at 100 Hz): the flat B line lies below the curve's
+# minimum, and the frame must reach it (checked by PC dev)
+"$T" sim -r 100 -t 1800 --fast -q --set arw=0.3 --set bias_instability=30 --set rrw=600 \
+    --set bi_tau_min=0.2 --set bi_tau_max=200 -o "$work/simb.lmp"
+run simb "$work/simb.lmp" --rate 100 --json --plot "$work/devb.png"
+t_bline() {
+    "$PY" -c 'import json, sys; sys.exit(json.load(open(sys.argv[1]))["noise"]["bias_instability"] is None)' \
+        "$work/simb.out" && PC dev "$work/simb.1.gp" "$work/simb.out" "TG-8A z rate, 30 min at 100 Hz"
+}
+check "deviation plot of a unit with bias instability: B observed, the frame reaches its flat line" t_bline
 
 t_svg() {
     local nline

@@ -560,6 +560,22 @@ static void dev_body(FILE *f, const void *vctx)
         }
         fputs("EOD\n", f);
     }
+    /* the fitted terms are those of the Allan curve: drawn only beside an Allan statistic; when
+     * the seven-term selection prefers a correlated or sinusoidal model, that model is drawn (its
+     * power laws, its extra terms and their sum), since the five-term fit then reports terms
+     * the data do not hold (section 16) */
+    const tg8a_noise7_result_t *m7 =
+        c->fit7 != NULL && c->fit7->selected != TG8A_NOISE7_FIVE ? c->fit7 : NULL;
+    const tg8a_noise_result_t *fit = m7 != NULL ? &m7->sel : c->fit;
+    plot_line_t lines[TG8A_NOISE_TERMS];
+    size_t n = fit != NULL && has_allan ? plot_lines_from_noise(fit, c->info->unit, lines) : 0;
+    for (size_t i = 0; i < n && ylo <= yhi; i++) {
+        /* a flat term (bias instability) lies below the curve's minimum, the sum of it and the
+         * others: the frame goes down to it, or its line and legend entry would show nothing */
+        if (lines[i].slope == 0.0 && lines[i].coef > 0.0 && isfinite(lines[i].coef)) {
+            ylo = fmin(ylo, lines[i].coef);
+        }
+    }
     loglog_frame(f, tmin, tmax, 1.4, ylo, yhi);
     fputs("set xlabel 'averaging time {/Symbol t} (s)'\n", f);
     char tu[64], yl[192];
@@ -600,16 +616,7 @@ static void dev_body(FILE *f, const void *vctx)
     if (r->n_stats == 0) {
         fputs("NaN notitle", f);
     }
-    /* the fitted terms are those of the Allan curve: drawn only beside an Allan statistic; when
-     * the seven-term selection prefers a correlated or sinusoidal model, that model is drawn (its
-     * power laws, its extra terms and their sum), since the five-term fit then reports terms
-     * the data do not hold (section 16) */
-    const tg8a_noise7_result_t *m7 =
-        c->fit7 != NULL && c->fit7->selected != TG8A_NOISE7_FIVE ? c->fit7 : NULL;
-    const tg8a_noise_result_t *fit = m7 != NULL ? &m7->sel : c->fit;
     if (fit != NULL && has_allan) {
-        plot_line_t lines[TG8A_NOISE_TERMS];
-        size_t n = plot_lines_from_noise(fit, c->info->unit, lines);
         char sum[1024] = "0";
         for (size_t i = 0; i < n; i++) {
             snprintf(sum + strlen(sum), sizeof sum - strlen(sum), " + (%.12g * x**(%.6g))**2",
