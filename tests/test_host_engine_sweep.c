@@ -561,6 +561,24 @@ static void scan_bound_and_window_moves(void **state)
     }
 }
 
+/* The rows of every statistic at m on an engine over r: the fastest kernels (AUTO: the AVX-512
+ * IFMA ones where the CPU has them), the generic ones (SSE2), on 2 threads, and every square
+ * checked (the general path: mdev's S term by term in 128 bits) all give base, byte for byte. */
+static void assert_every_path(const rec_t *r, const eng_point_t *base, const uint64_t *ms,
+                              size_t n_m)
+{
+    eng_t e;
+    load(&e, r, 0, 0);
+    eng_set_scan(&e, ENG_SCAN_SSE2);
+    assert_same_grid(&e, base, ms, n_m, 1);
+    eng_set_scan(&e, ENG_SCAN_AUTO);
+    assert_same_grid(&e, base, ms, n_m, 2);
+    eng_close(&e);
+    load(&e, r, UINT64_MAX, 1);
+    assert_same_grid(&e, base, ms, n_m, 1);
+    eng_close(&e);
+}
+
 /* D beyond its a-priori 2^31 while max|count| < 2^17 (engine.c, block_d32x): each block's D
  * from the 32-bit copies and one exact D per block, the 32-bit squares when every |D| of the
  * block is within 2^31, else 128 bits. Square waves of half-period 2^14: amplitude 2^16 gives
@@ -588,10 +606,6 @@ static void d_beyond_2p31_from_32_bit_values(void **state)
     const eng_point_t *p = &out[3 * ENG_NSTATS + ENG_OADEV];
     assert_true(p->m == 16384 && p->status == ENG_OK);
     assert_true(eng_u192_value(&p->sum) >= big * big);
-    assert_same_grid(&e, out, ms, n_m, 2);
-    eng_set_scan(&e, ENG_SCAN_SSE2); /* the generic squares and running sums */
-    assert_same_grid(&e, out, ms, n_m, 1);
-    eng_set_scan(&e, ENG_SCAN_AUTO);
     /* oadev, totdev or ohdev alone: no 64-bit stream values and no stream at -m for D */
     const eng_stat_t alone[] = {ENG_OADEV, ENG_TOTDEV, ENG_OHDEV};
     for (size_t k = 0; k < 3; k++) {
@@ -607,29 +621,9 @@ static void d_beyond_2p31_from_32_bit_values(void **state)
         }
     }
     eng_close(&e);
-    load(&e, &r, UINT64_MAX, 1);
-    assert_same_grid(&e, out, ms, n_m, 1);
-    eng_close(&e);
+    assert_every_path(&r, out, ms, n_m); /* generic squares, 2 threads, every square checked */
     free(out);
     free_record(&r);
-}
-
-/* The rows of every statistic at m on an engine over r: the fastest kernels (AUTO: the AVX-512
- * IFMA ones where the CPU has them), the generic ones (SSE2), on 2 threads, and every square
- * checked (the general path: mdev's S term by term in 128 bits) all give base, byte for byte. */
-static void assert_every_path(const rec_t *r, const eng_point_t *base, const uint64_t *ms,
-                              size_t n_m)
-{
-    eng_t e;
-    load(&e, r, 0, 0);
-    eng_set_scan(&e, ENG_SCAN_SSE2);
-    assert_same_grid(&e, base, ms, n_m, 1);
-    eng_set_scan(&e, ENG_SCAN_AUTO);
-    assert_same_grid(&e, base, ms, n_m, 2);
-    eng_close(&e);
-    load(&e, r, UINT64_MAX, 1);
-    assert_same_grid(&e, base, ms, n_m, 1);
-    eng_close(&e);
 }
 
 /* ohdev's H beyond its a-priori 2^31 with max|count| below 2^16 (engine.c, small_h32): a block

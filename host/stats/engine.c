@@ -399,18 +399,12 @@ static void rd_free(rd_t *r)
     r->cb = NULL;
 }
 
-/* n <= max counts from idx (< hi) on; returns idx, where they start. */
-static inline uint64_t rd_from(uint64_t idx, uint64_t hi, uint64_t max, uint64_t *n)
-{
-    *n = min64(max, hi - idx);
-    return idx;
-}
-
 /* Reads a 2-byte spool's counts from index idx (idx < total) on into s16. */
 static void rd_load16(rdctx_t *x, rd_t *r, uint64_t idx)
 {
     const eng_t *e = x->e;
-    r->spos = rd_from(idx, e->total, ENG_RD16, &r->slen);
+    r->spos = idx;
+    r->slen = min64(ENG_RD16, e->total - idx);
     if (spool_pread(&e->spool, r->s16, (size_t)r->slen * sizeof *r->s16,
                     r->spos * sizeof *r->s16, x->msg, sizeof x->msg) != 0) {
         x->failed = 2;
@@ -425,10 +419,10 @@ static void rd_load16(rdctx_t *x, rd_t *r, uint64_t idx)
 static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx)
 {
     const eng_t *e = x->e;
-    uint64_t n, start;
+    uint64_t n;
     if (!e->narrow) {
-        start = rd_from(idx, e->total, ENG_RD, &n);
-        if (spool_counts(e, r->own, start, (size_t)n, x->msg, sizeof x->msg) != 0) {
+        n = min64(ENG_RD, e->total - idx);
+        if (spool_counts(e, r->own, idx, (size_t)n, x->msg, sizeof x->msg) != 0) {
             x->failed = 2;
             memset(r->own, 0, (size_t)n * sizeof *r->own);
         }
@@ -436,10 +430,10 @@ static void rd_load(rdctx_t *x, rd_t *r, uint64_t idx)
         if (idx - r->spos >= r->slen) { /* also idx < spos */
             rd_load16(x, r, idx);
         }
-        start = rd_from(idx, r->spos + r->slen, ENG_RD_WIDE, &n);
-        widen16(r->own, r->s16 + (start - r->spos), (size_t)n);
+        n = min64(ENG_RD_WIDE, r->spos + r->slen - idx);
+        widen16(r->own, r->s16 + (idx - r->spos), (size_t)n);
     }
-    r->pos = start;
+    r->pos = idx;
     r->len = n;
 }
 
