@@ -34,26 +34,12 @@
 
 /* ---- per-sample integer helpers ---------------------------------------------------------- */
 
-static void u96_zero(tg8a_u96_t *a)
-{
-    a->w[0] = 0u;
-    a->w[1] = 0u;
-    a->w[2] = 0u;
-}
-
 /* Word-wise copy: a struct assignment may become a memcpy call in a freestanding build. */
 static void u96_copy(tg8a_u96_t *d, const tg8a_u96_t *s)
 {
     d->w[0] = s->w[0];
     d->w[1] = s->w[1];
     d->w[2] = s->w[2];
-}
-
-static void rsum_zero(tg8a_rs_rsum_t *a)
-{
-    a->n = 0u;
-    u96_zero(&a->sr);
-    u96_zero(&a->srr);
 }
 
 /* the type of tg8a_rs_t.bin_frozen */
@@ -73,6 +59,7 @@ static void bin_freeze(tg8a_rs_t *s, uint32_t b)
     s->bin_frozen |= (bf_t)((bf_t)1u << b);
 }
 
+#if !TG8A_OPT_SMALL
 /* acc += (neg ? -mag : mag) in 96-bit two's complement, for mag < 2^64 (a product of two
  * magnitudes below 2^32, which int64 cannot hold). false (acc unchanged) on signed overflow. */
 static bool s96_add_mag(tg8a_u96_t *acc, uint64_t mag, bool neg)
@@ -97,6 +84,7 @@ static bool s96_add_mag(tg8a_u96_t *acc, uint64_t mag, bool neg)
     acc->w[2] = r2;
     return true;
 }
+#endif
 
 /* ---- the unchecked fast path ------------------------------------------------------------
  * Each per-sample add changes a 96-bit accumulator's top word by at most one (every addend is
@@ -156,6 +144,16 @@ static inline uint32_t diff32(int32_t a, int32_t b, bool *neg)
     return *neg ? (uint32_t)b - (uint32_t)a : (uint32_t)a - (uint32_t)b;
 }
 
+/* acc +=/-= a magnitude below 2^64, no check. */
+static inline void u96_addsub_fast(tg8a_u96_t *acc, uint64_t mag, bool neg)
+{
+    if (neg) {
+        u96_sub_fast(acc, mag);
+    } else {
+        u96_add_fast(acc, mag);
+    }
+}
+
 /* acc +=/-= a 32-bit magnitude, no check. */
 static inline void u96_addsub32_fast(tg8a_u96_t *acc, uint32_t mag, bool neg)
 {
@@ -179,6 +177,72 @@ static inline void rsum_add_fast(tg8a_rs_rsum_t *g, uint32_t mag, bool neg, uint
     g->n++;
 }
 
+#if TG8A_OPT_SMALL
+/* ---- the size-first sample path ----------------------------------------------------------
+ * Built for size (TG8A_OPT_SMALL) there are no partial sums: every sample goes into the wide sums
+ * directly, each add checked. The five sums are products of two of the factors {1, |dr|, |dt|}
+ * (sr = dr 1, srr = dr dr, st = dt 1, stt = dt dt, srt = dr dt), so one loop over a table of factor
+ * pairs does all of them, and the bins' two (sr, srr) are its first two entries: one checked add
+ * for everything, in a first pass that only tests and a second that writes (all or nothing
+ * without copies: the sample path's stack). About four times the instructions of the partial sums
+ * of the -O2 build per sample, for 1.3 KB less code. A term is signed exactly when its two factors differ,
+ * and negative when one of their signs is. */
+static const uint8_t term_f[5][2] = {{1u, 0u}, {1u, 1u}, {2u, 0u}, {2u, 2u}, {1u, 2u}};
+
+/* Whether acc + (neg ? -mag : mag), mag < 2^64, fits: 96-bit two's complement (sgn) or unsigned
+ * (neg false). */
+static bool fits96(const tg8a_u96_t *acc, uint64_t mag, bool neg, bool sgn)
+{
+    uint32_t hi = neg && mag != 0u ? 0xFFFFFFFFu : 0u;
+    uint64_t lo = hi != 0u ? ~mag + 1u : mag; /* 2^96 - mag = 0xFFFFFFFF * 2^64 + (2^64 - mag) */
+    uint64_t low = ((uint64_t)acc->w[1] << 32) | acc->w[0];
+    uint64_t c = (uint64_t)acc->w[2] + hi + (low + lo < low ? 1u : 0u);
+    uint32_t top = acc->w[2], r = (uint32_t)c;
+    /* signed: the operands' signs agree and the result's differs; unsigned: a carry out */
+    return sgn ? (((top ^ r) & ~(top ^ hi)) >> 31) == 0u : (c >> 32) == 0u;
+}
+
+/* The first k terms (of sr, srr, st, stt, srt) of one sample into the sums acc[0..k-1] and the
+ * count *n, all or nothing; |r - r0| and |t - t0| are below 2^32, so every term fits in uint64. */
+static RS_NOINLINE bool terms_add(tg8a_u96_t *const *acc, uint64_t *n, uint32_t k, int64_t dr,
+                                  int64_t dt)
+{
+    const uint32_t f[3] = {1u, (uint32_t)tg8a_abs64(dr), (uint32_t)tg8a_abs64(dt)};
+    const uint32_t neg = (dr < 0 ? 2u : 0u) | (dt < 0 ? 4u : 0u); /* bit i: factor i negative */
+    if (*n == UINT64_MAX) {
+        return false;
+    }
+    for (uint32_t put = 0; put < 2u; put++) {
+        for (uint32_t i = 0; i < k; i++) {
+            uint32_t a = term_f[i][0], b = term_f[i][1];
+            tg8a_u96_t *x = acc[i];
+            /* the test pass decides from the top word alone unless it is at the edge of its
+             * range (an addend below 2^64 changes it by at most one) */
+            if (put == 0u && (a != b ? s96_room(x) : u96_room(x))) {
+                continue;
+            }
+            uint64_t mag = (uint64_t)f[a] * f[b];
+            bool ng = (((neg >> a) ^ (neg >> b)) & 1u) != 0u;
+            if (put != 0u) {
+                u96_addsub_fast(x, mag, ng);
+            } else if (!fits96(x, mag, ng, a != b)) {
+                return false;
+            }
+        }
+    }
+    (*n)++;
+    return true;
+}
+
+/* One rate difference (|dr| < 2^32) into a group, all or nothing. */
+static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
+{
+    tg8a_u96_t *const acc[2] = {&g->sr, &g->srr};
+    return terms_add(acc, &g->n, 2u, dr, 0);
+}
+#endif
+
+#if !TG8A_OPT_SMALL
 /* Adds one rate difference (|dr| < 2^32) to a group; all or nothing (a refused square undoes the
  * sum's add by its exact inverse). */
 static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
@@ -193,6 +257,7 @@ static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
     g->n++;
     return true;
 }
+#endif
 
 /* ---- the partial sums -------------------------------------------------------------------
  * The common sample goes only into the partial sums p_* (see tg8a_rs_t). Their bound: while a
@@ -219,10 +284,12 @@ static uint32_t flag_field(const tg8a_rs_t *s, uint32_t shift)
     return (s->flags >> shift) & F_LOW_MASK;
 }
 
+#if !TG8A_OPT_SMALL
 static void set_flag_field(tg8a_rs_t *s, uint32_t shift, uint32_t v)
 {
     s->flags = (s->flags & ~(F_LOW_MASK << shift)) | (v << shift);
 }
+#endif
 
 /* A 64-bit signed value into a 96-bit accumulator with room (no check). */
 static RS_INLINE void s96_add64_fast(tg8a_u96_t *acc, int64_t v)
@@ -246,25 +313,26 @@ static RS_INLINE void rsum_add_part(tg8a_rs_rsum_t *g, uint32_t n, const tg8a_rs
 /* Samples in the open partial (0 if none). */
 static uint32_t part_n(const tg8a_rs_t *s)
 {
+#if TG8A_OPT_SMALL
+    (void)s;
+    return 0u; /* size-first: no partial sums */
+#endif
     if (s->tcnt == 0u) {
         return 0u; /* none open */
     }
     return ((uint32_t)1u << flag_field(s, F_LEN_SHIFT)) - s->p_left;
 }
 
+#if !TG8A_OPT_SMALL
 /* Adds the partial to the wide sums (room was checked when it was opened) and empties it; the
  * windows stay. */
 static void part_drain(tg8a_rs_t *s)
 {
     uint32_t n = part_n(s);
     if (n != 0u) {
-#if TG8A_OPT_SMALL
-        rsum_add_part(&s->pr, n, s); /* one copy of the three adds (the -O2 code keeps its own) */
-#else
         s->pr.n += n;
         s96_add64_fast(&s->pr.sr, s->p_sr);
         u96_add_fast(&s->pr.srr, s->p_srr);
-#endif
         s96_add64_fast(&s->st, s->p_st);
         u96_add_fast(&s->stt, s->p_stt);
         s96_add64_fast(&s->srt, s->p_srt);
@@ -274,14 +342,10 @@ static void part_drain(tg8a_rs_t *s)
         } else if (cur > NBIN) {
             s->n_over += n;
         } else {
-#if TG8A_OPT_SMALL
-            rsum_add_part(&s->bin[cur - 1u].s, n, s);
-#else
             tg8a_rs_rsum_t *g = &s->bin[cur - 1u].s;
             g->n += n;
             s96_add64_fast(&g->sr, s->p_sr);
             u96_add_fast(&g->srr, s->p_srr);
-#endif
         }
     }
     s->p_sr = 0;
@@ -299,6 +363,7 @@ static RS_NOINLINE void part_flush(tg8a_rs_t *s)
     s->p_left = 0u;
     s->tcnt = 0u;
 }
+#endif
 
 /* t >= edge j (edges from edge_big on are above every int32). */
 static bool at_or_above(const tg8a_rs_t *s, int32_t t, uint32_t j)
@@ -328,6 +393,7 @@ static int bin_of(const tg8a_rs_t *s, int32_t t)
     return (int)lo;
 }
 
+#if !TG8A_OPT_SMALL
 /* Bits of d (d < 2^bits): CLZ where the core has it. */
 static uint32_t bit_length(uint32_t d)
 {
@@ -380,14 +446,6 @@ RS_NOINLINE void tg8a_rs__next(tg8a_rs_t *s)
  * first. false: no partial is open, the sample is not taken. */
 static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-#if TG8A_OPT_SMALL
-    /* size-first: the partial is always flushed and a new one opened (no resizing, no shortcut
-     * for the bin: the same sums, in less code) */
-    part_flush(s);
-    const uint32_t n = 0u;
-    int b = bin_of(s, temp);
-    uint32_t cur = (uint32_t)(b + 1);
-#else
     uint32_t n = part_n(s);
     uint32_t cur = flag_field(s, F_CUR_SHIFT);
     /* mostly the sample is a new extreme in the bin of the partial before: no search then */
@@ -401,7 +459,6 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
             n = 0u;
         }
     }
-#endif
     int32_t rmax0 = rate_max(s);
     int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > rmax0 ? rate : rmax0;
     int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
@@ -424,12 +481,10 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
     d = e > d ? e : d;
     uint32_t bits = bit_length(d);
     uint32_t lg = 31u - bits < 16u ? 31u - bits : 16u;
-#if !TG8A_OPT_SMALL
     if (bits > 30u || n >= ((uint32_t)1u << lg)) {
         part_flush(s);
         n = 0u;
     }
-#endif
     if (bits > 30u || (n == 0u && !part_room(s, cur))) {
         part_flush(s); /* none may stay open: the careful path adds to the wide sums directly */
         return false;
@@ -445,8 +500,22 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
     s->tcnt = (uint32_t)hi - (uint32_t)lo + 1u;
     return true;
 }
+#endif
 
 /* ---- state management -------------------------------------------------------------------- */
+
+/* Zeroes n bytes from p (a character loop: no memset in a freestanding build, and character
+ * lvalues may clear any object). */
+static RS_NOINLINE void zero_bytes(void *p, size_t n)
+{
+    unsigned char *b = (unsigned char *)p;
+    while (n-- > 0u) {
+        *b++ = 0u;
+    }
+}
+
+/* The bytes of tg8a_rs_t from member a up to (not including) member b. */
+#define RS_SPAN(a, b) (offsetof(tg8a_rs_t, b) - offsetof(tg8a_rs_t, a))
 
 tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
 {
@@ -456,30 +525,15 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     if (s->magic != RS_MAGIC) {
         return TG8A_E_STATE;
     }
-    rsum_zero(&s->pr);
-    rsum_zero(&s->ro);
-    u96_zero(&s->st);
-    u96_zero(&s->stt);
-    u96_zero(&s->srt);
-    s->n_invalid = 0u;
-    s->n_under = 0u;
-    s->n_over = 0u;
-    s->r0 = 0;
-    s->t0 = 0;
-    s->rmin = 0;
-    s->rspan = 0u;
-    s->tmin = 0;
-    s->tmax = 0;
+    /* Everything but the configuration, the edges init derived from it, flags and magic is a sum,
+     * a count, a reference, an extreme or a partial, and zero is its reset value (no partial is
+     * open then: tcnt = 0, p_left = 0, the partial sums empty). Three runs of the layout: */
+    zero_bytes(&s->pr, RS_SPAN(pr, edge));
+    zero_bytes(&s->r0, RS_SPAN(r0, flags));
+    zero_bytes((unsigned char *)&s->magic + sizeof s->magic,
+               sizeof *s - offsetof(tg8a_rs_t, magic) - sizeof s->magic);
     /* keep edge_big, which init derived from the configuration */
     s->flags &= F_LOW_MASK << F_BIG_SHIFT;
-    s->bin_frozen = 0u;
-    for (uint32_t b = 0; b < NBIN; b++) {
-        rsum_zero(&s->bin[b].s);
-    }
-    /* no partial (an empty window): part_flush only clears the partial sums */
-    s->tlo = 0;
-    s->tcnt = 0u;
-    part_flush(s);
     return TG8A_OK;
 }
 
@@ -628,32 +682,25 @@ static void track_rate(tg8a_rs_t *s, int32_t rate)
 }
 
 
+/* The temperature extremes with one more sample. */
+static void track_temp(tg8a_rs_t *s, int32_t temp)
+{
+    if (temp < s->tmin) {
+        s->tmin = temp;
+    }
+    if (temp > s->tmax) {
+        s->tmax = temp;
+    }
+}
+
 /* The general add: first samples, frozen or nearly full accumulators, all-or-nothing updates.
  * Kept out of line so that the fast path below has few live values and no large frame. */
 #if TG8A_OPT_SMALL
-/* Adds one sample to the main sums, all five or none. Size-first, the five are worked on in a
- * copy, written back only when every add took the sample (no undo code, for 60 bytes of the
- * careful path's frame: the M4F's sample path stays within 256 B). */
-static RS_NOINLINE bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+/* Adds one sample to the main sums, all five or none (size-first: the table of terms). */
+static bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    tg8a_u96_t *const sum[5] = {&s->pr.sr, &s->pr.srr, &s->st, &s->stt, &s->srt};
-    tg8a_u96_t w[5];
-    for (uint32_t i = 0; i < 5u; i++) {
-        u96_copy(&w[i], sum[i]);
-    }
-    /* |r - r0| and |t - t0| are below 2^32: their squares and product fit in uint64 */
-    int64_t dr = (int64_t)rate - s->r0, dt = (int64_t)temp - s->t0;
-    if (s->pr.n == UINT64_MAX || !tg8a_s96_add(&w[0], dr) ||
-        !tg8a_u96_add_square(&w[1], tg8a_abs64(dr)) || !tg8a_s96_add(&w[2], dt) ||
-        !tg8a_u96_add_square(&w[3], tg8a_abs64(dt)) ||
-        !s96_add_mag(&w[4], tg8a_abs64(dr) * tg8a_abs64(dt), (dr < 0) != (dt < 0))) {
-        return false;
-    }
-    for (uint32_t i = 0; i < 5u; i++) {
-        u96_copy(sum[i], &w[i]);
-    }
-    s->pr.n++;
-    return true;
+    tg8a_u96_t *const acc[5] = {&s->pr.sr, &s->pr.srr, &s->st, &s->stt, &s->srt};
+    return terms_add(acc, &s->pr.n, 5u, (int64_t)rate - s->r0, (int64_t)temp - s->t0);
 }
 #else
 /* Undoes the first `step` adds of main_add by their exact inverses (each add that succeeded is
@@ -727,12 +774,7 @@ static CAREFUL_INLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, 
         /* all five sums or none: the read-outs always describe one set of samples */
         if (main_add(s, rate, temp)) {
             track_rate(s, rate);
-            if (temp < s->tmin) {
-                s->tmin = temp;
-            }
-            if (temp > s->tmax) {
-                s->tmax = temp;
-            }
+            track_temp(s, temp);
         } else {
             s->flags |= F_FROZEN;
             st = TG8A_E_OVERFLOW;
@@ -760,6 +802,14 @@ static CAREFUL_INLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, 
  * for the new bound), and the sample goes into it; where no partial can open (first sample, near
  * a limit, frozen, differences of 2^30 or more), it takes the careful all-or-nothing path. The
  * bounded slow path: at most one flush, one bin search, one sample. */
+#if TG8A_OPT_SMALL
+/* Size-first (TG8A_OPT_SMALL) there are no partial sums: every sample takes the careful path,
+ * and this is the whole sample path (tg8a_rs__add in tg8a_runstats.h calls it directly). */
+RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    return add_one_careful(s, rate, temp);
+}
+#else
 RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
     if (part_open(s, rate, temp)) {
@@ -771,17 +821,11 @@ RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp
     return st;
 }
 
-/* The sample path: the inline fast half is tg8a_rs__add (tg8a_runstats.h), the same code for every
- * entry point; size-first (TG8A_OPT_SMALL), one out-of-line copy of it that tg8a_rs_add and the
- * block loop call. */
-#if TG8A_OPT_SMALL
-static RS_NOINLINE tg8a_status_t add_one(tg8a_rs_t *s, int32_t rate, int32_t temp)
-{
-    return tg8a_rs__add(s, rate, temp);
-}
-#else
-#define add_one tg8a_rs__add
 #endif
+
+/* The sample path: the inline fast half is tg8a_rs__add (tg8a_runstats.h), the same code for every
+ * entry point (size-first, the call of tg8a_rs__slow). */
+#define add_one tg8a_rs__add
 
 static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
 {
@@ -789,24 +833,27 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
     if ((s->flags & F_FROZEN) != 0u) {
         return TG8A_E_OVERFLOW;
     }
+#if TG8A_OPT_SMALL
+    if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) { /* size-first: the checked add only */
+        s->flags |= F_FROZEN;
+        return TG8A_E_OVERFLOW;
+    }
+#else
     /* A new rate extreme widens the window the open partial's bound was derived from: close it
      * (the next paired sample opens another). */
     if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan) {
         part_flush(s);
     }
-#if TG8A_OPT_SMALL
-    if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) { /* size-first: the checked add only */
-#else
     if (rsum_room(&s->ro)) {
         bool neg;
         uint32_t mag = diff32(rate, s->r0, &neg);
         rsum_add_fast(&s->ro, mag, neg, (uint64_t)mag * mag);
     } else if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) {
-#endif
         s->flags |= F_FROZEN;
         part_flush(s); /* frozen: the partial's samples were taken before, they stay in */
         return TG8A_E_OVERFLOW;
     }
+#endif
     track_rate(s, rate);
     return TG8A_OK;
 }
@@ -1180,7 +1227,11 @@ static RS_NOINLINE void rsum_copy(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g)
 static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
 {
     rsum_copy(o, g);
+#if TG8A_OPT_SMALL
+    (void)s; /* no partial sums */
+#else
     rsum_add_part(o, part_n(s), s);
+#endif
 }
 
 /* The partial's bin as an index into bin[] (-1 below, NBIN above), when a partial is open. */
@@ -1192,12 +1243,18 @@ static int part_bin(const tg8a_rs_t *s)
 /* The temperature sums with the open partial, as if it had been flushed. */
 static RS_NOINLINE void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
 {
+#if TG8A_OPT_SMALL /* (no partial sums) */
+    u96_copy(st, &s->st);
+    u96_copy(stt, &s->stt);
+    u96_copy(srt, &s->srt);
+#else
     u96_copy(st, &s->st);
     s96_add64_fast(st, s->p_st);
     u96_copy(stt, &s->stt);
     u96_add_fast(stt, s->p_stt);
     u96_copy(srt, &s->srt);
     s96_add64_fast(srt, s->p_srt);
+#endif
 }
 
 /* The under- and overflow counts with the open partial. */

@@ -93,7 +93,9 @@ typedef struct {
  * cannot overflow, and the wide sums are checked to have room for a whole partial before one is
  * started, so flushing a partial gives exactly the sums a sample-by-sample update would have.
  * The windows are kept as a lower edge and a span, so that one unsigned compare tests each (an
- * offset below the edge wraps high); the fields the fast path reads are adjacent.
+ * offset below the edge wraps high); the fields the fast path reads are adjacent. Reset zeroes
+ * the runs pr .. edge, r0 .. flags and everything after magic: a field that must survive a reset
+ * (configuration, edges) belongs outside them.
  */
 typedef struct {
     tg8a_rs_cfg_t cfg;
@@ -274,6 +276,16 @@ static inline tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s)
  */
 tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n);
 
+#if TG8A_OPT_SMALL
+/**
+ * \brief Library-internal, not part of the API: the sample path. Size-first (TG8A_OPT_SMALL)
+ *        there are no partial sums and every sample takes the checked path (tg8a_rs__slow).
+ */
+static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    return tg8a_rs__slow(s, rate, temp);
+}
+#else
 /** \brief Library-internal, not part of the API: a full partial into the wide sums, the next one
  *         opened in the same windows. */
 void tg8a_rs__next(tg8a_rs_t *s);
@@ -330,6 +342,7 @@ static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t tem
     tg8a_rs__take(s, rate, temp);
     return TG8A_OK;
 }
+#endif
 
 #ifdef __cplusplus
 }
