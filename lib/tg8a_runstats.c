@@ -34,12 +34,21 @@
 
 /* ---- per-sample integer helpers ---------------------------------------------------------- */
 
-/* Word-wise copy: a struct assignment may become a memcpy call in a freestanding build. */
+/* Copies n bytes from src to dst, or zeroes them with src NULL (a character loop: no memcpy or
+ * memset in a freestanding build, and character lvalues may access any object). */
+static RS_NOINLINE void copy_bytes(void *dst, const void *src, size_t n)
+{
+    unsigned char *d = (unsigned char *)dst;
+    const unsigned char *f = (const unsigned char *)src;
+    for (size_t i = 0; i < n; i++) {
+        d[i] = f != NULL ? f[i] : 0u;
+    }
+}
+
+/* (a struct assignment may become a memcpy call in a freestanding build) */
 static void u96_copy(tg8a_u96_t *d, const tg8a_u96_t *s)
 {
-    d->w[0] = s->w[0];
-    d->w[1] = s->w[1];
-    d->w[2] = s->w[2];
+    copy_bytes(d, s, sizeof *d);
 }
 
 /* the type of tg8a_rs_t.bin_frozen */
@@ -144,16 +153,6 @@ static inline uint32_t diff32(int32_t a, int32_t b, bool *neg)
     return *neg ? (uint32_t)b - (uint32_t)a : (uint32_t)a - (uint32_t)b;
 }
 
-/* acc +=/-= a magnitude below 2^64, no check. */
-static inline void u96_addsub_fast(tg8a_u96_t *acc, uint64_t mag, bool neg)
-{
-    if (neg) {
-        u96_sub_fast(acc, mag);
-    } else {
-        u96_add_fast(acc, mag);
-    }
-}
-
 /* acc +=/-= a 32-bit magnitude, no check. */
 static inline void u96_addsub32_fast(tg8a_u96_t *acc, uint32_t mag, bool neg)
 {
@@ -189,15 +188,21 @@ static inline void rsum_add_fast(tg8a_rs_rsum_t *g, uint32_t mag, bool neg, uint
  * and negative when one of their signs is. */
 static const uint8_t term_f[5][2] = {{1u, 0u}, {1u, 1u}, {2u, 0u}, {2u, 2u}, {1u, 2u}};
 
-/* Whether acc + (neg ? -mag : mag), mag < 2^64, fits: 96-bit two's complement (sgn) or unsigned
- * (neg false). */
-static bool fits96(const tg8a_u96_t *acc, uint64_t mag, bool neg, bool sgn)
+/* acc + (neg ? -mag : mag), mag < 2^64, in 96-bit two's complement (sgn) or unsigned (neg
+ * false): whether it fits; written with put (then the caller knows it fits). */
+static bool add96(tg8a_u96_t *acc, uint64_t mag, bool neg, bool sgn, bool put)
 {
     uint32_t hi = neg && mag != 0u ? 0xFFFFFFFFu : 0u;
-    uint64_t lo = hi != 0u ? ~mag + 1u : mag; /* 2^96 - mag = 0xFFFFFFFF * 2^64 + (2^64 - mag) */
-    uint64_t low = ((uint64_t)acc->w[1] << 32) | acc->w[0];
-    uint64_t c = (uint64_t)acc->w[2] + hi + (low + lo < low ? 1u : 0u);
-    uint32_t top = acc->w[2], r = (uint32_t)c;
+    uint64_t lo = neg ? 0u - mag : mag; /* 2^96 - mag = 0xFFFFFFFF * 2^64 + (2^64 - mag) */
+    uint64_t low = ((uint64_t)acc->w[1] << 32) | acc->w[0], sum = low + lo;
+    uint32_t top = acc->w[2];
+    uint64_t c = (uint64_t)top + hi + (sum < low ? 1u : 0u);
+    uint32_t r = (uint32_t)c;
+    if (put) {
+        acc->w[0] = (uint32_t)sum;
+        acc->w[1] = (uint32_t)(sum >> 32);
+        acc->w[2] = r;
+    }
     /* signed: the operands' signs agree and the result's differs; unsigned: a carry out */
     return sgn ? (((top ^ r) & ~(top ^ hi)) >> 31) == 0u : (c >> 32) == 0u;
 }
@@ -221,11 +226,8 @@ static RS_NOINLINE bool terms_add(tg8a_u96_t *const *acc, uint64_t *n, uint32_t 
             if (put == 0u && (a != b ? s96_room(x) : u96_room(x))) {
                 continue;
             }
-            uint64_t mag = (uint64_t)f[a] * f[b];
-            bool ng = (((neg >> a) ^ (neg >> b)) & 1u) != 0u;
-            if (put != 0u) {
-                u96_addsub_fast(x, mag, ng);
-            } else if (!fits96(x, mag, ng, a != b)) {
+            if (!add96(x, (uint64_t)f[a] * f[b], (((neg >> a) ^ (neg >> b)) & 1u) != 0u, a != b,
+                       put != 0u) && put == 0u) {
                 return false;
             }
         }
@@ -504,16 +506,6 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 
 /* ---- state management -------------------------------------------------------------------- */
 
-/* Zeroes n bytes from p (a character loop: no memset in a freestanding build, and character
- * lvalues may clear any object). */
-static RS_NOINLINE void zero_bytes(void *p, size_t n)
-{
-    unsigned char *b = (unsigned char *)p;
-    while (n-- > 0u) {
-        *b++ = 0u;
-    }
-}
-
 /* The bytes of tg8a_rs_t from member a up to (not including) member b. */
 #define RS_SPAN(a, b) (offsetof(tg8a_rs_t, b) - offsetof(tg8a_rs_t, a))
 
@@ -528,9 +520,9 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     /* Everything but the configuration, the edges init derived from it, flags and magic is a sum,
      * a count, a reference, an extreme or a partial, and zero is its reset value (no partial is
      * open then: tcnt = 0, p_left = 0, the partial sums empty). Three runs of the layout: */
-    zero_bytes(&s->pr, RS_SPAN(pr, edge));
-    zero_bytes(&s->r0, RS_SPAN(r0, flags));
-    zero_bytes((unsigned char *)&s->magic + sizeof s->magic,
+    copy_bytes(&s->pr, NULL, RS_SPAN(pr, edge));
+    copy_bytes(&s->r0, NULL, RS_SPAN(r0, flags));
+    copy_bytes((unsigned char *)&s->magic + sizeof s->magic, NULL,
                sizeof *s - offsetof(tg8a_rs_t, magic) - sizeof s->magic);
     /* keep edge_big, which init derived from the configuration */
     s->flags &= F_LOW_MASK << F_BIG_SHIFT;
@@ -635,12 +627,7 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
             }
         }
     }
-    s->cfg.scale = c.scale;
-    s->cfg.offset = c.offset;
-    s->cfg.temp_scale = c.temp_scale;
-    s->cfg.temp_offset = c.temp_offset;
-    s->cfg.bin_lo = c.bin_lo;
-    s->cfg.bin_width = c.bin_width;
+    copy_bytes(&s->cfg, &c, sizeof c);
     /* Edges in int32: one below INT32_MIN acts as INT32_MIN (every count is at or above it);
      * those above INT32_MAX (a suffix, edges ascend) are marked by edge_big instead. */
     uint32_t big = NBIN + 1u;
@@ -1070,114 +1057,70 @@ tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s)
 
 /* ---- read-out: exact wide integers, then double ------------------------------------------ */
 
-/* Sign-magnitude integers of MPW 32-bit words. The largest value formed is A * B of the fit's
- * residual (two numerators of at most 194 bits each), so 13 words (416 bits) are enough. */
+/* Two's complement integers of MPW 32-bit words. The largest value formed is A * B of the fit's
+ * residual (two numerators of at most 194 bits each), so 13 words (416 bits) are enough. Sums,
+ * differences and products modulo 2^(32 MPW) are then the exact values whenever those fit, which
+ * the bound guarantees: no signs to track, one carry loop each. */
 #define MPW 13
 
 typedef struct {
     uint32_t w[MPW];
-    int neg;
 } mp_t;
 
-static void mp_zero(mp_t *a)
+/* a = the n-word integer v, signed (two's complement, extended by its top bit) or unsigned. */
+static RS_NOINLINE void mp_set(mp_t *a, const uint32_t *v, uint32_t n, int sgn)
 {
+    uint32_t ext = sgn != 0 && (v[n - 1u] >> 31) != 0u ? 0xFFFFFFFFu : 0u;
     for (uint32_t i = 0; i < MPW; i++) {
-        a->w[i] = 0u;
+        a->w[i] = i < n ? v[i] : ext;
     }
-    a->neg = 0;
 }
 
 static void mp_u64(mp_t *a, uint64_t v)
 {
-    mp_zero(a);
-    a->w[0] = (uint32_t)v;
-    a->w[1] = (uint32_t)(v >> 32);
+    const uint32_t t[2] = {(uint32_t)v, (uint32_t)(v >> 32)};
+    mp_set(a, t, 2u, 0);
 }
 
-static RS_NOINLINE void mp_u96(mp_t *a, const tg8a_u96_t *v)
+static void mp_u96(mp_t *a, const tg8a_u96_t *v)
 {
-    mp_zero(a);
-    a->w[0] = v->w[0];
-    a->w[1] = v->w[1];
-    a->w[2] = v->w[2];
+    mp_set(a, v->w, 3u, 0);
 }
 
 static void mp_s96(mp_t *a, const tg8a_u96_t *v)
 {
-    mp_u96(a, v);
-    if ((v->w[2] >> 31) != 0u) { /* two's complement: magnitude = 2^96 - v */
-        uint64_t c = 1u;
-        for (uint32_t i = 0; i < 3u; i++) {
-            c += (uint32_t)~a->w[i];
-            a->w[i] = (uint32_t)c;
-            c >>= 32;
-        }
-        a->neg = 1;
-    }
+    mp_set(a, v->w, 3u, 1);
 }
 
 static int mp_is_zero(const mp_t *a)
 {
+    uint32_t any = 0u;
     for (uint32_t i = 0; i < MPW; i++) {
-        if (a->w[i] != 0u) {
-            return 0;
-        }
+        any |= a->w[i];
     }
-    return 1;
+    return any == 0u;
 }
 
-/* |a| compared with |b|: -1, 0, 1 */
-static int mp_cmp_mag(const mp_t *a, const mp_t *b)
-{
-    for (uint32_t i = MPW; i-- > 0u;) {
-        if (a->w[i] != b->w[i]) {
-            return a->w[i] < b->w[i] ? -1 : 1;
-        }
-    }
-    return 0;
-}
-
-/* r = a + (negate_b ? -b : b); r may be a or b (each word is read before it is written). */
+/* r = a + (negate_b ? -b : b), with -b = ~b + 1; r may be a or b (each word is read before it is
+ * written). */
 static void mp_add(mp_t *r, const mp_t *a, const mp_t *b, int negate_b)
 {
-    int bneg = b->neg ^ negate_b;
-    if (a->neg == bneg) {
-        uint64_t c = 0u;
-        for (uint32_t i = 0; i < MPW; i++) {
-            c += (uint64_t)a->w[i] + b->w[i];
-            r->w[i] = (uint32_t)c;
-            c >>= 32;
-        }
-        r->neg = a->neg;
-    } else {
-        const mp_t *big = a, *small = b;
-        int sign = a->neg;
-        if (mp_cmp_mag(a, b) < 0) {
-            big = b;
-            small = a;
-            sign = bneg;
-        }
-        uint64_t borrow = 0u;
-        for (uint32_t i = 0; i < MPW; i++) {
-            uint64_t d = (uint64_t)big->w[i] - small->w[i] - borrow;
-            r->w[i] = (uint32_t)d;
-            borrow = (d >> 32) != 0u ? 1u : 0u;
-        }
-        r->neg = sign;
-    }
-    if (mp_is_zero(r)) {
-        r->neg = 0;
+    uint32_t inv = negate_b != 0 ? 0xFFFFFFFFu : 0u;
+    uint64_t c = inv & 1u;
+    for (uint32_t i = 0; i < MPW; i++) {
+        c += (uint64_t)a->w[i] + (b->w[i] ^ inv);
+        r->w[i] = (uint32_t)c;
+        c >>= 32;
     }
 }
 
-/* r = a * b (the operands' sizes guarantee the product fits); r may alias neither input. */
+/* r = a * b modulo 2^(32 MPW) (the operands' sizes guarantee the product fits, so that is the
+ * signed product); r may alias neither input. */
 static void mp_mul(mp_t *r, const mp_t *a, const mp_t *b)
 {
-    mp_zero(r);
+    const uint32_t zero = 0u;
+    mp_set(r, &zero, 1u, 0);
     for (uint32_t i = 0; i < MPW; i++) {
-        if (a->w[i] == 0u) {
-            continue;
-        }
         uint64_t c = 0u;
         for (uint32_t j = 0; i + j < MPW; j++) {
             c += (uint64_t)a->w[i] * b->w[j] + r->w[i + j];
@@ -1185,13 +1128,21 @@ static void mp_mul(mp_t *r, const mp_t *a, const mp_t *b)
             c >>= 32;
         }
     }
-    r->neg = mp_is_zero(r) ? 0 : (a->neg ^ b->neg);
 }
 
-/* The value in 64-bit extended precision (rounded to odd: exact up to 64 significant bits). */
-static void mp_ext(tg8a_ext_t *r, const mp_t *a)
+/* The value in 64-bit extended precision (rounded to odd: exact up to 64 significant bits), from
+ * its magnitude and sign. */
+static RS_NOINLINE void mp_ext(tg8a_ext_t *r, const mp_t *a)
 {
-    tg8a_ext_words(r, a->w, MPW, (uint32_t)a->neg);
+    uint32_t m[MPW];
+    uint32_t neg = a->w[MPW - 1u] >> 31;
+    uint64_t c = neg; /* |a| = a, or ~a + 1 */
+    for (uint32_t i = 0; i < MPW; i++) {
+        c += a->w[i] ^ (0u - neg);
+        m[i] = (uint32_t)c;
+        c >>= 32;
+    }
+    tg8a_ext_words(r, m, MPW, neg);
 }
 
 /* r = num / den of exact integers, one rounding to odd (den nonzero). */
@@ -1219,9 +1170,7 @@ static void moments_of(moments_t *m, const tg8a_rs_rsum_t *g)
  * add it to copies of the wide sums, exactly (the room for it was checked when it opened). */
 static RS_NOINLINE void rsum_copy(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g)
 {
-    o->n = g->n;
-    u96_copy(&o->sr, &g->sr);
-    u96_copy(&o->srr, &g->srr);
+    copy_bytes(o, g, sizeof *o);
 }
 
 static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
@@ -1308,8 +1257,8 @@ static int mean_units(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1,
                       const double *scale, const double *offset)
 {
     mp_t r, rn;
-    mp_u64(&r, ref < 0 ? 0u - (uint64_t)(int64_t)ref : (uint64_t)ref);
-    r.neg = ref < 0;
+    const uint32_t rw = (uint32_t)ref;
+    mp_set(&r, &rw, 1u, 1);
     mp_mul(&rn, &r, n);
     mp_add(&r, &rn, s1, 0);
     mp_ratio(x, &r, n);
