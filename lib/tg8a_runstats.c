@@ -377,6 +377,14 @@ static bool at_or_above(const tg8a_rs_t *s, int32_t t, uint32_t j)
  * Binary search: at most log2(NBIN) + 1 compares. */
 static int bin_of(const tg8a_rs_t *s, int32_t t)
 {
+#if TG8A_OPT_SMALL
+    /* size-first: a linear scan (at most NBIN + 1 compares) */
+    uint32_t j = 0u;
+    while (j <= NBIN && at_or_above(s, t, j)) {
+        j++;
+    }
+    return (int)j - 1;
+#else
     if (!at_or_above(s, t, 0u)) {
         return -1;
     }
@@ -393,6 +401,7 @@ static int bin_of(const tg8a_rs_t *s, int32_t t)
         }
     }
     return (int)lo;
+#endif
 }
 
 #if !TG8A_OPT_SMALL
