@@ -538,27 +538,27 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     return TG8A_OK;
 }
 
-/* ceil(x) as an integer, clamped to +-4e18, from the extended value's mantissa and exponent (no
- * double-to-integer conversion from libgcc). */
+/* ceil(x) as an integer where |x| < 2^31, else +-2^32 (beyond the int32 range either way, where
+ * only the order of the edges matters), from the extended value's mantissa (top bit set) and
+ * exponent in 32-bit shifts (no double-to-integer conversion from libgcc). */
 static int64_t ceil_clamped(const tg8a_ext_t *x)
 {
-    const int64_t lim = 4000000000000000000; /* 4e18 < 2^62 */
     if (x->m == 0u) {
         return 0;
     }
-    if (x->e >= -1) {
-        return x->neg != 0u ? -lim : lim; /* |x| >= 2^62 (an overflowed edge too) */
+    if (x->e >= -32) {
+        return x->neg != 0u ? -((int64_t)1 << 32) : (int64_t)1 << 32; /* |x| >= 2^31 */
     }
-    uint64_t mag = 0u; /* |x| rounded toward zero, and whether a fraction was dropped */
+    uint32_t mag = 0u; /* |x| rounded toward zero (< 2^31), and whether a fraction was dropped */
     bool frac = true;
-    if (x->e > -64) {
-        uint32_t sh = (uint32_t)-x->e;
-        mag = x->m >> sh;
-        frac = (x->m << (64u - sh)) != 0u;
+    uint32_t sh = (uint32_t)-x->e; /* > 32 */
+    if (sh < 64u) {
+        uint32_t hi = (uint32_t)(x->m >> 32), k = sh - 32u; /* 1 .. 31 */
+        mag = hi >> k;
+        frac = (uint32_t)x->m != 0u || (hi << (32u - k)) != 0u;
     }
     /* ceil: up by one for a positive non-integer; a negative one truncates toward zero */
-    int64_t v = x->neg != 0u ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
-    return v > lim ? lim : v < -lim ? -lim : v;
+    return x->neg != 0u ? -(int64_t)mag : (int64_t)mag + (frac ? 1 : 0);
 }
 
 /* x = x a + b in extended precision; with dbl, each step rounded to double as the double
