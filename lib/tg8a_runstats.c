@@ -180,12 +180,12 @@ static inline void rsum_add_fast(tg8a_rs_rsum_t *g, uint32_t mag, bool neg, uint
 /* ---- the size-first sample path ----------------------------------------------------------
  * Built for size (TG8A_OPT_SMALL) there are no partial sums: every sample goes into the wide sums
  * directly, each add checked. The five sums are products of two of the factors {1, |dr|, |dt|}
- * (sr = dr 1, srr = dr dr, st = dt 1, stt = dt dt, srt = dr dt), so one loop over a table of factor
- * pairs does all of them, and the bins' two (sr, srr) are its first two entries: one checked add
- * for everything, in a first pass that only tests and a second that writes (all or nothing
- * without copies: the sample path's stack). About four times the instructions of the partial sums
- * of the -O2 build per sample, for 1.3 KB less code. A term is signed exactly when its two factors differ,
- * and negative when one of their signs is. */
+ * (sr = dr 1, srr = dr dr, st = dt 1, stt = dt dt, srt = dr dt): one loop over a table of factor
+ * pairs does all of them, and the bins' two (sr, srr) are its first two entries. A term is signed
+ * exactly when its two factors differ, and negative when one of their signs is. A first pass only
+ * tests (from each top word, exactly at the edge of its range), a second writes: all or nothing
+ * without copies (the sample path's stack). About 2.8 times the instructions per sample of the
+ * partial sums (Cortex-M4F, -Os), for 1.3 KB less code. */
 static const uint8_t term_f[5][2] = {{1u, 0u}, {1u, 1u}, {2u, 0u}, {2u, 2u}, {1u, 2u}};
 
 /* acc + (neg ? -mag : mag), mag < 2^64, in 96-bit two's complement (sgn) or unsigned (neg
