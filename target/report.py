@@ -57,6 +57,7 @@ import os
 import re
 import subprocess
 import sys
+import textwrap
 
 # Budgets of the product configuration: M4F (and the M0+ flash), 24 octaves, variance plus running
 # statistics (the "octave+runstats" rows: one tg8a_oct_add and one tg8a_rs_add per sample, and
@@ -77,6 +78,21 @@ BUDGETS = [
     ("m4f", None, "stack_sample_bytes", 256, None),
 ]
 BUDGET_ROW = "octave+runstats"
+# What a figure over its budget measures and what stands in the way (the report prints it with
+# the figure; for flash also the largest functions of the image).
+OVER_NOTES = {
+    "flash_bytes": "It is every public function of octave, runstats and sample linked together "
+                   "(the read-outs and init included, libgcc helpers counted). The size-first "
+                   "build already keeps one checked path per sample; what is left is mostly the "
+                   "read-outs: exact wide-integer numerators and the 64-bit extended arithmetic "
+                   "that rounds each value once, so that every core prints the host's bits.",
+    "insn_per_sample_avg": "The average of one tg8a_oct_add and one tg8a_rs_add over 2^20 "
+                           "white-noise samples.",
+    "insn_per_sample_feed": "tg8a_sample_add_block on 32-sample buffers, per sample.",
+    "insn_per_sample_max": "The sample at which every level completes its terms.",
+    "ram_bytes": "sizeof of both states.",
+    "stack_sample_bytes": "The deepest path of the per-sample functions.",
+}
 # The phases of the product build: the budgets without a row name apply to these rows only.
 BUDGET_PHASES = (1, 4)
 # The modules of the combined row, and the per-sample functions (the interrupt's path).
@@ -228,6 +244,17 @@ def libgcc_bytes(mapfile):
     return total
 
 
+def largest_functions(cfg, elf, count=8):
+    """[[name, bytes], ...]: the largest functions of a linked image, largest first (what a flash
+    figure over its budget is made of)."""
+    out = []
+    for line in run([cfg["nm"], "-S", "--size-sort", "-t", "d", elf]).splitlines():
+        f = line.split()
+        if len(f) == 4 and f[2] in "tT":
+            out.append([f[3], int(f[1])])
+    return sorted(out, key=lambda x: -x[1])[:count]
+
+
 def link_probe(cfg, core, opt, workdir, name, functions, lib, base):
     """(flash bytes, libgcc bytes) of one probe image; base: every table slot a dummy."""
     os.makedirs(workdir, exist_ok=True)
@@ -245,7 +272,7 @@ def link_probe(cfg, core, opt, workdir, name, functions, lib, base):
             cmd.append("-DBASE")
         cmd += [src, lib, "-lgcc", "-o", elf]
         run(cmd)
-        return flash_size(cfg, elf), libgcc_bytes(elf[:-4] + ".map")
+        return flash_size(cfg, elf), libgcc_bytes(elf[:-4] + ".map"), largest_functions(cfg, elf)
 
 
 def object_closure(syms):
@@ -299,7 +326,8 @@ class Probes:
         probe = self.pool.submit(link_probe, self.cfg, core, opt, workdir, name, functions, lib,
                                  False)
         base = self.bases[key]
-        return lambda: tuple(a - b for a, b in zip(probe.result(), base.result()))
+        return lambda: (probe.result()[0] - base.result()[0], probe.result()[1] - base.result()[1],
+                        probe.result()[2])
 
 
 
@@ -518,7 +546,9 @@ def measure(cfg, worst, ci_only):
                 rows.append(row)
     for row in rows:
         if id(row) in flash_jobs:
-            row["flash_bytes"], row["libgcc_bytes"] = flash_jobs[id(row)]()
+            row["flash_bytes"], row["libgcc_bytes"], top = flash_jobs[id(row)]()
+            if row["module"].startswith(BUDGET_ROW):
+                row["flash_largest"] = top
     for row in list(rows):
         if row["module"] == TCOMP:
             tcomp_figures(row, rows, cost_jobs, ci_only)
@@ -707,6 +737,7 @@ def budget_table(rows):
                                                     "measured", "verdict")
     lines += [head, "  " + "-" * (len(head) - 2)]
     names = dict(COLUMNS)
+    over = []
     for r in rows:
         if not r["module"].startswith(BUDGET_ROW + " "):
             continue
@@ -721,6 +752,18 @@ def budget_table(rows):
             verdict = "?" if v is None else ("PASS" if v <= b[fig] else "OVER")
             lines.append("  %-6s %-4s %-3s %-27s %10s %10s  %s" % (
                 r["core"], r["opt"], r["phases"], label, fmt(b[fig]), fmt(v), verdict))
+            if verdict == "OVER":
+                over.append((r, fig, v - b[fig]))
+    if over:
+        lines += ["", "not reached: what each figure measures and what stands in the way"]
+    for r, fig, excess in over:
+        lines += textwrap.wrap("%s %s P=%s %s: %s over. %s" % (
+            r["core"], r["opt"], r["phases"], names[fig], fmt(excess), OVER_NOTES[fig]),
+            width=110, initial_indent="  ", subsequent_indent="    ")
+        if fig == "flash_bytes" and r.get("flash_largest"):
+            lines += textwrap.wrap("largest functions: " + ", ".join(
+                "%s %d" % (n, b) for n, b in r["flash_largest"]), width=110,
+                initial_indent="    ", subsequent_indent="      ")
     return lines
 
 
