@@ -513,6 +513,32 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 }
 #endif
 
+/* The public functions' entry checks: TG8A_E_NULL for a NULL state (or another argument that is
+ * not ok), TG8A_E_STATE for one init did not set up. Size-first, one out-of-line copy. */
+#if TG8A_OPT_SMALL
+static RS_NOINLINE tg8a_status_t rs_entry(const tg8a_rs_t *s, int ok)
+{
+    return ok ? tg8a_rs__check(s) : TG8A_E_NULL;
+}
+#define RS_ENTRY(s, ok)                                                                           \
+    do {                                                                                          \
+        tg8a_status_t entry_ = rs_entry((s), (ok));                                               \
+        if (entry_ != TG8A_OK) {                                                                  \
+            return entry_;                                                                        \
+        }                                                                                         \
+    } while (0)
+#else
+#define RS_ENTRY(s, ok)                                                                           \
+    do {                                                                                          \
+        if ((s) == NULL || !(ok)) {                                                               \
+            return TG8A_E_NULL;                                                                   \
+        }                                                                                         \
+        if ((s)->magic != RS_MAGIC) {                                                             \
+            return TG8A_E_STATE;                                                                  \
+        }                                                                                         \
+    } while (0)
+#endif
+
 /* ---- state management -------------------------------------------------------------------- */
 
 /* The bytes of tg8a_rs_t from member a up to (not including) member b. */
@@ -520,12 +546,7 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 
 tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, 1);
     /* Everything but the configuration, the edges init derived from it, flags and magic is a sum,
      * a count, a reference, an extreme or a partial, and zero is its reset value (no partial is
      * open then: tcnt = 0, p_left = 0, the partial sums empty). Three runs of the layout: */
@@ -655,7 +676,12 @@ tg8a_status_t tg8a_rs_init(tg8a_rs_t *s, const tg8a_rs_cfg_t *cfg)
 
 /* ---- adding samples ---------------------------------------------------------------------- */
 
+/* (size-first, one copy for the paired and the rate-only path) */
+#if TG8A_OPT_SMALL
+static RS_NOINLINE void set_refs(tg8a_rs_t *s, int32_t rate)
+#else
 static void set_refs(tg8a_rs_t *s, int32_t rate)
+#endif
 {
     if ((s->flags & F_R0) == 0u) {
         s->r0 = rate;
@@ -859,23 +885,13 @@ typedef char tg8a_rs_magic_check[(RS_MAGIC == TG8A_RS__MAGIC) ? 1 : -1];
 
 tg8a_status_t tg8a_rs_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, 1);
     return add_one(s, rate, temp);
 }
 
 tg8a_status_t tg8a_rs_add_rate(tg8a_rs_t *s, int32_t rate)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, 1);
     return add_rate_one(s, rate);
 }
 
@@ -1041,23 +1057,13 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
 
 tg8a_status_t tg8a_rs_add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n)
 {
-    if (s == NULL || (rate == NULL && n != 0u)) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, rate != NULL || n == 0u);
     return tg8a_rs__add_block(s, rate, temp, n);
 }
 
 tg8a_status_t tg8a_rs_add_invalid(tg8a_rs_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, 1);
     if (s->n_invalid != UINT64_MAX) {
         s->n_invalid++;
     }
@@ -1459,12 +1465,7 @@ static RS_NOINLINE tg8a_status_t merge_status(tg8a_status_t *st, int frozen, tg8
 
 tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 {
-    if (s == NULL || out == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, out != NULL);
     int frozen = (s->flags & F_FROZEN) != 0u;
     fill_rate_temp(s, out);
     out->n_invalid = s->n_invalid;
@@ -1478,12 +1479,7 @@ tg8a_status_t tg8a_rs_get(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 
 tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
 {
-    if (s == NULL || out == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, out != NULL);
     tg8a_status_t st = TG8A_OK;
     int pb = part_bin(s);
     tg8a_ext_t e0;
@@ -1520,12 +1516,7 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
 
 tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
 {
-    if (s == NULL || out == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, out != NULL);
     out->r0 = s->r0;
     out->t0 = s->t0;
     out->have_r0 = (s->flags & F_R0) != 0u;
@@ -1546,12 +1537,7 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
 
 tg8a_status_t tg8a_rs_raw_bin(const tg8a_rs_t *s, uint32_t b, tg8a_rs_rsum_t *out)
 {
-    if (s == NULL || out == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != RS_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RS_ENTRY(s, out != NULL);
     if (b >= NBIN) {
         return TG8A_E_ARG;
     }
