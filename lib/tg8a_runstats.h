@@ -35,7 +35,9 @@
  * sums; every 2^16 samples at most (fewer when the differences are large), at a new extreme or a
  * bin change, the partial is added to the wide sums (the bounded slow path). tg8a_rs_add_block
  * keeps the partial sums in registers over each run of common samples. No floating point, no
- * division; under 200 bytes of stack.
+ * division; under 200 bytes of stack. Built for size (TG8A_OPT_SMALL, tg8a_opts.h) there are no
+ * partial sums: every sample goes into the wide sums through one checked add (about 2.8 times the
+ * instructions, 1.3 KB less code).
  * The read-outs form 416-bit intermediate products and need about 1.1 KB of stack (Cortex-M4F):
  * call them from the main loop, not from the sample ISR.
  */
