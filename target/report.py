@@ -4,6 +4,7 @@ regression check of make test against the committed target/report.json.
 
     report.py measure --cfg build/target/report.cfg --json OUT.json --txt OUT.txt [--worst]
     report.py check   --cfg build/target/report.cfg --json OUT.json --baseline target/report.json
+    report.py markdown --json target/report.json   (README.md's cost table, from a report)
 
 The configuration file (written by target/target.mk) names the cores, optimisation levels, the
 TG8A_OCT_PHASES values measured and the build directory of each (core, opt, P). Modules are the
@@ -767,6 +768,68 @@ def budget_table(rows):
     return lines
 
 
+# ------------------------------------------------------------------------------ markdown
+
+# README.md's cost table: (core, module, label); the modules' rows of both opts are read.
+README_ROWS = [
+    ("m4f", "octave P=1", "octave P=1"), ("m4f", "octave P=4", "octave P=4"),
+    ("m4f", "octave P=16", "octave P=16"),
+    ("m4f", "octave+runstats P=1", "octave+runstats P=1"),
+    ("m4f", "octave+runstats P=4", "octave+runstats P=4"),
+    ("m4f", "selftest P=4", "selftest P=4 (one call per sample)"),
+    ("m4f", "runstats", "runstats"), ("m4f", "noise", "noise (five- and seven-term fits)"),
+    ("m4f", "lmp", "lmp"), ("m4f", "tcomp", "tcomp (cubic bias and gain / table)"),
+    ("m3", "octave+runstats P=1", "octave+runstats P=1"),
+    ("m3", "octave+runstats P=4", "octave+runstats P=4"),
+    ("m0plus", "octave P=1", "octave P=1"), ("m0plus", "octave P=4", "octave P=4"),
+    ("m0plus", "octave+runstats P=1", "octave+runstats P=1"),
+    ("m0plus", "octave+runstats P=4", "octave+runstats P=4"),
+    ("m0plus", "selftest P=4", "selftest P=4 (one call per sample)"),
+    ("m0plus", "tcomp", "tcomp (cubic bias and gain / table)"),
+]
+CORE_NAMES = {"m4f": "M4F", "m3": "M3", "m0plus": "M0+"}
+
+
+def markdown(rows):
+    """README.md's table of what the library costs, from a report's rows."""
+    by = {(r["core"], r["opt"], r["module"]): r for r in rows}
+
+    def num(v):
+        return "-" if v is None else "%d" % round(v)
+
+    out = ["| core | configuration | flash B (-Os / -O2) | state RAM B | stack B | instructions "
+           "per sample, avg / worst: -Os (-O2) | combined entry, 32 per call (-O2) |",
+           "|---|---|---|---|---|---|---|"]
+    for core, module, label in README_ROWS:
+        s_, o_ = by.get((core, "-Os", module)), by.get((core, "-O2", module))
+        if s_ is None or o_ is None:
+            continue
+        stack = num(s_["stack_bytes"])
+        if s_.get("stack_sample_bytes") is not None and module != "tcomp":
+            stack += " / " + num(s_["stack_sample_bytes"])
+        if module == "tcomp":
+            t_s, t_o = by[(core, "-Os", "tcomp table")], by[(core, "-O2", "tcomp table")]
+            insn = "%s / %s (%s / %s)" % (num(s_["insn_per_sample_avg"]),
+                                          num(t_s["insn_per_sample_avg"]),
+                                          num(o_["insn_per_sample_avg"]),
+                                          num(t_o["insn_per_sample_avg"]))
+        elif module == "runstats":
+            insn = "(in octave+runstats)"
+        elif module == "noise":
+            insn = "read-out only"
+        elif s_.get("insn_per_sample_avg") is None:
+            insn = "-"
+        else:
+            insn = "%s / %s (%s / %s)" % (num(s_["insn_per_sample_avg"]),
+                                          num(s_["insn_per_sample_max"]),
+                                          num(o_["insn_per_sample_avg"]),
+                                          num(o_["insn_per_sample_max"]))
+        out.append("| %s | %s | %s / %s | %s | %s | %s | %s |" % (
+            CORE_NAMES[core], label, num(s_["flash_bytes"]), num(o_["flash_bytes"]),
+            num(s_["ram_bytes"]), stack, insn, num(o_.get("insn_per_sample_feed"))))
+    return "\n".join(out) + "\n"
+
+
 # --------------------------------------------------------------------------------- check
 
 def check(rows, baseline_path):
@@ -821,14 +884,20 @@ def check(rows, baseline_path):
 
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("mode", choices=["measure", "check"])
-    ap.add_argument("--cfg", required=True)
+    ap.add_argument("mode", choices=["measure", "check", "markdown"])
+    ap.add_argument("--cfg")
     ap.add_argument("--json", required=True)
     ap.add_argument("--txt")
     ap.add_argument("--baseline")
     ap.add_argument("--worst", action="store_true",
                     help="also measure the all-levels worst-case sample (minutes)")
     a = ap.parse_args(argv)
+    if a.mode == "markdown":  # README.md's cost table from a report's JSON
+        with open(a.json, encoding="utf-8") as f:
+            sys.stdout.write(markdown(json.load(f)))
+        return 0
+    if a.cfg is None:
+        ap.error("--cfg is required for measure and check")
     try:
         cfg = read_cfg(a.cfg)
         rows = measure(cfg, a.worst and a.mode == "measure", a.mode == "check")
