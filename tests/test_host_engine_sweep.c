@@ -782,6 +782,112 @@ static void mdev_inner_sums_at_the_2p62_check(void **state)
     free_record(&r);
 }
 
+/* mdev's variance at m over every segment of r from its exact sum of S^2 (S from the second
+ * integral of the phase, every |S| below 2^63 here), by the engine's own formula (engine.c,
+ * job_out): the double the engine must give when that sum is exact. */
+static double mdev_exact_var(const rec_t *r, uint64_t m, uint64_t *terms)
+{
+    eng_u192_t sum = {0, 0};
+    unsigned ovf = 0;
+    uint64_t n = 0, at = 0;
+    for (size_t g = 0; g < r->n_seg; g++) {
+        const uint64_t L = r->len[g];
+        s128_t *P = malloc((L + 2) * sizeof *P);
+        s128_t x = 0;
+        P[0] = 0;
+        for (uint64_t i = 0; i <= L; i++) {
+            P[i + 1] = P[i] + x;
+            x += i < L ? r->c[at + i] : 0;
+        }
+        for (uint64_t j = 0; j + 3 * m <= L + 1; j++, n++) {
+            const s128_t S = (P[j + 3 * m] - P[j + 2 * m]) - 2 * (P[j + 2 * m] - P[j + m]) +
+                             (P[j + m] - P[j]);
+            assert_true(S < ((s128_t)1 << 62) && S > -((s128_t)1 << 62));
+            eng_add_sq(&sum, (int64_t)S, &ovf, 1u);
+        }
+        free(P);
+        at += L;
+    }
+    assert_int_equal(ovf, 0);
+    *terms = n;
+    const long double md = (long double)m;
+    return (double)(eng_u192_value(&sum) / (2.0L * md * md * md * md * (long double)n) *
+                    (0.5L * 0.5L));
+}
+
+/* mdev and ohdev from one pass over the 32-bit copies (engine.c, "mdev and ohdev together":
+ * s2h_ifma where the CPU has AVX-512 IFMA, else sq32_h and s2_gen; h2_ifma for ohdev alone),
+ * at the bounds of the H they share, with max|count| = 2^16 - 1, the largest the 32-bit changes
+ * allow. Square waves of half-period m and amplitude A take every H of a block as far from the
+ * block's first as the changes can go (8 A per position, 8 x 4095 x A = 2^31 - 2^18 - 8 A
+ * over a block) and to |H| = 4 m A: at m = 8192, 2^31 - 2^15 (the last m whose a-priori bound
+ * is below 2^31: H itself from the 32-bit copies); at m = 8193 and 12289 beyond 2^31 (H = the
+ * block's first H, exact from the streams' anchors, plus the 32-bit change). m = 8193 and 12289
+ * also start their first H one and 4095 positions into a block whose stream at -m starts before
+ * the segment (its anchor is X at the segment's start). A random +-A segment mixes the lanes'
+ * signs; the lengths leave tails of every size mod 8. ohdev's and hdev's exact sums against the
+ * direct evaluation, mdev's variance equal to the one from its exact sum of S^2, for the
+ * statistics together, ohdev, mdev or hdev alone, and the rows of the generic kernels, of 2
+ * threads and of every square checked (term by term in 128 bits) byte for byte. */
+static void mdev_and_ohdev_in_one_pass(void **state)
+{
+    (void)state;
+    const int32_t A = 65535;
+    const uint64_t len[] = {3 * 8192 + 4099, 4 * 8193 + 5, 3 * 12289 + 4101, 40003};
+    const int32_t amp[] = {A, A, A, A};
+    const uint64_t half[] = {8192, 8193, 12289, 0};
+    rec_t r = make_record(len, 4, 0, 8086);
+    square_waves(&r, half, amp);
+    const uint64_t ms[] = {1, 600, 8192, 8193, 12289};
+    const size_t n_m = sizeof ms / sizeof *ms;
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, ms, n_m, 1);
+    assert_reference(&r, out, ms, n_m);
+    for (size_t i = 0; i < n_m; i++) {
+        uint64_t terms;
+        const double want = mdev_exact_var(&r, ms[i], &terms);
+        const eng_point_t *p = &out[i * ENG_NSTATS + ENG_MDEV];
+        assert_true(p->status == ENG_OK && p->n_terms == terms);
+        if (p->var != want) {
+            fail_msg("m = %llu: mdev variance %.17g, expected %.17g", (unsigned long long)ms[i],
+                     p->var, want);
+        }
+    }
+    /* the terms did reach the bounds: |H| = 4 m A in the square wave of half-period m, at the
+     * positions aligned with its half-periods (one in the first and third segments, two in the
+     * second) */
+    const long double h8192 = 4.0L * 8192 * A, h8193 = 4.0L * 8193 * A, h12289 = 4.0L * 12289 * A;
+    assert_true(h8192 < 0x1p31L && h8193 > 0x1p31L);
+    assert_true(eng_u192_value(&out[2 * ENG_NSTATS + ENG_OHDEV].sum) >= h8192 * h8192);
+    assert_true(eng_u192_value(&out[3 * ENG_NSTATS + ENG_OHDEV].sum) >= 2.0L * h8193 * h8193);
+    assert_true(eng_u192_value(&out[4 * ENG_NSTATS + ENG_OHDEV].sum) >= h12289 * h12289);
+    /* alone and in pairs: the same rows (h2_ifma; s2_ifma; the strided H from the anchors) */
+    const unsigned masks_k[] = {ENG_BIT(ENG_OHDEV), ENG_BIT(ENG_MDEV),
+                                ENG_BIT(ENG_MDEV) | ENG_BIT(ENG_OHDEV), ENG_BIT(ENG_HDEV),
+                                ENG_BIT(ENG_HDEV) | ENG_BIT(ENG_ADEV) | ENG_BIT(ENG_TDEV)};
+    for (size_t k = 0; k < sizeof masks_k / sizeof *masks_k; k++) {
+        unsigned masks[sizeof ms / sizeof *ms];
+        eng_point_t one[sizeof ms / sizeof *ms * ENG_NSTATS];
+        char msg[256];
+        for (size_t i = 0; i < n_m; i++) {
+            masks[i] = masks_k[k];
+        }
+        assert_int_equal(eng_compute_grid(&e, n_m, ms, masks, one, msg, sizeof msg), 0);
+        for (size_t i = 0; i < n_m; i++) {
+            for (unsigned s = 0; s < ENG_NSTATS; s++) {
+                if (masks_k[k] & ENG_BIT(s)) {
+                    assert_same_rows(&out[i * ENG_NSTATS + s], &one[i * ENG_NSTATS + s], 1);
+                }
+            }
+        }
+    }
+    eng_close(&e);
+    assert_every_path(&r, out, ms, n_m);
+    free(out);
+    free_record(&r);
+}
+
 /* eng_add_block at the int32 limits (INT32_MIN's magnitude is 2^31: the largest |count| and
  * so the overflow verdicts must be eng_add's) and on the sweep test's record: every row the
  * same as from eng_add, and the spool the same counts. */
@@ -835,6 +941,7 @@ int main(void)
         cmocka_unit_test(d_beyond_2p31_from_32_bit_values),
         cmocka_unit_test(h_beyond_2p31_from_32_bit_changes),
         cmocka_unit_test(mdev_inner_sums_at_the_2p62_check),
+        cmocka_unit_test(mdev_and_ohdev_in_one_pass),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

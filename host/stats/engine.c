@@ -555,7 +555,9 @@ typedef struct {
     uint64_t m;
     unsigned mask;
     int d2, adev, hdev, ohdev, md, strided;
-    int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values (block_d32x) */
+    int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values and one exact D
+                              per block (block_d32x; max|count| < 2^17) */
+    int h32x;              /* H so too (max|count| < 2^16: "mdev and ohdev together") */
     int ok_m, too_big;
     int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
@@ -591,7 +593,7 @@ typedef struct {
     u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
                      const uint32_t *x2, size_t n);
     int (*s2)(const void *xm, const void *x0, const void *x1, const void *x2, int wide, size_t n,
-              int64_t *S, eng_u192_t *out);
+              int64_t hb, uint32_t h0, int64_t *S, eng_u192_t *out);
     int ifma; /* the AVX-512 IFMA squares of 64-bit terms (sq_d32x_ifma, sq_h64_ifma) */
     uint64_t done, total;
 } worker_t;
@@ -824,28 +826,30 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
     }
 }
 
-/* stream_fill_run a block (ENG_BLK elements from a multiple of ENG_BLK) at a time, keeping the
- * 64-bit value of every block's first element (its position in 0 .. L: the values are produced
- * in order, so the stream's next one is it; else 0, and no term reads it): with it the 64-bit
- * value of any element of the block follows from the 32-bit copies (x64_at). */
+/* stream_fill_run a block (ENG_BLK elements from a multiple of ENG_BLK) at a time, keeping for
+ * every block an anchor: the 64-bit value of its first element at a position in 0 .. L (the
+ * values are produced in order, so the stream's next one is it: X at the block's start, or X[a]
+ * for a block that starts before position 0; 0 for one beyond L, which no term reads): with it
+ * the 64-bit value of any element of the block follows from the 32-bit copies (x64_at). */
 static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
                         size_t at)
 {
     for (size_t b = 0; b < n; b += ENG_BLK) {
         const int64_t p = p0 + (int64_t)b;
-        s->a64[(at + b) / ENG_BLK] = p >= 0 && (uint64_t)p <= L ? s->xq : 0u;
+        s->a64[(at + b) / ENG_BLK] = p < 0 || (uint64_t)p <= L ? s->xq : 0u;
         stream_fill_run(w, s, a, L, p, ENG_BLK, at + b);
     }
 }
 
-/* The 64-bit phase value at element el of stream s, from the 64-bit value at its block's start
- * and the 32-bit copies: the two positions are fewer than ENG_BLK apart, so with max|count| below
- * ENG_SCAN_MAX they differ by less than 2^12 x 2^17 = 2^29, which the 32-bit difference gives.
- * For an element whose block starts at a position in 0 .. L (all that the D terms read). */
+/* The 64-bit phase value at element el of stream s (at a position in 0 .. L), from its block's
+ * anchor and the 32-bit copies: the two positions are fewer than ENG_BLK apart, so with
+ * max|count| below ENG_SCAN_MAX they differ by less than 2^12 x 2^17 = 2^29, which the 32-bit
+ * difference gives (the anchor's 32-bit value is its low half: the block's first value, or X[a]
+ * in a block that starts before the segment, whose first values are the zeros before it). */
 static inline uint64_t x64_at(const stream_t *s, size_t el)
 {
-    const size_t b = el / ENG_BLK * ENG_BLK;
-    return add_s32(s->a64[b / ENG_BLK], s->x32[el] - s->x32[b]);
+    const uint64_t an = s->a64[el / ENG_BLK];
+    return add_s32(an, s->x32[el] - (uint32_t)an);
 }
 
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
@@ -939,18 +943,13 @@ ENG_VEC_CLONES static void span_h(const uint32_t *restrict xm, const uint32_t *r
 }
 
 /* small_h for a block of n >= 1 terms, from the 32-bit copies (y) where max|count| is below
- * 2^16: H_i - H_0 is the change of X[.+2m] - 3 X[.+m] + 3 X[.] - X[.-m] over i < 2^12
+ * 2^16 (h32x): H_i - H_0 is the change of X[.+2m] - 3 X[.+m] + 3 X[.] - X[.-m] over i < 2^12
  * positions, at most 8 x 2^12 x 2^16 = 2^31 - 8 x 2^16 in magnitude, so its 32-bit value gives
- * it, and with H_0 exact from the 64-bit values (x) every |H_i| <= 2^31 follows from the range
- * (2^31 wraps to -2^31, whose square the 32-bit path gets alike): half the bytes small_h reads. */
-static int small_h32(const uint64_t *xm, const uint64_t *x0, const uint64_t *x1,
-                     const uint64_t *x2, const uint32_t *ym, const uint32_t *y0,
-                     const uint32_t *y1, const uint32_t *y2, size_t n, uint64_t maxabs)
+ * it, and with H_0 exact (from the streams' anchors) every |H_i| <= 2^31 follows from the range
+ * (2^31 wraps to -2^31, whose square the 32-bit path gets alike). */
+static int small_h32(int64_t H0, const uint32_t *ym, const uint32_t *y0, const uint32_t *y1,
+                     const uint32_t *y2, size_t n)
 {
-    if (maxabs >= ((uint64_t)1 << 16)) {
-        return small_h(xm, x0, x1, x2, n);
-    }
-    const int64_t H0 = (int64_t)(x2[0] - 3u * x1[0] + 3u * x0[0] - xm[0]);
     uint32_t lo, hi;
     span_h(ym, y0, y1, y2, n, &lo, &hi);
     const int64_t top = (int64_t)1 << 31;
@@ -1074,6 +1073,8 @@ __attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restri
  * IFMA and eng_set_scan allows, s2_ifma. */
 
 #define ENG_S2_MAX ((uint64_t)1 << 62)
+/* Counts below this let H take the 32-bit changes from one exact H per block (h32x). */
+#define ENG_H32X_MAX ((uint64_t)1 << 16)
 
 /* Adds v 2^k (0 < k < 128) to a 192-bit sum that stays below 2^192. */
 static inline void u192_add_shl(eng_u192_t *acc, u128_t v, unsigned k)
@@ -1111,20 +1112,30 @@ static int s2_end(const s2_acc_t *a, int64_t *S, eng_u192_t *out)
     return 0;
 }
 
+/* H from the 32-bit copies: hb + the 32-bit change of x2 - 3 x1 + 3 x0 - xm from h0 (sign-
+ * extended). With hb = h0 = 0 it is the 32-bit H itself (t32h: below 2^31, the true one); with
+ * hb the exact H of the block's first term and h0 its 32-bit value, the true H of a block whose
+ * changes stay below 2^31 (h32x: max|count| < 2^16, see "mdev and ohdev together"). */
+static inline int64_t h_from32(uint32_t xm, uint32_t x0, uint32_t x1, uint32_t x2, int64_t hb,
+                               uint32_t h0)
+{
+    return hb + (int32_t)((x2 - 3u * x1 + 3u * x0 - xm) - h0);
+}
+
 /* sum of S_i^2, S_i = S_{i-1} + H_i (H_i = x2 - 3 x1 + 3 x0 - xm, i < n; S_{-1} = *S) into *out
  * and S_{n-1} into *S; returns 1 (nothing written) if some S_i is outside [-2^62, 2^62) (see
- * above). wide: the pointers are the 64-bit phase values; else their 32-bit copies, where H's
- * a-priori bound is below 2^31 (t32h: the 32-bit H is the true one), so the 64-bit values need
- * not be built for it. The test of wide is hoisted out of the loop (-O3 unswitches it). */
+ * above). wide: the pointers are the 64-bit phase values; else their 32-bit copies and H is
+ * h_from32(.., hb, h0) (t32h or h32x), so the 64-bit values need not be built for it. The test
+ * of wide is hoisted out of the loop (-O3 unswitches it). */
 static int s2_gen(const void *pm, const void *p0, const void *p1, const void *p2, int wide,
-                  size_t n, int64_t *S, eng_u192_t *out)
+                  size_t n, int64_t hb, uint32_t h0, int64_t *S, eng_u192_t *out)
 {
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
     const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
     s2_acc_t a = {(uint64_t)*S, 0, 0, 0};
     for (size_t i = 0; i < n; i++) {
         s2_term(&a, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
-                         : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+                         : (uint64_t)h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0));
     }
     return s2_end(&a, S, out);
 }
@@ -1220,45 +1231,120 @@ static int s2v_end(const s2_acc_t *a, const uint64_t tot[5], int64_t *S, eng_u19
     return 0;
 }
 
-/* s2_gen so (the 32-bit copies: H formed in 32-bit lanes and widened with its sign,
- * VPMOVSXDQ). */
+/* One pass over a block's 32-bit copies for mdev's S (want_s: s2_gen's sums, check and last S)
+ * and ohdev's H^2 (want_h: their exact sum into *sh), H = h_from32(.., hb, h0) in 64-bit lanes
+ * (the 32-bit H widened with its sign, VPMOVSXDQ, plus hb): the terms are loaded and formed
+ * once for both ("mdev and ohdev together"). |H| is below 2^52 a priori (t32h, or h32x's bound
+ * 4 m max|count| < 2^52), so its square is ql + qh 2^52 from one 52 x 52-bit product's low and
+ * high halves (VPMADD52LUQ/HUQ), each below 2^52: a lane sums at most ENG_BLK / 8 = 2^9 of
+ * each, and all of them stay below 2^12 x 2^52 = 2^64, so the 64-bit sums of the lanes are
+ * exact, and the block's sum (below 2^12 x 2^104) is assembled in 128 bits. Inlined with
+ * constant flags into each kernel below. */
+__attribute__((target("avx512f,avx512ifma"), always_inline)) static inline int
+sh_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
+        int64_t hb, uint32_t h0, int want_s, int want_h, int64_t *S, eng_u192_t *out, u128_t *sh)
+{
+    s2v_t v;
+    s2v_init(&v, want_s ? *S : 0);
+    const __m256i v0 = _mm256_set1_epi32((int)h0);
+    const __m512i b = _mm512_set1_epi64((long long)hb);
+    __m512i ql = _mm512_setzero_si512(), qh = _mm512_setzero_si512();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i t =
+            _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)),
+                             _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i)));
+        const __m256i h32 = _mm256_add_epi32( /* H = x2 - xm + 3 (x0 - x1) */
+            _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y2 + i)),
+                             _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
+            _mm256_add_epi32(_mm256_add_epi32(t, t), t));
+        const __m512i h = _mm512_add_epi64(b, _mm512_cvtepi32_epi64(_mm256_sub_epi32(h32, v0)));
+        if (want_h) {
+            const __m512i u = _mm512_abs_epi64(h);
+            ql = _mm512_madd52lo_epu64(ql, u, u);
+            qh = _mm512_madd52hi_epu64(qh, u, u);
+        }
+        if (want_s) {
+            s2v_add(&v, h);
+        }
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    u128_t q = 0;
+    if (want_h) {
+        uint64_t l[2][8], sl = 0, sh_ = 0;
+        _mm512_storeu_si512((void *)l[0], ql);
+        _mm512_storeu_si512((void *)l[1], qh);
+        for (unsigned k = 0; k < 8; k++) {
+            sl += l[0][k];
+            sh_ += l[1][k];
+        }
+        q = sl + ((u128_t)sh_ << 52);
+    }
+    for (; i < n; i++) {
+        const int64_t h = h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0);
+        if (want_h) {
+            q += (u128_t)((s128_t)h * h);
+        }
+        if (want_s) {
+            s2_term(&acc, (uint64_t)h);
+        }
+    }
+    if (want_h) {
+        *sh = q;
+    }
+    return want_s ? s2v_end(&acc, tot, S, out) : 0;
+}
+
+/* s2_gen so (the 32-bit copies: sh_ifma). */
 __attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm, const void *p0,
                                                                  const void *p1, const void *p2,
-                                                                 int wide, size_t n, int64_t *S,
+                                                                 int wide, size_t n, int64_t hb,
+                                                                 uint32_t h0, int64_t *S,
                                                                  eng_u192_t *out)
 {
+    if (!wide) {
+        return sh_ifma(pm, p0, p1, p2, n, hb, h0, 1, 0, S, out, NULL);
+    }
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
-    const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
     s2v_t v;
     s2v_init(&v, *S);
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
-        __m512i h; /* H = x2 - xm + 3 (x0 - x1) */
-        if (wide) {
-            const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
-                                               _mm512_loadu_si512((const void *)(x1 + i)));
-            h = _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
-                                                  _mm512_loadu_si512((const void *)(xm + i))),
-                                 _mm512_add_epi64(_mm512_add_epi64(t, t), t));
-        } else {
-            const __m256i t =
-                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)),
-                                 _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i)));
-            h = _mm512_cvtepi32_epi64(_mm256_add_epi32(
-                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y2 + i)),
-                                 _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
-                _mm256_add_epi32(_mm256_add_epi32(t, t), t)));
-        }
-        s2v_add(&v, h);
+        /* H = x2 - xm + 3 (x0 - x1) */
+        const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
+                                           _mm512_loadu_si512((const void *)(x1 + i)));
+        s2v_add(&v, _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
+                                                      _mm512_loadu_si512((const void *)(xm + i))),
+                                     _mm512_add_epi64(_mm512_add_epi64(t, t), t)));
     }
     s2_acc_t acc;
     uint64_t tot[5];
     s2v_lanes(&v, &acc, tot);
     for (; i < n; i++) {
-        s2_term(&acc, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
-                           : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+        s2_term(&acc, x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
     }
     return s2v_end(&acc, tot, S, out);
+}
+
+/* mdev's S and ohdev's H^2 of a block together (sh_ifma: the sum of H^2 into *sh whatever S's
+ * check gives). */
+__attribute__((target("avx512f,avx512ifma"))) static int
+s2h_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
+         int64_t hb, uint32_t h0, int64_t *S, eng_u192_t *out, u128_t *sh)
+{
+    return sh_ifma(ym, y0, y1, y2, n, hb, h0, 1, 1, S, out, sh);
+}
+
+/* ohdev's H^2 alone (sh_ifma). */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t
+h2_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
+        int64_t hb, uint32_t h0)
+{
+    u128_t q;
+    (void)sh_ifma(ym, y0, y1, y2, n, hb, h0, 0, 1, NULL, NULL, &q);
+    return q;
 }
 
 /* The lane sums of s2v_sq as one sum, below 2^128 for terms below 2^58 (a fast job's bounds). */
@@ -1366,9 +1452,9 @@ static int job_reads_m(const job_t *J)
  * block_d32x, mdev's S below its 32-bit bound from the window's Y). */
 static int job_reads64(const job_t *J)
 {
-    return !J->fast || (J->adev && !J->t32d) || (J->hdev && !J->t32h) ||
-           (J->md && !J->t32s && !J->t32h) || (J->d2 && !J->t32d && !J->d32x) ||
-           (J->ohdev && !J->t32h);
+    const int d64 = !J->t32d && !J->d32x, h64 = !J->t32h && !J->h32x;
+    return !J->fast || ((J->adev || J->d2) && d64) || ((J->hdev || J->ohdev) && h64) ||
+           (J->md && !J->t32s && (d64 || h64));
 }
 
 /* The range of D_n - D_0 over a block (n < cnt <= ENG_BLK) from the 32-bit copies, biased by
@@ -1400,14 +1486,30 @@ ENG_VEC_CLONES static void span_d(const uint32_t *restrict x0, const uint32_t *r
 static u128_t sq_d_from32(const worker_t *w, const uint32_t *x0, const uint32_t *x1,
                           const uint32_t *x2, size_t cnt, int64_t D0);
 
-static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
+/* The 64-bit phase at element i of the buffer r refers to (x64_at). */
+static inline uint64_t ref64_at(const worker_t *w, sref_t r, uint64_t i)
 {
-    const stream_t *s0 = &w->st[J->r[1].st], *s1 = &w->st[J->r[2].st], *s2 = &w->st[J->r[3].st];
-    const size_t e0 = s0->base + J->r[1].delta, e1 = s1->base + J->r[2].delta,
-                 e2 = s2->base + J->r[3].delta;
-    const uint32_t *x0 = s0->x32 + e0, *x1 = s1->x32 + e1, *x2 = s2->x32 + e2;
-    const int64_t D0 = (int64_t)(x64_at(s2, e2) - 2u * x64_at(s1, e1) + x64_at(s0, e0));
-    return sq_d_from32(w, x0, x1, x2, cnt, D0);
+    const stream_t *s = &w->st[r.st];
+    return x64_at(s, s->base + r.delta + (size_t)i);
+}
+
+/* The exact D and H at element i of job J's buffers (block_d32x's D_0, and h32x's H at the
+ * block's first H), from the streams' anchors. */
+static int64_t job_d_at(const worker_t *w, const job_t *J, uint64_t i)
+{
+    return (int64_t)(ref64_at(w, J->r[3], i) - 2u * ref64_at(w, J->r[2], i) +
+                     ref64_at(w, J->r[1], i));
+}
+
+static int64_t job_h_at(const worker_t *w, const job_t *J, uint64_t i)
+{
+    return (int64_t)(ref64_at(w, J->r[3], i) - 3u * ref64_at(w, J->r[2], i) +
+                     3u * ref64_at(w, J->r[1], i) - ref64_at(w, J->r[0], i));
+}
+
+static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt, int64_t D0)
+{
+    return sq_d_from32(w, sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]), cnt, D0);
 }
 
 /* The sum of squares of the n <= ENG_BLK terms x2 - 2 x1 + x0 whose 32-bit copies are given,
@@ -1504,11 +1606,25 @@ static void job_block_general(const worker_t *w, job_t *J, uint64_t n0, uint64_t
     }
 }
 
+/* ---- mdev and ohdev together ----------------------------------------------------------------
+ *
+ * mdev's S_{j+1} = S_j + H_j and ohdev's H_j^2 take the same H at the same walk positions, so
+ * where the CPU has the IFMA kernels one pass over a block's four 32-bit buffers forms each H
+ * once and gives both sums (s2h_ifma; before, sq32_h and s2_ifma each loaded and formed them).
+ * The 32-bit copies give H where its a-priori bound 4 m max|count| is below 2^31 (t32h) and,
+ * beyond it while max|count| < 2^16 (h32x), as H_i = H_0 + (the 32-bit change from H_0), with H_0
+ * the block's first H exact from the streams' anchors (x64_at): four phase changes over fewer
+ * than 2^12 positions with coefficients 1, 3, 3, 1, below 8 x 2^12 x 2^16 = 2^31 (small_h32's
+ * rule). D likewise from one exact D_0 per block below 2^17 (d32x). So with the TG-8A's int16
+ * counts no statistic of a job with block sums reads the streams' 64-bit values, and those are
+ * not built (job_reads64: widen_phase had been 6 % of all seven at 1e8). */
+
 /* The walk positions [n0, n1) of one m when the bounds of D and H allow block sums (chk_d and
  * chk_h not set): the non-overlapped terms first (every m-th position), then one loop for each
  * overlapped sum, whose squares go to exact block sums. mdev's inner sums: from the window's Y
  * below the 32-bit bound (t32s), else a block at a time in 64 bits with the check after the fact
- * ("mdev's inner sums"), term by term in 128 bits for a block that fails it. */
+ * ("mdev's inner sums"), term by term in 128 bits for a block that fails it; with ohdev's
+ * squares in the same pass where both are asked for ("mdev and ohdev together"). */
 static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
 {
     const uint64_t m = J->m;
@@ -1517,14 +1633,26 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const uint32_t *ym = sbuf32(w, J->r[0]), *y0 = sbuf32(w, J->r[1]), *y1 = sbuf32(w, J->r[2]),
                    *y2 = sbuf32(w, J->r[3]);
     const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
-    /* D and H from the 32-bit copies where their bounds are below 2^31 (then the 64-bit values
-     * are not built for them: job_reads64) */
+    const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
+    const uint64_t cnt = n1 - n0;
+    /* positions [0, i0) have n < m: no H yet, mdev's first inner sum is being formed */
+    const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
+    /* D and H from the 32-bit copies where their bounds are below 2^31 (base 0: the 32-bit
+     * value is the term), or beyond it from the block's first term exact (d32x, h32x); the
+     * 64-bit values are then not built for them (job_reads64) */
+    const int d32 = J->t32d || J->d32x, h32 = J->t32h || J->h32x;
+    const int dx = J->d32x && (J->adev || d2 || md);
+    const int hx = J->h32x && (J->hdev || ohd || md) && i0 < cnt;
+    const int64_t db = dx ? job_d_at(w, J, 0) : 0;
+    const uint32_t d0 = dx ? y2[0] - 2u * y1[0] + y0[0] : 0u;
+    const int64_t hb = hx ? job_h_at(w, J, i0) : 0;
+    const uint32_t h0 = hx ? y2[i0] - 3u * y1[i0] + 3u * y0[i0] - ym[i0] : 0u;
 #define ENG_D_AT(i)                                                                             \
-    (J->t32d ? (int64_t)(int32_t)(y2[i] - 2u * y1[i] + y0[i])                                    \
-             : (int64_t)(x2[i] - 2u * x1[i] + x0[i]))
+    (d32 ? db + (int32_t)((y2[i] - 2u * y1[i] + y0[i]) - d0)                                     \
+         : (int64_t)(x2[i] - 2u * x1[i] + x0[i]))
 #define ENG_H_AT(i)                                                                             \
-    (J->t32h ? (int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i])                       \
-             : (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]))
+    (h32 ? h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0)                                          \
+         : (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]))
     if (J->adev || J->hdev) {
         /* block sums, as for the overlapped terms (the same bounds: chk_d and chk_h not set) */
         u128_t sa = 0, sb = 0;
@@ -1544,8 +1672,8 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
                 const uint64_t i = n - n0;
                 const int64_t d = ENG_D_AT(i);
                 sa += (u128_t)((s128_t)d * d);
-                if (J->hdev && n >= m) {
-                    const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                if (J->hdev && n >= m) { /* (i >= i0: hb is set) */
+                    const int64_t h = ENG_H_AT(i);
                     sb += (u128_t)((s128_t)h * h);
                 }
             }
@@ -1558,17 +1686,12 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
             u192_add128(&J->A.s[ENG_HDEV], sb, &J->A.ovf, ENG_BIT(ENG_HDEV));
         }
     }
-    const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
-    const uint64_t cnt = n1 - n0;
-    /* positions [0, i0) have n < m: no H yet, mdev's first inner sum is being formed */
-    const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
     if (d2) {
         u128_t sd = 0;
         if (J->d32x) {
-            sd = block_d32x(w, J, (size_t)cnt);
+            sd = block_d32x(w, J, (size_t)cnt, db);
         } else if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
-            sd = w->sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
-                        (size_t)cnt);
+            sd = w->sq32_d(y0, y1, y2, (size_t)cnt);
         } else {
             for (uint64_t i = 0; i < cnt; i++) {
                 int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
@@ -1577,20 +1700,44 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         }
         u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
     }
+    /* mdev's S past S_0 by the 64-bit blocks: with ohdev, one pass for both (fuse) */
+    const int s_blk = md && !J->t32s && i0 < cnt;
+    s128_t S = J->S;
+    if (s_blk) {
+        for (uint64_t i = 0; i < i0; i++) {
+            S += ENG_D_AT(i);
+            if (n0 + i == m - 1) {
+                eng_add_s2(&J->A.md, S); /* S_0 */
+            }
+        }
+    }
+    const int s_try = s_blk && S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX;
+    const int fuse = s_try && ohd && h32 && w->ifma;
+    int s_done = 0; /* the block's S summed by a kernel (else term by term below) */
+    eng_u192_t b;
+    int64_t s64 = (int64_t)S;
+    const size_t k = (size_t)(cnt - i0);
     if (ohd && i0 < cnt) {
+        const uint32_t *zm = ym + i0, *z0 = y0 + i0, *z1 = y1 + i0, *z2 = y2 + i0;
         u128_t sh = 0;
-        if (J->t32h || small_h32(xm + i0, x0 + i0, x1 + i0, x2 + i0, ym + i0, y0 + i0, y1 + i0,
-                                 y2 + i0, (size_t)(cnt - i0), w->e->maxabs)) {
-            sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
-                        sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
+#if defined(ENG_SCAN_AVX2)
+        if (fuse) {
+            s_done = s2h_ifma(zm, z0, z1, z2, k, hb, h0, &s64, &b, &sh) == 0;
+        } else if (w->ifma && h32) {
+            sh = h2_ifma(zm, z0, z1, z2, k, hb, h0);
+        } else
+#endif
+        if (J->t32h || (J->h32x && small_h32(hb, zm, z0, z1, z2, k)) ||
+            (!h32 && small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, k))) {
+            sh = w->sq32_h(zm, z0, z1, z2, k);
         } else {
 #if defined(ENG_SCAN_AVX2)
-            if (w->ifma) {
-                sh = sq_h64_ifma(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0));
+            if (w->ifma) { /* (!h32: the 64-bit values) */
+                sh = sq_h64_ifma(xm + i0, x0 + i0, x1 + i0, x2 + i0, k);
             }
 #endif
             for (uint64_t i = w->ifma ? cnt : i0; i < cnt; i++) {
-                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                const int64_t h = ENG_H_AT(i);
                 sh += (u128_t)((s128_t)h * h);
             }
         }
@@ -1599,10 +1746,10 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     if (!md) {
         return;
     }
-    u128_t ss = 0;
     if (J->t32s) {
         /* S_{n-m+1} = Y[n+2m] - 3 Y[n+m] + 3 Y[n] - Y[n-m] for n >= m - 1 (Y the running sum of
          * the phase, Y[-1] = 0): the second integral form of the inner sum, from the window */
+        u128_t ss = 0;
         const uint64_t is = n0 + 1 < m ? min64(m - 1 - n0, cnt) : 0;
         if (is < cnt) {
             const stream_t *win = &w->st[J->r[1].st];
@@ -1614,33 +1761,34 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         u192_add128(&J->A.md.exact, ss, &o, 1u);
         return;
     }
-    s128_t S = J->S;
-    for (uint64_t i = 0; i < i0; i++) {
-        S += ENG_D_AT(i);
-        if (n0 + i == m - 1) {
-            eng_add_s2(&J->A.md, S); /* S_0 */
-        }
-    }
-    if (i0 < cnt) {
-        /* S_{n-m+1} = S_{n-m} + H_{n-m}: a block of 64-bit S where they stay below 2^62 (see
-         * "mdev's inner sums"), else term by term as the general path */
-        eng_u192_t b;
-        int64_t s64 = (int64_t)S;
-        const size_t k = (size_t)(cnt - i0);
-        if (S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX &&
-            (J->t32h ? w->s2(ym + i0, y0 + i0, y1 + i0, y2 + i0, 0, k, &s64, &b)
-                     : w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, 1, k, &s64, &b)) == 0) {
-            unsigned o = 0;
-            eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
-            S = s64;
-        } else {
-            eng_s2_t mds = J->A.md;
-            for (uint64_t i = i0; i < cnt; i++) {
-                S += ENG_H_AT(i);    /* H_{n-m} */
-                eng_add_s2(&mds, S); /* S_{n-m+1} */
+    if (!s_blk) {
+        /* the whole block before S_0 is complete */
+        for (uint64_t i = 0; i < cnt; i++) {
+            S += ENG_D_AT(i);
+            if (n0 + i == m - 1) {
+                eng_add_s2(&J->A.md, S); /* S_0 */
             }
-            J->A.md = mds;
         }
+        J->S = S;
+        return;
+    }
+    /* S_{n-m+1} = S_{n-m} + H_{n-m}: a block of 64-bit S where they stay below 2^62 (see
+     * "mdev's inner sums"), else term by term as the general path */
+    if (s_try && !fuse) {
+        s_done = (h32 ? w->s2(ym + i0, y0 + i0, y1 + i0, y2 + i0, 0, k, hb, h0, &s64, &b)
+                      : w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, 1, k, 0, 0u, &s64, &b)) == 0;
+    }
+    if (s_done) {
+        unsigned o = 0;
+        eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
+        S = s64;
+    } else {
+        eng_s2_t mds = J->A.md;
+        for (uint64_t i = i0; i < cnt; i++) {
+            S += ENG_H_AT(i);    /* H_{n-m} */
+            eng_add_s2(&mds, S); /* S_{n-m+1} */
+        }
+        J->A.md = mds;
     }
     J->S = S;
 #undef ENG_D_AT
@@ -2147,7 +2295,10 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h;
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
-    J->d32x = J->fast && J->d2 && !J->t32d && e->maxabs < ENG_SCAN_MAX;
+    J->d32x = J->fast && !J->t32d && e->maxabs < ENG_SCAN_MAX;
+    /* (4 m max|count| < 2^52: the IFMA squares take |H| in one 52-bit half) */
+    J->h32x = J->fast && !J->t32h && e->maxabs < ENG_H32X_MAX &&
+              (u128_t)e->maxabs * 4u * m < ((u128_t)1 << 52);
     /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
     J->t32s = J->fast && J->md && m <= ENG_BLK && (u128_t)e->maxabs * 2u * m * m < ENG_T32;
 }
