@@ -816,13 +816,15 @@ static double mdev_exact_var(const rec_t *r, uint64_t m, uint64_t *terms)
 }
 
 /* mdev and ohdev from one pass over the 32-bit copies (engine.c, "mdev and ohdev together":
- * s2h_ifma where the CPU has AVX-512 IFMA, else sq32_h and s2_gen; h2_ifma for ohdev alone),
+ * s2hd_ifma where the CPU has AVX-512 IFMA, with oadev's D^2, else sq32_h, sq32_d and s2_gen;
+ * h2_ifma for ohdev alone),
  * at the bounds of the H they share, with max|count| = 2^16 - 1, the largest the 32-bit changes
  * allow. Square waves of half-period m and amplitude A take every H of a block as far from the
  * block's first as the changes can go (8 A per position, 8 x 4095 x A = 2^31 - 2^18 - 8 A
  * over a block) and to |H| = 4 m A: at m = 8192, 2^31 - 2^15 (the last m whose a-priori bound
  * is below 2^31: H itself from the 32-bit copies); at m = 8193 and 12289 beyond 2^31 (H = the
- * block's first H, exact from the streams' anchors, plus the 32-bit change). m = 8193 and 12289
+ * block's first H, exact from the streams' anchors, plus the 32-bit change), and at m = 16385
+ * |D| = 2 m A passes 2^31 too (D from the block's first D so). m = 8193 and 12289
  * also start their first H one and 4095 positions into a block whose stream at -m starts before
  * the segment (its anchor is X at the segment's start). A random +-A segment mixes the lanes'
  * signs; the lengths leave tails of every size mod 8. ohdev's and hdev's exact sums against the
@@ -833,12 +835,13 @@ static void mdev_and_ohdev_in_one_pass(void **state)
 {
     (void)state;
     const int32_t A = 65535;
-    const uint64_t len[] = {3 * 8192 + 4099, 4 * 8193 + 5, 3 * 12289 + 4101, 40003};
-    const int32_t amp[] = {A, A, A, A};
-    const uint64_t half[] = {8192, 8193, 12289, 0};
-    rec_t r = make_record(len, 4, 0, 8086);
+    const uint64_t len[] = {3 * 8192 + 4099, 4 * 8193 + 5, 3 * 12289 + 4101, 40003,
+                            3 * 16385 + 4103};
+    const int32_t amp[] = {A, A, A, A, A};
+    const uint64_t half[] = {8192, 8193, 12289, 0, 16385};
+    rec_t r = make_record(len, 5, 0, 8086);
     square_waves(&r, half, amp);
-    const uint64_t ms[] = {1, 600, 8192, 8193, 12289};
+    const uint64_t ms[] = {1, 600, 8192, 8193, 12289, 16385};
     const size_t n_m = sizeof ms / sizeof *ms;
     eng_t e;
     load(&e, &r, 0, 0);
@@ -862,6 +865,9 @@ static void mdev_and_ohdev_in_one_pass(void **state)
     assert_true(eng_u192_value(&out[2 * ENG_NSTATS + ENG_OHDEV].sum) >= h8192 * h8192);
     assert_true(eng_u192_value(&out[3 * ENG_NSTATS + ENG_OHDEV].sum) >= 2.0L * h8193 * h8193);
     assert_true(eng_u192_value(&out[4 * ENG_NSTATS + ENG_OHDEV].sum) >= h12289 * h12289);
+    const long double d16385 = 2.0L * 16385 * A; /* D at the last segment's aligned positions */
+    assert_true(d16385 > 0x1p31L);
+    assert_true(eng_u192_value(&out[5 * ENG_NSTATS + ENG_OADEV].sum) >= 2.0L * d16385 * d16385);
     /* alone and in pairs: the same rows (h2_ifma; s2_ifma; the strided H from the anchors) */
     const unsigned masks_k[] = {ENG_BIT(ENG_OHDEV), ENG_BIT(ENG_MDEV),
                                 ENG_BIT(ENG_MDEV) | ENG_BIT(ENG_OHDEV), ENG_BIT(ENG_HDEV),

@@ -558,6 +558,7 @@ typedef struct {
     int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values and one exact D
                               per block (block_d32x; max|count| < 2^17) */
     int h32x;              /* H so too (max|count| < 2^16: "mdev and ohdev together") */
+    int d52;               /* D's bound 2 m max|count| below 2^52 (sh_ifma's squares) */
     int ok_m, too_big;
     int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
@@ -1231,61 +1232,95 @@ static int s2v_end(const s2_acc_t *a, const uint64_t tot[5], int64_t *S, eng_u19
     return 0;
 }
 
-/* One pass over a block's 32-bit copies for mdev's S (want_s: s2_gen's sums, check and last S)
- * and ohdev's H^2 (want_h: their exact sum into *sh), H = h_from32(.., hb, h0) in 64-bit lanes
- * (the 32-bit H widened with its sign, VPMOVSXDQ, plus hb): the terms are loaded and formed
- * once for both ("mdev and ohdev together"). |H| is below 2^52 a priori (t32h, or h32x's bound
- * 4 m max|count| < 2^52), so its square is ql + qh 2^52 from one 52 x 52-bit product's low and
- * high halves (VPMADD52LUQ/HUQ), each below 2^52: a lane sums at most ENG_BLK / 8 = 2^9 of
- * each, and all of them stay below 2^12 x 2^52 = 2^64, so the 64-bit sums of the lanes are
- * exact, and the block's sum (below 2^12 x 2^104) is assembled in 128 bits. Inlined with
- * constant flags into each kernel below. */
+/* The bases of a block's terms from the 32-bit copies (h_from32; D alike: db + the 32-bit
+ * change of x2 - 2 x1 + x0 from d0). */
+typedef struct {
+    int64_t hb, db;
+    uint32_t h0, d0;
+} base32_t;
+
+/* The square of 8 terms of magnitude below 2^52 into two lane sums: ql + qh 2^52 from one
+ * 52 x 52-bit product's low and high halves (VPMADD52LUQ/HUQ), each below 2^52. */
+__attribute__((target("avx512f,avx512ifma"))) static inline void sq52(__m512i x, __m512i *ql,
+                                                                     __m512i *qh)
+{
+    const __m512i u = _mm512_abs_epi64(x);
+    *ql = _mm512_madd52lo_epu64(*ql, u, u);
+    *qh = _mm512_madd52hi_epu64(*qh, u, u);
+}
+
+/* The exact sum of sq52's lane sums. */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t sq52_total(__m512i ql, __m512i qh)
+{
+    uint64_t l[2][8], sl = 0, sh = 0;
+    _mm512_storeu_si512((void *)l[0], ql);
+    _mm512_storeu_si512((void *)l[1], qh);
+    for (unsigned k = 0; k < 8; k++) {
+        sl += l[0][k];
+        sh += l[1][k];
+    }
+    return sl + ((u128_t)sh << 52);
+}
+
+/* One pass over a block's 32-bit copies for mdev's S (want_s: s2_gen's sums, check and last S),
+ * ohdev's H^2 (want_h: their exact sum into *sh) and oadev's D^2 (want_d: into *sd), with
+ * H = h_from32(.., hb, h0) and D alike in 64-bit lanes (the 32-bit term widened with its sign,
+ * VPMOVSXDQ, plus the base): the terms are loaded and formed once for all ("mdev and ohdev
+ * together"; D shares x0 - x1 with H). |H| and |D| are below 2^52 a priori (t32h, t32d, or the
+ * bounds 4 m max|count| and 2 m max|count| below 2^52 of h32x and fuse_d), so each square is
+ * sq52's two parts below 2^52: a lane sums at most ENG_BLK / 8 = 2^9 of each, and all of them
+ * stay below 2^12 x 2^52 = 2^64, so the 64-bit sums of the lanes are exact, and the block's sum
+ * (below 2^12 x 2^104) is assembled in 128 bits. Inlined with constant flags into each kernel
+ * below. */
 __attribute__((target("avx512f,avx512ifma"), always_inline)) static inline int
 sh_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
-        int64_t hb, uint32_t h0, int want_s, int want_h, int64_t *S, eng_u192_t *out, u128_t *sh)
+        const base32_t *bs, int want_s, int want_h, int want_d, int64_t *S, eng_u192_t *out,
+        u128_t *sh, u128_t *sd)
 {
     s2v_t v;
     s2v_init(&v, want_s ? *S : 0);
-    const __m256i v0 = _mm256_set1_epi32((int)h0);
-    const __m512i b = _mm512_set1_epi64((long long)hb);
+    const __m256i vh0 = _mm256_set1_epi32((int)bs->h0), vd0 = _mm256_set1_epi32((int)bs->d0);
+    const __m512i hb = _mm512_set1_epi64((long long)bs->hb),
+                  db = _mm512_set1_epi64((long long)bs->db);
     __m512i ql = _mm512_setzero_si512(), qh = _mm512_setzero_si512();
+    __m512i dl = _mm512_setzero_si512(), dh = _mm512_setzero_si512();
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(y2 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i));
         const __m256i t =
-            _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)),
-                             _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i)));
-        const __m256i h32 = _mm256_add_epi32( /* H = x2 - xm + 3 (x0 - x1) */
-            _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y2 + i)),
-                             _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
-            _mm256_add_epi32(_mm256_add_epi32(t, t), t));
-        const __m512i h = _mm512_add_epi64(b, _mm512_cvtepi32_epi64(_mm256_sub_epi32(h32, v0)));
-        if (want_h) {
-            const __m512i u = _mm512_abs_epi64(h);
-            ql = _mm512_madd52lo_epu64(ql, u, u);
-            qh = _mm512_madd52hi_epu64(qh, u, u);
+            _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)), c);
+        if (want_d) { /* D = (x2 - x1) + (x0 - x1) */
+            const __m256i d32 = _mm256_add_epi32(_mm256_sub_epi32(a, c), t);
+            sq52(_mm512_add_epi64(db, _mm512_cvtepi32_epi64(_mm256_sub_epi32(d32, vd0))), &dl,
+                 &dh);
         }
-        if (want_s) {
-            s2v_add(&v, h);
+        if (want_h || want_s) { /* H = x2 - xm + 3 (x0 - x1) */
+            const __m256i h32 = _mm256_add_epi32(
+                _mm256_sub_epi32(a, _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
+                _mm256_add_epi32(_mm256_add_epi32(t, t), t));
+            const __m512i h =
+                _mm512_add_epi64(hb, _mm512_cvtepi32_epi64(_mm256_sub_epi32(h32, vh0)));
+            if (want_h) {
+                sq52(h, &ql, &qh);
+            }
+            if (want_s) {
+                s2v_add(&v, h);
+            }
         }
     }
     s2_acc_t acc;
     uint64_t tot[5];
     s2v_lanes(&v, &acc, tot);
-    u128_t q = 0;
-    if (want_h) {
-        uint64_t l[2][8], sl = 0, sh_ = 0;
-        _mm512_storeu_si512((void *)l[0], ql);
-        _mm512_storeu_si512((void *)l[1], qh);
-        for (unsigned k = 0; k < 8; k++) {
-            sl += l[0][k];
-            sh_ += l[1][k];
-        }
-        q = sl + ((u128_t)sh_ << 52);
-    }
+    u128_t q = want_h ? sq52_total(ql, qh) : 0, qd = want_d ? sq52_total(dl, dh) : 0;
     for (; i < n; i++) {
-        const int64_t h = h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0);
+        const int64_t h = h_from32(ym[i], y0[i], y1[i], y2[i], bs->hb, bs->h0);
+        const int64_t d = bs->db + (int32_t)((y2[i] - 2u * y1[i] + y0[i]) - bs->d0);
         if (want_h) {
             q += (u128_t)((s128_t)h * h);
+        }
+        if (want_d) {
+            qd += (u128_t)((s128_t)d * d);
         }
         if (want_s) {
             s2_term(&acc, (uint64_t)h);
@@ -1293,6 +1328,9 @@ sh_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32
     }
     if (want_h) {
         *sh = q;
+    }
+    if (want_d) {
+        *sd = qd;
     }
     return want_s ? s2v_end(&acc, tot, S, out) : 0;
 }
@@ -1305,7 +1343,8 @@ __attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm,
                                                                  eng_u192_t *out)
 {
     if (!wide) {
-        return sh_ifma(pm, p0, p1, p2, n, hb, h0, 1, 0, S, out, NULL);
+        const base32_t bs = {hb, 0, h0, 0u};
+        return sh_ifma(pm, p0, p1, p2, n, &bs, 1, 0, 0, S, out, NULL, NULL);
     }
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
     s2v_t v;
@@ -1328,13 +1367,19 @@ __attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm,
     return s2v_end(&acc, tot, S, out);
 }
 
-/* mdev's S and ohdev's H^2 of a block together (sh_ifma: the sum of H^2 into *sh whatever S's
- * check gives). */
+/* mdev's S of a block with ohdev's H^2 (sh != NULL) and oadev's D^2 (sd != NULL), at least one
+ * of them (sh_ifma: those sums are written whatever S's check gives). */
 __attribute__((target("avx512f,avx512ifma"))) static int
-s2h_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
-         int64_t hb, uint32_t h0, int64_t *S, eng_u192_t *out, u128_t *sh)
+s2hd_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2,
+          size_t n, const base32_t *bs, int64_t *S, eng_u192_t *out, u128_t *sh, u128_t *sd)
 {
-    return sh_ifma(ym, y0, y1, y2, n, hb, h0, 1, 1, S, out, sh);
+    if (sh != NULL && sd != NULL) {
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 1, S, out, sh, sd);
+    }
+    if (sh != NULL) {
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 0, S, out, sh, NULL);
+    }
+    return sh_ifma(ym, y0, y1, y2, n, bs, 1, 0, 1, S, out, NULL, sd);
 }
 
 /* ohdev's H^2 alone (sh_ifma). */
@@ -1342,8 +1387,9 @@ __attribute__((target("avx512f,avx512ifma"))) static u128_t
 h2_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
         int64_t hb, uint32_t h0)
 {
+    const base32_t bs = {hb, 0, h0, 0u};
     u128_t q;
-    (void)sh_ifma(ym, y0, y1, y2, n, hb, h0, 0, 1, NULL, NULL, &q);
+    (void)sh_ifma(ym, y0, y1, y2, n, &bs, 0, 1, 0, NULL, NULL, &q, NULL);
     return q;
 }
 
@@ -1686,7 +1732,40 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
             u192_add128(&J->A.s[ENG_HDEV], sb, &J->A.ovf, ENG_BIT(ENG_HDEV));
         }
     }
-    if (d2) {
+    /* mdev's S past S_0 by the 64-bit blocks: with ohdev's H^2 and, in a block whose terms all
+     * have n >= m, oadev's D^2 in the same pass (fuse) */
+    const int s_blk = md && !J->t32s && i0 < cnt;
+    s128_t S = J->S;
+    if (s_blk) {
+        for (uint64_t i = 0; i < i0; i++) {
+            S += ENG_D_AT(i);
+            if (n0 + i == m - 1) {
+                eng_add_s2(&J->A.md, S); /* S_0 */
+            }
+        }
+    }
+    const int s_try = s_blk && S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX;
+    const int fuse_d = d2 && i0 == 0 && d32 && J->d52;
+    const int fuse = s_try && h32 && w->ifma && (ohd || fuse_d);
+    int s_done = 0; /* the block's S summed by a kernel (else term by term below) */
+    eng_u192_t b;
+    int64_t s64 = (int64_t)S;
+    const size_t k = (size_t)(cnt - i0);
+#if defined(ENG_SCAN_AVX2)
+    if (fuse) {
+        const base32_t bs = {hb, db, h0, d0};
+        u128_t sh = 0, sd = 0;
+        s_done = s2hd_ifma(ym + i0, y0 + i0, y1 + i0, y2 + i0, k, &bs, &s64, &b,
+                           ohd ? &sh : NULL, fuse_d ? &sd : NULL) == 0;
+        if (ohd) {
+            u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
+        }
+        if (fuse_d) {
+            u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
+        }
+    }
+#endif
+    if (d2 && !(fuse && fuse_d)) {
         u128_t sd = 0;
         if (J->d32x) {
             sd = block_d32x(w, J, (size_t)cnt, db);
@@ -1700,30 +1779,11 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         }
         u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
     }
-    /* mdev's S past S_0 by the 64-bit blocks: with ohdev, one pass for both (fuse) */
-    const int s_blk = md && !J->t32s && i0 < cnt;
-    s128_t S = J->S;
-    if (s_blk) {
-        for (uint64_t i = 0; i < i0; i++) {
-            S += ENG_D_AT(i);
-            if (n0 + i == m - 1) {
-                eng_add_s2(&J->A.md, S); /* S_0 */
-            }
-        }
-    }
-    const int s_try = s_blk && S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX;
-    const int fuse = s_try && ohd && h32 && w->ifma;
-    int s_done = 0; /* the block's S summed by a kernel (else term by term below) */
-    eng_u192_t b;
-    int64_t s64 = (int64_t)S;
-    const size_t k = (size_t)(cnt - i0);
-    if (ohd && i0 < cnt) {
+    if (ohd && i0 < cnt && !fuse) {
         const uint32_t *zm = ym + i0, *z0 = y0 + i0, *z1 = y1 + i0, *z2 = y2 + i0;
         u128_t sh = 0;
 #if defined(ENG_SCAN_AVX2)
-        if (fuse) {
-            s_done = s2h_ifma(zm, z0, z1, z2, k, hb, h0, &s64, &b, &sh) == 0;
-        } else if (w->ifma && h32) {
+        if (w->ifma && h32) {
             sh = h2_ifma(zm, z0, z1, z2, k, hb, h0);
         } else
 #endif
@@ -2297,6 +2357,7 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
     J->d32x = J->fast && !J->t32d && e->maxabs < ENG_SCAN_MAX;
     /* (4 m max|count| < 2^52: the IFMA squares take |H| in one 52-bit half) */
+    J->d52 = J->fast && (u128_t)e->maxabs * 2u * m < ((u128_t)1 << 52);
     J->h32x = J->fast && !J->t32h && e->maxabs < ENG_H32X_MAX &&
               (u128_t)e->maxabs * 4u * m < ((u128_t)1 << 52);
     /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
