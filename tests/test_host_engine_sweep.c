@@ -785,9 +785,10 @@ static void mdev_inner_sums_at_the_2p62_check(void **state)
 /* mdev's variance at m over every segment of r from its exact sum of S^2 (S from the second
  * integral of the phase, every |S| below 2^63 here), by the engine's own formula (engine.c,
  * job_out): the double the engine must give when that sum is exact. */
-static double mdev_exact_var(const rec_t *r, uint64_t m, uint64_t *terms)
+static double mdev_exact_var(const rec_t *r, uint64_t m, uint64_t *terms, s128_t *max_s)
 {
     eng_u192_t sum = {0, 0};
+    *max_s = 0;
     unsigned ovf = 0;
     uint64_t n = 0, at = 0;
     for (size_t g = 0; g < r->n_seg; g++) {
@@ -804,6 +805,8 @@ static double mdev_exact_var(const rec_t *r, uint64_t m, uint64_t *terms)
                              (P[j + m] - P[j]);
             assert_true(S < ((s128_t)1 << 62) && S > -((s128_t)1 << 62));
             eng_add_sq(&sum, (int64_t)S, &ovf, 1u);
+            const s128_t mag = S < 0 ? -S : S;
+            *max_s = mag > *max_s ? mag : *max_s;
         }
         free(P);
         at += L;
@@ -849,7 +852,8 @@ static void mdev_and_ohdev_in_one_pass(void **state)
     assert_reference(&r, out, ms, n_m);
     for (size_t i = 0; i < n_m; i++) {
         uint64_t terms;
-        const double want = mdev_exact_var(&r, ms[i], &terms);
+        s128_t max_s;
+        const double want = mdev_exact_var(&r, ms[i], &terms, &max_s);
         const eng_point_t *p = &out[i * ENG_NSTATS + ENG_MDEV];
         assert_true(p->status == ENG_OK && p->n_terms == terms);
         if (p->var != want) {
@@ -890,6 +894,44 @@ static void mdev_and_ohdev_in_one_pass(void **state)
     }
     eng_close(&e);
     assert_every_path(&r, out, ms, n_m);
+    free(out);
+    free_record(&r);
+}
+
+/* The same pass where mdev's S passes 2^52 (engine.c, sh_ifma: a block whose S are below 2^52
+ * a priori, |S| before it plus 4096 x 4 m max|count|, squares them in two 52-bit parts; the
+ * others take five and the check after the fact). A square wave of half-period m and amplitude
+ * A = 2^16 - 1 has D a triangle wave between -+2 m A, and S_j, the sum of m of them, peaks at
+ * m^2 A at j = m / 2: at m = 270000 about 2^52 x 1.06, with 4 m A below 2^37, so the blocks
+ * around the peak take the five parts and the others the two (H beyond 2^31 from the 32-bit
+ * changes, D too: every term of this m is formed from one exact term per block). mdev's
+ * variance equal to the one from its exact sum of S^2, the other sums exact against the direct
+ * evaluation, and every path giving the same rows. */
+static void mdev_s_beyond_2p52_in_one_pass(void **state)
+{
+    (void)state;
+    const uint64_t m = 270000;
+    const uint64_t len[] = {3 * m + m / 2 + 2 * 4096 + 5};
+    const int32_t amp[] = {65535};
+    rec_t r = make_record(len, 1, 0, 1);
+    square_waves(&r, &m, amp);
+    uint64_t terms;
+    s128_t max_s;
+    const double want = mdev_exact_var(&r, m, &terms, &max_s);
+    /* the premise: S beyond 2^52, and blocks far enough below it for the two parts */
+    assert_true(max_s > ((s128_t)1 << 52));
+    assert_true(4.0L * (long double)m * 65535.0L < 0x1p37L);
+    eng_t e;
+    load(&e, &r, 0, 0);
+    eng_point_t *out = grid(&e, &m, 1, 1);
+    eng_close(&e);
+    assert_reference(&r, out, &m, 1);
+    const eng_point_t *p = &out[ENG_MDEV];
+    assert_true(p->status == ENG_OK && p->n_terms == terms);
+    if (p->var != want) {
+        fail_msg("mdev variance %.17g, expected %.17g", p->var, want);
+    }
+    assert_every_path(&r, out, &m, 1);
     free(out);
     free_record(&r);
 }
@@ -948,6 +990,7 @@ int main(void)
         cmocka_unit_test(h_beyond_2p31_from_32_bit_changes),
         cmocka_unit_test(mdev_inner_sums_at_the_2p62_check),
         cmocka_unit_test(mdev_and_ohdev_in_one_pass),
+        cmocka_unit_test(mdev_s_beyond_2p52_in_one_pass),
     };
     return cmocka_run_group_tests_name("host_engine_sweep_" TG8A_VARIANT, tests, NULL, NULL);
 }

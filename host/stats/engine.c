@@ -1163,7 +1163,8 @@ __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_init(s2v_t 
 
 __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_sq(s2v_t *v, __m512i s);
 
-__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
+/* The next 8 S from 8 H: the running S plus the prefix sums of the H. */
+__attribute__((target("avx512f,avx512ifma"))) static inline __m512i s2v_next(s2v_t *v, __m512i h)
 {
     const __m512i z = _mm512_setzero_si512();
     __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
@@ -1171,7 +1172,12 @@ __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *
     p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
     const __m512i s = _mm512_add_epi64(v->run, p);
     v->run = _mm512_add_epi64(v->run, _mm512_permutexvar_epi64(_mm512_set1_epi64(7), p));
-    s2v_sq(v, s);
+    return s;
+}
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
+{
+    s2v_sq(v, s2v_next(v, h));
 }
 
 /* The squares of 8 terms of magnitude at most 2^62 into the lane sums (and the check). */
@@ -1237,6 +1243,7 @@ static int s2v_end(const s2_acc_t *a, const uint64_t tot[5], int64_t *S, eng_u19
 typedef struct {
     int64_t hb, db;
     uint32_t h0, d0;
+    int s52; /* every S of the block below 2^52 a priori (sh_ifma) */
 } base32_t;
 
 /* The square of 8 terms of magnitude below 2^52 into two lane sums: ql + qh 2^52 from one
@@ -1270,12 +1277,15 @@ __attribute__((target("avx512f,avx512ifma"))) static u128_t sq52_total(__m512i q
  * bounds 4 m max|count| and 2 m max|count| below 2^52 of h32x and fuse_d), so each square is
  * sq52's two parts below 2^52: a lane sums at most ENG_BLK / 8 = 2^9 of each, and all of them
  * stay below 2^12 x 2^52 = 2^64, so the 64-bit sums of the lanes are exact, and the block's sum
- * (below 2^12 x 2^104) is assembled in 128 bits. Inlined with constant flags into each kernel
- * below. */
+ * (below 2^12 x 2^104) is assembled in 128 bits. s52: the caller has bounded every S of the
+ * block below 2^52 a priori (|S| before it plus n times H's bound 4 m max|count|), so S takes
+ * the same two parts (into s2v_t's A and B: C, D and E stay 0) and needs no check (its range
+ * OR stays 0): 7 of the loop's 43 instructions fewer. Inlined with constant flags into each
+ * kernel below. */
 __attribute__((target("avx512f,avx512ifma"), always_inline)) static inline int
 sh_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
-        const base32_t *bs, int want_s, int want_h, int want_d, int64_t *S, eng_u192_t *out,
-        u128_t *sh, u128_t *sd)
+        const base32_t *bs, int want_s, int want_h, int want_d, int s52, int64_t *S,
+        eng_u192_t *out, u128_t *sh, u128_t *sd)
 {
     s2v_t v;
     s2v_init(&v, want_s ? *S : 0);
@@ -1304,7 +1314,9 @@ sh_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32
             if (want_h) {
                 sq52(h, &ql, &qh);
             }
-            if (want_s) {
+            if (want_s && s52) {
+                sq52(s2v_next(&v, h), &v.A, &v.B);
+            } else if (want_s) {
                 s2v_add(&v, h);
             }
         }
@@ -1343,8 +1355,8 @@ __attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm,
                                                                  eng_u192_t *out)
 {
     if (!wide) {
-        const base32_t bs = {hb, 0, h0, 0u};
-        return sh_ifma(pm, p0, p1, p2, n, &bs, 1, 0, 0, S, out, NULL, NULL);
+        const base32_t bs = {hb, 0, h0, 0u, 0};
+        return sh_ifma(pm, p0, p1, p2, n, &bs, 1, 0, 0, 0, S, out, NULL, NULL);
     }
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
     s2v_t v;
@@ -1373,13 +1385,22 @@ __attribute__((target("avx512f,avx512ifma"))) static int
 s2hd_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2,
           size_t n, const base32_t *bs, int64_t *S, eng_u192_t *out, u128_t *sh, u128_t *sd)
 {
+    if (bs->s52) {
+        if (sh != NULL && sd != NULL) {
+            return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 1, 1, S, out, sh, sd);
+        }
+        if (sh != NULL) {
+            return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 0, 1, S, out, sh, NULL);
+        }
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 0, 1, 1, S, out, NULL, sd);
+    }
     if (sh != NULL && sd != NULL) {
-        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 1, S, out, sh, sd);
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 1, 0, S, out, sh, sd);
     }
     if (sh != NULL) {
-        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 0, S, out, sh, NULL);
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 0, 0, S, out, sh, NULL);
     }
-    return sh_ifma(ym, y0, y1, y2, n, bs, 1, 0, 1, S, out, NULL, sd);
+    return sh_ifma(ym, y0, y1, y2, n, bs, 1, 0, 1, 0, S, out, NULL, sd);
 }
 
 /* ohdev's H^2 alone (sh_ifma). */
@@ -1387,9 +1408,9 @@ __attribute__((target("avx512f,avx512ifma"))) static u128_t
 h2_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
         int64_t hb, uint32_t h0)
 {
-    const base32_t bs = {hb, 0, h0, 0u};
+    const base32_t bs = {hb, 0, h0, 0u, 0};
     u128_t q;
-    (void)sh_ifma(ym, y0, y1, y2, n, &bs, 0, 1, 0, NULL, NULL, &q, NULL);
+    (void)sh_ifma(ym, y0, y1, y2, n, &bs, 0, 1, 0, 0, NULL, NULL, &q, NULL);
     return q;
 }
 
@@ -1753,7 +1774,10 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const size_t k = (size_t)(cnt - i0);
 #if defined(ENG_SCAN_AVX2)
     if (fuse) {
-        const base32_t bs = {hb, db, h0, d0};
+        /* every S of the block below 2^52 a priori: |S_i| <= |S| + k 4 m max|count| */
+        const u128_t s_mag = S < 0 ? -(u128_t)S : (u128_t)S;
+        const base32_t bs = {hb, db, h0, d0,
+                             s_mag + (u128_t)k * 4u * m * w->e->maxabs < ((u128_t)1 << 52)};
         u128_t sh = 0, sd = 0;
         s_done = s2hd_ifma(ym + i0, y0 + i0, y1 + i0, y2 + i0, k, &bs, &s64, &b,
                            ohd ? &sh : NULL, fuse_d ? &sd : NULL) == 0;
