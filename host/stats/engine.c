@@ -724,6 +724,14 @@ ENG_VEC_CLONES static void widen_phase(uint64_t *restrict d, const uint32_t *res
     }
 }
 
+/* f[t] += e[t] mod 2^32, vectorised. */
+ENG_VEC_CLONES static void add_u32(uint32_t *restrict f, const uint32_t *restrict e, size_t n)
+{
+    for (size_t t = 0; t < n; t++) {
+        f[t] += e[t];
+    }
+}
+
 /* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
  * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
  * are produced in increasing order only. */
@@ -756,12 +764,14 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
             const int scan = w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR;
             for (uint64_t j = 0; j < adds;) {
                 uint64_t av, run;
-                if (scan && y32 == NULL) {
+                if (scan) {
                     /* a run has at most ENG_BLK = 2^12 counts (stream_fill gives a block at a
                      * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
                      * values give the 64-bit ones (exact up to 2^19; the bound is the one
                      * block_d32x needs, one rule for both). A 2-byte spool's counts are read
-                     * as they are (scan16) where the CPU has the kernel. */
+                     * as they are (scan16) where the CPU has the kernel. The window's Y, the
+                     * running sum of the phase including it, mod 2^32 like the scalar loop's:
+                     * the same running sum over the 32-bit phase values plus each value. */
                     uint32_t xe;
                     if (w->scan16 != NULL && s->rd.s16 != NULL) {
                         const int16_t *c16 = rd_get16(&w->x, &s->rd, a + p + j, &av);
@@ -774,6 +784,12 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                     }
                     if (s->need64) {
                         widen_phase(d + j, e + j, (size_t)run, x);
+                    }
+                    if (y32 != NULL) {
+                        uint32_t *f = y32 + i + j;
+                        s->yq = w->scan32(f, (const int32_t *)(const void *)(e + j), (size_t)run,
+                                          s->yq);
+                        add_u32(f, e + j, (size_t)run);
                     }
                     x = add_s32(x, xe - (uint32_t)x);
                     j += run;
@@ -1553,6 +1569,18 @@ ENG_VEC_CLONES static void span_d(const uint32_t *restrict x0, const uint32_t *r
 static u128_t sq_d_from32(const worker_t *w, const uint32_t *x0, const uint32_t *x1,
                           const uint32_t *x2, size_t cnt, int64_t D0);
 
+/* The sum of the n <= ENG_BLK signed 32-bit changes (x2 - 2 x1 + x0) - d0 (each below 2^31 in
+ * magnitude: their sum below 2^43), vectorised (mdev's S_0 from D's 32-bit form). */
+ENG_VEC_CLONES static int64_t sum_d_change(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                                           const uint32_t *restrict x2, size_t n, uint32_t d0)
+{
+    int64_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        acc += (int32_t)((x2[i] - 2u * x1[i] + x0[i]) - d0);
+    }
+    return acc;
+}
+
 /* The 64-bit phase at element i of the buffer r refers to (x64_at). */
 static inline uint64_t ref64_at(const worker_t *w, sref_t r, uint64_t i)
 {
@@ -1757,7 +1785,13 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
      * have n >= m, oadev's D^2 in the same pass (fuse) */
     const int s_blk = md && !J->t32s && i0 < cnt;
     s128_t S = J->S;
-    if (s_blk) {
+    if (s_blk && d32) {
+        /* D_i = db + the 32-bit change: the i0 of them sum to i0 db + the changes' sum */
+        S += (s128_t)i0 * db + sum_d_change(y0, y1, y2, (size_t)i0, d0);
+        if (i0 > 0 && n0 + i0 == m) { /* (the block holds position m - 1) */
+            eng_add_s2(&J->A.md, S); /* S_0 */
+        }
+    } else if (s_blk) {
         for (uint64_t i = 0; i < i0; i++) {
             S += ENG_D_AT(i);
             if (n0 + i == m - 1) {
