@@ -536,7 +536,7 @@ typedef struct {
     int used;     /* read by an active m in the current segment */
     int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
     uint64_t nuse; /* walk positions its m read in the current segment: 0 .. nuse - 1 */
-    uint64_t a64[ENG_WBUF / ENG_BLK]; /* the 64-bit value at element k ENG_BLK (x64_at) */
+    uint64_t a64[ENG_WBUF / ENG_BLK]; /* block k's anchor: its first 64-bit value (x64_at) */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */

@@ -25,15 +25,16 @@
  * and continue in long double beyond, term by term in the textbook order; in such a job a block
  * of S is formed in 64 bits and its squares summed exactly in one go when every S of it is in
  * [-2^62, 2^62), checked after the fact (engine.c, "mdev's inner sums": AVX-512 IFMA where the
- * CPU has it; from the 32-bit copies where H's bound is below 2^31), else term by term. Terms
- * whose bound is below 2^31 are formed mod 2^32 from 32-bit copies of the streams (the 64-bit
- * values are built only for the terms beyond it) and squared exactly in
- * widening 32 x 32 -> 64-bit products in vectorised loops (engine.c, "exact squares,
- * vectorised"; mdev's S there from the window's running sum of the phase, without the running
- * form); with max|count| below 2^17 a D beyond that bound is still formed from the 32-bit
- * copies and one exact 64-bit value per block (engine.c, block_d32x; with max|count| below
- * 2^16 whether a block of H beyond it is within 2^31 is decided so too: small_h32), and the
- * streams are built 4 values at a time (scan32). totdev (NIST SP 1065) reflects each segment's phase at both
+ * CPU has it, in two 52-bit parts where the block's S are below 2^52 a priori), else term by
+ * term. Terms whose bound is below 2^31 are formed mod 2^32 from 32-bit copies of the streams
+ * and squared exactly in widening 32 x 32 -> 64-bit products in vectorised loops (engine.c,
+ * "exact squares, vectorised"; mdev's S there from the window's running sum of the phase,
+ * without the running form); beyond that bound, a D while max|count| < 2^17 and an H while
+ * max|count| < 2^16 is still formed from the 32-bit copies plus one exact term per block from
+ * the streams' 64-bit anchors (engine.c, block_d32x, "mdev and ohdev together"), so a record of
+ * int16 counts never builds the streams' 64-bit values, and the streams are built 4 or 8 values
+ * at a time (scan32). Where the CPU has AVX-512 IFMA, one pass over a block's four buffers
+ * forms each H and D once for mdev's S, ohdev's H^2 and oadev's D^2 together (s2hd_ifma). totdev (NIST SP 1065) reflects each segment's phase at both
  * ends; its middle terms are the oadev terms, the m - 1 terms at each end are formed from the
  * counts a run of 4096 at a time (totdev_end; with max|count| below 2^17 in 32-bit copies by the
  * running sum and squared as D's beyond 2^31 are: totdev_end32). The batches are split over threads
