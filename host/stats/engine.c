@@ -2486,7 +2486,8 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
 /* The cost of one m in a sweep, in tenths of a nanosecond per walk position times its walk
  * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
  * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
- * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
+ * (vectorised, ENG_T32), 3 (D or H from the 32-bit values beyond it, block_d32x, h32x: H's
+ * taken as D's, not measured) or 15 (128-bit),
  * mdev's 64-bit blocks 6 (s2_ifma; 3 from the window's Y, ENG_T32), a stream beyond the
  * window 3 (offset 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit
  * values). The split
@@ -2501,7 +2502,7 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
         c += 40;
     } else {
         c += J->d2 ? (J->t32d ? 2u : (J->d32x ? 3u : 15u)) : 0u;
-        c += J->ohdev ? (J->t32h ? 2u : 15u) : 0u;
+        c += J->ohdev ? (J->t32h ? 2u : (J->h32x ? 3u : 15u)) : 0u;
         c += J->md ? (J->t32s ? 3u : 6u) : 0u;
     }
     if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
