@@ -1150,9 +1150,19 @@ static int s2_gen(const void *pm, const void *p0, const void *p1, const void *p2
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
     const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
     s2_acc_t a = {(uint64_t)*S, 0, 0, 0};
-    for (size_t i = 0; i < n; i++) {
-        s2_term(&a, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
-                         : (uint64_t)h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0));
+    if (wide) {
+        for (size_t i = 0; i < n; i++) {
+            s2_term(&a, x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+        }
+    } else if (hb == 0 && h0 == 0u) { /* (t32h; h_from32 gives the same: 2 operations a term
+                                         fewer) */
+        for (size_t i = 0; i < n; i++) {
+            s2_term(&a, (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+        }
+    } else {
+        for (size_t i = 0; i < n; i++) {
+            s2_term(&a, (uint64_t)h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0));
+        }
     }
     return s2_end(&a, S, out);
 }
