@@ -1715,7 +1715,8 @@ static void job_block_general(const worker_t *w, job_t *J, uint64_t n0, uint64_t
  *
  * mdev's S_{j+1} = S_j + H_j and ohdev's H_j^2 take the same H at the same walk positions, so
  * where the CPU has the IFMA kernels one pass over a block's four 32-bit buffers forms each H
- * once and gives both sums (s2h_ifma; before, sq32_h and s2_ifma each loaded and formed them).
+ * once and gives both sums, and oadev's D^2 with them (s2hd_ifma; before, sq32_h, sq32_d and
+ * s2_ifma each loaded and formed their terms).
  * The 32-bit copies give H where its a-priori bound 4 m max|count| is below 2^31 (t32h) and,
  * beyond it while max|count| < 2^16 (h32x), as H_i = H_0 + (the 32-bit change from H_0), with H_0
  * the block's first H exact from the streams' anchors (x64_at): four phase changes over fewer
