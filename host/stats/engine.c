@@ -536,7 +536,7 @@ typedef struct {
     int used;     /* read by an active m in the current segment */
     int need64;   /* ... and by one that reads the 64-bit values (else only x32 is filled) */
     uint64_t nuse; /* walk positions its m read in the current segment: 0 .. nuse - 1 */
-    uint64_t a64[ENG_WBUF / ENG_BLK]; /* the 64-bit value at element k ENG_BLK (x64_at) */
+    uint64_t a64[ENG_WBUF / ENG_BLK]; /* block k's anchor: its first 64-bit value (x64_at) */
 } stream_t;
 
 /* A buffer of phase values for one offset: stream st, from its element delta. */
@@ -555,7 +555,10 @@ typedef struct {
     uint64_t m;
     unsigned mask;
     int d2, adev, hdev, ohdev, md, strided;
-    int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values (block_d32x) */
+    int d32x;              /* D beyond the a-priori 2^31 from the 32-bit values and one exact D
+                              per block (block_d32x; max|count| < 2^17) */
+    int h32x;              /* H so too (max|count| < 2^16: "mdev and ohdev together") */
+    int d52;               /* D's bound 2 m max|count| below 2^52 (sh_ifma's squares) */
     int ok_m, too_big;
     int chk_d, chk_h;      /* 1: per-term checked adds (bounds too large for block sums) */
     int fast;              /* none of them: job_block_fast */
@@ -591,7 +594,7 @@ typedef struct {
     u128_t (*sq32_h)(const uint32_t *xm, const uint32_t *x0, const uint32_t *x1,
                      const uint32_t *x2, size_t n);
     int (*s2)(const void *xm, const void *x0, const void *x1, const void *x2, int wide, size_t n,
-              int64_t *S, eng_u192_t *out);
+              int64_t hb, uint32_t h0, int64_t *S, eng_u192_t *out);
     int ifma; /* the AVX-512 IFMA squares of 64-bit terms (sq_d32x_ifma, sq_h64_ifma) */
     uint64_t done, total;
 } worker_t;
@@ -721,6 +724,14 @@ ENG_VEC_CLONES static void widen_phase(uint64_t *restrict d, const uint32_t *res
     }
 }
 
+/* f[t] += e[t] mod 2^32, vectorised. */
+ENG_VEC_CLONES static void add_u32(uint32_t *restrict f, const uint32_t *restrict e, size_t n)
+{
+    for (size_t t = 0; t < n; t++) {
+        f[t] += e[t];
+    }
+}
+
 /* Fills n phase values of stream s for segment positions p0 .. p0 + n - 1 into its buffers
  * from element at on (positions outside 0 .. L are left as 0: no term reads them). Positions
  * are produced in increasing order only. */
@@ -753,12 +764,14 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
             const int scan = w->e->maxabs < ENG_SCAN_MAX && w->e->scan != ENG_SCAN_SCALAR;
             for (uint64_t j = 0; j < adds;) {
                 uint64_t av, run;
-                if (scan && y32 == NULL) {
+                if (scan) {
                     /* a run has at most ENG_BLK = 2^12 counts (stream_fill gives a block at a
                      * time): every partial sum of it is below 2^12 x 2^17 = 2^29, so the 32-bit
                      * values give the 64-bit ones (exact up to 2^19; the bound is the one
                      * block_d32x needs, one rule for both). A 2-byte spool's counts are read
-                     * as they are (scan16) where the CPU has the kernel. */
+                     * as they are (scan16) where the CPU has the kernel. The window's Y, the
+                     * running sum of the phase including it, mod 2^32 like the scalar loop's:
+                     * the same running sum over the 32-bit phase values plus each value. */
                     uint32_t xe;
                     if (w->scan16 != NULL && s->rd.s16 != NULL) {
                         const int16_t *c16 = rd_get16(&w->x, &s->rd, a + p + j, &av);
@@ -771,6 +784,12 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
                     }
                     if (s->need64) {
                         widen_phase(d + j, e + j, (size_t)run, x);
+                    }
+                    if (y32 != NULL) {
+                        uint32_t *f = y32 + i + j;
+                        s->yq = w->scan32(f, (const int32_t *)(const void *)(e + j), (size_t)run,
+                                          s->yq);
+                        add_u32(f, e + j, (size_t)run);
                     }
                     x = add_s32(x, xe - (uint32_t)x);
                     j += run;
@@ -824,28 +843,30 @@ static void stream_fill_run(worker_t *w, stream_t *s, uint64_t a, uint64_t L, in
     }
 }
 
-/* stream_fill_run a block (ENG_BLK elements from a multiple of ENG_BLK) at a time, keeping the
- * 64-bit value of every block's first element (its position in 0 .. L: the values are produced
- * in order, so the stream's next one is it; else 0, and no term reads it): with it the 64-bit
- * value of any element of the block follows from the 32-bit copies (x64_at). */
+/* stream_fill_run a block (ENG_BLK elements from a multiple of ENG_BLK) at a time, keeping for
+ * every block an anchor: the 64-bit value of its first element at a position in 0 .. L (the
+ * values are produced in order, so the stream's next one is it: X at the block's start, or X[a]
+ * for a block that starts before position 0; 0 for one beyond L, which no term reads): with it
+ * the 64-bit value of any element of the block follows from the 32-bit copies (x64_at). */
 static void stream_fill(worker_t *w, stream_t *s, uint64_t a, uint64_t L, int64_t p0, size_t n,
                         size_t at)
 {
     for (size_t b = 0; b < n; b += ENG_BLK) {
         const int64_t p = p0 + (int64_t)b;
-        s->a64[(at + b) / ENG_BLK] = p >= 0 && (uint64_t)p <= L ? s->xq : 0u;
+        s->a64[(at + b) / ENG_BLK] = p < 0 || (uint64_t)p <= L ? s->xq : 0u;
         stream_fill_run(w, s, a, L, p, ENG_BLK, at + b);
     }
 }
 
-/* The 64-bit phase value at element el of stream s, from the 64-bit value at its block's start
- * and the 32-bit copies: the two positions are fewer than ENG_BLK apart, so with max|count| below
- * ENG_SCAN_MAX they differ by less than 2^12 x 2^17 = 2^29, which the 32-bit difference gives.
- * For an element whose block starts at a position in 0 .. L (all that the D terms read). */
+/* The 64-bit phase value at element el of stream s (at a position in 0 .. L), from its block's
+ * anchor and the 32-bit copies: the two positions are fewer than ENG_BLK apart, so with
+ * max|count| below ENG_SCAN_MAX they differ by less than 2^12 x 2^17 = 2^29, which the 32-bit
+ * difference gives (the anchor's 32-bit value is its low half: the block's first value, or X[a]
+ * in a block that starts before the segment, whose first values are the zeros before it). */
 static inline uint64_t x64_at(const stream_t *s, size_t el)
 {
-    const size_t b = el / ENG_BLK * ENG_BLK;
-    return add_s32(s->a64[b / ENG_BLK], s->x32[el] - s->x32[b]);
+    const uint64_t an = s->a64[el / ENG_BLK];
+    return add_s32(an, s->x32[el] - (uint32_t)an);
 }
 
 static inline const uint64_t *sbuf(const worker_t *w, sref_t r)
@@ -939,18 +960,13 @@ ENG_VEC_CLONES static void span_h(const uint32_t *restrict xm, const uint32_t *r
 }
 
 /* small_h for a block of n >= 1 terms, from the 32-bit copies (y) where max|count| is below
- * 2^16: H_i - H_0 is the change of X[.+2m] - 3 X[.+m] + 3 X[.] - X[.-m] over i < 2^12
+ * 2^16 (h32x): H_i - H_0 is the change of X[.+2m] - 3 X[.+m] + 3 X[.] - X[.-m] over i < 2^12
  * positions, at most 8 x 2^12 x 2^16 = 2^31 - 8 x 2^16 in magnitude, so its 32-bit value gives
- * it, and with H_0 exact from the 64-bit values (x) every |H_i| <= 2^31 follows from the range
- * (2^31 wraps to -2^31, whose square the 32-bit path gets alike): half the bytes small_h reads. */
-static int small_h32(const uint64_t *xm, const uint64_t *x0, const uint64_t *x1,
-                     const uint64_t *x2, const uint32_t *ym, const uint32_t *y0,
-                     const uint32_t *y1, const uint32_t *y2, size_t n, uint64_t maxabs)
+ * it, and with H_0 exact (from the streams' anchors) every |H_i| <= 2^31 follows from the range
+ * (2^31 wraps to -2^31, whose square the 32-bit path gets alike). */
+static int small_h32(int64_t H0, const uint32_t *ym, const uint32_t *y0, const uint32_t *y1,
+                     const uint32_t *y2, size_t n)
 {
-    if (maxabs >= ((uint64_t)1 << 16)) {
-        return small_h(xm, x0, x1, x2, n);
-    }
-    const int64_t H0 = (int64_t)(x2[0] - 3u * x1[0] + 3u * x0[0] - xm[0]);
     uint32_t lo, hi;
     span_h(ym, y0, y1, y2, n, &lo, &hi);
     const int64_t top = (int64_t)1 << 31;
@@ -1074,6 +1090,8 @@ __attribute__((target("avx2"))) static u128_t sq32_h_avx2(const uint32_t *restri
  * IFMA and eng_set_scan allows, s2_ifma. */
 
 #define ENG_S2_MAX ((uint64_t)1 << 62)
+/* Counts below this let H take the 32-bit changes from one exact H per block (h32x). */
+#define ENG_H32X_MAX ((uint64_t)1 << 16)
 
 /* Adds v 2^k (0 < k < 128) to a 192-bit sum that stays below 2^192. */
 static inline void u192_add_shl(eng_u192_t *acc, u128_t v, unsigned k)
@@ -1111,20 +1129,40 @@ static int s2_end(const s2_acc_t *a, int64_t *S, eng_u192_t *out)
     return 0;
 }
 
+/* H from the 32-bit copies: hb + the 32-bit change of x2 - 3 x1 + 3 x0 - xm from h0 (sign-
+ * extended). With hb = h0 = 0 it is the 32-bit H itself (t32h: below 2^31, the true one); with
+ * hb the exact H of the block's first term and h0 its 32-bit value, the true H of a block whose
+ * changes stay below 2^31 (h32x: max|count| < 2^16, see "mdev and ohdev together"). */
+static inline int64_t h_from32(uint32_t xm, uint32_t x0, uint32_t x1, uint32_t x2, int64_t hb,
+                               uint32_t h0)
+{
+    return hb + (int32_t)((x2 - 3u * x1 + 3u * x0 - xm) - h0);
+}
+
 /* sum of S_i^2, S_i = S_{i-1} + H_i (H_i = x2 - 3 x1 + 3 x0 - xm, i < n; S_{-1} = *S) into *out
  * and S_{n-1} into *S; returns 1 (nothing written) if some S_i is outside [-2^62, 2^62) (see
- * above). wide: the pointers are the 64-bit phase values; else their 32-bit copies, where H's
- * a-priori bound is below 2^31 (t32h: the 32-bit H is the true one), so the 64-bit values need
- * not be built for it. The test of wide is hoisted out of the loop (-O3 unswitches it). */
+ * above). wide: the pointers are the 64-bit phase values; else their 32-bit copies and H is
+ * h_from32(.., hb, h0) (t32h or h32x), so the 64-bit values need not be built for it. The test
+ * of wide is hoisted out of the loop (-O3 unswitches it). */
 static int s2_gen(const void *pm, const void *p0, const void *p1, const void *p2, int wide,
-                  size_t n, int64_t *S, eng_u192_t *out)
+                  size_t n, int64_t hb, uint32_t h0, int64_t *S, eng_u192_t *out)
 {
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
     const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
     s2_acc_t a = {(uint64_t)*S, 0, 0, 0};
-    for (size_t i = 0; i < n; i++) {
-        s2_term(&a, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
-                         : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+    if (wide) {
+        for (size_t i = 0; i < n; i++) {
+            s2_term(&a, x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+        }
+    } else if (hb == 0 && h0 == 0u) { /* (t32h; h_from32 gives the same: 2 operations a term
+                                         fewer) */
+        for (size_t i = 0; i < n; i++) {
+            s2_term(&a, (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+        }
+    } else {
+        for (size_t i = 0; i < n; i++) {
+            s2_term(&a, (uint64_t)h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0));
+        }
     }
     return s2_end(&a, S, out);
 }
@@ -1151,7 +1189,8 @@ __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_init(s2v_t 
 
 __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_sq(s2v_t *v, __m512i s);
 
-__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
+/* The next 8 S from 8 H: the running S plus the prefix sums of the H. */
+__attribute__((target("avx512f,avx512ifma"))) static inline __m512i s2v_next(s2v_t *v, __m512i h)
 {
     const __m512i z = _mm512_setzero_si512();
     __m512i p = _mm512_add_epi64(h, _mm512_alignr_epi64(h, z, 7));
@@ -1159,7 +1198,12 @@ __attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *
     p = _mm512_add_epi64(p, _mm512_alignr_epi64(p, z, 4)); /* h0, h0+h1, .., h0+..+h7 */
     const __m512i s = _mm512_add_epi64(v->run, p);
     v->run = _mm512_add_epi64(v->run, _mm512_permutexvar_epi64(_mm512_set1_epi64(7), p));
-    s2v_sq(v, s);
+    return s;
+}
+
+__attribute__((target("avx512f,avx512ifma"))) static inline void s2v_add(s2v_t *v, __m512i h)
+{
+    s2v_sq(v, s2v_next(v, h));
 }
 
 /* The squares of 8 terms of magnitude at most 2^62 into the lane sums (and the check). */
@@ -1220,45 +1264,180 @@ static int s2v_end(const s2_acc_t *a, const uint64_t tot[5], int64_t *S, eng_u19
     return 0;
 }
 
-/* s2_gen so (the 32-bit copies: H formed in 32-bit lanes and widened with its sign,
- * VPMOVSXDQ). */
+/* The bases of a block's terms from the 32-bit copies (h_from32; D alike: db + the 32-bit
+ * change of x2 - 2 x1 + x0 from d0). */
+typedef struct {
+    int64_t hb, db;
+    uint32_t h0, d0;
+    int s52; /* every S of the block below 2^52 a priori (sh_ifma) */
+} base32_t;
+
+/* The square of 8 terms of magnitude below 2^52 into two lane sums: ql + qh 2^52 from one
+ * 52 x 52-bit product's low and high halves (VPMADD52LUQ/HUQ), each below 2^52. */
+__attribute__((target("avx512f,avx512ifma"))) static inline void sq52(__m512i x, __m512i *ql,
+                                                                     __m512i *qh)
+{
+    const __m512i u = _mm512_abs_epi64(x);
+    *ql = _mm512_madd52lo_epu64(*ql, u, u);
+    *qh = _mm512_madd52hi_epu64(*qh, u, u);
+}
+
+/* The exact sum of sq52's lane sums. */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t sq52_total(__m512i ql, __m512i qh)
+{
+    uint64_t l[2][8], sl = 0, sh = 0;
+    _mm512_storeu_si512((void *)l[0], ql);
+    _mm512_storeu_si512((void *)l[1], qh);
+    for (unsigned k = 0; k < 8; k++) {
+        sl += l[0][k];
+        sh += l[1][k];
+    }
+    return sl + ((u128_t)sh << 52);
+}
+
+/* One pass over a block's 32-bit copies for mdev's S (want_s: s2_gen's sums, check and last S),
+ * ohdev's H^2 (want_h: their exact sum into *sh) and oadev's D^2 (want_d: into *sd), with
+ * H = h_from32(.., hb, h0) and D alike in 64-bit lanes (the 32-bit term widened with its sign,
+ * VPMOVSXDQ, plus the base): the terms are loaded and formed once for all ("mdev and ohdev
+ * together"; D shares x0 - x1 with H). |H| and |D| are below 2^52 a priori (t32h, t32d, or the
+ * bounds 4 m max|count| and 2 m max|count| below 2^52 of h32x and fuse_d), so each square is
+ * sq52's two parts below 2^52: a lane sums at most ENG_BLK / 8 = 2^9 of each, and all of them
+ * stay below 2^12 x 2^52 = 2^64, so the 64-bit sums of the lanes are exact, and the block's sum
+ * (below 2^12 x 2^104) is assembled in 128 bits. s52: the caller has bounded every S of the
+ * block below 2^52 a priori (|S| before it plus n times H's bound 4 m max|count|), so S takes
+ * the same two parts (into s2v_t's A and B: C, D and E stay 0) and needs no check (its range
+ * OR stays 0): 7 of the loop's 43 instructions fewer. Inlined with constant flags into each
+ * kernel below. */
+__attribute__((target("avx512f,avx512ifma"), always_inline)) static inline int
+sh_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
+        const base32_t *bs, int want_s, int want_h, int want_d, int s52, int64_t *S,
+        eng_u192_t *out, u128_t *sh, u128_t *sd)
+{
+    s2v_t v;
+    s2v_init(&v, want_s ? *S : 0);
+    const __m256i vh0 = _mm256_set1_epi32((int)bs->h0), vd0 = _mm256_set1_epi32((int)bs->d0);
+    const __m512i hb = _mm512_set1_epi64((long long)bs->hb),
+                  db = _mm512_set1_epi64((long long)bs->db);
+    __m512i ql = _mm512_setzero_si512(), qh = _mm512_setzero_si512();
+    __m512i dl = _mm512_setzero_si512(), dh = _mm512_setzero_si512();
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i a = _mm256_loadu_si256((const __m256i *)(const void *)(y2 + i));
+        const __m256i c = _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i));
+        const __m256i t =
+            _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)), c);
+        if (want_d) { /* D = (x2 - x1) + (x0 - x1) */
+            const __m256i d32 = _mm256_add_epi32(_mm256_sub_epi32(a, c), t);
+            sq52(_mm512_add_epi64(db, _mm512_cvtepi32_epi64(_mm256_sub_epi32(d32, vd0))), &dl,
+                 &dh);
+        }
+        if (want_h || want_s) { /* H = x2 - xm + 3 (x0 - x1) */
+            const __m256i h32 = _mm256_add_epi32(
+                _mm256_sub_epi32(a, _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
+                _mm256_add_epi32(_mm256_add_epi32(t, t), t));
+            const __m512i h =
+                _mm512_add_epi64(hb, _mm512_cvtepi32_epi64(_mm256_sub_epi32(h32, vh0)));
+            if (want_h) {
+                sq52(h, &ql, &qh);
+            }
+            if (want_s && s52) {
+                sq52(s2v_next(&v, h), &v.A, &v.B);
+            } else if (want_s) {
+                s2v_add(&v, h);
+            }
+        }
+    }
+    s2_acc_t acc;
+    uint64_t tot[5];
+    s2v_lanes(&v, &acc, tot);
+    u128_t q = want_h ? sq52_total(ql, qh) : 0, qd = want_d ? sq52_total(dl, dh) : 0;
+    for (; i < n; i++) {
+        const int64_t h = h_from32(ym[i], y0[i], y1[i], y2[i], bs->hb, bs->h0);
+        const int64_t d = bs->db + (int32_t)((y2[i] - 2u * y1[i] + y0[i]) - bs->d0);
+        if (want_h) {
+            q += (u128_t)((s128_t)h * h);
+        }
+        if (want_d) {
+            qd += (u128_t)((s128_t)d * d);
+        }
+        if (want_s) {
+            s2_term(&acc, (uint64_t)h);
+        }
+    }
+    if (want_h) {
+        *sh = q;
+    }
+    if (want_d) {
+        *sd = qd;
+    }
+    return want_s ? s2v_end(&acc, tot, S, out) : 0;
+}
+
+/* s2_gen so (the 32-bit copies: sh_ifma). */
 __attribute__((target("avx512f,avx512ifma"))) static int s2_ifma(const void *pm, const void *p0,
                                                                  const void *p1, const void *p2,
-                                                                 int wide, size_t n, int64_t *S,
+                                                                 int wide, size_t n, int64_t hb,
+                                                                 uint32_t h0, int64_t *S,
                                                                  eng_u192_t *out)
 {
+    if (!wide) {
+        const base32_t bs = {hb, 0, h0, 0u, 0};
+        return sh_ifma(pm, p0, p1, p2, n, &bs, 1, 0, 0, 0, S, out, NULL, NULL);
+    }
     const uint64_t *xm = pm, *x0 = p0, *x1 = p1, *x2 = p2;
-    const uint32_t *ym = pm, *y0 = p0, *y1 = p1, *y2 = p2;
     s2v_t v;
     s2v_init(&v, *S);
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
-        __m512i h; /* H = x2 - xm + 3 (x0 - x1) */
-        if (wide) {
-            const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
-                                               _mm512_loadu_si512((const void *)(x1 + i)));
-            h = _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
-                                                  _mm512_loadu_si512((const void *)(xm + i))),
-                                 _mm512_add_epi64(_mm512_add_epi64(t, t), t));
-        } else {
-            const __m256i t =
-                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y0 + i)),
-                                 _mm256_loadu_si256((const __m256i *)(const void *)(y1 + i)));
-            h = _mm512_cvtepi32_epi64(_mm256_add_epi32(
-                _mm256_sub_epi32(_mm256_loadu_si256((const __m256i *)(const void *)(y2 + i)),
-                                 _mm256_loadu_si256((const __m256i *)(const void *)(ym + i))),
-                _mm256_add_epi32(_mm256_add_epi32(t, t), t)));
-        }
-        s2v_add(&v, h);
+        /* H = x2 - xm + 3 (x0 - x1) */
+        const __m512i t = _mm512_sub_epi64(_mm512_loadu_si512((const void *)(x0 + i)),
+                                           _mm512_loadu_si512((const void *)(x1 + i)));
+        s2v_add(&v, _mm512_add_epi64(_mm512_sub_epi64(_mm512_loadu_si512((const void *)(x2 + i)),
+                                                      _mm512_loadu_si512((const void *)(xm + i))),
+                                     _mm512_add_epi64(_mm512_add_epi64(t, t), t)));
     }
     s2_acc_t acc;
     uint64_t tot[5];
     s2v_lanes(&v, &acc, tot);
     for (; i < n; i++) {
-        s2_term(&acc, wide ? x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]
-                           : (uint64_t)(int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i]));
+        s2_term(&acc, x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
     }
     return s2v_end(&acc, tot, S, out);
+}
+
+/* mdev's S of a block with ohdev's H^2 (sh != NULL) and oadev's D^2 (sd != NULL), at least one
+ * of them (sh_ifma: those sums are written whatever S's check gives). */
+__attribute__((target("avx512f,avx512ifma"))) static int
+s2hd_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2,
+          size_t n, const base32_t *bs, int64_t *S, eng_u192_t *out, u128_t *sh, u128_t *sd)
+{
+    if (bs->s52) {
+        if (sh != NULL && sd != NULL) {
+            return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 1, 1, S, out, sh, sd);
+        }
+        if (sh != NULL) {
+            return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 0, 1, S, out, sh, NULL);
+        }
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 0, 1, 1, S, out, NULL, sd);
+    }
+    if (sh != NULL && sd != NULL) {
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 1, 0, S, out, sh, sd);
+    }
+    if (sh != NULL) {
+        return sh_ifma(ym, y0, y1, y2, n, bs, 1, 1, 0, 0, S, out, sh, NULL);
+    }
+    return sh_ifma(ym, y0, y1, y2, n, bs, 1, 0, 1, 0, S, out, NULL, sd);
+}
+
+/* ohdev's H^2 alone (sh_ifma). */
+__attribute__((target("avx512f,avx512ifma"))) static u128_t
+h2_ifma(const uint32_t *ym, const uint32_t *y0, const uint32_t *y1, const uint32_t *y2, size_t n,
+        int64_t hb, uint32_t h0)
+{
+    const base32_t bs = {hb, 0, h0, 0u, 0};
+    u128_t q;
+    (void)sh_ifma(ym, y0, y1, y2, n, &bs, 0, 1, 0, 0, NULL, NULL, &q, NULL);
+    return q;
 }
 
 /* The lane sums of s2v_sq as one sum, below 2^128 for terms below 2^58 (a fast job's bounds). */
@@ -1366,9 +1545,9 @@ static int job_reads_m(const job_t *J)
  * block_d32x, mdev's S below its 32-bit bound from the window's Y). */
 static int job_reads64(const job_t *J)
 {
-    return !J->fast || (J->adev && !J->t32d) || (J->hdev && !J->t32h) ||
-           (J->md && !J->t32s && !J->t32h) || (J->d2 && !J->t32d && !J->d32x) ||
-           (J->ohdev && !J->t32h);
+    const int d64 = !J->t32d && !J->d32x, h64 = !J->t32h && !J->h32x;
+    return !J->fast || ((J->adev || J->d2) && d64) || ((J->hdev || J->ohdev) && h64) ||
+           (J->md && !J->t32s && (d64 || h64));
 }
 
 /* The range of D_n - D_0 over a block (n < cnt <= ENG_BLK) from the 32-bit copies, biased by
@@ -1400,14 +1579,42 @@ ENG_VEC_CLONES static void span_d(const uint32_t *restrict x0, const uint32_t *r
 static u128_t sq_d_from32(const worker_t *w, const uint32_t *x0, const uint32_t *x1,
                           const uint32_t *x2, size_t cnt, int64_t D0);
 
-static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt)
+/* The sum of the n <= ENG_BLK signed 32-bit changes (x2 - 2 x1 + x0) - d0 (each below 2^31 in
+ * magnitude: their sum below 2^43), vectorised (mdev's S_0 from D's 32-bit form). */
+ENG_VEC_CLONES static int64_t sum_d_change(const uint32_t *restrict x0, const uint32_t *restrict x1,
+                                           const uint32_t *restrict x2, size_t n, uint32_t d0)
 {
-    const stream_t *s0 = &w->st[J->r[1].st], *s1 = &w->st[J->r[2].st], *s2 = &w->st[J->r[3].st];
-    const size_t e0 = s0->base + J->r[1].delta, e1 = s1->base + J->r[2].delta,
-                 e2 = s2->base + J->r[3].delta;
-    const uint32_t *x0 = s0->x32 + e0, *x1 = s1->x32 + e1, *x2 = s2->x32 + e2;
-    const int64_t D0 = (int64_t)(x64_at(s2, e2) - 2u * x64_at(s1, e1) + x64_at(s0, e0));
-    return sq_d_from32(w, x0, x1, x2, cnt, D0);
+    int64_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        acc += (int32_t)((x2[i] - 2u * x1[i] + x0[i]) - d0);
+    }
+    return acc;
+}
+
+/* The 64-bit phase at element i of the buffer r refers to (x64_at). */
+static inline uint64_t ref64_at(const worker_t *w, sref_t r, uint64_t i)
+{
+    const stream_t *s = &w->st[r.st];
+    return x64_at(s, s->base + r.delta + (size_t)i);
+}
+
+/* The exact D and H at element i of job J's buffers (block_d32x's D_0, and h32x's H at the
+ * block's first H), from the streams' anchors. */
+static int64_t job_d_at(const worker_t *w, const job_t *J, uint64_t i)
+{
+    return (int64_t)(ref64_at(w, J->r[3], i) - 2u * ref64_at(w, J->r[2], i) +
+                     ref64_at(w, J->r[1], i));
+}
+
+static int64_t job_h_at(const worker_t *w, const job_t *J, uint64_t i)
+{
+    return (int64_t)(ref64_at(w, J->r[3], i) - 3u * ref64_at(w, J->r[2], i) +
+                     3u * ref64_at(w, J->r[1], i) - ref64_at(w, J->r[0], i));
+}
+
+static u128_t block_d32x(const worker_t *w, const job_t *J, size_t cnt, int64_t D0)
+{
+    return sq_d_from32(w, sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]), cnt, D0);
 }
 
 /* The sum of squares of the n <= ENG_BLK terms x2 - 2 x1 + x0 whose 32-bit copies are given,
@@ -1504,11 +1711,26 @@ static void job_block_general(const worker_t *w, job_t *J, uint64_t n0, uint64_t
     }
 }
 
+/* ---- mdev and ohdev together ----------------------------------------------------------------
+ *
+ * mdev's S_{j+1} = S_j + H_j and ohdev's H_j^2 take the same H at the same walk positions, so
+ * where the CPU has the IFMA kernels one pass over a block's four 32-bit buffers forms each H
+ * once and gives both sums, and oadev's D^2 with them (s2hd_ifma; before, sq32_h, sq32_d and
+ * s2_ifma each loaded and formed their terms).
+ * The 32-bit copies give H where its a-priori bound 4 m max|count| is below 2^31 (t32h) and,
+ * beyond it while max|count| < 2^16 (h32x), as H_i = H_0 + (the 32-bit change from H_0), with H_0
+ * the block's first H exact from the streams' anchors (x64_at): four phase changes over fewer
+ * than 2^12 positions with coefficients 1, 3, 3, 1, below 8 x 2^12 x 2^16 = 2^31 (small_h32's
+ * rule). D likewise from one exact D_0 per block below 2^17 (d32x). So with the TG-8A's int16
+ * counts no statistic of a job with block sums reads the streams' 64-bit values, and those are
+ * not built (job_reads64: widen_phase had been 6 % of all seven at 1e8). */
+
 /* The walk positions [n0, n1) of one m when the bounds of D and H allow block sums (chk_d and
  * chk_h not set): the non-overlapped terms first (every m-th position), then one loop for each
  * overlapped sum, whose squares go to exact block sums. mdev's inner sums: from the window's Y
  * below the 32-bit bound (t32s), else a block at a time in 64 bits with the check after the fact
- * ("mdev's inner sums"), term by term in 128 bits for a block that fails it. */
+ * ("mdev's inner sums"), term by term in 128 bits for a block that fails it; with ohdev's
+ * squares in the same pass where both are asked for ("mdev and ohdev together"). */
 static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1)
 {
     const uint64_t m = J->m;
@@ -1517,14 +1739,26 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     const uint32_t *ym = sbuf32(w, J->r[0]), *y0 = sbuf32(w, J->r[1]), *y1 = sbuf32(w, J->r[2]),
                    *y2 = sbuf32(w, J->r[3]);
     const unsigned bits_d2 = ENG_BIT(ENG_OADEV) | ENG_BIT(ENG_TOTDEV);
-    /* D and H from the 32-bit copies where their bounds are below 2^31 (then the 64-bit values
-     * are not built for them: job_reads64) */
+    const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
+    const uint64_t cnt = n1 - n0;
+    /* positions [0, i0) have n < m: no H yet, mdev's first inner sum is being formed */
+    const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
+    /* D and H from the 32-bit copies where their bounds are below 2^31 (base 0: the 32-bit
+     * value is the term), or beyond it from the block's first term exact (d32x, h32x); the
+     * 64-bit values are then not built for them (job_reads64) */
+    const int d32 = J->t32d || J->d32x, h32 = J->t32h || J->h32x;
+    const int dx = J->d32x && (J->adev || d2 || md);
+    const int hx = J->h32x && (J->hdev || ohd || md) && i0 < cnt;
+    const int64_t db = dx ? job_d_at(w, J, 0) : 0;
+    const uint32_t d0 = dx ? y2[0] - 2u * y1[0] + y0[0] : 0u;
+    const int64_t hb = hx ? job_h_at(w, J, i0) : 0;
+    const uint32_t h0 = hx ? y2[i0] - 3u * y1[i0] + 3u * y0[i0] - ym[i0] : 0u;
 #define ENG_D_AT(i)                                                                             \
-    (J->t32d ? (int64_t)(int32_t)(y2[i] - 2u * y1[i] + y0[i])                                    \
-             : (int64_t)(x2[i] - 2u * x1[i] + x0[i]))
+    (d32 ? db + (int32_t)((y2[i] - 2u * y1[i] + y0[i]) - d0)                                     \
+         : (int64_t)(x2[i] - 2u * x1[i] + x0[i]))
 #define ENG_H_AT(i)                                                                             \
-    (J->t32h ? (int64_t)(int32_t)(y2[i] - 3u * y1[i] + 3u * y0[i] - ym[i])                       \
-             : (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]))
+    (h32 ? h_from32(ym[i], y0[i], y1[i], y2[i], hb, h0)                                          \
+         : (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]))
     if (J->adev || J->hdev) {
         /* block sums, as for the overlapped terms (the same bounds: chk_d and chk_h not set) */
         u128_t sa = 0, sb = 0;
@@ -1544,8 +1778,8 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
                 const uint64_t i = n - n0;
                 const int64_t d = ENG_D_AT(i);
                 sa += (u128_t)((s128_t)d * d);
-                if (J->hdev && n >= m) {
-                    const int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                if (J->hdev && n >= m) { /* (i >= i0: hb is set) */
+                    const int64_t h = ENG_H_AT(i);
                     sb += (u128_t)((s128_t)h * h);
                 }
             }
@@ -1558,17 +1792,54 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
             u192_add128(&J->A.s[ENG_HDEV], sb, &J->A.ovf, ENG_BIT(ENG_HDEV));
         }
     }
-    const int d2 = J->d2, ohd = J->ohdev, md = J->md_seg;
-    const uint64_t cnt = n1 - n0;
-    /* positions [0, i0) have n < m: no H yet, mdev's first inner sum is being formed */
-    const uint64_t i0 = n0 < m ? min64(m - n0, cnt) : 0;
-    if (d2) {
+    /* mdev's S past S_0 by the 64-bit blocks: with ohdev's H^2 and, in a block whose terms all
+     * have n >= m, oadev's D^2 in the same pass (fuse) */
+    const int s_blk = md && !J->t32s && i0 < cnt;
+    s128_t S = J->S;
+    if (s_blk && d32) {
+        /* D_i = db + the 32-bit change: the i0 of them sum to i0 db + the changes' sum */
+        S += (s128_t)i0 * db + sum_d_change(y0, y1, y2, (size_t)i0, d0);
+        if (i0 > 0 && n0 + i0 == m) { /* (the block holds position m - 1) */
+            eng_add_s2(&J->A.md, S); /* S_0 */
+        }
+    } else if (s_blk) {
+        for (uint64_t i = 0; i < i0; i++) {
+            S += ENG_D_AT(i);
+            if (n0 + i == m - 1) {
+                eng_add_s2(&J->A.md, S); /* S_0 */
+            }
+        }
+    }
+    const int s_try = s_blk && S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX;
+    const int fuse_d = d2 && i0 == 0 && d32 && J->d52;
+    const int fuse = s_try && h32 && w->ifma && (ohd || fuse_d);
+    int s_done = 0; /* the block's S summed by a kernel (else term by term below) */
+    eng_u192_t b;
+    int64_t s64 = (int64_t)S;
+    const size_t k = (size_t)(cnt - i0);
+#if defined(ENG_SCAN_AVX2)
+    if (fuse) {
+        /* every S of the block below 2^52 a priori: |S_i| <= |S| + k 4 m max|count| */
+        const u128_t s_mag = S < 0 ? -(u128_t)S : (u128_t)S;
+        const base32_t bs = {hb, db, h0, d0,
+                             s_mag + (u128_t)k * 4u * m * w->e->maxabs < ((u128_t)1 << 52)};
+        u128_t sh = 0, sd = 0;
+        s_done = s2hd_ifma(ym + i0, y0 + i0, y1 + i0, y2 + i0, k, &bs, &s64, &b,
+                           ohd ? &sh : NULL, fuse_d ? &sd : NULL) == 0;
+        if (ohd) {
+            u192_add128(&J->A.s[ENG_OHDEV], sh, &J->A.ovf, ENG_BIT(ENG_OHDEV));
+        }
+        if (fuse_d) {
+            u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
+        }
+    }
+#endif
+    if (d2 && !(fuse && fuse_d)) {
         u128_t sd = 0;
         if (J->d32x) {
-            sd = block_d32x(w, J, (size_t)cnt);
+            sd = block_d32x(w, J, (size_t)cnt, db);
         } else if (J->t32d || small_d(x0, x1, x2, (size_t)cnt)) {
-            sd = w->sq32_d(sbuf32(w, J->r[1]), sbuf32(w, J->r[2]), sbuf32(w, J->r[3]),
-                        (size_t)cnt);
+            sd = w->sq32_d(y0, y1, y2, (size_t)cnt);
         } else {
             for (uint64_t i = 0; i < cnt; i++) {
                 int64_t d = (int64_t)(x2[i] - 2u * x1[i] + x0[i]);
@@ -1577,20 +1848,25 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         }
         u192_add128(&J->seg_d2, sd, &J->seg_ovf, bits_d2);
     }
-    if (ohd && i0 < cnt) {
+    if (ohd && i0 < cnt && !fuse) {
+        const uint32_t *zm = ym + i0, *z0 = y0 + i0, *z1 = y1 + i0, *z2 = y2 + i0;
         u128_t sh = 0;
-        if (J->t32h || small_h32(xm + i0, x0 + i0, x1 + i0, x2 + i0, ym + i0, y0 + i0, y1 + i0,
-                                 y2 + i0, (size_t)(cnt - i0), w->e->maxabs)) {
-            sh = w->sq32_h(sbuf32(w, J->r[0]) + i0, sbuf32(w, J->r[1]) + i0,
-                        sbuf32(w, J->r[2]) + i0, sbuf32(w, J->r[3]) + i0, (size_t)(cnt - i0));
+#if defined(ENG_SCAN_AVX2)
+        if (w->ifma && h32) {
+            sh = h2_ifma(zm, z0, z1, z2, k, hb, h0);
+        } else
+#endif
+        if (J->t32h || (J->h32x && small_h32(hb, zm, z0, z1, z2, k)) ||
+            (!h32 && small_h(xm + i0, x0 + i0, x1 + i0, x2 + i0, k))) {
+            sh = w->sq32_h(zm, z0, z1, z2, k);
         } else {
 #if defined(ENG_SCAN_AVX2)
-            if (w->ifma) {
-                sh = sq_h64_ifma(xm + i0, x0 + i0, x1 + i0, x2 + i0, (size_t)(cnt - i0));
+            if (w->ifma) { /* (!h32: the 64-bit values) */
+                sh = sq_h64_ifma(xm + i0, x0 + i0, x1 + i0, x2 + i0, k);
             }
 #endif
             for (uint64_t i = w->ifma ? cnt : i0; i < cnt; i++) {
-                int64_t h = (int64_t)(x2[i] - 3u * x1[i] + 3u * x0[i] - xm[i]);
+                const int64_t h = ENG_H_AT(i);
                 sh += (u128_t)((s128_t)h * h);
             }
         }
@@ -1599,10 +1875,10 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
     if (!md) {
         return;
     }
-    u128_t ss = 0;
     if (J->t32s) {
         /* S_{n-m+1} = Y[n+2m] - 3 Y[n+m] + 3 Y[n] - Y[n-m] for n >= m - 1 (Y the running sum of
          * the phase, Y[-1] = 0): the second integral form of the inner sum, from the window */
+        u128_t ss = 0;
         const uint64_t is = n0 + 1 < m ? min64(m - 1 - n0, cnt) : 0;
         if (is < cnt) {
             const stream_t *win = &w->st[J->r[1].st];
@@ -1614,33 +1890,34 @@ static void job_block_fast(const worker_t *w, job_t *J, uint64_t n0, uint64_t n1
         u192_add128(&J->A.md.exact, ss, &o, 1u);
         return;
     }
-    s128_t S = J->S;
-    for (uint64_t i = 0; i < i0; i++) {
-        S += ENG_D_AT(i);
-        if (n0 + i == m - 1) {
-            eng_add_s2(&J->A.md, S); /* S_0 */
-        }
-    }
-    if (i0 < cnt) {
-        /* S_{n-m+1} = S_{n-m} + H_{n-m}: a block of 64-bit S where they stay below 2^62 (see
-         * "mdev's inner sums"), else term by term as the general path */
-        eng_u192_t b;
-        int64_t s64 = (int64_t)S;
-        const size_t k = (size_t)(cnt - i0);
-        if (S >= -(s128_t)ENG_S2_MAX && S < (s128_t)ENG_S2_MAX &&
-            (J->t32h ? w->s2(ym + i0, y0 + i0, y1 + i0, y2 + i0, 0, k, &s64, &b)
-                     : w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, 1, k, &s64, &b)) == 0) {
-            unsigned o = 0;
-            eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
-            S = s64;
-        } else {
-            eng_s2_t mds = J->A.md;
-            for (uint64_t i = i0; i < cnt; i++) {
-                S += ENG_H_AT(i);    /* H_{n-m} */
-                eng_add_s2(&mds, S); /* S_{n-m+1} */
+    if (!s_blk) {
+        /* the whole block before S_0 is complete */
+        for (uint64_t i = 0; i < cnt; i++) {
+            S += ENG_D_AT(i);
+            if (n0 + i == m - 1) {
+                eng_add_s2(&J->A.md, S); /* S_0 */
             }
-            J->A.md = mds;
         }
+        J->S = S;
+        return;
+    }
+    /* S_{n-m+1} = S_{n-m} + H_{n-m}: a block of 64-bit S where they stay below 2^62 (see
+     * "mdev's inner sums"), else term by term as the general path */
+    if (s_try && !fuse) {
+        s_done = (h32 ? w->s2(ym + i0, y0 + i0, y1 + i0, y2 + i0, 0, k, hb, h0, &s64, &b)
+                      : w->s2(xm + i0, x0 + i0, x1 + i0, x2 + i0, 1, k, 0, 0u, &s64, &b)) == 0;
+    }
+    if (s_done) {
+        unsigned o = 0;
+        eng_add_u192(&J->A.md.exact, &b, &o, 1u); /* below 2^192: o stays 0 */
+        S = s64;
+    } else {
+        eng_s2_t mds = J->A.md;
+        for (uint64_t i = i0; i < cnt; i++) {
+            S += ENG_H_AT(i);    /* H_{n-m} */
+            eng_add_s2(&mds, S); /* S_{n-m+1} */
+        }
+        J->A.md = mds;
     }
     J->S = S;
 #undef ENG_D_AT
@@ -2147,7 +2424,11 @@ static void job_init(const eng_t *e, job_t *J, uint64_t m, unsigned mask)
     J->fast = J->ok_m && !J->too_big && !J->chk_d && !J->chk_h;
     J->t32d = J->fast && (u128_t)e->maxabs * 2u * m < ENG_T32;
     J->t32h = J->fast && (u128_t)e->maxabs * 4u * m < ENG_T32;
-    J->d32x = J->fast && J->d2 && !J->t32d && e->maxabs < ENG_SCAN_MAX;
+    J->d32x = J->fast && !J->t32d && e->maxabs < ENG_SCAN_MAX;
+    /* (4 m max|count| < 2^52: the IFMA squares take |H| in one 52-bit half) */
+    J->d52 = J->fast && (u128_t)e->maxabs * 2u * m < ((u128_t)1 << 52);
+    J->h32x = J->fast && !J->t32h && e->maxabs < ENG_H32X_MAX &&
+              (u128_t)e->maxabs * 4u * m < ((u128_t)1 << 52);
     /* |S| <= 2 m^2 max|count|; offsets -m .. 2m within the window */
     J->t32s = J->fast && J->md && m <= ENG_BLK && (u128_t)e->maxabs * 2u * m * m < ENG_T32;
 }
@@ -2216,7 +2497,8 @@ static void job_out(const eng_t *e, const job_t *J, eng_point_t out[ENG_NSTATS])
 /* The cost of one m in a sweep, in tenths of a nanosecond per walk position times its walk
  * positions (measured on the 2-core x86-64 VM the engine was tuned on, one thread, and
  * rescaled by callgrind's instruction counts after the AVX2 kernels): a sum of squares takes 2
- * (vectorised, ENG_T32), 3 (D from the 32-bit values beyond it, block_d32x) or 15 (128-bit),
+ * (vectorised, ENG_T32), 3 (D or H from the 32-bit values beyond it, block_d32x, h32x: H's
+ * taken as D's, not measured) or 15 (128-bit),
  * mdev's 64-bit blocks 6 (s2_ifma; 3 from the window's Y, ENG_T32), a stream beyond the
  * window 3 (offset 2m) or 4 (-m, for the Hadamard and modified statistics, with its 64-bit
  * values). The split
@@ -2231,7 +2513,7 @@ static uint64_t job_cost(const eng_t *e, const job_t *J)
         c += 40;
     } else {
         c += J->d2 ? (J->t32d ? 2u : (J->d32x ? 3u : 15u)) : 0u;
-        c += J->ohdev ? (J->t32h ? 2u : 15u) : 0u;
+        c += J->ohdev ? (J->t32h ? 2u : (J->h32x ? 3u : 15u)) : 0u;
         c += J->md ? (J->t32s ? 3u : 6u) : 0u;
     }
     if (2 * J->m > 2 * (uint64_t)ENG_BLK) {
