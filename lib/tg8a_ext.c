@@ -13,29 +13,25 @@ typedef union {
     uint32_t u;
 } ext_fbits_t;
 
-/* r = (hi 2^64 + lo) 2^e, rounded to odd at 64 bits. */
+/* r = (hi 2^64 + lo) 2^e, rounded to odd at 64 bits. Normalised a word at a time (moves only on
+ * a 32-bit core), then a place at a time: the compact form, which costs a read-out at most 31
+ * short steps per operation. */
 static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo, int32_t e, uint32_t neg)
 {
     if ((hi | lo) == 0u) {
-        r->m = 0u;
-        r->e = 0;
-        r->neg = 0u;
-        return;
-    }
-    if (hi == 0u) {
-        hi = lo;
-        lo = 0u;
-        e -= 64;
-    }
-    while ((hi >> 48) == 0u) { /* 16 places a step first: small integers are common */
-        hi = (hi << 16) | (lo >> 48);
-        lo <<= 16;
-        e -= 16;
-    }
-    while ((hi >> 63) == 0u) {
-        hi = (hi << 1) | (lo >> 63);
-        lo <<= 1;
-        e--;
+        e = -64; /* +0: m = 0, e = 0 */
+        neg = 0u;
+    } else {
+        while ((hi >> 32) == 0u) {
+            hi = (hi << 32) | (lo >> 32);
+            lo <<= 32;
+            e -= 32;
+        }
+        while ((hi >> 63) == 0u) {
+            hi = (hi << 1) | (lo >> 63);
+            lo <<= 1;
+            e--;
+        }
     }
     r->m = hi | (lo != 0u ? 1u : 0u);
     r->e = e + 64;
@@ -55,23 +51,22 @@ void tg8a_ext_i64(tg8a_ext_t *r, int64_t v)
 
 void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
 {
-    uint32_t k = n;
-    while (k > 0u && w[k - 1u] == 0u) {
-        k--;
-    }
-    /* the top four words in 128 bits; what lies below them can only set the sticky bit 0,
-     * which the top word's nonzero bits keep below the 64 bits norm() keeps */
+    /* the top four words from the highest nonzero one in 128 bits (leading zero words shift in
+     * as zeros); what lies below them can only set the sticky bit 0, which the top word's
+     * nonzero bits keep below the 64 bits norm() keeps */
     uint64_t hi = 0u, lo = 0u;
     uint32_t sticky = 0u;
-    for (uint32_t i = k; i-- > 0u;) {
-        if (i + 4u >= k) {
+    int32_t e = 0;
+    for (uint32_t i = n; i-- > 0u;) {
+        if ((hi >> 32) != 0u) {
+            sticky |= w[i];
+            e += 32;
+        } else {
             hi = (hi << 32) | (lo >> 32);
             lo = (lo << 32) | w[i];
-        } else {
-            sticky |= w[i];
         }
     }
-    norm(r, hi, lo | (sticky != 0u ? 1u : 0u), k > 4u ? (int32_t)(32u * (k - 4u)) : 0, neg);
+    norm(r, hi, lo | (sticky != 0u ? 1u : 0u), e, neg);
 }
 
 void tg8a_ext_double(tg8a_ext_t *r, double x)
@@ -97,29 +92,27 @@ void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 
 void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 {
-    uint64_t d = b->m, rem = a->m, qh = 0u, ql = 0u;
+    uint64_t d = b->m, rem = a->m, q = 0u;
+    uint32_t qh = 0u;
     if (d == 0u) {
-        rem = 0u;
+        rem = 0u; /* a zero quotient (d = 0 is not a divisor: q stays 0) */
     }
     /* 66 quotient digits of a.m 2^65 / d: with both mantissas normalized the quotient has 65 or
-     * 66 bits, so the remainder's sticky bit 0 lies below the 64 that are kept. rem < d after
-     * each step; its doubling may carry out of 64 bits (top), and then it exceeds d. */
+     * 66 bits (the top two in qh), so the remainder's sticky bit 0 lies below the 64 that are
+     * kept. rem < d after each step; its doubling may carry out of 64 bits (top), and then it
+     * exceeds d. */
     uint32_t top = 0u;
     for (uint32_t i = 0; i < 66u; i++) {
-        qh = (qh << 1) | (ql >> 63);
-        ql <<= 1;
-        if (top != 0u || rem >= d) {
+        qh = (qh << 1) | (uint32_t)(q >> 63);
+        q <<= 1;
+        if (top != 0u || (rem >= d && d != 0u)) {
             rem -= d;
-            ql |= 1u;
+            q |= 1u;
         }
         top = (uint32_t)(rem >> 63);
         rem <<= 1;
     }
-    if (d == 0u) {
-        ql = 0u;
-        qh = 0u;
-    }
-    norm(r, qh, ql | (rem != 0u ? 1u : 0u), a->e - b->e - 65, a->neg ^ b->neg);
+    norm(r, qh, q | (rem != 0u ? 1u : 0u), a->e - b->e - 65, a->neg ^ b->neg);
 }
 
 /* r = a + (-1)^flip b */
@@ -145,11 +138,11 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
         yl = (yl >> 1) | (yh << 63) | (yl & 1u);
         yh >>= 1;
     }
-    uint64_t lo = xl + yl, hi = xh + yh + (lo < xl ? 1u : 0u);
-    if (xneg != yneg) {
-        lo = xl - yl;
-        hi = xh - yh - (xl < yl ? 1u : 0u);
+    if (xneg != yneg) { /* a difference: the sum with y's two's complement (x >= y) */
+        yh = ~yh + (yl == 0u ? 1u : 0u);
+        yl = 0u - yl;
     }
+    uint64_t lo = xl + yl, hi = xh + yh + (lo < xl ? 1u : 0u);
     norm(r, hi, lo, x->e - 63, xneg);
 }
 
@@ -189,8 +182,11 @@ void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
         uint32_t th = (uint32_t)(root >> 62);
         uint64_t tl = (root << 2) | 1u; /* trial 4 root + 1 */
         root <<= 1;
-        if (rh > th || (rh == th && rl >= tl)) {
-            rh = rh - th - (rl < tl ? 1u : 0u);
+        /* the remainder minus the trial; both high parts are below 2^3, so a borrow out of
+         * the 67 bits shows as bit 31 */
+        uint32_t dh = rh - th - (rl < tl ? 1u : 0u);
+        if ((dh >> 31) == 0u) {
+            rh = dh;
             rl -= tl;
             root |= 1u;
         }
@@ -198,47 +194,52 @@ void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
     norm(r, 0u, root | ((rl | rh) != 0u ? 1u : 0u), e / 2, 0u);
 }
 
-/* The bits of a rounded to nearest even in a binary format of p-bit significands with this
- * exponent bias and all-ones exponent field emax (sign at bit sbit). */
-static uint64_t pack(const tg8a_ext_t *a, uint32_t p, int32_t bias, int32_t emax, uint32_t sbit)
+/* The bits of |a| rounded to nearest even in a binary format of p-bit significands with this
+ * exponent bias (all-ones exponent field 2 bias + 1), without the sign. */
+static uint64_t pack(const tg8a_ext_t *a, uint32_t p, int32_t bias)
 {
-    uint64_t sign = (uint64_t)a->neg << sbit;
-    if (a->m == 0u) {
-        return sign;
-    }
+    int32_t emax = 2 * bias + 1;
     int32_t be = a->e + 63 + bias; /* biased exponent of m 2^e, m in [2^63, 2^64) */
+    uint64_t q = 0u;
+    if (a->m == 0u) {
+        return 0u;
+    }
     if (be >= emax) {
-        return sign | ((uint64_t)(uint32_t)emax << (p - 1u));
-    }
-    uint32_t s = 64u - p; /* bits dropped: more for a subnormal, all of them below it */
-    if (be <= 0) {
-        uint32_t extra = (uint32_t)(1 - be);
-        if (extra > p) {
-            return sign; /* below half the smallest subnormal: 0 */
+        be = emax; /* an infinity: all-ones exponent, no significand bits */
+    } else {
+        uint32_t s = 63u - p; /* bits dropped but the rounding bit: more for a subnormal */
+        if (be <= 0) {
+            uint32_t extra = (uint32_t)(1 - be);
+            if (extra > p) {
+                return 0u; /* below half the smallest subnormal: 0 */
+            }
+            s += extra;
+            be = 1; /* a subnormal's exponent field is 0 (be - 1 below) */
         }
-        s += extra;
-    }
-    uint64_t half = (uint64_t)1u << (s - 1u);
-    uint64_t q = (a->m >> 1) >> (s - 1u), rem = a->m & ((half << 1) - 1u);
-    if (rem > half || (rem == half && (q & 1u) != 0u)) {
-        q++;
+        /* t: the kept bits and the rounding bit; a dropped bit below sets bit 0 of the sum, so
+         * that t + 1 carries into the kept bits when the rounding bit is set and the rest is
+         * nonzero or the kept bits are odd (ties to even) */
+        uint64_t t = a->m >> s;
+        uint32_t sticky = (a->m << (64u - s)) != 0u ? 1u : 0u;
+        q = (t + ((sticky | (uint32_t)(t >> 1)) & 1u)) >> 1;
+        be--;
     }
     /* the significand's leading bit adds 1 to the exponent field (a carry to 2^p adds one more,
      * up to infinity, as it should) */
-    return sign | (q + ((uint64_t)(uint32_t)(be > 0 ? be - 1 : 0) << (p - 1u)));
+    return q + ((uint64_t)(uint32_t)be << (p - 1u));
 }
 
 double tg8a_ext_to_double(const tg8a_ext_t *a)
 {
     ext_dbits_t b;
-    b.u = pack(a, 53u, 1023, 2047, 63u);
+    b.u = pack(a, 53u, 1023) | (uint64_t)a->neg << 63;
     return b.d;
 }
 
 float tg8a_ext_to_float(const tg8a_ext_t *a)
 {
     ext_fbits_t b;
-    b.u = (uint32_t)pack(a, 24u, 127, 255, 31u);
+    b.u = (uint32_t)pack(a, 24u, 127) | a->neg << 31;
     return b.f;
 }
 
