@@ -279,14 +279,36 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
 }
 #endif
 
+/* The state check of every entry point: returns TG8A_E_NULL or TG8A_E_STATE from the caller.
+ * Built for size, one out-of-line copy (tg8a_oct__check, a leaf: no stack on the sample path)
+ * instead of one per entry point; built for speed, the two tests in place. */
+#if OCT_UNROLL
+#define RETURN_IF_BAD_STATE(s)                                                                 \
+    do {                                                                                       \
+        if ((s) == NULL) {                                                                     \
+            return TG8A_E_NULL;                                                                \
+        }                                                                                      \
+        if ((s)->magic != OCT_MAGIC) {                                                         \
+            return TG8A_E_STATE;                                                               \
+        }                                                                                      \
+    } while (0)
+#else
+static NO_INLINE tg8a_status_t state_check(const tg8a_oct_t *s)
+{
+    return tg8a_oct__check(s);
+}
+#define RETURN_IF_BAD_STATE(s)                                                                 \
+    do {                                                                                       \
+        tg8a_status_t chk_ = state_check(s);                                                   \
+        if (chk_ != TG8A_OK) {                                                                 \
+            return chk_;                                                                       \
+        }                                                                                      \
+    } while (0)
+#endif
+
 tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     s->seg_pos = 0u;
     s->n_valid = 0u;
     s->careful = 0u;
@@ -869,12 +891,7 @@ typedef char tg8a_oct_magic_check[(OCT_MAGIC == TG8A_OCT__MAGIC) ? 1 : -1];
 
 tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     tg8a_status_t st = add_sample(s, counts);
     pend_after(s, s->seg_pos);
     return st;
@@ -1153,23 +1170,16 @@ tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n
 
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
 {
-    if (s == NULL || (counts == NULL && n != 0u)) {
+    if (counts == NULL && n != 0u) {
         return TG8A_E_NULL;
     }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     return tg8a_oct__add_block(s, counts, n, TG8A_OK);
 }
 
 tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     if (tg8a_f32_is_zero(s->inv_scale_f)) {
         return TG8A_E_ARG; /* disabled at init: 1/scale is not a normal float */
     }
@@ -1184,24 +1194,14 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
 
 tg8a_status_t tg8a_oct_add_invalid(tg8a_oct_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     (void)reject(s);
     return TG8A_OK;
 }
 
 tg8a_status_t tg8a_oct_gap(tg8a_oct_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     close_segment(s);
     return TG8A_OK;
 }
@@ -1311,41 +1311,20 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
     if (frozen != 0u || !pend_at(s, level, &v) || v.blocks < 2u) {
         return frozen;
     }
+    /* the chain's terms at this point as level_terms takes them: the Hadamard ones with three
+     * blocks, the non-overlapped ones at block boundaries, Haar at pair ends */
     tg8a_oct_estimator_t st = storage_of(level, est);
+    int hada = st == TG8A_EST_HVAR || st == TG8A_EST_HVAR_P;
     uint32_t m = (uint32_t)1u << level;
-    int aligned = (v.c & (m - 1u)) == 0u;
-    int64_t d;
-    int has;
-    switch (st) {
-    case TG8A_EST_AVAR:
-        has = aligned;
-        d = v.a;
-        break;
-    case TG8A_EST_HVAR:
-        has = aligned && v.blocks >= 3u;
-        d = v.h;
-        break;
-    case TG8A_EST_HVAR_P:
-        has = v.blocks >= 3u;
-        d = v.h;
-        break;
-    case TG8A_EST_HAAR:
-        has = (v.c & (2u * m - 1u)) == 0u;
-        d = v.a;
-        break;
-    default: /* TG8A_EST_AVAR_P */
-        has = 1;
-        d = v.a;
-        break;
-    }
-    if (!has) {
+    uint32_t mask = st == TG8A_EST_HAAR ? 2u * m - 1u
+                    : (st == TG8A_EST_AVAR || st == TG8A_EST_HVAR) ? m - 1u
+                                                                   : 0u;
+    if ((v.c & mask) != 0u || (hada && v.blocks < 3u)) {
         return 0u;
     }
-    if (out->n == UINT32_MAX || !tg8a_u96_add_square(&out->sum, tg8a_abs64(d))) {
-        /* it would freeze there: the value is the one before */
-        out->sum.w[0] = a->sum.w[0];
-        out->sum.w[1] = a->sum.w[1];
-        out->sum.w[2] = a->sum.w[2];
+    /* a term that would freeze the accumulator leaves the value before it (the add changes
+     * nothing then) */
+    if (out->n == UINT32_MAX || !tg8a_u96_add_square(&out->sum, tg8a_abs64(hada ? v.h : v.a))) {
         return 1u;
     }
     out->n++;
@@ -1357,12 +1336,10 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
 static tg8a_status_t point_args(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                                 const void *out)
 {
-    if (s == NULL || out == NULL) {
+    if (out == NULL) {
         return TG8A_E_NULL;
     }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR || pick(s, level, est) == NULL) {
         return TG8A_E_ARG;
     }
@@ -1406,11 +1383,13 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     if (st != TG8A_OK) {
         return st;
     }
-    tg8a_oct_acc_t acc;
-    int frozen = (int)eff_acc(s, level, est, &acc);
-    const tg8a_oct_acc_t *a = &acc;
+    tg8a_oct_acc_t a;
+    uint32_t frozen = eff_acc(s, level, est, &a);
     uint32_t m = (uint32_t)1u << level;
-    int overlapped = (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P);
+    uint32_t phases = 1u;
+    if (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P) {
+        phases = m < NP ? m : NP;
+    }
     out->level = level;
     out->m = m;
     tg8a_ext_t t, v, d;
@@ -1418,51 +1397,50 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     t.e += (int32_t)level; /* m tau0 exactly, rounded once (only at the ends of the range) */
     out->tau = tg8a_ext_to_double(&t);
     out->estimator = est;
-    out->phases = overlapped ? (m < NP ? m : NP) : 1u;
-    out->n_terms = a->n;
+    out->phases = phases;
+    out->n_terms = a.n;
     out->var = 0.0;
     out->dev = 0.0;
     out->ci_lo = 0.0;
     out->ci_hi = 0.0;
-    if (a->n == 0u) {
-        out->status = frozen ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
-        return out->status;
+    st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
+    if (a.n != 0u) {
+        /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2,
+         * in 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61
+         * relative of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
+        uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
+        tg8a_ext_words(&v, a.sum.w, 3u, 0u);
+        tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) << (2u * level));
+        tg8a_ext_u64(&t, a.n);
+        tg8a_ext_mul(&d, &d, &t);
+        tg8a_ext_div(&v, &v, &d);
+        tg8a_ext_double(&t, s->cfg.scale);
+        tg8a_ext_mul(&v, &v, &t);
+        tg8a_ext_mul(&v, &v, &t);
+        double var = tg8a_ext_to_double(&v);
+        /* The exact value is nonzero iff the sum is, and tau is a power of two times tau0: a
+         * value that cannot be a normal double is an error, not an infinity or a flushed 0. */
+        st = TG8A_E_RANGE;
+        if (tg8a_in_range(var, v.m != 0u) && tg8a_in_range(out->tau, 1)) {
+            /* dev = sqrt(var) from the unrounded variance (in d); the interval dev (1 -+ rel)
+             * with rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases (in t); v is
+             * scratch */
+            out->var = var;
+            tg8a_ext_sqrt(&d, &v);
+            out->dev = tg8a_ext_to_double(&d);
+            tg8a_ext_u64(&t, phases);
+            tg8a_ext_u64(&v, 2u * (uint64_t)a.n);
+            tg8a_ext_div(&t, &t, &v);
+            tg8a_ext_sqrt(&t, &t);
+            out->ci_hi = dev_times(&d, &t, 0);
+            if (2u * (uint64_t)a.n > phases) { /* rel < 1 */
+                out->ci_lo = dev_times(&d, &t, 1);
+            }
+            st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_OK;
+        }
     }
-    /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2, in
-     * 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61 relative
-     * of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
-    uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
-    tg8a_ext_words(&v, a->sum.w, 3u, 0u);
-    tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) << (2u * level));
-    tg8a_ext_u64(&t, a->n);
-    tg8a_ext_mul(&d, &d, &t);
-    tg8a_ext_div(&v, &v, &d);
-    tg8a_ext_double(&t, s->cfg.scale);
-    tg8a_ext_mul(&v, &v, &t);
-    tg8a_ext_mul(&v, &v, &t);
-    double var = tg8a_ext_to_double(&v);
-    /* The exact value is nonzero iff the sum is, and tau is a power of two times tau0: a value
-     * that cannot be a normal double is an error, not an infinity or a flushed 0. */
-    if (!tg8a_in_range(var, v.m != 0u) || !tg8a_in_range(out->tau, 1)) {
-        out->status = TG8A_E_RANGE;
-        return out->status;
-    }
-    /* dev = sqrt(var) from the unrounded variance (in d); the interval dev (1 -+ rel) with
-     * rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases (in t); v is scratch */
-    out->var = var;
-    tg8a_ext_sqrt(&d, &v);
-    out->dev = tg8a_ext_to_double(&d);
-    tg8a_ext_u64(&t, out->phases);
-    tg8a_ext_u64(&v, 2u * (uint64_t)a->n);
-    tg8a_ext_div(&t, &t, &v);
-    tg8a_ext_sqrt(&t, &t);
-    out->ci_hi = dev_times(&d, &t, 0);
-    out->ci_lo = 0.0;
-    if (2u * (uint64_t)a->n > out->phases) { /* rel < 1 */
-        out->ci_lo = dev_times(&d, &t, 1);
-    }
-    out->status = frozen ? TG8A_E_OVERFLOW : TG8A_OK;
-    return out->status;
+    out->status = st;
+    return st;
 }
 
 tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
@@ -1497,12 +1475,10 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
 
 tg8a_status_t tg8a_oct_counts(const tg8a_oct_t *s, tg8a_oct_counts_t *out)
 {
-    if (s == NULL || out == NULL) {
+    if (out == NULL) {
         return TG8A_E_NULL;
     }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     out->n_valid = s->n_valid;
     out->n_invalid = s->n_invalid;
     out->n_segments = s->n_segments;
@@ -1519,18 +1495,13 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
     /* The level's latest point ends the window; the history slot of that point holds its block
      * sum (written there when the segment held at least 2^level samples). */
     uint32_t c = s->seg_pos;
-    uint32_t idx, lag;
-    if (level <= LOG2P) {
-        lag = 0u;
-        idx = c & (((uint32_t)1u << level) - 1u);
-    } else {
-        uint32_t shift = level - LOG2P;
-        lag = c & (((uint32_t)1u << shift) - 1u);
-        idx = ((c - lag) >> shift) & (NP - 1u);
-    }
-    if (c == 0u || c - lag < ((uint32_t)1u << level)) {
+    uint32_t shift = level > LOG2P ? level - LOG2P : 0u; /* points every 2^shift samples */
+    uint32_t lag = c & (((uint32_t)1u << shift) - 1u);
+    if (c - lag < ((uint32_t)1u << level)) { /* also c == 0 */
         return TG8A_E_NODATA;
     }
+    /* the point's slot (2^level slots below log2 P, P from there up) */
+    uint32_t idx = ((c - lag) >> shift) & (NP - 1u) & ((1u << level) - 1u);
     int64_t sum = level == 0u ? lvl0_last(s) : s->blk[hist_off(level) + idx];
     pend_view_t pv;
     if (pend_at(s, level, &pv) && pv.c == c - lag) {
