@@ -379,11 +379,13 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
     tg8a_ext_u64(&one, 1u);
     tg8a_ext_double(&sc, c.scale);
     tg8a_ext_div(&one, &one, &sc);
-    tg8a_ext_round(&one, &one);
-    /* the bits of that double when it is normal (a subnormal or infinite one gives a pattern
-     * outside the window, as it should) */
-    uint64_t ib = (uint64_t)(one.e + 63 + 1023) << 52 | ((one.m >> 11) & 0xFFFFFFFFFFFFFu);
-    s->inv_scale_f = (ib >= 0x3810000000000000u && ib <= 0x47EFFFFFE0000000u)
+    union {
+        double d;
+        uint64_t u;
+    } ib; /* union punning: C99's way to read a double's bits (see tg8a_math.c) */
+    ib.d = tg8a_ext_to_double(&one);
+    tg8a_ext_double(&one, ib.d); /* what a float cast of that double rounds */
+    s->inv_scale_f = (ib.u >= 0x3810000000000000u && ib.u <= 0x47EFFFFFE0000000u)
                          ? tg8a_ext_to_float(&one)
                          : 0.0f;
     s->magic = OCT_MAGIC;
@@ -544,7 +546,22 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
 #define DEFER ((uint32_t)TG8A_OCT_DEFER_LEVEL)
 #define PEND_LEVEL_MASK 31u
 
-#if NLEV > TG8A_OCT_DEFER_LEVEL
+#if NLEV > TG8A_OCT_DEFER_LEVEL && TG8A_OPT_SMALL
+static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
+
+/* One level of the pending chain: its update, and the chain moves on or ends. Size-first
+ * (TG8A_OPT_SMALL), upper_levels does both (it updates its first level k0 without deferring it, defers the next
+ * one if the position is a point of it, and stops otherwise), as a tail call. */
+static inline tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
+{
+    uint32_t k = s->pend & PEND_LEVEL_MASK;
+    uint32_t c = s->pend & ~PEND_LEVEL_MASK;
+    (void)careful; /* (upper_levels reads s->careful, the value every caller passes) */
+    s->pend = 0u;
+    upper_levels(s, c, s->pend_b, k);
+    return TG8A_OK;
+}
+#elif NLEV > TG8A_OCT_DEFER_LEVEL
 /* One level of the pending chain: its update, and the chain moves on or ends. */
 static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 {
@@ -698,7 +715,7 @@ static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_
             break;
         }
 #if NLEV > TG8A_OCT_DEFER_LEVEL
-        if (k >= DEFER) {
+        if (k >= DEFER && (!TG8A_OPT_SMALL || k != k0)) { /* (size-first: pend_step's k0) */
             /* no chain is pending here: the one before had 32 or more samples for its at most
              * 25 levels (see DEFER) */
             s->pend = c | k;
@@ -1170,10 +1187,15 @@ tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n
 
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
 {
+    /* the checks in place (tg8a_oct__check), not the shared call: it would give this frame the
+     * arguments to keep, on the sample path's stack */
     if (counts == NULL && n != 0u) {
         return TG8A_E_NULL;
     }
-    RETURN_IF_BAD_STATE(s);
+    tg8a_status_t st = tg8a_oct__check(s);
+    if (st != TG8A_OK) {
+        return st;
+    }
     return tg8a_oct__add_block(s, counts, n, TG8A_OK);
 }
 
@@ -1267,12 +1289,9 @@ typedef struct {
  * below L as pend_step would: B_{j+1}(c) = B_j(c) + B_j(c - 2^j), the latter still in its slot. */
 static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
 {
-    if (s->pend == 0u) {
-        return 0;
-    }
     uint32_t k = s->pend & 31u;
-    uint32_t c = s->pend & ~31u;
-    if (L < k || L >= NLEV) {
+    uint32_t c = s->pend & ~31u; /* 0 iff no chain is pending (else a multiple of 32 >= 32) */
+    if (c == 0u || L < k) { /* (L < NLEV: the callers checked it) */
         return 0;
     }
     int64_t b = s->pend_b;
