@@ -32,11 +32,13 @@ int tg8a_finite_positive(double x)
 
 int tg8a_cfg_positive(double *dst, double v)
 {
-    if (tg8a_is_zero(v)) {
-        return 1;
+    tg8a_bits_t b;
+    b.d = v;
+    if ((b.u << 1) == 0u) {
+        return 1; /* +-0: the default */
     }
-    if (!tg8a_finite_positive(v)) {
-        return 0;
+    if (b.u >= 0x7FF0000000000000u) {
+        return 0; /* the sign bit set, an infinity or NaN (tg8a_finite_positive's test) */
     }
     *dst = v;
     return 1;

@@ -96,11 +96,11 @@ static void acc_clear(tg8a_oct_acc_t *a)
 /* Always inlined, also built for size: its frame on top of level_step's was what took the
  * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). Size-first (TG8A_OPT_SMALL)
  * it is inlined into acc_term only, one copy for every term. */
-static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a,
-                                         tg8a_oct_estimator_t est, uint32_t level, int64_t d)
+static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, uint32_t slot,
+                                         uint32_t level, int64_t d)
 {
     uint32_t bit = (uint32_t)1u << level;
-    uint32_t *fz = &s->frozen[fslot(est)];
+    uint32_t *fz = &s->frozen[slot]; /* fslot() of the estimator */
     if ((*fz & bit) != 0u) {
         return;
     }
@@ -142,26 +142,37 @@ static HOT_INLINE void acc_fast(tg8a_oct_acc_t *a, int32_t d)
     a->n = n + 1u;
 }
 
-/* One term of a level: size-first (TG8A_OPT_SMALL), one out-of-line function for every term,
- * the unchecked add where level_step found it safe (fast), else the checked one; the fast build
- * writes its unchecked terms out in level_step and comes here with fast = 0 only (inlined). */
+/* One term of a level. Size-first (TG8A_OPT_SMALL): one out-of-line function for every term,
+ * with its arguments in registers (none on the stack in level_step's frame, which is on the
+ * sample path). The estimator's frozen slot and the level follow from the accumulator's place
+ * in lv[] (the fields of tg8a_oct_level_t are in the order of frozen[]), and the unchecked add is
+ * the one when the level's careful bit is clear: level_terms sets it first unless the terms are
+ * small, and nothing else sets it between (one call per level and sample; the count trigger
+ * comes before). The fast build writes its unchecked terms out in level_step and comes here
+ * for the checked ones only (inlined). */
 #if TG8A_OPT_SMALL
-#define ACC_TERM_INLINE NO_INLINE
-#else
-#define ACC_TERM_INLINE inline ALWAYS_INLINE
-#endif
-static ACC_TERM_INLINE void acc_term(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est,
-                                     uint32_t level, int64_t d, int fast)
+static NO_INLINE void acc_term(tg8a_oct_t *s, tg8a_oct_acc_t *a, int64_t d)
 {
-#if TG8A_OPT_SMALL
-    if (fast) {
+    uint32_t i = (uint32_t)((const char *)a - (const char *)s->lv) / (uint32_t)sizeof(*a);
+    uint32_t level = i / TG8A_OCT_NACC;
+    if (((s->careful >> level) & 1u) == 0u) {
         acc_fast(a, (int32_t)d);
         return;
     }
-#else
-    (void)fast;
+    acc_add(s, a, i % TG8A_OCT_NACC, level, d);
+}
 #endif
-    acc_add(s, a, est, level, d);
+
+static inline ALWAYS_INLINE void level_term(tg8a_oct_t *s, tg8a_oct_acc_t *a,
+                                            tg8a_oct_estimator_t est, uint32_t level, int64_t d)
+{
+#if TG8A_OPT_SMALL
+    (void)est;
+    (void)level;
+    acc_term(s, a, d);
+#else
+    acc_add(s, a, fslot(est), level, d);
+#endif
 }
 
 /* int64 -> int32 test on the two halves: true iff the high word is the low word's sign extension
@@ -240,27 +251,27 @@ static void level_terms(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h, int had
     if (!fast) {
         s->careful |= (uint32_t)1u << k; /* from now on this level takes this path */
     }
-    acc_term(s, &lv->avar_p, TG8A_EST_AVAR_P, k, a, fast);
+    level_term(s, &lv->avar_p, TG8A_EST_AVAR_P, k, a);
 #if TG8A_OCT_PHASES > 1
     if (aligned) {
-        acc_term(s, &lv->avar, TG8A_EST_AVAR, k, a, fast);
+        level_term(s, &lv->avar, TG8A_EST_AVAR, k, a);
     }
 #else
     (void)aligned;
 #endif
 #if TG8A_OCT_HAAR
     if (pair) {
-        acc_term(s, &lv->haar, TG8A_EST_HAAR, k, a, fast);
+        level_term(s, &lv->haar, TG8A_EST_HAAR, k, a);
     }
 #else
     (void)pair;
 #endif
 #if TG8A_OCT_HADAMARD
     if (hada) {
-        acc_term(s, &lv->hvar_p, TG8A_EST_HVAR_P, k, h, fast);
+        level_term(s, &lv->hvar_p, TG8A_EST_HVAR_P, k, h);
 #if TG8A_OCT_PHASES > 1
         if (aligned) {
-            acc_term(s, &lv->hvar, TG8A_EST_HVAR, k, h, fast);
+            level_term(s, &lv->hvar, TG8A_EST_HVAR, k, h);
         }
 #endif
     }
