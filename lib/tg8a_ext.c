@@ -45,8 +45,9 @@ void tg8a_ext_u64(tg8a_ext_t *r, uint64_t v)
 
 void tg8a_ext_i64(tg8a_ext_t *r, int64_t v)
 {
-    uint64_t mag = v < 0 ? (uint64_t)(-(v + 1)) + 1u : (uint64_t)v;
-    norm(r, 0u, mag, 0, v < 0 ? 1u : 0u);
+    uint64_t u = (uint64_t)v;
+    uint32_t neg = (uint32_t)(u >> 63);
+    norm(r, 0u, neg != 0u ? 0u - u : u, 0, neg); /* the magnitude, modulo 2^64 */
 }
 
 void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
@@ -75,10 +76,11 @@ void tg8a_ext_double(tg8a_ext_t *r, double x)
     b.d = x;
     uint32_t ef = (uint32_t)(b.u >> 52) & 0x7FFu;
     uint64_t f = b.u & 0xFFFFFFFFFFFFFu;
-    if (ef != 0u) {
+    if (ef != 0u) { /* normal: the leading bit, and the exponent of field ef - 1 */
         f |= (uint64_t)1u << 52;
+        ef--;
     }
-    norm(r, 0u, f, ef != 0u ? (int32_t)ef - 1075 : -1074, (uint32_t)(b.u >> 63));
+    norm(r, 0u, f, (int32_t)ef - 1074, (uint32_t)(b.u >> 63));
 }
 
 void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)

@@ -237,7 +237,7 @@ static HOT_INLINE uint32_t hist_off(uint32_t k)
 
 /* The terms of level k at segment position c, a point of the level: a is the Allan term (valid,
  * fill >= 2m), h the Hadamard term (valid when fill >= 3m). aligned: c is a multiple of m (a
- * point of the non-overlapped estimators; at level 0 those are the P-phase ones, see pick());
+ * point of the non-overlapped estimators; at level 0 those are the P-phase ones, see storage_of());
  * pair: c is a multiple of 2m (the Haar estimator's points). */
 /* The checked path of one level's terms: a big term (it could bring a sum near 2^96), a frozen
  * estimator, or a count near 2^32. Out of line: it is rare, and keeping it out of the loop
@@ -291,9 +291,9 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
 #endif
 
 /* The state check of every entry point: returns TG8A_E_NULL or TG8A_E_STATE from the caller.
- * Built for size, one out-of-line copy (tg8a_oct__check, a leaf: no stack on the sample path)
- * instead of one per entry point; built for speed, the two tests in place. */
-#if OCT_UNROLL
+ * Size-first (TG8A_OPT_SMALL), one out-of-line copy (tg8a_oct__check, a leaf: no stack on the
+ * sample path) instead of one per entry point; else the two tests in place. */
+#if !TG8A_OPT_SMALL
 #define RETURN_IF_BAD_STATE(s)                                                                 \
     do {                                                                                       \
         if ((s) == NULL) {                                                                     \
@@ -561,8 +561,9 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
 static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
 
 /* One level of the pending chain: its update, and the chain moves on or ends. Size-first
- * (TG8A_OPT_SMALL), upper_levels does both (it updates its first level k0 without deferring it, defers the next
- * one if the position is a point of it, and stops otherwise), as a tail call. */
+ * (TG8A_OPT_SMALL), upper_levels does both: it updates its first level k0 without deferring it,
+ * defers the next one if the position is a point of it, and stops otherwise (one copy of the
+ * level walk instead of two; inline, the call is the one frame). */
 static inline tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 {
     uint32_t k = s->pend & PEND_LEVEL_MASK;
@@ -1255,37 +1256,12 @@ static tg8a_oct_estimator_t storage_of(uint32_t level, tg8a_oct_estimator_t est)
     return est;
 }
 
-static const tg8a_oct_acc_t *pick(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est)
-{
-    const tg8a_oct_level_t *lv = &s->lv[level];
-    switch (storage_of(level, est)) {
-#if TG8A_OCT_PHASES > 1
-    case TG8A_EST_AVAR:
-        return &lv->avar;
-#endif
-    case TG8A_EST_AVAR_P:
-        return &lv->avar_p;
-#if TG8A_OCT_HADAMARD
-#if TG8A_OCT_PHASES > 1
-    case TG8A_EST_HVAR:
-        return &lv->hvar;
-#endif
-    case TG8A_EST_HVAR_P:
-        return &lv->hvar_p;
-#endif
-#if TG8A_OCT_HAAR
-    case TG8A_EST_HAAR:
-        return &lv->haar;
-#endif
-    default:
-        return NULL;
-    }
-}
-
-static uint32_t frozen_bit(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est)
-{
-    return (s->frozen[fslot(storage_of(level, est))] >> level) & 1u;
-}
+/* The estimators compiled in, one bit each (at any level: storage_of maps the non-overlapped
+ * names onto the P-phase accumulators where they coincide). */
+#define EST_COMPILED                                                                           \
+    ((1u << TG8A_EST_AVAR) | (1u << TG8A_EST_AVAR_P) |                                         \
+     (TG8A_OCT_HADAMARD ? (1u << TG8A_EST_HVAR) | (1u << TG8A_EST_HVAR_P) : 0u) |               \
+     (TG8A_OCT_HAAR ? 1u << TG8A_EST_HAAR : 0u))
 
 /* What the pending chain will do at a level, computed without changing the state (the read-outs
  * take a const state and must include it). */
@@ -1331,8 +1307,13 @@ static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
 static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                         tg8a_oct_acc_t *out)
 {
-    const tg8a_oct_acc_t *a = pick(s, level, est);
-    uint32_t frozen = frozen_bit(s, level, est);
+    /* the accumulator from its frozen[] slot, the field of the level (point_args has checked
+     * that the estimator is compiled in) */
+    tg8a_oct_estimator_t st = storage_of(level, est);
+    uint32_t slot = fslot(st);
+    const tg8a_oct_acc_t *a =
+        (const tg8a_oct_acc_t *)(const void *)((const char *)&s->lv[level] + slot * sizeof(*a));
+    uint32_t frozen = (s->frozen[slot] >> level) & 1u;
     out->sum.w[0] = a->sum.w[0];
     out->sum.w[1] = a->sum.w[1];
     out->sum.w[2] = a->sum.w[2];
@@ -1343,7 +1324,6 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
     }
     /* the chain's terms at this point as level_terms takes them: the Hadamard ones with three
      * blocks, the non-overlapped ones at block boundaries, Haar at pair ends */
-    tg8a_oct_estimator_t st = storage_of(level, est);
     int hada = st == TG8A_EST_HVAR || st == TG8A_EST_HVAR_P;
     uint32_t m = (uint32_t)1u << level;
     uint32_t mask = st == TG8A_EST_HAAR ? 2u * m - 1u
@@ -1370,7 +1350,8 @@ static tg8a_status_t point_args(const tg8a_oct_t *s, uint32_t level, tg8a_oct_es
         return TG8A_E_NULL;
     }
     RETURN_IF_BAD_STATE(s);
-    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR || pick(s, level, est) == NULL) {
+    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR ||
+        ((EST_COMPILED >> (unsigned)est) & 1u) == 0u) {
         return TG8A_E_ARG;
     }
     return TG8A_OK;
