@@ -330,22 +330,11 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
     for (uint32_t e = 0; e < (TG8A_OCT_NACC + 1u) / 2u * 2u; e++) {
         s->frozen[e] = 0u;
     }
-    /* Explicit loops (not memset or struct assignment): a freestanding build must not call libc. */
-    for (uint32_t k = 0; k < NLEV; k++) {
-        tg8a_oct_level_t *lv = &s->lv[k];
-        acc_clear(&lv->avar_p);
-#if TG8A_OCT_PHASES > 1
-        acc_clear(&lv->avar);
-#endif
-#if TG8A_OCT_HADAMARD
-        acc_clear(&lv->hvar_p);
-#if TG8A_OCT_PHASES > 1
-        acc_clear(&lv->hvar);
-#endif
-#endif
-#if TG8A_OCT_HAAR
-        acc_clear(&lv->haar);
-#endif
+    /* Explicit loops (not memset or struct assignment): a freestanding build must not call libc.
+     * The accumulators one after the other: lv[] is NLEV * NACC of them, without padding (the
+     * size check above), reached from the array's bytes as acc_term does. */
+    for (uint32_t i = 0; i < NLEV * TG8A_OCT_NACC; i++) {
+        acc_clear((tg8a_oct_acc_t *)(void *)((char *)s->lv + i * sizeof(tg8a_oct_acc_t)));
     }
     for (uint32_t i = 0; i < TG8A_OCT_HIST; i++) {
         s->blk[i] = 0;
@@ -1421,7 +1410,8 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
          * relative of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
         uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
         tg8a_ext_words(&v, a.sum.w, 3u, 0u);
-        tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) << (2u * level));
+        tg8a_ext_u64(&d, hvar != 0u ? 6u : 2u);
+        d.e += 2 * (int32_t)level; /* times m^2, exactly */
         tg8a_ext_u64(&t, a.n);
         tg8a_ext_mul(&d, &d, &t);
         tg8a_ext_div(&v, &v, &d);
