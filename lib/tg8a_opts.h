@@ -98,6 +98,10 @@
  * path; the rate-only samples take the checked add. 0: every fast path. The sums are exact either
  * way, so every read-out is bit for bit the same in both builds, the state structs have the same
  * layout, and the worst sample is bounded as before (the deferred queue is kept).
+ * Size-first, the cascade's terms also go through one out-of-line function with its arguments
+ * in registers, its deferred chain steps through the same level walk as a sample's upper levels,
+ * and its entry points share one state check (a few instructions per sample more at -Os, less
+ * flash and sample-path stack).
  * Default: 1 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
  * Cost at the defaults, octave + runstats, -Os, P = 1 / 4 (target/report.py): flash 1144 / 1372 B
  * less on the Cortex-M0+ (11780 / 12256 B), 872 / 1136 B less on the Cortex-M4F (10672 / 11068
