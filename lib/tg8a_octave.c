@@ -1410,10 +1410,10 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
          * relative of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
         uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
         tg8a_ext_words(&v, a.sum.w, 3u, 0u);
-        tg8a_ext_u64(&d, hvar != 0u ? 6u : 2u);
-        d.e += 2 * (int32_t)level; /* times m^2, exactly */
-        tg8a_ext_u64(&t, a.n);
-        tg8a_ext_mul(&d, &d, &t);
+        /* (2 or 6) n < 2^35 and m^2 a power of two: the divisor is exact as one integer with
+         * the exponent raised by 2 level (what the product of the three would give) */
+        tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) * a.n);
+        d.e += 2 * (int32_t)level;
         tg8a_ext_div(&v, &v, &d);
         tg8a_ext_double(&t, s->cfg.scale);
         tg8a_ext_mul(&v, &v, &t);
