@@ -96,11 +96,11 @@ static void acc_clear(tg8a_oct_acc_t *a)
 /* Always inlined, also built for size: its frame on top of level_step's was what took the
  * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). Size-first (TG8A_OPT_SMALL)
  * it is inlined into acc_term only, one copy for every term. */
-static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a,
-                                         tg8a_oct_estimator_t est, uint32_t level, int64_t d)
+static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, uint32_t slot,
+                                         uint32_t level, int64_t d)
 {
     uint32_t bit = (uint32_t)1u << level;
-    uint32_t *fz = &s->frozen[fslot(est)];
+    uint32_t *fz = &s->frozen[slot]; /* fslot() of the estimator */
     if ((*fz & bit) != 0u) {
         return;
     }
@@ -142,26 +142,37 @@ static HOT_INLINE void acc_fast(tg8a_oct_acc_t *a, int32_t d)
     a->n = n + 1u;
 }
 
-/* One term of a level: size-first (TG8A_OPT_SMALL), one out-of-line function for every term,
- * the unchecked add where level_step found it safe (fast), else the checked one; the fast build
- * writes its unchecked terms out in level_step and comes here with fast = 0 only (inlined). */
+/* One term of a level. Size-first (TG8A_OPT_SMALL): one out-of-line function for every term,
+ * with its arguments in registers (none on the stack in level_step's frame, which is on the
+ * sample path). The estimator's frozen slot and the level follow from the accumulator's place
+ * in lv[] (the fields of tg8a_oct_level_t are in the order of frozen[]), and the unchecked add is
+ * the one when the level's careful bit is clear: level_terms sets it first unless the terms are
+ * small, and nothing else sets it between (one call per level and sample; the count trigger
+ * comes before). The fast build writes its unchecked terms out in level_step and comes here
+ * for the checked ones only (inlined). */
 #if TG8A_OPT_SMALL
-#define ACC_TERM_INLINE NO_INLINE
-#else
-#define ACC_TERM_INLINE inline ALWAYS_INLINE
-#endif
-static ACC_TERM_INLINE void acc_term(tg8a_oct_t *s, tg8a_oct_acc_t *a, tg8a_oct_estimator_t est,
-                                     uint32_t level, int64_t d, int fast)
+static NO_INLINE void acc_term(tg8a_oct_t *s, tg8a_oct_acc_t *a, int64_t d)
 {
-#if TG8A_OPT_SMALL
-    if (fast) {
+    uint32_t i = (uint32_t)((const char *)a - (const char *)s->lv) / (uint32_t)sizeof(*a);
+    uint32_t level = i / TG8A_OCT_NACC;
+    if (((s->careful >> level) & 1u) == 0u) {
         acc_fast(a, (int32_t)d);
         return;
     }
-#else
-    (void)fast;
+    acc_add(s, a, i % TG8A_OCT_NACC, level, d);
+}
 #endif
-    acc_add(s, a, est, level, d);
+
+static inline ALWAYS_INLINE void level_term(tg8a_oct_t *s, tg8a_oct_acc_t *a,
+                                            tg8a_oct_estimator_t est, uint32_t level, int64_t d)
+{
+#if TG8A_OPT_SMALL
+    (void)est;
+    (void)level;
+    acc_term(s, a, d);
+#else
+    acc_add(s, a, fslot(est), level, d);
+#endif
 }
 
 /* int64 -> int32 test on the two halves: true iff the high word is the low word's sign extension
@@ -226,7 +237,7 @@ static HOT_INLINE uint32_t hist_off(uint32_t k)
 
 /* The terms of level k at segment position c, a point of the level: a is the Allan term (valid,
  * fill >= 2m), h the Hadamard term (valid when fill >= 3m). aligned: c is a multiple of m (a
- * point of the non-overlapped estimators; at level 0 those are the P-phase ones, see pick());
+ * point of the non-overlapped estimators; at level 0 those are the P-phase ones, see storage_of());
  * pair: c is a multiple of 2m (the Haar estimator's points). */
 /* The checked path of one level's terms: a big term (it could bring a sum near 2^96), a frozen
  * estimator, or a count near 2^32. Out of line: it is rare, and keeping it out of the loop
@@ -240,27 +251,27 @@ static void level_terms(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h, int had
     if (!fast) {
         s->careful |= (uint32_t)1u << k; /* from now on this level takes this path */
     }
-    acc_term(s, &lv->avar_p, TG8A_EST_AVAR_P, k, a, fast);
+    level_term(s, &lv->avar_p, TG8A_EST_AVAR_P, k, a);
 #if TG8A_OCT_PHASES > 1
     if (aligned) {
-        acc_term(s, &lv->avar, TG8A_EST_AVAR, k, a, fast);
+        level_term(s, &lv->avar, TG8A_EST_AVAR, k, a);
     }
 #else
     (void)aligned;
 #endif
 #if TG8A_OCT_HAAR
     if (pair) {
-        acc_term(s, &lv->haar, TG8A_EST_HAAR, k, a, fast);
+        level_term(s, &lv->haar, TG8A_EST_HAAR, k, a);
     }
 #else
     (void)pair;
 #endif
 #if TG8A_OCT_HADAMARD
     if (hada) {
-        acc_term(s, &lv->hvar_p, TG8A_EST_HVAR_P, k, h, fast);
+        level_term(s, &lv->hvar_p, TG8A_EST_HVAR_P, k, h);
 #if TG8A_OCT_PHASES > 1
         if (aligned) {
-            acc_term(s, &lv->hvar, TG8A_EST_HVAR, k, h, fast);
+            level_term(s, &lv->hvar, TG8A_EST_HVAR, k, h);
         }
 #endif
     }
@@ -279,14 +290,36 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
 }
 #endif
 
+/* The state check of every entry point: returns TG8A_E_NULL or TG8A_E_STATE from the caller.
+ * Size-first (TG8A_OPT_SMALL), one out-of-line copy (tg8a_oct__check, a leaf: no stack on the
+ * sample path) instead of one per entry point; else the two tests in place. */
+#if !TG8A_OPT_SMALL
+#define RETURN_IF_BAD_STATE(s)                                                                 \
+    do {                                                                                       \
+        if ((s) == NULL) {                                                                     \
+            return TG8A_E_NULL;                                                                \
+        }                                                                                      \
+        if ((s)->magic != OCT_MAGIC) {                                                         \
+            return TG8A_E_STATE;                                                               \
+        }                                                                                      \
+    } while (0)
+#else
+static NO_INLINE tg8a_status_t state_check(const tg8a_oct_t *s)
+{
+    return tg8a_oct__check(s);
+}
+#define RETURN_IF_BAD_STATE(s)                                                                 \
+    do {                                                                                       \
+        tg8a_status_t chk_ = state_check(s);                                                   \
+        if (chk_ != TG8A_OK) {                                                                 \
+            return chk_;                                                                       \
+        }                                                                                      \
+    } while (0)
+#endif
+
 tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     s->seg_pos = 0u;
     s->n_valid = 0u;
     s->careful = 0u;
@@ -297,22 +330,11 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
     for (uint32_t e = 0; e < (TG8A_OCT_NACC + 1u) / 2u * 2u; e++) {
         s->frozen[e] = 0u;
     }
-    /* Explicit loops (not memset or struct assignment): a freestanding build must not call libc. */
-    for (uint32_t k = 0; k < NLEV; k++) {
-        tg8a_oct_level_t *lv = &s->lv[k];
-        acc_clear(&lv->avar_p);
-#if TG8A_OCT_PHASES > 1
-        acc_clear(&lv->avar);
-#endif
-#if TG8A_OCT_HADAMARD
-        acc_clear(&lv->hvar_p);
-#if TG8A_OCT_PHASES > 1
-        acc_clear(&lv->hvar);
-#endif
-#endif
-#if TG8A_OCT_HAAR
-        acc_clear(&lv->haar);
-#endif
+    /* Explicit loops (not memset or struct assignment): a freestanding build must not call libc.
+     * The accumulators one after the other: lv[] is NLEV * NACC of them, without padding (the
+     * size check above), reached from the array's bytes as acc_term does. */
+    for (uint32_t i = 0; i < NLEV * TG8A_OCT_NACC; i++) {
+        acc_clear((tg8a_oct_acc_t *)(void *)((char *)s->lv + i * sizeof(tg8a_oct_acc_t)));
     }
     for (uint32_t i = 0; i < TG8A_OCT_HIST; i++) {
         s->blk[i] = 0;
@@ -357,11 +379,13 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
     tg8a_ext_u64(&one, 1u);
     tg8a_ext_double(&sc, c.scale);
     tg8a_ext_div(&one, &one, &sc);
-    tg8a_ext_round(&one, &one);
-    /* the bits of that double when it is normal (a subnormal or infinite one gives a pattern
-     * outside the window, as it should) */
-    uint64_t ib = (uint64_t)(one.e + 63 + 1023) << 52 | ((one.m >> 11) & 0xFFFFFFFFFFFFFu);
-    s->inv_scale_f = (ib >= 0x3810000000000000u && ib <= 0x47EFFFFFE0000000u)
+    union {
+        double d;
+        uint64_t u;
+    } ib; /* union punning: C99's way to read a double's bits (see tg8a_math.c) */
+    ib.d = tg8a_ext_to_double(&one);
+    tg8a_ext_double(&one, ib.d); /* what a float cast of that double rounds */
+    s->inv_scale_f = (ib.u >= 0x3810000000000000u && ib.u <= 0x47EFFFFFE0000000u)
                          ? tg8a_ext_to_float(&one)
                          : 0.0f;
     s->magic = OCT_MAGIC;
@@ -522,7 +546,23 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
 #define DEFER ((uint32_t)TG8A_OCT_DEFER_LEVEL)
 #define PEND_LEVEL_MASK 31u
 
-#if NLEV > TG8A_OCT_DEFER_LEVEL
+#if NLEV > TG8A_OCT_DEFER_LEVEL && TG8A_OPT_SMALL
+static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
+
+/* One level of the pending chain: its update, and the chain moves on or ends. Size-first
+ * (TG8A_OPT_SMALL), upper_levels does both: it updates its first level k0 without deferring it,
+ * defers the next one if the position is a point of it, and stops otherwise (one copy of the
+ * level walk instead of two; inline, the call is the one frame). */
+static inline tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
+{
+    uint32_t k = s->pend & PEND_LEVEL_MASK;
+    uint32_t c = s->pend & ~PEND_LEVEL_MASK;
+    (void)careful; /* (upper_levels reads s->careful, the value every caller passes) */
+    s->pend = 0u;
+    upper_levels(s, c, s->pend_b, k);
+    return TG8A_OK;
+}
+#elif NLEV > TG8A_OCT_DEFER_LEVEL
 /* One level of the pending chain: its update, and the chain moves on or ends. */
 static NO_INLINE tg8a_status_t pend_step(tg8a_oct_t *s, uint32_t careful)
 {
@@ -676,7 +716,7 @@ static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_
             break;
         }
 #if NLEV > TG8A_OCT_DEFER_LEVEL
-        if (k >= DEFER) {
+        if (k >= DEFER && (!TG8A_OPT_SMALL || k != k0)) { /* (size-first: pend_step's k0) */
             /* no chain is pending here: the one before had 32 or more samples for its at most
              * 25 levels (see DEFER) */
             s->pend = c | k;
@@ -869,12 +909,7 @@ typedef char tg8a_oct_magic_check[(OCT_MAGIC == TG8A_OCT__MAGIC) ? 1 : -1];
 
 tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     tg8a_status_t st = add_sample(s, counts);
     pend_after(s, s->seg_pos);
     return st;
@@ -1153,23 +1188,21 @@ tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n
 
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
 {
-    if (s == NULL || (counts == NULL && n != 0u)) {
+    /* the checks in place (tg8a_oct__check), not the shared call: it would give this frame the
+     * arguments to keep, on the sample path's stack */
+    if (counts == NULL && n != 0u) {
         return TG8A_E_NULL;
     }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
+    tg8a_status_t st = tg8a_oct__check(s);
+    if (st != TG8A_OK) {
+        return st;
     }
     return tg8a_oct__add_block(s, counts, n, TG8A_OK);
 }
 
 tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     if (tg8a_f32_is_zero(s->inv_scale_f)) {
         return TG8A_E_ARG; /* disabled at init: 1/scale is not a normal float */
     }
@@ -1184,24 +1217,14 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
 
 tg8a_status_t tg8a_oct_add_invalid(tg8a_oct_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     (void)reject(s);
     return TG8A_OK;
 }
 
 tg8a_status_t tg8a_oct_gap(tg8a_oct_t *s)
 {
-    if (s == NULL) {
-        return TG8A_E_NULL;
-    }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     close_segment(s);
     return TG8A_OK;
 }
@@ -1222,37 +1245,12 @@ static tg8a_oct_estimator_t storage_of(uint32_t level, tg8a_oct_estimator_t est)
     return est;
 }
 
-static const tg8a_oct_acc_t *pick(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est)
-{
-    const tg8a_oct_level_t *lv = &s->lv[level];
-    switch (storage_of(level, est)) {
-#if TG8A_OCT_PHASES > 1
-    case TG8A_EST_AVAR:
-        return &lv->avar;
-#endif
-    case TG8A_EST_AVAR_P:
-        return &lv->avar_p;
-#if TG8A_OCT_HADAMARD
-#if TG8A_OCT_PHASES > 1
-    case TG8A_EST_HVAR:
-        return &lv->hvar;
-#endif
-    case TG8A_EST_HVAR_P:
-        return &lv->hvar_p;
-#endif
-#if TG8A_OCT_HAAR
-    case TG8A_EST_HAAR:
-        return &lv->haar;
-#endif
-    default:
-        return NULL;
-    }
-}
-
-static uint32_t frozen_bit(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est)
-{
-    return (s->frozen[fslot(storage_of(level, est))] >> level) & 1u;
-}
+/* The estimators compiled in, one bit each (at any level: storage_of maps the non-overlapped
+ * names onto the P-phase accumulators where they coincide). */
+#define EST_COMPILED                                                                           \
+    ((1u << TG8A_EST_AVAR) | (1u << TG8A_EST_AVAR_P) |                                         \
+     (TG8A_OCT_HADAMARD ? (1u << TG8A_EST_HVAR) | (1u << TG8A_EST_HVAR_P) : 0u) |               \
+     (TG8A_OCT_HAAR ? 1u << TG8A_EST_HAAR : 0u))
 
 /* What the pending chain will do at a level, computed without changing the state (the read-outs
  * take a const state and must include it). */
@@ -1267,12 +1265,9 @@ typedef struct {
  * below L as pend_step would: B_{j+1}(c) = B_j(c) + B_j(c - 2^j), the latter still in its slot. */
 static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
 {
-    if (s->pend == 0u) {
-        return 0;
-    }
     uint32_t k = s->pend & 31u;
-    uint32_t c = s->pend & ~31u;
-    if (L < k || L >= NLEV) {
+    uint32_t c = s->pend & ~31u; /* 0 iff no chain is pending (else a multiple of 32 >= 32) */
+    if (c == 0u || L < k) { /* (L < NLEV: the callers checked it) */
         return 0;
     }
     int64_t b = s->pend_b;
@@ -1301,8 +1296,13 @@ static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
 static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                         tg8a_oct_acc_t *out)
 {
-    const tg8a_oct_acc_t *a = pick(s, level, est);
-    uint32_t frozen = frozen_bit(s, level, est);
+    /* the accumulator from its frozen[] slot, the field of the level (point_args has checked
+     * that the estimator is compiled in) */
+    tg8a_oct_estimator_t st = storage_of(level, est);
+    uint32_t slot = fslot(st);
+    const tg8a_oct_acc_t *a =
+        (const tg8a_oct_acc_t *)(const void *)((const char *)&s->lv[level] + slot * sizeof(*a));
+    uint32_t frozen = (s->frozen[slot] >> level) & 1u;
     out->sum.w[0] = a->sum.w[0];
     out->sum.w[1] = a->sum.w[1];
     out->sum.w[2] = a->sum.w[2];
@@ -1311,41 +1311,19 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
     if (frozen != 0u || !pend_at(s, level, &v) || v.blocks < 2u) {
         return frozen;
     }
-    tg8a_oct_estimator_t st = storage_of(level, est);
+    /* the chain's terms at this point as level_terms takes them: the Hadamard ones with three
+     * blocks, the non-overlapped ones at block boundaries, Haar at pair ends */
+    int hada = st == TG8A_EST_HVAR || st == TG8A_EST_HVAR_P;
     uint32_t m = (uint32_t)1u << level;
-    int aligned = (v.c & (m - 1u)) == 0u;
-    int64_t d;
-    int has;
-    switch (st) {
-    case TG8A_EST_AVAR:
-        has = aligned;
-        d = v.a;
-        break;
-    case TG8A_EST_HVAR:
-        has = aligned && v.blocks >= 3u;
-        d = v.h;
-        break;
-    case TG8A_EST_HVAR_P:
-        has = v.blocks >= 3u;
-        d = v.h;
-        break;
-    case TG8A_EST_HAAR:
-        has = (v.c & (2u * m - 1u)) == 0u;
-        d = v.a;
-        break;
-    default: /* TG8A_EST_AVAR_P */
-        has = 1;
-        d = v.a;
-        break;
-    }
-    if (!has) {
+    uint32_t mask = st == TG8A_EST_HAAR ? 2u * m - 1u
+                    : (st == TG8A_EST_AVAR || st == TG8A_EST_HVAR) ? m - 1u
+                                                                   : 0u;
+    if ((v.c & mask) != 0u || (hada && v.blocks < 3u)) {
         return 0u;
     }
-    if (out->n == UINT32_MAX || !tg8a_u96_add_square(&out->sum, tg8a_abs64(d))) {
-        /* it would freeze there: the value is the one before */
-        out->sum.w[0] = a->sum.w[0];
-        out->sum.w[1] = a->sum.w[1];
-        out->sum.w[2] = a->sum.w[2];
+    /* a term that would freeze the accumulator leaves the value before it (the add changes
+     * nothing then) */
+    if (out->n == UINT32_MAX || !tg8a_u96_add_square(&out->sum, tg8a_abs64(hada ? v.h : v.a))) {
         return 1u;
     }
     out->n++;
@@ -1357,13 +1335,12 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
 static tg8a_status_t point_args(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                                 const void *out)
 {
-    if (s == NULL || out == NULL) {
+    if (out == NULL) {
         return TG8A_E_NULL;
     }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
-    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR || pick(s, level, est) == NULL) {
+    RETURN_IF_BAD_STATE(s);
+    if (level >= NLEV || (unsigned)est > (unsigned)TG8A_EST_HAAR ||
+        ((EST_COMPILED >> (unsigned)est) & 1u) == 0u) {
         return TG8A_E_ARG;
     }
     return TG8A_OK;
@@ -1406,11 +1383,13 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     if (st != TG8A_OK) {
         return st;
     }
-    tg8a_oct_acc_t acc;
-    int frozen = (int)eff_acc(s, level, est, &acc);
-    const tg8a_oct_acc_t *a = &acc;
+    tg8a_oct_acc_t a;
+    uint32_t frozen = eff_acc(s, level, est, &a);
     uint32_t m = (uint32_t)1u << level;
-    int overlapped = (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P);
+    uint32_t phases = 1u;
+    if (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P) {
+        phases = m < NP ? m : NP;
+    }
     out->level = level;
     out->m = m;
     tg8a_ext_t t, v, d;
@@ -1418,51 +1397,51 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     t.e += (int32_t)level; /* m tau0 exactly, rounded once (only at the ends of the range) */
     out->tau = tg8a_ext_to_double(&t);
     out->estimator = est;
-    out->phases = overlapped ? (m < NP ? m : NP) : 1u;
-    out->n_terms = a->n;
+    out->phases = phases;
+    out->n_terms = a.n;
     out->var = 0.0;
     out->dev = 0.0;
     out->ci_lo = 0.0;
     out->ci_hi = 0.0;
-    if (a->n == 0u) {
-        out->status = frozen ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
-        return out->status;
+    st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
+    if (a.n != 0u) {
+        /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2,
+         * in 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61
+         * relative of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
+        uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
+        tg8a_ext_words(&v, a.sum.w, 3u, 0u);
+        /* (2 or 6) n < 2^35 and m^2 a power of two: the divisor is exact as one integer with
+         * the exponent raised by 2 level (what the product of the three would give) */
+        tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) * a.n);
+        d.e += 2 * (int32_t)level;
+        tg8a_ext_div(&v, &v, &d);
+        tg8a_ext_double(&t, s->cfg.scale);
+        tg8a_ext_mul(&v, &v, &t);
+        tg8a_ext_mul(&v, &v, &t);
+        double var = tg8a_ext_to_double(&v);
+        /* The exact value is nonzero iff the sum is, and tau is a power of two times tau0: a
+         * value that cannot be a normal double is an error, not an infinity or a flushed 0. */
+        st = TG8A_E_RANGE;
+        if (tg8a_in_range(var, v.m != 0u) && tg8a_in_range(out->tau, 1)) {
+            /* dev = sqrt(var) from the unrounded variance (in d); the interval dev (1 -+ rel)
+             * with rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases (in t); v is
+             * scratch */
+            out->var = var;
+            tg8a_ext_sqrt(&d, &v);
+            out->dev = tg8a_ext_to_double(&d);
+            tg8a_ext_u64(&t, phases);
+            tg8a_ext_u64(&v, 2u * (uint64_t)a.n);
+            tg8a_ext_div(&t, &t, &v);
+            tg8a_ext_sqrt(&t, &t);
+            out->ci_hi = dev_times(&d, &t, 0);
+            if (2u * (uint64_t)a.n > phases) { /* rel < 1 */
+                out->ci_lo = dev_times(&d, &t, 1);
+            }
+            st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_OK;
+        }
     }
-    /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2, in
-     * 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61 relative
-     * of the exact value. 2 or 6 times m^2 is below 2^61 with NLEV <= 30. */
-    uint32_t hvar = (est == TG8A_EST_HVAR || est == TG8A_EST_HVAR_P);
-    tg8a_ext_words(&v, a->sum.w, 3u, 0u);
-    tg8a_ext_u64(&d, (uint64_t)(hvar != 0u ? 6u : 2u) << (2u * level));
-    tg8a_ext_u64(&t, a->n);
-    tg8a_ext_mul(&d, &d, &t);
-    tg8a_ext_div(&v, &v, &d);
-    tg8a_ext_double(&t, s->cfg.scale);
-    tg8a_ext_mul(&v, &v, &t);
-    tg8a_ext_mul(&v, &v, &t);
-    double var = tg8a_ext_to_double(&v);
-    /* The exact value is nonzero iff the sum is, and tau is a power of two times tau0: a value
-     * that cannot be a normal double is an error, not an infinity or a flushed 0. */
-    if (!tg8a_in_range(var, v.m != 0u) || !tg8a_in_range(out->tau, 1)) {
-        out->status = TG8A_E_RANGE;
-        return out->status;
-    }
-    /* dev = sqrt(var) from the unrounded variance (in d); the interval dev (1 -+ rel) with
-     * rel = 1 / sqrt(2 K) = sqrt(phases / (2 n)), K = n / phases (in t); v is scratch */
-    out->var = var;
-    tg8a_ext_sqrt(&d, &v);
-    out->dev = tg8a_ext_to_double(&d);
-    tg8a_ext_u64(&t, out->phases);
-    tg8a_ext_u64(&v, 2u * (uint64_t)a->n);
-    tg8a_ext_div(&t, &t, &v);
-    tg8a_ext_sqrt(&t, &t);
-    out->ci_hi = dev_times(&d, &t, 0);
-    out->ci_lo = 0.0;
-    if (2u * (uint64_t)a->n > out->phases) { /* rel < 1 */
-        out->ci_lo = dev_times(&d, &t, 1);
-    }
-    out->status = frozen ? TG8A_E_OVERFLOW : TG8A_OK;
-    return out->status;
+    out->status = st;
+    return st;
 }
 
 tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
@@ -1497,12 +1476,10 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
 
 tg8a_status_t tg8a_oct_counts(const tg8a_oct_t *s, tg8a_oct_counts_t *out)
 {
-    if (s == NULL || out == NULL) {
+    if (out == NULL) {
         return TG8A_E_NULL;
     }
-    if (s->magic != OCT_MAGIC) {
-        return TG8A_E_STATE;
-    }
+    RETURN_IF_BAD_STATE(s);
     out->n_valid = s->n_valid;
     out->n_invalid = s->n_invalid;
     out->n_segments = s->n_segments;
@@ -1519,18 +1496,13 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
     /* The level's latest point ends the window; the history slot of that point holds its block
      * sum (written there when the segment held at least 2^level samples). */
     uint32_t c = s->seg_pos;
-    uint32_t idx, lag;
-    if (level <= LOG2P) {
-        lag = 0u;
-        idx = c & (((uint32_t)1u << level) - 1u);
-    } else {
-        uint32_t shift = level - LOG2P;
-        lag = c & (((uint32_t)1u << shift) - 1u);
-        idx = ((c - lag) >> shift) & (NP - 1u);
-    }
-    if (c == 0u || c - lag < ((uint32_t)1u << level)) {
+    uint32_t shift = level > LOG2P ? level - LOG2P : 0u; /* points every 2^shift samples */
+    uint32_t lag = c & (((uint32_t)1u << shift) - 1u);
+    if (c - lag < ((uint32_t)1u << level)) { /* also c == 0 */
         return TG8A_E_NODATA;
     }
+    /* the point's slot (2^level slots below log2 P, P from there up) */
+    uint32_t idx = ((c - lag) >> shift) & (NP - 1u) & ((1u << level) - 1u);
     int64_t sum = level == 0u ? lvl0_last(s) : s->blk[hist_off(level) + idx];
     pend_view_t pv;
     if (pend_at(s, level, &pv) && pv.c == c - lag) {
