@@ -1234,6 +1234,15 @@ static void under_over(const tg8a_rs_t *s, uint64_t *under, uint64_t *over)
  * read-out's deepest path. */
 static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t *t, mp_t *srt)
 {
+#if TG8A_OPT_SMALL /* no partial sums: straight from the state */
+    moments_of(p, &s->pr);
+    mp_u64(&t->n, s->pr.n);
+    mp_s96(&t->s1, &s->st);
+    mp_u96(&t->s2, &s->stt);
+    if (srt != NULL) {
+        mp_s96(srt, &s->srt);
+    }
+#else
     tg8a_rs_rsum_t g;
     rsum_plus_part(&g, &s->pr, s);
     moments_of(p, &g);
@@ -1245,6 +1254,7 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
     if (srt != NULL) {
         mp_s96(srt, &rt);
     }
+#endif
 }
 
 /* num = n * S2 - S1^2, exact (>= 0 by Cauchy-Schwarz). */
