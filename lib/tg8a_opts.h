@@ -88,27 +88,24 @@
 #endif
 
 /**
- * 1: the size-first build. The octave cascade keeps one exact per-sample path, its checked one
- * (every level update through one function, which still adds a small term unchecked where the
- * level has no big sums), and the block entry loops over it: the fast interval of the low levels
- * (fast_arm) and the block runs over it are left out. The running statistics keep their 64-bit
- * partial sums (without them a sample costs about three times the instructions, which the
- * Cortex-M0+ budget does not allow) but open a new partial for every sample outside the open
- * one, add with one checked path (copies, no undo code), and loop over one copy of the sample
- * path; the rate-only samples take the checked add. 0: every fast path. The sums are exact either
- * way, so every read-out is bit for bit the same in both builds, the state structs have the same
- * layout, and the worst sample is bounded as before (the deferred queue is kept).
- * Size-first, the cascade's terms also go through one out-of-line function with its arguments
- * in registers, its deferred chain steps through the same level walk as a sample's upper levels,
- * and its entry points share one state check (a few instructions per sample more at -Os, less
- * flash and sample-path stack).
- * Default: 1 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
- * Cost at the defaults, octave + runstats, -Os, P = 1 / 4 (target/report.py): flash 1144 / 1372 B
- * less on the Cortex-M0+ (11780 / 12256 B), 872 / 1136 B less on the Cortex-M4F (10672 / 11068
- * B); instructions per sample 1.4 / 1.7 times those of the fast paths at -Os on the M0+ (636 /
- * 1264 instead of 444 / 756), 1.9 / 2.1 times on the M4F (318 / 726 instead of 164 / 347);
- * sample-path stack 244 B on the M4F (204 / 228 with the fast paths), 272 / 304 B on the M0+
- * (256 / 288). RAM: none.
+ * The size-first builds. 1 and 2: the octave cascade keeps one exact per-sample path, its checked
+ * one (every level update through one function, which still adds a small term unchecked where the
+ * level has no big sums, with its arguments in registers), its deferred chain steps through the
+ * same level walk as a sample's upper levels, its entry points share one state check, and the
+ * block entry loops over the single-sample path: the fast interval of the low levels (fast_arm)
+ * and the block runs over it are left out. The running statistics add every sample of a careful
+ * step through one table-driven checked add, find the bin by a linear scan and share one entry
+ * check. 1 keeps their 64-bit partial sums (a new partial for every sample outside the open one);
+ * 2 keeps none, every sample goes into the wide sums checked: 1.3 KB less flash for about twice
+ * the instructions per sample. 0: every fast path. The sums are exact in every build, so every
+ * read-out is bit for bit the same, the state structs have the same layout, and the worst sample
+ * is bounded as before (the deferred queue is kept).
+ * Default: 2 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
+ * Cost, octave + runstats at the defaults, -Os (target/report.txt; P = 1 / 4): flash 8412 / 8704
+ * B on the Cortex-M4F with 2, 9740 / 10032 with 1, 11528 / 12132 with 0; on the Cortex-M0+ 9376
+ * / 9668, 10904 / 11196, 13156 / 13744. Instructions per sample at P = 4 (tg8a_oct_add and
+ * tg8a_rs_add): M4F 1380 with 2, 749 with 1 (231 at -O2); M0+ 2616 with 2, 1322 with 1 (678 at
+ * -O2). Sample-path stack at 2: 208 B on the M4F, 248 / 280 B on the M0+. RAM: none.
  */
 #if defined(__OPTIMIZE_SIZE__)
 #define TG8A__OPTIMIZE_SIZE 1 /* (library-internal: the compiler optimises for size) */
@@ -116,7 +113,7 @@
 #define TG8A__OPTIMIZE_SIZE 0
 #endif
 #ifndef TG8A_OPT_SMALL
-#define TG8A_OPT_SMALL TG8A__OPTIMIZE_SIZE
+#define TG8A_OPT_SMALL (2 * TG8A__OPTIMIZE_SIZE)
 #endif
 
 #endif /* TG8A_OPTS_H */

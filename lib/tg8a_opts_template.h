@@ -35,7 +35,7 @@
 /* Most points of an Allan curve tg8a_noise accepts. RAM: none (no per-point arrays); read-off cycles grow linearly with the points. */
 /* #define TG8A_NOISE_MAX_POINTS 64 */
 
-/* Size-first sample path (1 with -Os). 1.1-1.4 KB less flash (M0+), 1.4-2.1x the cycles per sample; same bits and RAM. */
-/* #define TG8A_OPT_SMALL TG8A__OPTIMIZE_SIZE */
+/* Size-first builds (2 with -Os; 1 keeps the running statistics' partial sums). 2: 3-4 KB less flash than 0, 3-6x its cycles per sample; same bits and RAM. */
+/* #define TG8A_OPT_SMALL (2 * TG8A__OPTIMIZE_SIZE) */
 
 #endif /* TG8A_OPTS_USER_H */

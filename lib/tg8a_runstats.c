@@ -6,6 +6,8 @@
 #include "tg8a_math.h"
 
 #define RS_MAGIC 0x72537441u
+/* No partial sums: the smallest build (TG8A_OPT_SMALL = 2, tg8a_opts.h). */
+#define RS_NOPART TG8A_RS__NOPART
 
 /* Keeps a read-out step's wide-integer scratch out of its caller's frame, and one copy of a
  * read-out helper that GCC -Os would otherwise inline at each of its calls (GCC and Clang). */
@@ -286,7 +288,7 @@ static uint32_t flag_field(const tg8a_rs_t *s, uint32_t shift)
     return (s->flags >> shift) & F_LOW_MASK;
 }
 
-#if !TG8A_OPT_SMALL
+#if !RS_NOPART
 static void set_flag_field(tg8a_rs_t *s, uint32_t shift, uint32_t v)
 {
     s->flags = (s->flags & ~(F_LOW_MASK << shift)) | (v << shift);
@@ -315,7 +317,7 @@ static RS_INLINE void rsum_add_part(tg8a_rs_rsum_t *g, uint32_t n, const tg8a_rs
 /* Samples in the open partial (0 if none). */
 static uint32_t part_n(const tg8a_rs_t *s)
 {
-#if TG8A_OPT_SMALL
+#if RS_NOPART
     (void)s;
     return 0u; /* size-first: no partial sums */
 #endif
@@ -325,7 +327,7 @@ static uint32_t part_n(const tg8a_rs_t *s)
     return ((uint32_t)1u << flag_field(s, F_LEN_SHIFT)) - s->p_left;
 }
 
-#if !TG8A_OPT_SMALL
+#if !RS_NOPART
 /* Adds the partial to the wide sums (room was checked when it was opened) and empties it; the
  * windows stay. */
 static void part_drain(tg8a_rs_t *s)
@@ -404,7 +406,7 @@ static int bin_of(const tg8a_rs_t *s, int32_t t)
 #endif
 }
 
-#if !TG8A_OPT_SMALL
+#if !RS_NOPART
 /* Bits of d (d < 2^bits): CLZ where the core has it. */
 static uint32_t bit_length(uint32_t d)
 {
@@ -457,6 +459,14 @@ RS_NOINLINE void tg8a_rs__next(tg8a_rs_t *s)
  * first. false: no partial is open, the sample is not taken. */
 static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
+#if TG8A_OPT_SMALL
+    /* size-first (level 1): the partial is always flushed and a new one opened (no resizing, no
+     * shortcut for the bin: the same sums, in less code) */
+    part_flush(s);
+    const uint32_t n = 0u;
+    int b = bin_of(s, temp);
+    uint32_t cur = (uint32_t)(b + 1);
+#else
     uint32_t n = part_n(s);
     uint32_t cur = flag_field(s, F_CUR_SHIFT);
     /* mostly the sample is a new extreme in the bin of the partial before: no search then */
@@ -470,6 +480,7 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
             n = 0u;
         }
     }
+#endif
     int32_t rmax0 = rate_max(s);
     int32_t rmin = rate < s->rmin ? rate : s->rmin, rmax = rate > rmax0 ? rate : rmax0;
     int32_t tmin = temp < s->tmin ? temp : s->tmin, tmax = temp > s->tmax ? temp : s->tmax;
@@ -492,10 +503,12 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
     d = e > d ? e : d;
     uint32_t bits = bit_length(d);
     uint32_t lg = 31u - bits < 16u ? 31u - bits : 16u;
+#if !TG8A_OPT_SMALL
     if (bits > 30u || n >= ((uint32_t)1u << lg)) {
         part_flush(s);
         n = 0u;
     }
+#endif
     if (bits > 30u || (n == 0u && !part_room(s, cur))) {
         part_flush(s); /* none may stay open: the careful path adds to the wide sums directly */
         return false;
@@ -824,7 +837,7 @@ static CAREFUL_INLINE tg8a_status_t add_one_careful(tg8a_rs_t *s, int32_t rate, 
  * for the new bound), and the sample goes into it; where no partial can open (first sample, near
  * a limit, frozen, differences of 2^30 or more), it takes the careful all-or-nothing path. The
  * bounded slow path: at most one flush, one bin search, one sample. */
-#if TG8A_OPT_SMALL
+#if RS_NOPART
 /* Size-first (TG8A_OPT_SMALL) there are no partial sums: every sample takes the careful path,
  * and this is the whole sample path (tg8a_rs__add in tg8a_runstats.h calls it directly). */
 RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp)
@@ -846,8 +859,16 @@ RS_NOINLINE tg8a_status_t tg8a_rs__slow(tg8a_rs_t *s, int32_t rate, int32_t temp
 #endif
 
 /* The sample path: the inline fast half is tg8a_rs__add (tg8a_runstats.h), the same code for every
- * entry point (size-first, the call of tg8a_rs__slow). */
+ * entry point; size-first with partial sums, one out-of-line copy of it that tg8a_rs_add and the
+ * block loop call (without them, tg8a_rs__add is the call of tg8a_rs__slow). */
+#if TG8A_OPT_SMALL && !RS_NOPART
+static RS_NOINLINE tg8a_status_t add_one(tg8a_rs_t *s, int32_t rate, int32_t temp)
+{
+    return tg8a_rs__add(s, rate, temp);
+}
+#else
 #define add_one tg8a_rs__add
+#endif
 
 static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
 {
@@ -856,8 +877,16 @@ static RS_NOINLINE tg8a_status_t add_rate_one(tg8a_rs_t *s, int32_t rate)
         return TG8A_E_OVERFLOW;
     }
 #if TG8A_OPT_SMALL
+#if !RS_NOPART
+    if ((uint32_t)rate - (uint32_t)s->rmin > s->rspan) {
+        part_flush(s); /* a new extreme: as below */
+    }
+#endif
     if (!rsum_add(&s->ro, (int64_t)rate - s->r0)) { /* size-first: the checked add only */
         s->flags |= F_FROZEN;
+#if !RS_NOPART
+        part_flush(s);
+#endif
         return TG8A_E_OVERFLOW;
     }
 #else
@@ -1191,7 +1220,7 @@ static RS_NOINLINE void rsum_copy(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g)
 static void rsum_plus_part(tg8a_rs_rsum_t *o, const tg8a_rs_rsum_t *g, const tg8a_rs_t *s)
 {
     rsum_copy(o, g);
-#if TG8A_OPT_SMALL
+#if RS_NOPART
     (void)s; /* no partial sums */
 #else
     rsum_add_part(o, part_n(s), s);
@@ -1207,7 +1236,7 @@ static int part_bin(const tg8a_rs_t *s)
 /* The temperature sums with the open partial, as if it had been flushed. */
 static RS_NOINLINE void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
 {
-#if TG8A_OPT_SMALL /* (no partial sums) */
+#if RS_NOPART /* (no partial sums) */
     u96_copy(st, &s->st);
     u96_copy(stt, &s->stt);
     u96_copy(srt, &s->srt);
@@ -1234,7 +1263,7 @@ static void under_over(const tg8a_rs_t *s, uint64_t *under, uint64_t *over)
  * read-out's deepest path. */
 static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t *t, mp_t *srt)
 {
-#if TG8A_OPT_SMALL /* no partial sums: straight from the state */
+#if RS_NOPART /* no partial sums: straight from the state */
     moments_of(p, &s->pr);
     mp_u64(&t->n, s->pr.n);
     mp_s96(&t->s1, &s->st);

@@ -278,10 +278,15 @@ static inline tg8a_status_t tg8a_rs__check(const tg8a_rs_t *s)
  */
 tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n);
 
-#if TG8A_OPT_SMALL
+/** \brief Library-internal, not part of the API: 1 in the smallest build (TG8A_OPT_SMALL = 2),
+ *         which keeps no partial sums. */
+#define TG8A_RS__NOPART (TG8A_OPT_SMALL >= 2)
+
+#if TG8A_RS__NOPART
 /**
- * \brief Library-internal, not part of the API: the sample path. Size-first (TG8A_OPT_SMALL)
- *        there are no partial sums and every sample takes the checked path (tg8a_rs__slow).
+ * \brief Library-internal, not part of the API: the sample path. In the smallest build
+ *        (TG8A_OPT_SMALL = 2) there are no partial sums and every sample takes the checked path
+ *        (tg8a_rs__slow).
  */
 static inline tg8a_status_t tg8a_rs__add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {

@@ -55,7 +55,9 @@ TARGET_RUNNER_BUF_mps2      := 262144
 TARGET_RAM_microbit := 16384
 TARGET_RAM_mps2     := 4194304
 # Library variants the runner is built for: those of the host suites (tests/tests.mk).
-TARGET_VARIANTS        := $(TEST_VARIANTS)
+# (small1, the size-first build with the running statistics' partial sums, is tested on the host
+# only: its per-sample C is that of the other builds, which run here)
+TARGET_VARIANTS        := $(filter-out small1,$(TEST_VARIANTS))
 TARGET_DEFAULT_VARIANT := p4
 # Report configurations: the octave cascade at these TG8A_OCT_PHASES (the variants p<P> above).
 TARGET_PHASES := 1 4 16

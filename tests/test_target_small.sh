@@ -3,7 +3,7 @@
 # the same bits as the fast build. Checks that every Cortex-M library built with -Os leaves the
 # fast paths out and every -O2 one keeps them (symbols of the objects: the vector and statistics
 # images under QEMU, whose bits target/run_image.sh compares with the host's fast build, are then
-# the small build), and that the host's vector runner built with TG8A_OPT_SMALL=1 prints the very
+# the small build), and that the host's vector runner built with TG8A_OPT_SMALL=2 (what -Os selects) prints the very
 # read-outs of the default host build (target/bitcmp.py: every double as its 64-bit pattern).
 # Prints TAP.
 set -u
@@ -54,8 +54,8 @@ rc=$?
 cmp_rc=$?
 same=$(grep -c '^ok ' "$W/cmp.tap")
 if [ "$rc" -eq 0 ] && [ "$cmp_rc" -eq 0 ] && [ "$same" -gt 0 ]; then
-    ok "host runner, TG8A_OPT_SMALL=1 vs the default build: $same vectors, every read-out bit-identical"
+    ok "host runner, TG8A_OPT_SMALL=2 vs the default build: $same vectors, every read-out bit-identical"
 else
-    not_ok "host runner, TG8A_OPT_SMALL=1 vs the default build (runner exit $rc)" \
+    not_ok "host runner, TG8A_OPT_SMALL=2 vs the default build (runner exit $rc)" \
         "$(grep -v '^ok ' "$W/cmp.tap" | head -12)" "$(head -5 "$W/small.err")"
 fi

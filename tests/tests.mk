@@ -20,14 +20,16 @@ SANITIZE      := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omi
 TEST_DIR      := $(BUILD)/tests
 
 # Library variants: the default options, the non-overlapped build, many phases, the optional
-# branches (Haar on, Hadamard off), and the size-first build (TG8A_OPT_SMALL, what -Os selects)
-# at the default options, so that the host tests both per-sample paths.
-TEST_VARIANTS   := p4 p1 p16 haar small
+# branches (Haar on, Hadamard off), and the size-first builds (TG8A_OPT_SMALL: 2, what -Os
+# selects, and 1, which keeps the running statistics' partial sums) at the default options, so
+# that the host tests every per-sample path.
+TEST_VARIANTS   := p4 p1 p16 haar small small1
 VARIANT_p4      := -DTG8A_VARIANT=\"p4\"
 VARIANT_p1      := -DTG8A_VARIANT=\"p1\" -DTG8A_OCT_PHASES=1
 VARIANT_p16     := -DTG8A_VARIANT=\"p16\" -DTG8A_OCT_PHASES=16
 VARIANT_haar    := -DTG8A_VARIANT=\"haar\" -DTG8A_OCT_PHASES=2 -DTG8A_OCT_HAAR=1 -DTG8A_OCT_HADAMARD=0
-VARIANT_small   := -DTG8A_VARIANT=\"small\" -DTG8A_OPT_SMALL=1
+VARIANT_small   := -DTG8A_VARIANT=\"small\" -DTG8A_OPT_SMALL=2
+VARIANT_small1  := -DTG8A_VARIANT=\"small1\" -DTG8A_OPT_SMALL=1
 
 TEST_LIB_SRCS   := $(sort $(wildcard tests/test_lib_*.c))
 TEST_HOST_SRCS  := $(sort $(wildcard tests/test_host_*.c))
