@@ -179,9 +179,9 @@ static inline void rsum_add_fast(tg8a_rs_rsum_t *g, uint32_t mag, bool neg, uint
 }
 
 #if TG8A_OPT_SMALL
-/* ---- the size-first sample path ----------------------------------------------------------
- * Built for size (TG8A_OPT_SMALL) there are no partial sums: every sample goes into the wide sums
- * directly, each add checked. The five sums are products of two of the factors {1, |dr|, |dt|}
+/* ---- the size-first checked add ----------------------------------------------------------
+ * Built for size (TG8A_OPT_SMALL) the careful step adds through one checked add, and in the
+ * smallest build (2: no partial sums) every sample does. The five sums are products of two of the factors {1, |dr|, |dt|}
  * (sr = dr 1, srr = dr dr, st = dt 1, stt = dt dt, srt = dr dt): one loop over a table of factor
  * pairs does all of them, and the bins' two (sr, srr) are its first two entries. A term is signed
  * exactly when its two factors differ, and negative when one of their signs is. A first pass only
@@ -554,7 +554,9 @@ static RS_NOINLINE tg8a_status_t rs_entry(const tg8a_rs_t *s, int ok)
 
 /* ---- state management -------------------------------------------------------------------- */
 
-/* The bytes of tg8a_rs_t from member a up to (not including) member b. */
+/* The bytes of *s from member a up to (not including) member b, as a character pointer and a
+ * length (offsets from the struct itself: the run spans several members). */
+#define RS_AT(s, a) ((unsigned char *)(s) + offsetof(tg8a_rs_t, a))
 #define RS_SPAN(a, b) (offsetof(tg8a_rs_t, b) - offsetof(tg8a_rs_t, a))
 
 tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
@@ -563,9 +565,9 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
     /* Everything but the configuration, the edges init derived from it, flags and magic is a sum,
      * a count, a reference, an extreme or a partial, and zero is its reset value (no partial is
      * open then: tcnt = 0, p_left = 0, the partial sums empty). Three runs of the layout: */
-    copy_bytes(&s->pr, NULL, RS_SPAN(pr, edge));
-    copy_bytes(&s->r0, NULL, RS_SPAN(r0, flags));
-    copy_bytes((unsigned char *)&s->magic + sizeof s->magic, NULL,
+    copy_bytes(RS_AT(s, pr), NULL, RS_SPAN(pr, edge));
+    copy_bytes(RS_AT(s, r0), NULL, RS_SPAN(r0, flags));
+    copy_bytes(RS_AT(s, magic) + sizeof s->magic, NULL,
                sizeof *s - offsetof(tg8a_rs_t, magic) - sizeof s->magic);
     /* keep edge_big, which init derived from the configuration */
     s->flags &= F_LOW_MASK << F_BIG_SHIFT;
