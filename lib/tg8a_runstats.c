@@ -209,11 +209,15 @@ static bool add96(tg8a_u96_t *acc, uint64_t mag, bool neg, bool sgn, bool put)
     return sgn ? (((top ^ r) & ~(top ^ hi)) >> 31) == 0u : (c >> 32) == 0u;
 }
 
-/* The first k terms (of sr, srr, st, stt, srt) of one sample into the sums acc[0..k-1] and the
- * count *n, all or nothing; |r - r0| and |t - t0| are below 2^32, so every term fits in uint64. */
-static RS_NOINLINE bool terms_add(tg8a_u96_t *const *acc, uint64_t *n, uint32_t k, int64_t dr,
-                                  int64_t dt)
+/* One sample's terms into a group's sr, srr and count, and with m (the main sums) also into
+ * m's st, stt, srt: all or nothing; |r - r0| and |t - t0| are below 2^32, so every term fits in
+ * uint64. */
+static RS_NOINLINE bool terms_add(tg8a_rs_rsum_t *g, tg8a_rs_t *m, int64_t dr, int64_t dt)
 {
+    tg8a_u96_t *const acc[5] = {&g->sr, &g->srr, m != NULL ? &m->st : NULL,
+                                m != NULL ? &m->stt : NULL, m != NULL ? &m->srt : NULL};
+    const uint32_t k = m != NULL ? 5u : 2u;
+    uint64_t *n = &g->n;
     const uint32_t f[3] = {1u, (uint32_t)tg8a_abs64(dr), (uint32_t)tg8a_abs64(dt)};
     const uint32_t neg = (dr < 0 ? 2u : 0u) | (dt < 0 ? 4u : 0u); /* bit i: factor i negative */
     if (*n == UINT64_MAX) {
@@ -241,8 +245,7 @@ static RS_NOINLINE bool terms_add(tg8a_u96_t *const *acc, uint64_t *n, uint32_t 
 /* One rate difference (|dr| < 2^32) into a group, all or nothing. */
 static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
 {
-    tg8a_u96_t *const acc[2] = {&g->sr, &g->srr};
-    return terms_add(acc, &g->n, 2u, dr, 0);
+    return terms_add(g, NULL, dr, 0);
 }
 #endif
 
@@ -736,8 +739,7 @@ static void track_temp(tg8a_rs_t *s, int32_t temp)
 /* Adds one sample to the main sums, all five or none (size-first: the table of terms). */
 static bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    tg8a_u96_t *const acc[5] = {&s->pr.sr, &s->pr.srr, &s->st, &s->stt, &s->srt};
-    return terms_add(acc, &s->pr.n, 5u, (int64_t)rate - s->r0, (int64_t)temp - s->t0);
+    return terms_add(&s->pr, s, (int64_t)rate - s->r0, (int64_t)temp - s->t0);
 }
 #else
 /* Undoes the first `step` adds of main_add by their exact inverses (each add that succeeded is
