@@ -101,11 +101,11 @@
  * read-out is bit for bit the same, the state structs have the same layout, and the worst sample
  * is bounded as before (the deferred queue is kept).
  * Default: 2 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
- * Cost, octave + runstats at the defaults, -Os (target/report.txt; P = 1 / 4): flash 8412 / 8704
- * B on the Cortex-M4F with 2, 9740 / 10032 with 1, 11528 / 12132 with 0; on the Cortex-M0+ 9376
- * / 9668, 10904 / 11196, 13156 / 13744. Instructions per sample at P = 4 (tg8a_oct_add and
- * tg8a_rs_add): M4F 1380 with 2, 749 with 1 (231 at -O2); M0+ 2616 with 2, 1322 with 1 (678 at
- * -O2). Sample-path stack at 2: 208 B on the M4F, 248 / 280 B on the M0+. RAM: none.
+ * Cost, octave + runstats at the defaults, -Os (target/report.txt; P = 1 / 4): flash 8380 / 8672
+ * B on the Cortex-M4F with 2, 9708 / 10000 with 1, 11528 / 12132 with 0; on the Cortex-M0+ 9384
+ * / 9676, 10908 / 11200, 13156 / 13744. Instructions per sample at P = 4 (tg8a_oct_add and
+ * tg8a_rs_add): M4F 1395 with 2, 749 with 1 (231 at -O2); M0+ 2674 with 2, 1322 with 1 (678 at
+ * -O2). Sample-path stack at 2: 192 / 204 B on the M4F, 248 / 280 B on the M0+. RAM: none.
  */
 #if defined(__OPTIMIZE_SIZE__)
 #define TG8A__OPTIMIZE_SIZE 1 /* (library-internal: the compiler optimises for size) */
