@@ -293,7 +293,15 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
 /* The state check of every entry point: returns TG8A_E_NULL or TG8A_E_STATE from the caller.
  * Size-first (TG8A_OPT_SMALL), one out-of-line copy (tg8a_oct__check, a leaf: no stack on the
  * sample path) instead of one per entry point; else the two tests in place. */
-#if !TG8A_OPT_SMALL
+#if TG8A_OPT_SMALL
+static NO_INLINE tg8a_status_t state_check(const tg8a_oct_t *s)
+{
+    return tg8a_oct__check(s);
+}
+#define RETURN_IF_BAD_STATE(s) TG8A__RETURN_IF_ERR(state_check(s))
+#else
+/* (the two tests in place: the shared inline check lays out tg8a_oct_add's entry less well, 1.5
+ * instructions more per sample at P = 4 on the M4F) */
 #define RETURN_IF_BAD_STATE(s)                                                                 \
     do {                                                                                       \
         if ((s) == NULL) {                                                                     \
@@ -301,18 +309,6 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
         }                                                                                      \
         if ((s)->magic != OCT_MAGIC) {                                                         \
             return TG8A_E_STATE;                                                               \
-        }                                                                                      \
-    } while (0)
-#else
-static NO_INLINE tg8a_status_t state_check(const tg8a_oct_t *s)
-{
-    return tg8a_oct__check(s);
-}
-#define RETURN_IF_BAD_STATE(s)                                                                 \
-    do {                                                                                       \
-        tg8a_status_t chk_ = state_check(s);                                                   \
-        if (chk_ != TG8A_OK) {                                                                 \
-            return chk_;                                                                       \
         }                                                                                      \
     } while (0)
 #endif

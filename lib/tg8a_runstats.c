@@ -323,11 +323,12 @@ static uint32_t part_n(const tg8a_rs_t *s)
 #if RS_NOPART
     (void)s;
     return 0u; /* size-first: no partial sums */
-#endif
+#else
     if (s->tcnt == 0u) {
         return 0u; /* none open */
     }
     return ((uint32_t)1u << flag_field(s, F_LEN_SHIFT)) - s->p_left;
+#endif
 }
 
 #if !RS_NOPART
@@ -533,27 +534,13 @@ static RS_NOINLINE bool part_open(tg8a_rs_t *s, int32_t rate, int32_t temp)
  * not ok), TG8A_E_STATE for one init did not set up. Size-first, one out-of-line copy. */
 #if TG8A_OPT_SMALL
 static RS_NOINLINE tg8a_status_t rs_entry(const tg8a_rs_t *s, int ok)
+#else
+static inline tg8a_status_t rs_entry(const tg8a_rs_t *s, int ok)
+#endif
 {
     return ok ? tg8a_rs__check(s) : TG8A_E_NULL;
 }
-#define RS_ENTRY(s, ok)                                                                           \
-    do {                                                                                          \
-        tg8a_status_t entry_ = rs_entry((s), (ok));                                               \
-        if (entry_ != TG8A_OK) {                                                                  \
-            return entry_;                                                                        \
-        }                                                                                         \
-    } while (0)
-#else
-#define RS_ENTRY(s, ok)                                                                           \
-    do {                                                                                          \
-        if ((s) == NULL || !(ok)) {                                                               \
-            return TG8A_E_NULL;                                                                   \
-        }                                                                                         \
-        if ((s)->magic != RS_MAGIC) {                                                             \
-            return TG8A_E_STATE;                                                                  \
-        }                                                                                         \
-    } while (0)
-#endif
+#define RS_ENTRY(s, ok) TG8A__RETURN_IF_ERR(rs_entry((s), (ok)))
 
 /* ---- state management -------------------------------------------------------------------- */
 

@@ -39,6 +39,16 @@ typedef enum {
                                larger scale gives a value. */
 } tg8a_status_t;
 
+/** \brief Library-internal, not part of the API: returns the status from the enclosing function
+ *         when the expression's is not TG8A_OK (the modules' entry checks). */
+#define TG8A__RETURN_IF_ERR(expr)                                                                 \
+    do {                                                                                          \
+        tg8a_status_t tg8a_err_ = (expr);                                                         \
+        if (tg8a_err_ != TG8A_OK) {                                                               \
+            return tg8a_err_;                                                                     \
+        }                                                                                         \
+    } while (0)
+
 /**
  * Unsigned 96-bit integer, least significant word first. Sums of squares are kept in it so that
  * they are exact: a 64-bit sum of squared 33-bit differences can overflow after 4 samples, a
