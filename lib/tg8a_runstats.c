@@ -209,14 +209,24 @@ static bool add96(tg8a_u96_t *acc, uint64_t mag, bool neg, bool sgn, bool put)
     return sgn ? (((top ^ r) & ~(top ^ hi)) >> 31) == 0u : (c >> 32) == 0u;
 }
 
-/* One sample's terms into a group's sr, srr and count, and with m (the main sums) also into
- * m's st, stt, srt: all or nothing; |r - r0| and |t - t0| are below 2^32, so every term fits in
- * uint64. */
-static RS_NOINLINE bool terms_add(tg8a_rs_rsum_t *g, tg8a_rs_t *m, int64_t dr, int64_t dt)
+/* The main sums follow the paired group's in the state, so that one stride reaches all five
+ * accumulators from the group's sr (terms_add). */
+typedef char rs_main_sums_follow_pr[(offsetof(tg8a_rs_t, st) == offsetof(tg8a_rs_t, pr) +
+                                     offsetof(tg8a_rs_rsum_t, srr) + sizeof(tg8a_u96_t) &&
+                                     offsetof(tg8a_rs_t, stt) == offsetof(tg8a_rs_t, st) +
+                                     sizeof(tg8a_u96_t) &&
+                                     offsetof(tg8a_rs_t, srt) == offsetof(tg8a_rs_t, stt) +
+                                     sizeof(tg8a_u96_t) &&
+                                     offsetof(tg8a_rs_rsum_t, srr) == offsetof(tg8a_rs_rsum_t, sr) +
+                                     sizeof(tg8a_u96_t)) ? 1 : -1];
+
+/* One sample's terms into a group's sr, srr and count, and with k = 5 (g the paired group, which
+ * the main sums st, stt, srt follow) also into those: all or nothing; |r - r0| and |t - t0| are
+ * below 2^32, so every term fits in uint64. */
+static RS_NOINLINE bool terms_add(tg8a_rs_rsum_t *g, uint32_t k, int64_t dr, int64_t dt)
 {
-    tg8a_u96_t *const acc[5] = {&g->sr, &g->srr, m != NULL ? &m->st : NULL,
-                                m != NULL ? &m->stt : NULL, m != NULL ? &m->srt : NULL};
-    const uint32_t k = m != NULL ? 5u : 2u;
+    /* the accumulators at a stride from sr (bytes of the state itself: they span members) */
+    unsigned char *const acc = (unsigned char *)g + offsetof(tg8a_rs_rsum_t, sr);
     uint64_t *n = &g->n;
     const uint32_t f[3] = {1u, (uint32_t)tg8a_abs64(dr), (uint32_t)tg8a_abs64(dt)};
     const uint32_t neg = (dr < 0 ? 2u : 0u) | (dt < 0 ? 4u : 0u); /* bit i: factor i negative */
@@ -226,7 +236,7 @@ static RS_NOINLINE bool terms_add(tg8a_rs_rsum_t *g, tg8a_rs_t *m, int64_t dr, i
     for (uint32_t put = 0; put < 2u; put++) {
         for (uint32_t i = 0; i < k; i++) {
             uint32_t a = term_f[i][0], b = term_f[i][1];
-            tg8a_u96_t *x = acc[i];
+            tg8a_u96_t *x = (tg8a_u96_t *)(void *)(acc + i * sizeof(tg8a_u96_t));
             /* the test pass decides from the top word alone unless it is at the edge of its
              * range (an addend below 2^64 changes it by at most one) */
             if (put == 0u && (a != b ? s96_room(x) : u96_room(x))) {
@@ -245,7 +255,7 @@ static RS_NOINLINE bool terms_add(tg8a_rs_rsum_t *g, tg8a_rs_t *m, int64_t dr, i
 /* One rate difference (|dr| < 2^32) into a group, all or nothing. */
 static bool rsum_add(tg8a_rs_rsum_t *g, int64_t dr)
 {
-    return terms_add(g, NULL, dr, 0);
+    return terms_add(g, 2u, dr, 0);
 }
 #endif
 
@@ -556,7 +566,7 @@ tg8a_status_t tg8a_rs_reset(tg8a_rs_t *s)
      * a count, a reference, an extreme or a partial, and zero is its reset value (no partial is
      * open then: tcnt = 0, p_left = 0, the partial sums empty). Three runs of the layout: */
     copy_bytes(RS_AT(s, pr), NULL, RS_SPAN(pr, edge));
-    copy_bytes(RS_AT(s, r0), NULL, RS_SPAN(r0, flags));
+    copy_bytes(RS_AT(s, ro), NULL, RS_SPAN(ro, flags));
     copy_bytes(RS_AT(s, magic) + sizeof s->magic, NULL,
                sizeof *s - offsetof(tg8a_rs_t, magic) - sizeof s->magic);
     /* keep edge_big, which init derived from the configuration */
@@ -726,7 +736,7 @@ static void track_temp(tg8a_rs_t *s, int32_t temp)
 /* Adds one sample to the main sums, all five or none (size-first: the table of terms). */
 static bool main_add(tg8a_rs_t *s, int32_t rate, int32_t temp)
 {
-    return terms_add(&s->pr, s, (int64_t)rate - s->r0, (int64_t)temp - s->t0);
+    return terms_add(&s->pr, 5u, (int64_t)rate - s->r0, (int64_t)temp - s->t0);
 }
 #else
 /* Undoes the first `step` adds of main_add by their exact inverses (each add that succeeded is

@@ -96,12 +96,17 @@ typedef struct {
  * started, so flushing a partial gives exactly the sums a sample-by-sample update would have.
  * The windows are kept as a lower edge and a span, so that one unsigned compare tests each (an
  * offset below the edge wraps high); the fields the fast path reads are adjacent. Reset zeroes
- * the runs pr .. edge, r0 .. flags and everything after magic: a field that must survive a reset
+ * the runs pr .. edge, ro .. flags and everything after magic: a field that must survive a reset
  * (configuration, edges) belongs outside them.
  */
 typedef struct {
     tg8a_rs_cfg_t cfg;
     tg8a_rs_rsum_t pr;    /* rate sums of the samples that came with a temperature */
+    tg8a_u96_t st;        /* sum of (t - t0) over the paired samples, signed */
+    tg8a_u96_t stt;       /* sum of (t - t0)^2 */
+    tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
+    int32_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending, clamped
+                                            to int32; those from edge_big on are above INT32_MAX */
     tg8a_rs_rsum_t ro;    /* rate sums of the samples without temperature */
     uint64_t n_invalid;   /* samples counted by tg8a_rs_add_invalid() */
     uint64_t n_under;     /* temperatures below the first bin edge */
@@ -112,11 +117,6 @@ typedef struct {
 #if TG8A_RS_TEMP_BINS > 32
     uint64_t bin_frozen;  /* bit b: bin b overflowed and stopped */
 #endif
-    tg8a_u96_t st;        /* sum of (t - t0) over the paired samples, signed */
-    tg8a_u96_t stt;       /* sum of (t - t0)^2 */
-    tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
-    int32_t edge[TG8A_RS_TEMP_BINS + 1]; /* bin edges in temperature counts, ascending, clamped
-                                            to int32; those from edge_big on are above INT32_MAX */
     int32_t r0, t0;       /* references: first valid rate and first temperature */
     int32_t rmin;         /* rate extremes (counts) over every sample in the sums: rmin .. */
     uint32_t rspan;       /* .. rmin + rspan; the fast path's rate window */
