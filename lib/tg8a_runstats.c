@@ -47,11 +47,6 @@ static RS_NOINLINE void copy_bytes(void *dst, const void *src, size_t n)
     }
 }
 
-/* (a struct assignment may become a memcpy call in a freestanding build) */
-static void u96_copy(tg8a_u96_t *d, const tg8a_u96_t *s)
-{
-    copy_bytes(d, s, sizeof *d);
-}
 
 /* the type of tg8a_rs_t.bin_frozen */
 #if NBIN > 32
@@ -1234,22 +1229,24 @@ static int part_bin(const tg8a_rs_t *s)
     return part_n(s) != 0u ? (int)flag_field(s, F_CUR_SHIFT) - 1 : -2;
 }
 
+#if !RS_NOPART
+/* (a struct assignment may become a memcpy call in a freestanding build) */
+static void u96_copy(tg8a_u96_t *d, const tg8a_u96_t *s)
+{
+    copy_bytes(d, s, sizeof *d);
+}
+
 /* The temperature sums with the open partial, as if it had been flushed. */
 static RS_NOINLINE void temp_sums(const tg8a_rs_t *s, tg8a_u96_t *st, tg8a_u96_t *stt, tg8a_u96_t *srt)
 {
-#if RS_NOPART /* (no partial sums) */
-    u96_copy(st, &s->st);
-    u96_copy(stt, &s->stt);
-    u96_copy(srt, &s->srt);
-#else
     u96_copy(st, &s->st);
     s96_add64_fast(st, s->p_st);
     u96_copy(stt, &s->stt);
     u96_add_fast(stt, s->p_stt);
     u96_copy(srt, &s->srt);
     s96_add64_fast(srt, s->p_srt);
-#endif
 }
+#endif
 
 /* The under- and overflow counts with the open partial. */
 static void under_over(const tg8a_rs_t *s, uint64_t *under, uint64_t *over)
@@ -1287,14 +1284,33 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
 #endif
 }
 
-/* num = n * S2 - S1^2, exact (>= 0 by Cauchy-Schwarz). */
-static void var_num(mp_t *num, const mp_t *n, const mp_t *s1, const mp_t *s2)
+/* num = n * S2 - S1^2 of m, exact (>= 0 by Cauchy-Schwarz). */
+static void var_num(mp_t *num, const moments_t *m)
 {
     mp_t a, b;
-    mp_mul(&a, n, s2);
-    mp_mul(&b, s1, s1);
+    mp_mul(&a, &m->n, &m->s2);
+    mp_mul(&b, &m->s1, &m->s1);
     mp_add(num, &a, &b, 1);
 }
+
+/* The quantity of a statistic: the rate (its scale and offset cfg.scale, cfg.offset, reference
+ * r0) or the temperature (cfg.temp_scale, cfg.temp_offset, t0); Q_BIN is the rate of one bin,
+ * whose statistic has no extremes. Each takes two arguments where the read-outs had four. */
+enum { Q_RATE = 0, Q_TEMP = 1, Q_BIN = 2 };
+
+/* The scale (k = 0) or the offset (k = 1) of quantity q (Q_BIN: the rate's): the two pairs are
+ * adjacent in the configuration, so the field is found by its place, from the struct's start. */
+static const double *cfg_unit(const tg8a_rs_cfg_t *c, uint32_t q, uint32_t k)
+{
+    return (const double *)(const void *)((const unsigned char *)c +
+                                          ((q & 1u) * 2u + k) * sizeof(double));
+}
+typedef char rs_cfg_unit_pairs[(offsetof(tg8a_rs_cfg_t, scale) == 0u &&
+                                offsetof(tg8a_rs_cfg_t, offset) == sizeof(double) &&
+                                offsetof(tg8a_rs_cfg_t, temp_scale) == 2u * sizeof(double) &&
+                                offsetof(tg8a_rs_cfg_t, temp_offset) == 3u * sizeof(double))
+                                   ? 1
+                                   : -1];
 
 /* A read-out value scale * x + offset (x in counts): out of range when it is not finite, or when
  * it is 0 or subnormal although it should not be. Without an offset that is when x is nonzero;
@@ -1305,36 +1321,31 @@ static int affine_ok(double v, int x_nonzero, const double *offset)
     return tg8a_in_range(v, tg8a_is_zero(*offset) ? x_nonzero : !tg8a_is_zero(v));
 }
 
-/* x = (ref + S1 / n) scale + offset: the mean in counts as (ref n + S1) / n from the exact
- * integers and one division in extended precision (tg8a_ext.h), then in units, left unrounded;
- * returns whether the mean in counts is nonzero. */
-static int mean_units(tg8a_ext_t *x, int32_t ref, const mp_t *n, const mp_t *s1,
-                      const double *scale, const double *offset)
+/* x = (ref + S1 / n) scale + offset of quantity q with moments m: the mean in counts as
+ * (ref n + S1) / n from the exact integers and one division in extended precision (tg8a_ext.h),
+ * then in units, left unrounded; returns whether the mean in counts is nonzero. */
+static int mean_units(tg8a_ext_t *x, const tg8a_rs_t *s, uint32_t q, const moments_t *m)
 {
     mp_t r, rn;
-    const uint32_t rw = (uint32_t)ref;
+    const uint32_t rw = (uint32_t)((q & 1u) != 0u ? s->t0 : s->r0);
     mp_set(&r, &rw, 1u, 1);
-    mp_mul(&rn, &r, n);
-    mp_add(&r, &rn, s1, 0);
-    mp_ratio(x, &r, n);
+    mp_mul(&rn, &r, &m->n);
+    mp_add(&r, &rn, &m->s1, 0);
+    mp_ratio(x, &r, &m->n);
     int nz = x->m != 0u;
-    ext_affine(x, scale, offset, 0);
+    ext_affine(x, cfg_unit(&s->cfg, q, 0u), cfg_unit(&s->cfg, q, 1u), 0);
     return nz;
 }
 
-/* An extreme in units: the double expression v * scale + offset. */
-static double affine_dbl(int32_t v, const double *scale, const double *offset)
+/* *o = v scale + offset (an extreme of quantity q), as the double expression computes it;
+ * returns whether it is in range. */
+static int extreme(double *o, int32_t v, const tg8a_rs_cfg_t *c, uint32_t q)
 {
     tg8a_ext_t x;
+    const double *offset = cfg_unit(c, q, 1u);
     tg8a_ext_i64(&x, v);
-    ext_affine(&x, scale, offset, 1);
-    return tg8a_ext_to_double(&x);
-}
-
-/* *o = v scale + offset (an extreme); returns whether it is in range. */
-static int extreme(double *o, int32_t v, const double *scale, const double *offset)
-{
-    *o = affine_dbl(v, scale, offset);
+    ext_affine(&x, cfg_unit(c, q, 0u), offset, 1);
+    *o = tg8a_ext_to_double(&x);
     return affine_ok(*o, v != 0, offset);
 }
 
@@ -1367,12 +1378,21 @@ static RS_NOINLINE void fit_clear(tg8a_rs_result_t *out)
     out->slope_se = 0.0;
 }
 
-/* Fills a statistic from exact moments of differences from ref (counts); scale/offset map counts
- * to physical units. Mean and std are formed from the exact integers in extended precision and
- * rounded once (within 0.5 ulp + 2^-60 relative of the exact value). */
-static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, const double *scale,
-                      const double *offset, int32_t vmin, int32_t vmax)
+/* Fills a statistic of quantity q from exact moments of differences from its reference
+ * (counts); its scale and offset map counts to physical units, its extremes are the state's (0
+ * for Q_BIN). Mean and std are formed from the exact integers in extended precision and rounded
+ * once (within 0.5 ulp + 2^-60 relative of the exact value). */
+static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, const tg8a_rs_t *s, uint32_t q)
 {
+    const tg8a_rs_cfg_t *c = &s->cfg;
+    int32_t vmin = 0, vmax = 0;
+    if (q == Q_RATE) {
+        vmin = s->rmin;
+        vmax = rate_max(s);
+    } else if (q == Q_TEMP) {
+        vmin = s->tmin;
+        vmax = s->tmax;
+    }
     stat_clear(o);
     if (mp_is_zero(&m->n)) {
         o->status = TG8A_E_NODATA;
@@ -1380,19 +1400,19 @@ static void fill_stat(tg8a_rs_stat_t *o, const moments_t *m, int32_t ref, const 
     }
     o->status = TG8A_OK;
     tg8a_ext_t x, d, k;
-    int nz = mean_units(&x, ref, &m->n, &m->s1, scale, offset);
+    int nz = mean_units(&x, s, q, m);
     o->mean = tg8a_ext_to_double(&x);
     /* each 0 or 1: all three evaluated, no branches */
-    int ok = affine_ok(o->mean, nz, offset) & extreme(&o->min, vmin, scale, offset) &
-             extreme(&o->max, vmax, scale, offset);
+    int ok = affine_ok(o->mean, nz, cfg_unit(c, q, 1u)) & extreme(&o->min, vmin, c, q) &
+             extreme(&o->max, vmax, c, q);
     mp_ext(&d, &m->n);
     if (d.e > -63) { /* n >= 2: std = sqrt((n S2 - S1^2) / (n (n - 1))) scale */
         mp_t num;
-        var_num(&num, &m->n, &m->s1, &m->s2);
+        var_num(&num, m);
         tg8a_ext_u64(&k, 1u);
         tg8a_ext_sub(&k, &d, &k);
         tg8a_ext_mul(&d, &d, &k);
-        tg8a_ext_double(&k, *scale);
+        tg8a_ext_double(&k, *cfg_unit(c, q, 0u));
         o->std = sqrt_ratio(&num, &d, &k);
         ok = ok && tg8a_in_range(o->std, !mp_is_zero(&num));
     }
@@ -1417,8 +1437,8 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
     if (npr >= 3u) {
         /* A = n Stt - St^2, B = n Srr - Sr^2, C = n Srt - Sr St, all exact */
         mp_t a, b, cc, w1, w2; /* w1, w2: scratch (the read-out's frame is the stack's peak) */
-        var_num(&a, &p.n, &t.s1, &t.s2);
-        var_num(&b, &p.n, &p.s1, &p.s2);
+        var_num(&a, &t); /* (t.n is p.n: the paired samples) */
+        var_num(&b, &p);
         mp_mul(&w1, &p.n, &srt);
         mp_mul(&w2, &p.s1, &t.s1);
         mp_add(&cc, &w1, &w2, 1);
@@ -1432,8 +1452,8 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
             tg8a_ext_mul(&slope, &slope, &k);
             out->slope = tg8a_ext_to_double(&slope);
             /* intercept = mean rate - slope mean temperature, in units */
-            (void)mean_units(&mr, s->r0, &p.n, &p.s1, &c->scale, &c->offset);
-            (void)mean_units(&mt, s->t0, &p.n, &t.s1, &c->temp_scale, &c->temp_offset);
+            (void)mean_units(&mr, s, Q_RATE, &p);
+            (void)mean_units(&mt, s, Q_TEMP, &t);
             tg8a_ext_mul(&mt, &mt, &slope);
             tg8a_ext_sub(&mr, &mr, &mt);
             out->intercept = tg8a_ext_to_double(&mr);
@@ -1469,8 +1489,6 @@ static RS_NOINLINE void fill_fit(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 /* Rate (both groups summed exactly) and temperature statistics. */
 static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out)
 {
-    const tg8a_rs_cfg_t *c = &s->cfg;
-
     /* rate: both groups together, summed exactly */
     moments_t p, q, t;
     main_moments(s, &p, &t, NULL);
@@ -1483,11 +1501,11 @@ static RS_NOINLINE void fill_rate_temp(const tg8a_rs_t *s, tg8a_rs_result_t *out
     if (npr > UINT64_MAX - s->ro.n) {
         out->rate.n = UINT64_MAX;
     }
-    fill_stat(&out->rate, &q, s->r0, &c->scale, &c->offset, s->rmin, rate_max(s));
+    fill_stat(&out->rate, &q, s, Q_RATE);
 
     /* temperature: the paired samples */
     out->temp.n = npr;
-    fill_stat(&out->temp, &t, s->t0, &c->temp_scale, &c->temp_offset, s->tmin, s->tmax);
+    fill_stat(&out->temp, &t, s, Q_TEMP);
 }
 
 /* One value's status into the read-out's: a value out of range has no value at all and wins over
@@ -1542,7 +1560,7 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
         moments_t m;
         moments_of(&m, g);
         tg8a_rs_stat_t tmp;
-        fill_stat(&tmp, &m, s->r0, &s->cfg.scale, &s->cfg.offset, 0, 0);
+        fill_stat(&tmp, &m, s, Q_BIN);
         o->mean = tmp.mean;
         o->std = tmp.std;
         o->status = tmp.status;
@@ -1554,6 +1572,29 @@ tg8a_status_t tg8a_rs_get_bins(const tg8a_rs_t *s, tg8a_rs_bins_t *out)
     return st;
 }
 
+/* The paired group and the main sums after it, one run of bytes in the state and in
+ * tg8a_rs_raw_t (likewise n_invalid, n_under, n_over). */
+#define RAW_MAIN_BYTES (offsetof(tg8a_rs_t, srt) + sizeof(tg8a_u96_t) - offsetof(tg8a_rs_t, pr))
+typedef char rs_raw_runs_match[(offsetof(tg8a_rs_raw_t, srt) + sizeof(tg8a_u96_t) -
+                                        offsetof(tg8a_rs_raw_t, paired) ==
+                                    RAW_MAIN_BYTES &&
+                                offsetof(tg8a_rs_raw_t, st) - offsetof(tg8a_rs_raw_t, paired) ==
+                                    offsetof(tg8a_rs_t, st) - offsetof(tg8a_rs_t, pr) &&
+                                offsetof(tg8a_rs_raw_t, stt) == offsetof(tg8a_rs_raw_t, st) +
+                                    sizeof(tg8a_u96_t) &&
+                                offsetof(tg8a_rs_raw_t, srt) == offsetof(tg8a_rs_raw_t, stt) +
+                                    sizeof(tg8a_u96_t) &&
+                                offsetof(tg8a_rs_raw_t, n_under) ==
+                                    offsetof(tg8a_rs_raw_t, n_invalid) + sizeof(uint64_t) &&
+                                offsetof(tg8a_rs_raw_t, n_over) ==
+                                    offsetof(tg8a_rs_raw_t, n_under) + sizeof(uint64_t) &&
+                                offsetof(tg8a_rs_t, n_under) ==
+                                    offsetof(tg8a_rs_t, n_invalid) + sizeof(uint64_t) &&
+                                offsetof(tg8a_rs_t, n_over) ==
+                                    offsetof(tg8a_rs_t, n_under) + sizeof(uint64_t))
+                                   ? 1
+                                   : -1];
+
 tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
 {
     RS_ENTRY(s, out != NULL);
@@ -1561,16 +1602,23 @@ tg8a_status_t tg8a_rs_raw(const tg8a_rs_t *s, tg8a_rs_raw_t *out)
     out->t0 = s->t0;
     out->have_r0 = (s->flags & F_R0) != 0u;
     out->have_t0 = (s->flags & F_T0) != 0u;
+#if RS_NOPART
+    /* no partial sums: the paired group with the main sums, and the three counts, are one run
+     * of bytes in both structs */
+    copy_bytes(&out->paired, &s->pr, RAW_MAIN_BYTES);
+    copy_bytes(&out->n_invalid, &s->n_invalid, 3u * sizeof s->n_invalid);
+#else
     /* with the open partial, as if it had been flushed */
     rsum_plus_part(&out->paired, &s->pr, s);
     temp_sums(s, &out->st, &out->stt, &out->srt);
+    out->n_invalid = s->n_invalid;
+    under_over(s, &out->n_under, &out->n_over);
+#endif
     rsum_copy(&out->rate_only, &s->ro);
     out->rmin = s->rmin;
     out->rmax = rate_max(s);
     out->tmin = s->tmin;
     out->tmax = s->tmax;
-    out->n_invalid = s->n_invalid;
-    under_over(s, &out->n_under, &out->n_over);
     out->frozen = (s->flags & F_FROZEN) != 0u;
     return TG8A_OK;
 }
