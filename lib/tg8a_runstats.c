@@ -1028,9 +1028,16 @@ static RS_NOINLINE size_t rate_run(tg8a_rs_t *s, const int32_t *rate, size_t m)
 tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_t *temp, size_t n)
 {
     tg8a_status_t st = TG8A_OK;
+#if TG8A_OPT_SMALL
+    /* size-first: one sample at a time, one loop for both kinds */
+    for (size_t i = 0; i < n; i++) {
+        if ((temp == NULL ? add_rate_one(s, rate[i]) : add_one(s, rate[i], temp[i])) != TG8A_OK) {
+            st = TG8A_E_OVERFLOW;
+        }
+    }
+#else
     if (temp == NULL) {
         size_t i = 0;
-#if !TG8A_OPT_SMALL
         while (n - i >= RATE_RUN_CHUNK) {
             if (rate_run(s, rate + i, RATE_RUN_CHUNK) != 0u) {
                 i += RATE_RUN_CHUNK;
@@ -1043,7 +1050,6 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
                 }
             }
         }
-#endif
         for (; i < n; i++) {
             if (add_rate_one(s, rate[i]) != TG8A_OK) {
                 st = TG8A_E_OVERFLOW;
@@ -1051,13 +1057,6 @@ tg8a_status_t tg8a_rs__add_block(tg8a_rs_t *s, const int32_t *rate, const int32_
         }
         return st;
     }
-#if TG8A_OPT_SMALL
-    for (size_t i = 0; i < n; i++) {
-        if (add_one(s, rate[i], temp[i]) != TG8A_OK) {
-            st = TG8A_E_OVERFLOW;
-        }
-    }
-#else
     size_t i = 0;
     while (i < n) {
         /* the common samples in a run that the open partial can take whole, then the one
@@ -1199,11 +1198,18 @@ typedef struct {
     mp_t n, s1, s2;
 } moments_t;
 
+/* m from a count, a signed sum and a sum of squares (a group's; the main sums' temperature). */
+static RS_NOINLINE void moments_at(moments_t *m, uint64_t n, const tg8a_u96_t *s1,
+                                   const tg8a_u96_t *s2)
+{
+    mp_u64(&m->n, n);
+    mp_s96(&m->s1, s1);
+    mp_u96(&m->s2, s2);
+}
+
 static void moments_of(moments_t *m, const tg8a_rs_rsum_t *g)
 {
-    mp_u64(&m->n, g->n);
-    mp_s96(&m->s1, &g->sr);
-    mp_u96(&m->s2, &g->srr);
+    moments_at(m, g->n, &g->sr, &g->srr);
 }
 
 /* The read-outs see the open partial as if it had been flushed (they take a const state): these
@@ -1263,9 +1269,7 @@ static RS_NOINLINE void main_moments(const tg8a_rs_t *s, moments_t *p, moments_t
 {
 #if RS_NOPART /* no partial sums: straight from the state */
     moments_of(p, &s->pr);
-    mp_u64(&t->n, s->pr.n);
-    mp_s96(&t->s1, &s->st);
-    mp_u96(&t->s2, &s->stt);
+    moments_at(t, s->pr.n, &s->st, &s->stt);
     if (srt != NULL) {
         mp_s96(srt, &s->srt);
     }
