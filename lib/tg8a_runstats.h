@@ -102,6 +102,7 @@ typedef struct {
 typedef struct {
     tg8a_rs_cfg_t cfg;
     tg8a_rs_rsum_t pr;    /* rate sums of the samples that came with a temperature */
+    /* (st, stt, srt follow pr: the size-first checked add reaches all five at one stride) */
     tg8a_u96_t st;        /* sum of (t - t0) over the paired samples, signed */
     tg8a_u96_t stt;       /* sum of (t - t0)^2 */
     tg8a_u96_t srt;       /* sum of (r - r0) (t - t0), signed */
