@@ -45,6 +45,10 @@
  * a 96-bit checked add, at little code). They do the same additions in the same order, so every
  * sum is the same either way. */
 #define OCT_FAST (!TG8A_OPT_SMALL)
+/* Level 2 of TG8A_OPT_SMALL, smallest code with speed second: every term of every level goes
+ * through one checked add (no unchecked small-term path, no careful bits), and one loop walks the
+ * levels of a sample and of the deferred chain (levels, below). Same sums, same state layout. */
+#define OCT_TINY (TG8A_OPT_SMALL >= 2)
 #define LOG2P TG8A_OCT_LOG2P
 #define NP TG8A_OCT_PHASES
 #define NLEV TG8A_OCT_LEVELS
@@ -142,6 +146,7 @@ static HOT_INLINE void acc_fast(tg8a_oct_acc_t *a, int32_t d)
     a->n = n + 1u;
 }
 
+#if !OCT_TINY
 /* One term of a level. Size-first (TG8A_OPT_SMALL): one out-of-line function for every term,
  * with its arguments in registers (none on the stack in level_step's frame, which is on the
  * sample path). The estimator's frozen slot and the level follow from the accumulator's place
@@ -174,6 +179,7 @@ static inline ALWAYS_INLINE void level_term(tg8a_oct_t *s, tg8a_oct_acc_t *a,
     acc_add(s, a, fslot(est), level, d);
 #endif
 }
+#endif /* !OCT_TINY */
 
 /* int64 -> int32 test on the two halves: true iff the high word is the low word's sign extension
  * (cheaper than the two 64-bit comparisons GCC makes of the obvious form on 32-bit cores). */
@@ -239,6 +245,7 @@ static HOT_INLINE uint32_t hist_off(uint32_t k)
  * fill >= 2m), h the Hadamard term (valid when fill >= 3m). aligned: c is a multiple of m (a
  * point of the non-overlapped estimators; at level 0 those are the P-phase ones, see storage_of());
  * pair: c is a multiple of 2m (the Haar estimator's points). */
+#if !OCT_TINY
 /* The checked path of one level's terms: a big term (it could bring a sum near 2^96), a frozen
  * estimator, or a count near 2^32. Out of line: it is rare, and keeping it out of the loop
  * leaves the registers to the common case. Size-first (TG8A_OPT_SMALL) every level update comes
@@ -289,6 +296,7 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
     level_terms(s, k, a, h, hada, aligned, pair, 0);
 }
 #endif
+#endif /* !OCT_TINY */
 
 /* The state check of every entry point: returns TG8A_E_NULL or TG8A_E_STATE from the caller.
  * Size-first (TG8A_OPT_SMALL), one out-of-line copy (tg8a_oct__check, a leaf: no stack on the
@@ -338,7 +346,9 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
         s->dif[i] = 0;
 #endif
     }
+#if !OCT_TINY
     lvl0_set(s, 0, CLEAN_FLAG); /* no clean run yet */
+#endif
     return TG8A_OK;
 }
 
@@ -394,7 +404,9 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
 static inline void close_segment(tg8a_oct_t *s)
 {
     s->seg_pos = 0u;
+#if !OCT_TINY
     lvl0_set(s, lvl0_last(s), CLEAN_FLAG); /* the fast path needs a running segment */
+#endif
 }
 
 static inline tg8a_status_t reject(tg8a_oct_t *s)
@@ -404,6 +416,7 @@ static inline tg8a_status_t reject(tg8a_oct_t *s)
     return TG8A_REJECTED;
 }
 
+#if !OCT_TINY
 /* Level k at segment position c, one of its points: idx is the history slot of that point
  * (holding the level's values one block back, c - m), blocks the whole blocks of the level in the
  * segment (saturated), careful bit 0 the level's careful bit. *b is the level's block sum ending
@@ -525,6 +538,7 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
     level_step(s, k, idx, c >> k, c, careful, b);
 #endif
 }
+#endif /* !OCT_TINY */
 
 /* Levels 0..log2(P) (at most the last level) have a point at every sample. */
 #define SHARED_TOP ((LOG2P < NLEV) ? (uint32_t)LOG2P : NLEV - 1u)
@@ -543,7 +557,12 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
 #define PEND_LEVEL_MASK 31u
 
 #if NLEV > TG8A_OCT_DEFER_LEVEL && TG8A_OPT_SMALL
+#if OCT_TINY
+static NO_INLINE void levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
+#define upper_levels levels /* (level 2: the one walk of every level) */
+#else
 static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
+#endif
 
 /* One level of the pending chain: its update, and the chain moves on or ends. Size-first
  * (TG8A_OPT_SMALL), upper_levels does both: it updates its first level k0 without deferring it,
@@ -699,6 +718,7 @@ static NO_INLINE void fast_arm(tg8a_oct_t *s)
 }
 #endif
 
+#if !OCT_TINY
 /* The checked levels from k0 up for sample c, whose block sum at level k0 is b (all k0 > log2
  * P). Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
  * level for which c is not a point or the segment is shorter than a block, which bounds the
@@ -766,6 +786,7 @@ static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
     *bp = b;
     return NLEV > SHARED_TOP + 1u;
 }
+#endif /* !OCT_TINY */
 
 /* The fast path's levels 1 .. FAST_TOP for sample c (inside a proven interval), whose block sum
  * at level 1 is b. Returns 1 when c is a point of the checked level FAST_TOP + 1 (the caller then
@@ -830,6 +851,85 @@ static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up,
 #endif
 }
 
+#if OCT_TINY
+/* Level 2 of TG8A_OPT_SMALL: the levels of sample c from k0 up (0 for a sample, the chain's level
+ * for a step of it; b is the block sum ending at c at level k0), every one as level_step and the
+ * loops of add_checked and upper_levels do it, in one loop: level k has a point every 2^(k -
+ * log2 P) samples (every sample up to log2 P); the walk stops at the first level for which c is
+ * not a point or the segment is shorter than a block, and from DEFER on (but k0) defers the
+ * chain. Level 0's slot holds the last sample as a plain int64 here (no fast path word). Every
+ * term goes through the checked add acc_add, in one place: the accumulators that take it are a
+ * mask of frozen[] slots (the fields of tg8a_oct_level_t, in that order), the Hadamard ones the
+ * second difference. Unchecked, the terms would be the same sums (acc_fast's proof), so every
+ * value is the fast build's. */
+#define SLOT_AVAR (TG8A_OCT_PHASES > 1 ? 1u << 1 : 0u)
+#define SLOT_HVAR_P (TG8A_OCT_HADAMARD ? 1u << (1u + (TG8A_OCT_PHASES > 1)) : 0u)
+#define SLOT_HVAR (TG8A_OCT_HADAMARD && TG8A_OCT_PHASES > 1 ? 1u << 3 : 0u)
+#define SLOT_HAAR (TG8A_OCT_HAAR ? 1u << (TG8A_OCT_NACC - 1u) : 0u)
+static NO_INLINE void levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0)
+{
+    for (uint32_t k = k0; k < NLEV; k++) {
+        uint32_t shift = k > LOG2P ? k - LOG2P : 0u;
+        uint32_t blocks = c >> k;
+        if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || blocks == 0u) {
+            break;
+        }
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+        if (k >= DEFER && k != k0) { /* (see DEFER: no chain is pending here) */
+            s->pend = c | k;
+            s->pend_b = b;
+            break;
+        }
+#endif
+        uint32_t m1 = ((uint32_t)1u << k) - 1u;
+        /* the slot: 2^k of them below log2 P, P from there up */
+        uint32_t idx = hist_off(k) + ((c >> shift) & (NP - 1u) & m1);
+        int64_t bk = b;
+        int64_t back = s->blk[idx];
+        s->blk[idx] = bk;
+        b = bk + back;
+        if (blocks < 2u) {
+            continue; /* (the next level has no block yet: the walk ends there) */
+        }
+        int64_t a = bk - back, h = 0;
+        /* aligned (a point of the non-overlapped estimators, at level 0 the P-phase ones) */
+        uint32_t take = 1u | ((k > 0u && (c & m1) == 0u) ? SLOT_AVAR | SLOT_HVAR : 0u);
+        take |= (c & (2u * m1 + 1u)) == 0u ? SLOT_HAAR : 0u; /* a pair's end */
+#if TG8A_OCT_HADAMARD
+        h = a - s->dif[idx];
+        s->dif[idx] = a;
+        take |= SLOT_HVAR_P;
+        if (blocks < 3u) {
+            take &= ~(SLOT_HVAR_P | SLOT_HVAR);
+        }
+#endif
+        for (uint32_t slot = 0; take != 0u; slot++, take >>= 1) {
+            if ((take & 1u) != 0u) {
+                acc_add(s,
+                        (tg8a_oct_acc_t *)(void *)((char *)&s->lv[k] +
+                                                   slot * sizeof(tg8a_oct_acc_t)),
+                        slot, k, ((SLOT_HVAR_P | SLOT_HVAR) >> slot & 1u) != 0u ? h : a);
+            }
+        }
+    }
+}
+
+static NO_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
+{
+    if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
+        return reject(s);
+    }
+    uint32_t c = s->seg_pos; /* (add_checked's position rule) */
+    if (c == 0u && s->n_segments != UINT32_MAX) {
+        s->n_segments++;
+    }
+    c = (c + 1u) | (c & 0x80000000u);
+    s->seg_pos = c;
+    s->n_valid++;
+    levels(s, c, v, 0u);
+    return TG8A_OK;
+}
+#else
 /* One valid-or-saturated sample: the fast path when its interval allows (see FAST_TOP), else the
  * checked path. Inlined into each entry point at -O2 (it is short); the checked path and the
  * levels above the fast ones exist once. */
@@ -870,6 +970,7 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
     }
     return TG8A_OK;
 }
+#endif
 
 tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
 {
