@@ -87,7 +87,7 @@ static uint32_t fslot(tg8a_oct_estimator_t est)
     }
 }
 
-static void acc_clear(tg8a_oct_acc_t *a)
+static inline void acc_clear(tg8a_oct_acc_t *a)
 {
     a->sum.w[0] = 0u;
     a->sum.w[1] = 0u;
@@ -326,6 +326,16 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
     RETURN_IF_BAD_STATE(s);
     s->seg_pos = 0u;
     s->n_valid = 0u;
+#if OCT_TINY
+    s->n_invalid = 0u;
+    s->n_segments = 0u;
+    /* Level 2 of TG8A_OPT_SMALL: everything from careful to the end of the struct (the sums,
+     * histories and the chain; integers only, whose zero is all bits zero) byte by byte, the
+     * smallest loop (character writes may alias any object; no libc memset) */
+    for (unsigned char *p = (unsigned char *)&s->careful; p != (unsigned char *)(s + 1); p++) {
+        *p = 0u;
+    }
+#else
     s->careful = 0u;
     s->pend = 0u;
     s->pend_b = 0;
@@ -346,7 +356,6 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
         s->dif[i] = 0;
 #endif
     }
-#if !OCT_TINY
     lvl0_set(s, 0, CLEAN_FLAG); /* no clean run yet */
 #endif
     return TG8A_OK;
@@ -1553,15 +1562,18 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
         return st;
     }
     for (uint32_t k = 0; k < NLEV; k++) {
-        tg8a_oct_acc_t acc;
-        if (eff_acc(s, k, est, &acc) == 0u && acc.n == 0u) {
+        /* Each level is read into the next free point (in place: a struct copy could become a
+         * memcpy call in a freestanding build), or into a scratch one once cap are written; a
+         * level without data (TG8A_E_NODATA: no term, not frozen) is not counted, so its point
+         * is overwritten by the next level's. */
+        tg8a_oct_point_t spare;
+        tg8a_status_t pst = tg8a_oct_get(s, k, est, *n_out < cap ? &out[*n_out] : &spare);
+        if (pst == TG8A_E_NODATA) {
             continue;
         }
         if (*n_out == cap) {
             return TG8A_E_SIZE;
         }
-        /* written in place: a struct copy could become a memcpy call in a freestanding build */
-        tg8a_status_t pst = tg8a_oct_get(s, k, est, &out[*n_out]);
         /* a value out of range is worse than a frozen one (which still has a value) */
         if (pst == TG8A_E_RANGE || (pst == TG8A_E_OVERFLOW && st == TG8A_OK)) {
             st = pst;

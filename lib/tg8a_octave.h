@@ -234,7 +234,8 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
  * \brief Reads one estimator at every level that has at least one term (or overflowed), from
  *        level 0 up.
  * \param out array of at least TG8A_OCT_LEVELS points (or cap, if smaller: TG8A_E_SIZE when more
- *        levels have data than fit; the first cap are written).
+ *        levels have data than fit; the first cap are written). Points from *n_out up to cap
+ *        are scratch: they may hold a level without data afterwards.
  * \param n_out number of points written.
  * \return TG8A_OK; TG8A_E_RANGE if any point's value is out of the double range, else
  *         TG8A_E_OVERFLOW if any point is frozen (each point's status says which); TG8A_E_SIZE,
