@@ -9,8 +9,7 @@
 
 /* The per-sample path is a handful of small functions. Built for speed (-O2), they are forced
  * inline and the every-sample levels are unrolled; built for size (-Os), the compiler decides and
- * the code stays compact (target/report.txt has both). The path itself exists once
- * (tg8a_oct__add_valid),
+ * the code stays compact (target/report.txt has both). The path itself exists once (add_sample),
  * shared by the single-sample, block and float entry points. */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define HOT_INLINE inline __attribute__((always_inline))
@@ -860,6 +859,33 @@ static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up,
 #endif
 }
 
+/* One level of the pending chain, after the sample's own levels: every entry point calls it after
+ * add_sample, not from inside, so that the sample path's stack is the larger of the two frames,
+ * not their sum. The order does not matter: it touches only levels >= DEFER, and a chain this
+ * sample started is the pending one only if the one before was done (see DEFER). Not in the
+ * sample that started the chain (it did its own levels 0 .. DEFER - 1 already, the most any
+ * sample does); the chain then has 31 samples for its at most 25 levels. Its position is a
+ * multiple of 32 >= 2^DEFER, so it equals the segment position c only in that sample. */
+static HOT_INLINE void pend_after(tg8a_oct_t *s, uint32_t c)
+{
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+    if (s->pend != 0u && (s->pend & ~31u) != c) {
+        (void)pend_step(s, s->careful);
+    }
+#else
+    (void)s;
+    (void)c;
+#endif
+}
+
+/* The entry points' step of the chain after add_sample; level 2 of TG8A_OPT_SMALL makes it at
+ * the end of add_sample instead (one copy; the same sibling call under add_sample's frame). */
+#if OCT_TINY
+#define PEND_AFTER_SAMPLE(s) ((void)0)
+#else
+#define PEND_AFTER_SAMPLE(s) pend_after((s), (s)->seg_pos)
+#endif
+
 #if OCT_TINY
 /* Level 2 of TG8A_OPT_SMALL: the levels of sample c from k0 up (0 for a sample, the chain's level
  * for a step of it; b is the block sum ending at c at level k0), every one as level_step and the
@@ -925,18 +951,21 @@ static NO_INLINE void levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0)
 
 static NO_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
 {
+    tg8a_status_t st = TG8A_OK;
     if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
-        return reject(s);
+        st = reject(s);
+    } else {
+        uint32_t c = s->seg_pos; /* (add_checked's position rule) */
+        if (c == 0u && s->n_segments != UINT32_MAX) {
+            s->n_segments++;
+        }
+        c = (c + 1u) | (c & 0x80000000u);
+        s->seg_pos = c;
+        s->n_valid++;
+        levels(s, c, v, 0u);
     }
-    uint32_t c = s->seg_pos; /* (add_checked's position rule) */
-    if (c == 0u && s->n_segments != UINT32_MAX) {
-        s->n_segments++;
-    }
-    c = (c + 1u) | (c & 0x80000000u);
-    s->seg_pos = c;
-    s->n_valid++;
-    levels(s, c, v, 0u);
-    return TG8A_OK;
+    pend_after(s, s->seg_pos);
+    return st;
 }
 #else
 /* One valid-or-saturated sample: the fast path when its interval allows (see FAST_TOP), else the
@@ -981,35 +1010,6 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
 }
 #endif
 
-tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
-{
-    return add_sample(s, v);
-}
-
-/* One level of the pending chain, after the sample's own levels: every entry point calls it after
- * add_sample, not from inside, so that the sample path's stack is the larger of the two frames,
- * not their sum. The order does not matter: it touches only levels >= DEFER, and a chain this
- * sample started is the pending one only if the one before was done (see DEFER). Not in the
- * sample that started the chain (it did its own levels 0 .. DEFER - 1 already, the most any
- * sample does); the chain then has 31 samples for its at most 25 levels. Its position is a
- * multiple of 32 >= 2^DEFER, so it equals the segment position c only in that sample. */
-static HOT_INLINE void pend_after(tg8a_oct_t *s, uint32_t c)
-{
-#if NLEV > TG8A_OCT_DEFER_LEVEL
-    if (s->pend != 0u && (s->pend & ~31u) != c) {
-        (void)pend_step(s, s->careful);
-    }
-#else
-    (void)s;
-    (void)c;
-#endif
-}
-
-void tg8a_oct__pend(tg8a_oct_t *s)
-{
-    pend_after(s, s->seg_pos);
-}
-
 /* tg8a_oct__check (tg8a_octave.h) tests the same marker. */
 typedef char tg8a_oct_magic_check[(OCT_MAGIC == TG8A_OCT__MAGIC) ? 1 : -1];
 
@@ -1017,7 +1017,7 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 {
     RETURN_IF_BAD_STATE(s);
     tg8a_status_t st = add_sample(s, counts);
-    pend_after(s, s->seg_pos);
+    PEND_AFTER_SAMPLE(s);
     return st;
 }
 
@@ -1031,7 +1031,7 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 static ADD_ONE_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
 {
     tg8a_status_t st = add_sample(s, v);
-    pend_after(s, s->seg_pos);
+    PEND_AFTER_SAMPLE(s);
     return st;
 }
 
@@ -1317,7 +1317,7 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
         return reject(s);
     }
     tg8a_status_t st = add_sample(s, c);
-    pend_after(s, s->seg_pos);
+    PEND_AFTER_SAMPLE(s);
     return st;
 }
 

@@ -273,17 +273,6 @@ tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
 tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *mean,
                                    uint64_t *end_lag);
 
-/**
- * \brief Library-internal, not part of the API: the per-sample path behind tg8a_oct_add() without
- *        the pointer and state checks, for the library's own block entries (tg8a_sample.h). The
- *        caller guarantees an initialised state.
- */
-tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t counts);
-
-/** \brief Library-internal, not part of the API: one level of the deferred chain, which every
- *         entry point runs after tg8a_oct__add_valid() (valid sample or not). */
-void tg8a_oct__pend(tg8a_oct_t *s);
-
 /** \brief Library-internal, not part of the API: the marker of an initialised state. */
 #define TG8A_OCT__MAGIC 0x7438A0C7u
 
