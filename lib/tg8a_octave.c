@@ -1612,7 +1612,13 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
     }
     /* the point's slot (2^level slots below log2 P, P from there up) */
     uint32_t idx = ((c - lag) >> shift) & (NP - 1u) & ((1u << level) - 1u);
+    /* (level 0's slot holds the last sample in its low word, and as a plain int64 at level 2 of
+     * TG8A_OPT_SMALL) */
+#if OCT_TINY
+    int64_t sum = s->blk[hist_off(level) + idx];
+#else
     int64_t sum = level == 0u ? lvl0_last(s) : s->blk[hist_off(level) + idx];
+#endif
     pend_view_t pv;
     if (pend_at(s, level, &pv) && pv.c == c - lag) {
         sum = pv.bk; /* that point's update is still pending: its block sum is the chain's */
