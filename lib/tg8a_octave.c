@@ -40,9 +40,9 @@
 #endif
 /* The fast paths (the fast interval of the low levels, fast_arm, and the block runs over it):
  * left out of the size-first build (TG8A_OPT_SMALL), where every sample takes the checked path
- * (level_step, whose unchecked terms for a level without big sums stay: a 32-bit square instead of
- * a 96-bit checked add, at little code). They do the same additions in the same order, so every
- * sum is the same either way. */
+ * (level_step, whose unchecked terms for a level without big sums stay at level 1: a 32-bit
+ * square instead of a 96-bit checked add, at little code; level 2 checks every term, see
+ * OCT_TINY). They do the same additions in the same order, so every sum is the same either way. */
 #define OCT_FAST (!TG8A_OPT_SMALL)
 /* Level 2 of TG8A_OPT_SMALL, smallest code with speed second: every term of every level goes
  * through one checked add (no unchecked small-term path, no careful bits), and one loop walks the
@@ -98,7 +98,7 @@ static inline void acc_clear(tg8a_oct_acc_t *a)
  * the accumulator keeps its last exact value and the level is marked frozen for that estimator. */
 /* Always inlined, also built for size: its frame on top of level_step's was what took the
  * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). Size-first (TG8A_OPT_SMALL)
- * it is inlined into acc_term only, one copy for every term. */
+ * it is inlined into one place, one copy for every term: acc_term at level 1, levels at 2. */
 static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, uint32_t slot,
                                          uint32_t level, int64_t d)
 {

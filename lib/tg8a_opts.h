@@ -89,23 +89,27 @@
 
 /**
  * The size-first builds. 1 and 2: the octave cascade keeps one exact per-sample path, its checked
- * one (every level update through one function, which still adds a small term unchecked where the
- * level has no big sums, with its arguments in registers), its deferred chain steps through the
- * same level walk as a sample's upper levels, its entry points share one state check, and the
- * block entry loops over the single-sample path: the fast interval of the low levels (fast_arm)
- * and the block runs over it are left out. The running statistics add every sample of a careful
+ * one, its deferred chain steps through the same level walk as a sample's levels, its entry
+ * points share one state check, and the block entry loops over the single-sample path: the fast
+ * interval of the low levels (fast_arm) and the block runs over it are left out. At 1 every level
+ * update goes through one function that still adds a small term unchecked where the level has no
+ * big sums (with its arguments in registers); 2 is the smallest code, speed second: every term
+ * goes through the one checked add, one loop walks all of a sample's levels and the chain's step,
+ * and add_sample steps the chain itself. The running statistics add every sample of a careful
  * step through one table-driven checked add, find the bin by a linear scan and share one entry
  * check. 1 keeps their 64-bit partial sums (a new partial for every sample outside the open one);
- * 2 keeps none, every sample goes into the wide sums checked: 1.3 KB less flash for about twice
- * the instructions per sample. 0: every fast path. The sums are exact in every build, so every
- * read-out is bit for bit the same, the state structs have the same layout, and the worst sample
- * is bounded as before (the deferred queue is kept).
+ * 2 keeps none, every sample goes into the wide sums checked: 1.7 KB less flash than 1 for a bit
+ * over twice the instructions per sample. 0: every fast path. The sums are exact in every build,
+ * so every read-out is bit for bit the same, the state structs have the same layout, and the
+ * worst sample is bounded as before (the deferred queue is kept).
  * Default: 2 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
- * Cost, octave + runstats at the defaults, -Os (target/report.txt; P = 1 / 4): flash 8380 / 8672
- * B on the Cortex-M4F with 2, 9708 / 10000 with 1, 11528 / 12132 with 0; on the Cortex-M0+ 9384
- * / 9676, 10908 / 11200, 13156 / 13744. Instructions per sample at P = 4 (tg8a_oct_add and
- * tg8a_rs_add): M4F 1395 with 2, 749 with 1 (231 at -O2); M0+ 2674 with 2, 1322 with 1 (678 at
- * -O2). Sample-path stack at 2: 192 / 204 B on the M4F, 248 / 280 B on the M0+. RAM: none.
+ * Cost, octave + runstats at the defaults, -Os (the probe of target/report.py; P = 1 / 4): flash
+ * 8004 / 8232 B on the Cortex-M4F with 2, 9620 / 9912 with 1, 11392 / 12004 with 0; on the
+ * Cortex-M0+ 8964 / 9176, 10800 / 11092, 13068 / 13652. Instructions per sample at P = 4
+ * (tg8a_oct_add and tg8a_rs_add, QEMU -icount): M4F 1704 with 2, 749 with 1 (231 at -O2); M0+
+ * 3448 with 2, 1322 with 1 (678 at -O2; the figures of 1 and -O2 from target/report.txt of 10:45,
+ * whose octave code for them is unchanged). Sample-path stack at 2: 168 B on the M4F, 208 B on
+ * the M0+ (P = 1 and 4). RAM: none.
  */
 #if defined(__OPTIMIZE_SIZE__)
 #define TG8A__OPTIMIZE_SIZE 1 /* (library-internal: the compiler optimises for size) */
