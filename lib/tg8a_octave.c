@@ -417,7 +417,12 @@ static inline void close_segment(tg8a_oct_t *s)
 #endif
 }
 
+/* (level 2 of TG8A_OPT_SMALL: one copy for its three callers) */
+#if OCT_TINY
+static NO_INLINE tg8a_status_t reject(tg8a_oct_t *s)
+#else
 static inline tg8a_status_t reject(tg8a_oct_t *s)
+#endif
 {
     s->n_invalid++;
     close_segment(s);
