@@ -86,6 +86,13 @@ static uint32_t fslot(tg8a_oct_estimator_t est)
     }
 }
 
+/* The accumulators of a level as bits of their frozen[] slots (fslot: the fields of
+ * tg8a_oct_level_t in that order, bit 0 avar_p). */
+#define SLOT_AVAR (TG8A_OCT_PHASES > 1 ? 1u << 1 : 0u)
+#define SLOT_HVAR_P (TG8A_OCT_HADAMARD ? 1u << (1u + (TG8A_OCT_PHASES > 1)) : 0u)
+#define SLOT_HVAR (TG8A_OCT_HADAMARD && TG8A_OCT_PHASES > 1 ? 1u << 3 : 0u)
+#define SLOT_HAAR (TG8A_OCT_HAAR ? 1u << (TG8A_OCT_NACC - 1u) : 0u)
+
 static inline void acc_clear(tg8a_oct_acc_t *a)
 {
     a->sum.w[0] = 0u;
@@ -902,10 +909,6 @@ static HOT_INLINE void pend_after(tg8a_oct_t *s, uint32_t c)
  * mask of frozen[] slots (the fields of tg8a_oct_level_t, in that order), the Hadamard ones the
  * second difference. Unchecked, the terms would be the same sums (acc_fast's proof), so every
  * value is the fast build's. */
-#define SLOT_AVAR (TG8A_OCT_PHASES > 1 ? 1u << 1 : 0u)
-#define SLOT_HVAR_P (TG8A_OCT_HADAMARD ? 1u << (1u + (TG8A_OCT_PHASES > 1)) : 0u)
-#define SLOT_HVAR (TG8A_OCT_HADAMARD && TG8A_OCT_PHASES > 1 ? 1u << 3 : 0u)
-#define SLOT_HAAR (TG8A_OCT_HAAR ? 1u << (TG8A_OCT_NACC - 1u) : 0u)
 static NO_INLINE void levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0)
 {
     for (uint32_t k = k0; k < NLEV; k++) {
@@ -1424,11 +1427,12 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
     }
     /* the chain's terms at this point as level_terms takes them: the Hadamard ones with three
      * blocks, the non-overlapped ones at block boundaries, Haar at pair ends */
-    int hada = st == TG8A_EST_HVAR || st == TG8A_EST_HVAR_P;
+    uint32_t sb = (uint32_t)1u << slot; /* (the fields' bits, see levels) */
+    int hada = (sb & (SLOT_HVAR_P | SLOT_HVAR)) != 0u;
     uint32_t m = (uint32_t)1u << level;
-    uint32_t mask = st == TG8A_EST_HAAR ? 2u * m - 1u
-                    : (st == TG8A_EST_AVAR || st == TG8A_EST_HVAR) ? m - 1u
-                                                                   : 0u;
+    uint32_t mask = (sb & SLOT_HAAR) != 0u                 ? 2u * m - 1u
+                    : (sb & (SLOT_AVAR | SLOT_HVAR)) != 0u ? m - 1u
+                                                           : 0u;
     if ((v.c & mask) != 0u || (hada && v.blocks < 3u)) {
         return 0u;
     }
