@@ -1461,20 +1461,32 @@ static tg8a_status_t point_args(const tg8a_oct_t *s, uint32_t level, tg8a_oct_es
     return TG8A_OK;
 }
 
+/* point_args, then the accumulator as eff_acc gives it: TG8A_OK or TG8A_E_OVERFLOW (frozen) with
+ * *acc filled, else point_args' error. */
+static tg8a_status_t read_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
+                              const void *out, tg8a_oct_acc_t *acc)
+{
+    tg8a_status_t st = point_args(s, level, est, out);
+    if (st == TG8A_OK && eff_acc(s, level, est, acc) != 0u) {
+        st = TG8A_E_OVERFLOW;
+    }
+    return st;
+}
+
 tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_u96_t *sum, uint32_t *n_terms)
 {
-    tg8a_status_t st = point_args(s, level, est, n_terms != NULL ? (const void *)sum : NULL);
-    if (st != TG8A_OK) {
+    tg8a_oct_acc_t acc;
+    tg8a_status_t st =
+        read_acc(s, level, est, n_terms != NULL ? (const void *)sum : NULL, &acc);
+    if (st != TG8A_OK && st != TG8A_E_OVERFLOW) {
         return st;
     }
-    tg8a_oct_acc_t acc;
-    uint32_t frozen = eff_acc(s, level, est, &acc);
     sum->w[0] = acc.sum.w[0];
     sum->w[1] = acc.sum.w[1];
     sum->w[2] = acc.sum.w[2];
     *n_terms = acc.n;
-    return frozen ? TG8A_E_OVERFLOW : TG8A_OK;
+    return st;
 }
 
 /* dev (1 + rel), or dev (1 - rel) with minus, rounded once. */
@@ -1494,12 +1506,12 @@ static double dev_times(const tg8a_ext_t *dev, const tg8a_ext_t *rel, int minus)
 tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_oct_point_t *out)
 {
-    tg8a_status_t st = point_args(s, level, est, out);
-    if (st != TG8A_OK) {
+    tg8a_oct_acc_t a;
+    tg8a_status_t st = read_acc(s, level, est, out, &a);
+    if (st != TG8A_OK && st != TG8A_E_OVERFLOW) {
         return st;
     }
-    tg8a_oct_acc_t a;
-    uint32_t frozen = eff_acc(s, level, est, &a);
+    uint32_t frozen = st != TG8A_OK;
     uint32_t m = (uint32_t)1u << level;
     uint32_t phases = 1u;
     if (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P) {
