@@ -1385,14 +1385,18 @@ static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
         return 0;
     }
     int64_t b = s->pend_b;
-    for (; k < L; k++) {
-        b += s->blk[hist_off(k) + ((c >> (k - LOG2P)) & (NP - 1u))];
+    uint32_t idx;
+    for (;; k++) {
+        idx = hist_off(k) + ((c >> (k - LOG2P)) & (NP - 1u)); /* the chain's slot at k */
+        if (k == L) {
+            break;
+        }
+        b += s->blk[idx];
         uint32_t next = k + 1u;
         if ((c & (((uint32_t)1u << (next - LOG2P)) - 1u)) != 0u || (c >> next) == 0u) {
             return 0;
         }
     }
-    uint32_t idx = hist_off(L) + ((c >> (L - LOG2P)) & (NP - 1u));
     v->bk = b;
     v->a = b - s->blk[idx];
 #if TG8A_OCT_HADAMARD
