@@ -1521,7 +1521,7 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     if (st != TG8A_OK && st != TG8A_E_OVERFLOW) {
         return st;
     }
-    uint32_t frozen = st != TG8A_OK;
+    tg8a_status_t kept = st; /* TG8A_OK, or TG8A_E_OVERFLOW for a frozen accumulator */
     uint32_t m = (uint32_t)1u << level;
     uint32_t phases = 1u;
     if (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P) {
@@ -1540,7 +1540,9 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     out->dev = 0.0;
     out->ci_lo = 0.0;
     out->ci_hi = 0.0;
-    st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
+    if (st == TG8A_OK) {
+        st = TG8A_E_NODATA; /* unless there are terms (below) */
+    }
     if (a.n != 0u) {
         /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2,
          * in 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61
@@ -1574,7 +1576,7 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
             if (2u * (uint64_t)a.n > phases) { /* rel < 1 */
                 out->ci_lo = dev_times(&d, &t, 1);
             }
-            st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_OK;
+            st = kept;
         }
     }
     out->status = st;
