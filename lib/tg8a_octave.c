@@ -9,8 +9,7 @@
 
 /* The per-sample path is a handful of small functions. Built for speed (-O2), they are forced
  * inline and the every-sample levels are unrolled; built for size (-Os), the compiler decides and
- * the code stays compact (target/report.txt has both). The path itself exists once
- * (tg8a_oct__add_valid),
+ * the code stays compact (target/report.txt has both). The path itself exists once (add_sample),
  * shared by the single-sample, block and float entry points. */
 #if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define HOT_INLINE inline __attribute__((always_inline))
@@ -41,10 +40,14 @@
 #endif
 /* The fast paths (the fast interval of the low levels, fast_arm, and the block runs over it):
  * left out of the size-first build (TG8A_OPT_SMALL), where every sample takes the checked path
- * (level_step, whose unchecked terms for a level without big sums stay: a 32-bit square instead of
- * a 96-bit checked add, at little code). They do the same additions in the same order, so every
- * sum is the same either way. */
+ * (level_step, whose unchecked terms for a level without big sums stay at level 1: a 32-bit
+ * square instead of a 96-bit checked add, at little code; level 2 checks every term, see
+ * OCT_TINY). They do the same additions in the same order, so every sum is the same either way. */
 #define OCT_FAST (!TG8A_OPT_SMALL)
+/* Level 2 of TG8A_OPT_SMALL, smallest code with speed second: every term of every level goes
+ * through one checked add (no unchecked small-term path, no careful bits), and one loop walks the
+ * levels of a sample and of the deferred chain (levels, below). Same sums, same state layout. */
+#define OCT_TINY (TG8A_OPT_SMALL >= 2)
 #define LOG2P TG8A_OCT_LOG2P
 #define NP TG8A_OCT_PHASES
 #define NLEV TG8A_OCT_LEVELS
@@ -83,7 +86,14 @@ static uint32_t fslot(tg8a_oct_estimator_t est)
     }
 }
 
-static void acc_clear(tg8a_oct_acc_t *a)
+/* The accumulators of a level as bits of their frozen[] slots (fslot: the fields of
+ * tg8a_oct_level_t in that order, bit 0 avar_p). */
+#define SLOT_AVAR (TG8A_OCT_PHASES > 1 ? 1u << 1 : 0u)
+#define SLOT_HVAR_P (TG8A_OCT_HADAMARD ? 1u << (1u + (TG8A_OCT_PHASES > 1)) : 0u)
+#define SLOT_HVAR (TG8A_OCT_HADAMARD && TG8A_OCT_PHASES > 1 ? 1u << 3 : 0u)
+#define SLOT_HAAR (TG8A_OCT_HAAR ? 1u << (TG8A_OCT_NACC - 1u) : 0u)
+
+static inline void acc_clear(tg8a_oct_acc_t *a)
 {
     a->sum.w[0] = 0u;
     a->sum.w[1] = 0u;
@@ -95,7 +105,7 @@ static void acc_clear(tg8a_oct_acc_t *a)
  * the accumulator keeps its last exact value and the level is marked frozen for that estimator. */
 /* Always inlined, also built for size: its frame on top of level_step's was what took the
  * sample path's stack past 256 B at -Os, P = 4 (128 B more flash). Size-first (TG8A_OPT_SMALL)
- * it is inlined into acc_term only, one copy for every term. */
+ * it is inlined into one place, one copy for every term: acc_term at level 1, levels at 2. */
 static inline ALWAYS_INLINE void acc_add(tg8a_oct_t *s, tg8a_oct_acc_t *a, uint32_t slot,
                                          uint32_t level, int64_t d)
 {
@@ -142,6 +152,7 @@ static HOT_INLINE void acc_fast(tg8a_oct_acc_t *a, int32_t d)
     a->n = n + 1u;
 }
 
+#if !OCT_TINY
 /* One term of a level. Size-first (TG8A_OPT_SMALL): one out-of-line function for every term,
  * with its arguments in registers (none on the stack in level_step's frame, which is on the
  * sample path). The estimator's frozen slot and the level follow from the accumulator's place
@@ -174,6 +185,7 @@ static inline ALWAYS_INLINE void level_term(tg8a_oct_t *s, tg8a_oct_acc_t *a,
     acc_add(s, a, fslot(est), level, d);
 #endif
 }
+#endif /* !OCT_TINY */
 
 /* int64 -> int32 test on the two halves: true iff the high word is the low word's sign extension
  * (cheaper than the two 64-bit comparisons GCC makes of the obvious form on 32-bit cores). */
@@ -239,6 +251,7 @@ static HOT_INLINE uint32_t hist_off(uint32_t k)
  * fill >= 2m), h the Hadamard term (valid when fill >= 3m). aligned: c is a multiple of m (a
  * point of the non-overlapped estimators; at level 0 those are the P-phase ones, see storage_of());
  * pair: c is a multiple of 2m (the Haar estimator's points). */
+#if !OCT_TINY
 /* The checked path of one level's terms: a big term (it could bring a sum near 2^96), a frozen
  * estimator, or a count near 2^32. Out of line: it is rare, and keeping it out of the loop
  * leaves the registers to the common case. Size-first (TG8A_OPT_SMALL) every level update comes
@@ -289,6 +302,7 @@ static void level_terms_checked(tg8a_oct_t *s, uint32_t k, int64_t a, int64_t h,
     level_terms(s, k, a, h, hada, aligned, pair, 0);
 }
 #endif
+#endif /* !OCT_TINY */
 
 /* The state check of every entry point: returns TG8A_E_NULL or TG8A_E_STATE from the caller.
  * Size-first (TG8A_OPT_SMALL), one out-of-line copy (tg8a_oct__check, a leaf: no stack on the
@@ -318,6 +332,16 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
     RETURN_IF_BAD_STATE(s);
     s->seg_pos = 0u;
     s->n_valid = 0u;
+#if OCT_TINY
+    s->n_invalid = 0u;
+    s->n_segments = 0u;
+    /* Level 2 of TG8A_OPT_SMALL: everything from careful to the end of the struct (the sums,
+     * histories and the chain; integers only, whose zero is all bits zero) byte by byte, the
+     * smallest loop (character writes may alias any object; no libc memset) */
+    for (unsigned char *p = (unsigned char *)&s->careful; p != (unsigned char *)(s + 1); p++) {
+        *p = 0u;
+    }
+#else
     s->careful = 0u;
     s->pend = 0u;
     s->pend_b = 0;
@@ -339,6 +363,7 @@ tg8a_status_t tg8a_oct_reset(tg8a_oct_t *s)
 #endif
     }
     lvl0_set(s, 0, CLEAN_FLAG); /* no clean run yet */
+#endif
     return TG8A_OK;
 }
 
@@ -394,16 +419,24 @@ tg8a_status_t tg8a_oct_init(tg8a_oct_t *s, const tg8a_oct_cfg_t *cfg)
 static inline void close_segment(tg8a_oct_t *s)
 {
     s->seg_pos = 0u;
+#if !OCT_TINY
     lvl0_set(s, lvl0_last(s), CLEAN_FLAG); /* the fast path needs a running segment */
+#endif
 }
 
+/* (level 2 of TG8A_OPT_SMALL: one copy for its three callers) */
+#if OCT_TINY
+static NO_INLINE tg8a_status_t reject(tg8a_oct_t *s)
+#else
 static inline tg8a_status_t reject(tg8a_oct_t *s)
+#endif
 {
     s->n_invalid++;
     close_segment(s);
     return TG8A_REJECTED;
 }
 
+#if !OCT_TINY
 /* Level k at segment position c, one of its points: idx is the history slot of that point
  * (holding the level's values one block back, c - m), blocks the whole blocks of the level in the
  * segment (saturated), careful bit 0 the level's careful bit. *b is the level's block sum ending
@@ -525,6 +558,7 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
     level_step(s, k, idx, c >> k, c, careful, b);
 #endif
 }
+#endif /* !OCT_TINY */
 
 /* Levels 0..log2(P) (at most the last level) have a point at every sample. */
 #define SHARED_TOP ((LOG2P < NLEV) ? (uint32_t)LOG2P : NLEV - 1u)
@@ -543,7 +577,12 @@ static inline ALWAYS_INLINE void level_at(tg8a_oct_t *s, uint32_t k, uint32_t id
 #define PEND_LEVEL_MASK 31u
 
 #if NLEV > TG8A_OCT_DEFER_LEVEL && TG8A_OPT_SMALL
+#if OCT_TINY
+static NO_INLINE void levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
+#define upper_levels levels /* (level 2: the one walk of every level) */
+#else
 static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0);
+#endif
 
 /* One level of the pending chain: its update, and the chain moves on or ends. Size-first
  * (TG8A_OPT_SMALL), upper_levels does both: it updates its first level k0 without deferring it,
@@ -699,6 +738,7 @@ static NO_INLINE void fast_arm(tg8a_oct_t *s)
 }
 #endif
 
+#if !OCT_TINY
 /* The checked levels from k0 up for sample c, whose block sum at level k0 is b (all k0 > log2
  * P). Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
  * level for which c is not a point or the segment is shorter than a block, which bounds the
@@ -766,6 +806,7 @@ static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
     *bp = b;
     return NLEV > SHARED_TOP + 1u;
 }
+#endif /* !OCT_TINY */
 
 /* The fast path's levels 1 .. FAST_TOP for sample c (inside a proven interval), whose block sum
  * at level 1 is b. Returns 1 when c is a point of the checked level FAST_TOP + 1 (the caller then
@@ -830,6 +871,111 @@ static HOT_INLINE int fast_up(tg8a_oct_t *s, uint32_t c, int32_t b, int64_t *up,
 #endif
 }
 
+/* One level of the pending chain, after the sample's own levels: every entry point calls it after
+ * add_sample, not from inside, so that the sample path's stack is the larger of the two frames,
+ * not their sum. The order does not matter: it touches only levels >= DEFER, and a chain this
+ * sample started is the pending one only if the one before was done (see DEFER). Not in the
+ * sample that started the chain (it did its own levels 0 .. DEFER - 1 already, the most any
+ * sample does); the chain then has 31 samples for its at most 25 levels. Its position is a
+ * multiple of 32 >= 2^DEFER, so it equals the segment position c only in that sample. */
+static HOT_INLINE void pend_after(tg8a_oct_t *s, uint32_t c)
+{
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+    if (s->pend != 0u && (s->pend & ~31u) != c) {
+        (void)pend_step(s, s->careful);
+    }
+#else
+    (void)s;
+    (void)c;
+#endif
+}
+
+/* The entry points' step of the chain after add_sample; level 2 of TG8A_OPT_SMALL makes it at
+ * the end of add_sample instead (one copy; the same sibling call under add_sample's frame). */
+#if OCT_TINY
+#define PEND_AFTER_SAMPLE(s) ((void)0)
+#else
+#define PEND_AFTER_SAMPLE(s) pend_after((s), (s)->seg_pos)
+#endif
+
+#if OCT_TINY
+/* Level 2 of TG8A_OPT_SMALL: the levels of sample c from k0 up (0 for a sample, the chain's level
+ * for a step of it; b is the block sum ending at c at level k0), every one as level_step and the
+ * loops of add_checked and upper_levels do it, in one loop: level k has a point every 2^(k -
+ * log2 P) samples (every sample up to log2 P); the walk stops at the first level for which c is
+ * not a point or the segment is shorter than a block, and from DEFER on (but k0) defers the
+ * chain. Level 0's slot holds the last sample as a plain int64 here (no fast path word). Every
+ * term goes through the checked add acc_add, in one place: the accumulators that take it are a
+ * mask of frozen[] slots (the fields of tg8a_oct_level_t, in that order), the Hadamard ones the
+ * second difference. Unchecked, the terms would be the same sums (acc_fast's proof), so every
+ * value is the fast build's. */
+static NO_INLINE void levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_t k0)
+{
+    for (uint32_t k = k0; k < NLEV; k++) {
+        uint32_t shift = k > LOG2P ? k - LOG2P : 0u;
+        uint32_t blocks = c >> k;
+        if ((c & (((uint32_t)1u << shift) - 1u)) != 0u || blocks == 0u) {
+            break;
+        }
+#if NLEV > TG8A_OCT_DEFER_LEVEL
+        if (k >= DEFER && k != k0) { /* (see DEFER: no chain is pending here) */
+            s->pend = c | k;
+            s->pend_b = b;
+            break;
+        }
+#endif
+        uint32_t m1 = ((uint32_t)1u << k) - 1u;
+        /* the slot: 2^k of them below log2 P, P from there up */
+        uint32_t idx = hist_off(k) + ((c >> shift) & (NP - 1u) & m1);
+        int64_t bk = b;
+        int64_t back = s->blk[idx];
+        s->blk[idx] = bk;
+        b = bk + back;
+        if (blocks < 2u) {
+            continue; /* (the next level has no block yet: the walk ends there) */
+        }
+        int64_t a = bk - back, h = 0;
+        /* aligned (a point of the non-overlapped estimators, at level 0 the P-phase ones) */
+        uint32_t take = 1u | ((k > 0u && (c & m1) == 0u) ? SLOT_AVAR | SLOT_HVAR : 0u);
+        take |= (c & (2u * m1 + 1u)) == 0u ? SLOT_HAAR : 0u; /* a pair's end */
+#if TG8A_OCT_HADAMARD
+        h = a - s->dif[idx];
+        s->dif[idx] = a;
+        take |= SLOT_HVAR_P;
+        if (blocks < 3u) {
+            take &= ~(SLOT_HVAR_P | SLOT_HVAR);
+        }
+#endif
+        for (uint32_t slot = 0; take != 0u; slot++, take >>= 1) {
+            if ((take & 1u) != 0u) {
+                acc_add(s,
+                        (tg8a_oct_acc_t *)(void *)((char *)&s->lv[k] +
+                                                   slot * sizeof(tg8a_oct_acc_t)),
+                        slot, k, ((SLOT_HVAR_P | SLOT_HVAR) >> slot & 1u) != 0u ? h : a);
+            }
+        }
+    }
+}
+
+static NO_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
+{
+    tg8a_status_t st = TG8A_OK;
+    if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
+        st = reject(s);
+    } else {
+        uint32_t c = s->seg_pos; /* (add_checked's position rule) */
+        if (c == 0u && s->n_segments != UINT32_MAX) {
+            s->n_segments++;
+        }
+        c = (c + 1u) | (c & 0x80000000u);
+        s->seg_pos = c;
+        s->n_valid++;
+        levels(s, c, v, 0u);
+    }
+    pend_after(s, s->seg_pos);
+    return st;
+}
+#else
 /* One valid-or-saturated sample: the fast path when its interval allows (see FAST_TOP), else the
  * checked path. Inlined into each entry point at -O2 (it is short); the checked path and the
  * levels above the fast ones exist once. */
@@ -870,35 +1016,7 @@ static SAMPLE_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
     }
     return TG8A_OK;
 }
-
-tg8a_status_t tg8a_oct__add_valid(tg8a_oct_t *s, int32_t v)
-{
-    return add_sample(s, v);
-}
-
-/* One level of the pending chain, after the sample's own levels: every entry point calls it after
- * add_sample, not from inside, so that the sample path's stack is the larger of the two frames,
- * not their sum. The order does not matter: it touches only levels >= DEFER, and a chain this
- * sample started is the pending one only if the one before was done (see DEFER). Not in the
- * sample that started the chain (it did its own levels 0 .. DEFER - 1 already, the most any
- * sample does); the chain then has 31 samples for its at most 25 levels. Its position is a
- * multiple of 32 >= 2^DEFER, so it equals the segment position c only in that sample. */
-static HOT_INLINE void pend_after(tg8a_oct_t *s, uint32_t c)
-{
-#if NLEV > TG8A_OCT_DEFER_LEVEL
-    if (s->pend != 0u && (s->pend & ~31u) != c) {
-        (void)pend_step(s, s->careful);
-    }
-#else
-    (void)s;
-    (void)c;
 #endif
-}
-
-void tg8a_oct__pend(tg8a_oct_t *s)
-{
-    pend_after(s, s->seg_pos);
-}
 
 /* tg8a_oct__check (tg8a_octave.h) tests the same marker. */
 typedef char tg8a_oct_magic_check[(OCT_MAGIC == TG8A_OCT__MAGIC) ? 1 : -1];
@@ -907,7 +1025,7 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 {
     RETURN_IF_BAD_STATE(s);
     tg8a_status_t st = add_sample(s, counts);
-    pend_after(s, s->seg_pos);
+    PEND_AFTER_SAMPLE(s);
     return st;
 }
 
@@ -921,7 +1039,7 @@ tg8a_status_t tg8a_oct_add(tg8a_oct_t *s, int32_t counts)
 static ADD_ONE_INLINE tg8a_status_t add_one(tg8a_oct_t *s, int32_t v)
 {
     tg8a_status_t st = add_sample(s, v);
-    pend_after(s, s->seg_pos);
+    PEND_AFTER_SAMPLE(s);
     return st;
 }
 
@@ -1185,14 +1303,20 @@ tg8a_status_t tg8a_oct__add_block(tg8a_oct_t *s, const int32_t *counts, size_t n
 tg8a_status_t tg8a_oct_add_block(tg8a_oct_t *s, const int32_t *counts, size_t n)
 {
     /* the checks in place (tg8a_oct__check), not the shared call: it would give this frame the
-     * arguments to keep, on the sample path's stack */
+     * arguments to keep, on the sample path's stack (level 2 of TG8A_OPT_SMALL takes the shared
+     * call: 16 B less flash for 12 B more stack on the M4F, still below the running
+     * statistics' sample path) */
     if (counts == NULL && n != 0u) {
         return TG8A_E_NULL;
     }
+#if OCT_TINY
+    RETURN_IF_BAD_STATE(s);
+#else
     tg8a_status_t st = tg8a_oct__check(s);
     if (st != TG8A_OK) {
         return st;
     }
+#endif
     return tg8a_oct__add_block(s, counts, n, TG8A_OK);
 }
 
@@ -1207,7 +1331,7 @@ tg8a_status_t tg8a_oct_add_f32(tg8a_oct_t *s, float value)
         return reject(s);
     }
     tg8a_status_t st = add_sample(s, c);
-    pend_after(s, s->seg_pos);
+    PEND_AFTER_SAMPLE(s);
     return st;
 }
 
@@ -1267,14 +1391,18 @@ static int pend_at(const tg8a_oct_t *s, uint32_t L, pend_view_t *v)
         return 0;
     }
     int64_t b = s->pend_b;
-    for (; k < L; k++) {
-        b += s->blk[hist_off(k) + ((c >> (k - LOG2P)) & (NP - 1u))];
+    uint32_t idx;
+    for (;; k++) {
+        idx = hist_off(k) + ((c >> (k - LOG2P)) & (NP - 1u)); /* the chain's slot at k */
+        if (k == L) {
+            break;
+        }
+        b += s->blk[idx];
         uint32_t next = k + 1u;
         if ((c & (((uint32_t)1u << (next - LOG2P)) - 1u)) != 0u || (c >> next) == 0u) {
             return 0;
         }
     }
-    uint32_t idx = hist_off(L) + ((c >> (L - LOG2P)) & (NP - 1u));
     v->bk = b;
     v->a = b - s->blk[idx];
 #if TG8A_OCT_HADAMARD
@@ -1309,11 +1437,12 @@ static uint32_t eff_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_
     }
     /* the chain's terms at this point as level_terms takes them: the Hadamard ones with three
      * blocks, the non-overlapped ones at block boundaries, Haar at pair ends */
-    int hada = st == TG8A_EST_HVAR || st == TG8A_EST_HVAR_P;
+    uint32_t sb = (uint32_t)1u << slot; /* (the fields' bits, see levels) */
+    int hada = (sb & (SLOT_HVAR_P | SLOT_HVAR)) != 0u;
     uint32_t m = (uint32_t)1u << level;
-    uint32_t mask = st == TG8A_EST_HAAR ? 2u * m - 1u
-                    : (st == TG8A_EST_AVAR || st == TG8A_EST_HVAR) ? m - 1u
-                                                                   : 0u;
+    uint32_t mask = (sb & SLOT_HAAR) != 0u                 ? 2u * m - 1u
+                    : (sb & (SLOT_AVAR | SLOT_HVAR)) != 0u ? m - 1u
+                                                           : 0u;
     if ((v.c & mask) != 0u || (hada && v.blocks < 3u)) {
         return 0u;
     }
@@ -1342,20 +1471,32 @@ static tg8a_status_t point_args(const tg8a_oct_t *s, uint32_t level, tg8a_oct_es
     return TG8A_OK;
 }
 
+/* point_args, then the accumulator as eff_acc gives it: TG8A_OK or TG8A_E_OVERFLOW (frozen) with
+ * *acc filled, else point_args' error. */
+static tg8a_status_t read_acc(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
+                              const void *out, tg8a_oct_acc_t *acc)
+{
+    tg8a_status_t st = point_args(s, level, est, out);
+    if (st == TG8A_OK && eff_acc(s, level, est, acc) != 0u) {
+        st = TG8A_E_OVERFLOW;
+    }
+    return st;
+}
+
 tg8a_status_t tg8a_oct_raw(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_u96_t *sum, uint32_t *n_terms)
 {
-    tg8a_status_t st = point_args(s, level, est, n_terms != NULL ? (const void *)sum : NULL);
-    if (st != TG8A_OK) {
+    tg8a_oct_acc_t acc;
+    tg8a_status_t st =
+        read_acc(s, level, est, n_terms != NULL ? (const void *)sum : NULL, &acc);
+    if (st != TG8A_OK && st != TG8A_E_OVERFLOW) {
         return st;
     }
-    tg8a_oct_acc_t acc;
-    uint32_t frozen = eff_acc(s, level, est, &acc);
     sum->w[0] = acc.sum.w[0];
     sum->w[1] = acc.sum.w[1];
     sum->w[2] = acc.sum.w[2];
     *n_terms = acc.n;
-    return frozen ? TG8A_E_OVERFLOW : TG8A_OK;
+    return st;
 }
 
 /* dev (1 + rel), or dev (1 - rel) with minus, rounded once. */
@@ -1375,12 +1516,12 @@ static double dev_times(const tg8a_ext_t *dev, const tg8a_ext_t *rel, int minus)
 tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimator_t est,
                            tg8a_oct_point_t *out)
 {
-    tg8a_status_t st = point_args(s, level, est, out);
-    if (st != TG8A_OK) {
+    tg8a_oct_acc_t a;
+    tg8a_status_t st = read_acc(s, level, est, out, &a);
+    if (st != TG8A_OK && st != TG8A_E_OVERFLOW) {
         return st;
     }
-    tg8a_oct_acc_t a;
-    uint32_t frozen = eff_acc(s, level, est, &a);
+    tg8a_status_t kept = st; /* TG8A_OK, or TG8A_E_OVERFLOW for a frozen accumulator */
     uint32_t m = (uint32_t)1u << level;
     uint32_t phases = 1u;
     if (est == TG8A_EST_AVAR_P || est == TG8A_EST_HVAR_P) {
@@ -1399,7 +1540,9 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
     out->dev = 0.0;
     out->ci_lo = 0.0;
     out->ci_hi = 0.0;
-    st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_E_NODATA;
+    if (st == TG8A_OK) {
+        st = TG8A_E_NODATA; /* unless there are terms (below) */
+    }
     if (a.n != 0u) {
         /* Allan: sum / (2 m^2 n); Hadamard: sum / (6 m^2 n); in count^2, then times scale^2,
          * in 64-bit extended precision (tg8a_ext.h) and rounded once: within 0.5 ulp + 2^-61
@@ -1433,7 +1576,7 @@ tg8a_status_t tg8a_oct_get(const tg8a_oct_t *s, uint32_t level, tg8a_oct_estimat
             if (2u * (uint64_t)a.n > phases) { /* rel < 1 */
                 out->ci_lo = dev_times(&d, &t, 1);
             }
-            st = frozen != 0u ? TG8A_E_OVERFLOW : TG8A_OK;
+            st = kept;
         }
     }
     out->status = st;
@@ -1452,15 +1595,18 @@ tg8a_status_t tg8a_oct_get_all(const tg8a_oct_t *s, tg8a_oct_estimator_t est,
         return st;
     }
     for (uint32_t k = 0; k < NLEV; k++) {
-        tg8a_oct_acc_t acc;
-        if (eff_acc(s, k, est, &acc) == 0u && acc.n == 0u) {
+        /* Each level is read into the next free point (in place: a struct copy could become a
+         * memcpy call in a freestanding build), or into a scratch one once cap are written; a
+         * level without data (TG8A_E_NODATA: no term, not frozen) is not counted, so its point
+         * is overwritten by the next level's. */
+        tg8a_oct_point_t spare;
+        tg8a_status_t pst = tg8a_oct_get(s, k, est, *n_out < cap ? &out[*n_out] : &spare);
+        if (pst == TG8A_E_NODATA) {
             continue;
         }
         if (*n_out == cap) {
             return TG8A_E_SIZE;
         }
-        /* written in place: a struct copy could become a memcpy call in a freestanding build */
-        tg8a_status_t pst = tg8a_oct_get(s, k, est, &out[*n_out]);
         /* a value out of range is worse than a frozen one (which still has a value) */
         if (pst == TG8A_E_RANGE || (pst == TG8A_E_OVERFLOW && st == TG8A_OK)) {
             st = pst;
@@ -1499,7 +1645,13 @@ tg8a_status_t tg8a_oct_window_mean(const tg8a_oct_t *s, uint32_t level, double *
     }
     /* the point's slot (2^level slots below log2 P, P from there up) */
     uint32_t idx = ((c - lag) >> shift) & (NP - 1u) & ((1u << level) - 1u);
+    /* (level 0's slot holds the last sample in its low word, and as a plain int64 at level 2 of
+     * TG8A_OPT_SMALL) */
+#if OCT_TINY
+    int64_t sum = s->blk[hist_off(level) + idx];
+#else
     int64_t sum = level == 0u ? lvl0_last(s) : s->blk[hist_off(level) + idx];
+#endif
     pend_view_t pv;
     if (pend_at(s, level, &pv) && pv.c == c - lag) {
         sum = pv.bk; /* that point's update is still pending: its block sum is the chain's */
