@@ -13,14 +13,17 @@ typedef union {
     uint32_t u;
 } ext_fbits_t;
 
-/* r = (hi 2^64 + lo) 2^e, rounded to odd at 64 bits. Normalised a word at a time (moves only on
- * a 32-bit core), then a place at a time: the compact form, which costs a read-out at most 31
- * short steps per operation. */
-static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo, int32_t e, uint32_t neg)
+/* r = (hi 2^64 + lo) 2^(r->e) with the sign r->neg (both set by the caller, after its last read
+ * of an operand that r may be), rounded to odd at 64 bits. Normalised a word at a time (moves
+ * only on a 32-bit core), then a place at a time: the compact form, which costs a read-out at
+ * most 31 short steps per operation. Exponent and sign travel in r rather than as arguments:
+ * fewer stacked arguments at each of the many calls. */
+static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo)
 {
+    int32_t e = r->e;
     if ((hi | lo) == 0u) {
         e = -64; /* +0: m = 0, e = 0 */
-        neg = 0u;
+        r->neg = 0u;
     } else {
         while ((hi >> 32) == 0u) {
             hi = (hi << 32) | (lo >> 32);
@@ -35,19 +38,26 @@ static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo, int32_t e, uint32_t ne
     }
     r->m = hi | (lo != 0u ? 1u : 0u);
     r->e = e + 64;
+}
+
+/* r = (-1)^neg v 2^e: the entry of the conversions */
+static void norm64(tg8a_ext_t *r, uint64_t v, int32_t e, uint32_t neg)
+{
+    r->e = e;
     r->neg = neg;
+    norm(r, 0u, v);
 }
 
 void tg8a_ext_u64(tg8a_ext_t *r, uint64_t v)
 {
-    norm(r, 0u, v, 0, 0u);
+    norm64(r, v, 0, 0u);
 }
 
 void tg8a_ext_i64(tg8a_ext_t *r, int64_t v)
 {
     uint64_t u = (uint64_t)v;
     uint32_t neg = (uint32_t)(u >> 63);
-    norm(r, 0u, neg != 0u ? 0u - u : u, 0, neg); /* the magnitude, modulo 2^64 */
+    norm64(r, neg != 0u ? 0u - u : u, 0, neg); /* the magnitude, modulo 2^64 */
 }
 
 void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
@@ -67,7 +77,9 @@ void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
             lo = (lo << 32) | w[i];
         }
     }
-    norm(r, hi, lo | (sticky != 0u ? 1u : 0u), e, neg);
+    r->e = e;
+    r->neg = neg;
+    norm(r, hi, lo | (sticky != 0u ? 1u : 0u));
 }
 
 void tg8a_ext_double(tg8a_ext_t *r, double x)
@@ -80,41 +92,78 @@ void tg8a_ext_double(tg8a_ext_t *r, double x)
         f |= (uint64_t)1u << 52;
         ef--;
     }
-    norm(r, 0u, f, (int32_t)ef - 1074, (uint32_t)(b.u >> 63));
+    norm64(r, f, (int32_t)ef - 1074, (uint32_t)(b.u >> 63));
 }
 
 void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 {
-    uint64_t a0 = a->m & 0xFFFFFFFFu, a1 = a->m >> 32, b0 = b->m & 0xFFFFFFFFu, b1 = b->m >> 32;
-    uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0;
-    uint64_t mid = (p00 >> 32) + (p01 & 0xFFFFFFFFu) + (p10 & 0xFFFFFFFFu);
-    uint64_t hi = a1 * b1 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
-    norm(r, hi, (mid << 32) | (p00 & 0xFFFFFFFFu), a->e + b->e, a->neg ^ b->neg);
+    /* schoolbook in 32-bit halves; no partial sum overflows 64 bits ((2^32 - 1)^2 plus two
+     * values below 2^32 is below 2^64) */
+    uint32_t a0 = (uint32_t)a->m, a1 = (uint32_t)(a->m >> 32);
+    uint32_t b0 = (uint32_t)b->m, b1 = (uint32_t)(b->m >> 32);
+    uint64_t p0 = (uint64_t)a0 * b0;
+    uint64_t t = (uint64_t)a0 * b1 + (p0 >> 32);
+    uint64_t u = (uint64_t)a1 * b0 + (uint32_t)t;
+    uint64_t hi = (uint64_t)a1 * b1 + (t >> 32) + (u >> 32);
+    int32_t e = a->e + b->e;
+    uint32_t neg = a->neg ^ b->neg;
+    r->e = e;
+    r->neg = neg;
+    norm(r, hi, (u << 32) | (uint32_t)p0);
+}
+
+/* The restoring digit loop of division and square root (one loop, one copy of it): r->m from 65
+ * digits, with the sticky bit of the remainder, of
+ * - sq = 0: the quotient rem 2^64 / x for a divisor x with rem < 2 x (64 or 65 bits);
+ * - sq = 1: the integer square root of 4 R for the radicand R whose first bit pair is rem and
+ *   whose next 64 bits are x (65 bits; the 65th digit changes no rounding to odd at 64 bits:
+ *   with a zero remainder R is a square and the digit 0, with another the sticky bit is set).
+ * r->e and r->neg are the caller's (see norm()). A step subtracts the trial (the divisor, or 4
+ * root + 1) where it fits and then moves the next one (divide) or two (root) bits into the
+ * remainder. The remainder stays below 2^68 (a root's is at most 2 root before its shift), in a
+ * 64-bit word and the bits rh; the trial's top bits th (below 2^3) too, so a borrow out of the
+ * difference shows as bit 31; the 65th digit's carry out of q is qh. */
+static void digits(tg8a_ext_t *r, uint64_t rem, uint64_t x, uint32_t sq)
+{
+    uint64_t q = 0u;
+    uint32_t qh = 0u, rh = 0u;
+    for (uint32_t i = 0; i < 65u; i++) {
+        uint64_t tl = x;
+        uint32_t th = 0u;
+        if (sq != 0u) {
+            th = (uint32_t)(q >> 62);
+            tl = (q << 2) | 1u;
+        }
+        qh = (qh << 1) | (uint32_t)(q >> 63);
+        q <<= 1;
+        uint32_t dh = rh - th - (rem < tl ? 1u : 0u);
+        if ((dh >> 31) == 0u) {
+            rh = dh;
+            rem -= tl;
+            q |= 1u;
+        }
+        for (uint32_t k = 0; k <= sq; k++) {
+            rh = (rh << 1) | (uint32_t)(rem >> 63);
+            rem <<= 1;
+            if (sq != 0u) {
+                rem |= x >> 63;
+                x <<= 1;
+            }
+        }
+    }
+    norm(r, qh, q | ((rem | rh) != 0u ? 1u : 0u));
 }
 
 void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 {
-    uint64_t d = b->m, rem = a->m, q = 0u;
-    uint32_t qh = 0u;
-    if (d == 0u) {
-        rem = 0u; /* a zero quotient (d = 0 is not a divisor: q stays 0) */
-    }
-    /* 66 quotient digits of a.m 2^65 / d: with both mantissas normalized the quotient has 65 or
-     * 66 bits (the top two in qh), so the remainder's sticky bit 0 lies below the 64 that are
-     * kept. rem < d after each step; its doubling may carry out of 64 bits (top), and then it
-     * exceeds d. */
-    uint32_t top = 0u;
-    for (uint32_t i = 0; i < 66u; i++) {
-        qh = (qh << 1) | (uint32_t)(q >> 63);
-        q <<= 1;
-        if (top != 0u || (rem >= d && d != 0u)) {
-            rem -= d;
-            q |= 1u;
-        }
-        top = (uint32_t)(rem >> 63);
-        rem <<= 1;
-    }
-    norm(r, qh, q | (rem != 0u ? 1u : 0u), a->e - b->e - 65, a->neg ^ b->neg);
+    /* with both mantissas normalized a.m < 2 d; d = 0 (not a divisor) is the root of a zero
+     * radicand instead: 0 */
+    uint64_t d = b->m, rem = d != 0u ? a->m : 0u;
+    int32_t e = a->e - b->e - 64;
+    uint32_t neg = a->neg ^ b->neg;
+    r->e = e;
+    r->neg = neg;
+    digits(r, rem, d, d == 0u ? 1u : 0u);
 }
 
 /* r = a + (-1)^flip b */
@@ -145,7 +194,9 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
         yl = 0u - yl;
     }
     uint64_t lo = xl + yl, hi = xh + yh + (lo < xl ? 1u : 0u);
-    norm(r, hi, lo, x->e - 63, xneg);
+    r->e = x->e - 63;
+    r->neg = xneg;
+    norm(r, hi, lo);
 }
 
 void tg8a_ext_add(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
@@ -161,39 +212,19 @@ void tg8a_ext_sub(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
 {
     /* radicand R = m 2^64 or m 2^63 (the exponent left even), in [2^126, 2^128): its integer
-     * root has 64 bits, found two radicand bits at a time. R's bits are m's (m / 2's for the odd
-     * exponent, whose last bit pair is then m's bit 0 and a zero) and zeros after them, so one
-     * 64-bit word feeds the pairs; the remainder is below 2^67 (rem <= 2 root before a step), in
-     * a 64-bit word and a few top bits. */
+     * root has 64 bits (digits() finds one more). R's bits are m's (after a zero for the odd
+     * exponent) and zeros after them: the first pair is m's top two bits (or a zero and m's top
+     * bit), the rest of m follows. */
     int32_t e = a->e;
-    uint64_t in = a->m;
-    uint32_t last = 0u; /* the 33rd bit pair */
-    if ((e & 1) != 0) {
-        last = (uint32_t)(in & 1u) << 1;
-        in >>= 1;
-        e -= 63;
+    uint64_t m = a->m;
+    int32_t odd = e & 1;
+    r->e = (e - 64 + odd) / 2 - 1;
+    r->neg = 0u;
+    if (odd != 0) {
+        digits(r, m >> 63, m << 1, 1u);
     } else {
-        e -= 64;
+        digits(r, m >> 62, m << 2, 1u);
     }
-    uint64_t rl = 0u, root = 0u;
-    uint32_t rh = 0u;
-    for (uint32_t i = 0; i < 64u; i++) {
-        rh = (rh << 2) | (uint32_t)(rl >> 62);
-        rl = (rl << 2) | (in >> 62);
-        in = i == 31u ? (uint64_t)last << 62 : in << 2;
-        uint32_t th = (uint32_t)(root >> 62);
-        uint64_t tl = (root << 2) | 1u; /* trial 4 root + 1 */
-        root <<= 1;
-        /* the remainder minus the trial; both high parts are below 2^3, so a borrow out of
-         * the 67 bits shows as bit 31 */
-        uint32_t dh = rh - th - (rl < tl ? 1u : 0u);
-        if ((dh >> 31) == 0u) {
-            rh = dh;
-            rl -= tl;
-            root |= 1u;
-        }
-    }
-    norm(r, 0u, root | ((rl | rh) != 0u ? 1u : 0u), e / 2, 0u);
 }
 
 /* The bits of |a| rounded to nearest even in a binary format of p-bit significands with this
@@ -202,33 +233,38 @@ static uint64_t pack(const tg8a_ext_t *a, uint32_t p, int32_t bias)
 {
     int32_t emax = 2 * bias + 1;
     int32_t be = a->e + 63 + bias; /* biased exponent of m 2^e, m in [2^63, 2^64) */
-    uint64_t q = 0u;
-    if (a->m == 0u) {
+    uint64_t m = a->m;
+    uint32_t s = 63u - p, sticky = 0u; /* bits dropped but the rounding bit: more for a subnormal */
+    if (m == 0u) {
         return 0u;
     }
-    if (be >= emax) {
-        be = emax; /* an infinity: all-ones exponent, no significand bits */
-    } else {
-        uint32_t s = 63u - p; /* bits dropped but the rounding bit: more for a subnormal */
-        if (be <= 0) {
-            uint32_t extra = (uint32_t)(1 - be);
-            if (extra > p) {
-                return 0u; /* below half the smallest subnormal: 0 */
-            }
-            s += extra;
-            be = 1; /* a subnormal's exponent field is 0 (be - 1 below) */
+    if (be >= emax) { /* an infinity: all-ones exponent, no significand bits */
+        be = emax;
+        m = (uint64_t)1u << 63;
+    } else if (be <= 0) {
+        uint32_t extra = (uint32_t)(1 - be);
+        if (extra > p) {
+            return 0u; /* below half the smallest subnormal: 0 */
         }
-        /* t: the kept bits and the rounding bit; a dropped bit below sets bit 0 of the sum, so
-         * that t + 1 carries into the kept bits when the rounding bit is set and the rest is
-         * nonzero or the kept bits are odd (ties to even) */
-        uint64_t t = a->m >> s;
-        uint32_t sticky = (a->m << (64u - s)) != 0u ? 1u : 0u;
-        q = (t + ((sticky | (uint32_t)(t >> 1)) & 1u)) >> 1;
-        be--;
+        s += extra;
+        be = 1; /* a subnormal's exponent field is 0 */
     }
-    /* the significand's leading bit adds 1 to the exponent field (a carry to 2^p adds one more,
-     * up to infinity, as it should) */
-    return q + ((uint64_t)(uint32_t)be << (p - 1u));
+    /* The exponent field goes in above the significand before the rounding: x = (be - 1) 2^63
+     * + m in 96 bits (hi, lo); the significand's leading bit adds the 1 (a carry of the
+     * rounding to 2^p adds one more, up to infinity, as it should). x >> s is the result with
+     * its rounding bit, below 2^64; it is formed one place at a time (no shifts by a variable
+     * count, which a 32-bit core spells out at length). A dropped bit below sets bit 0 of the
+     * sum, so that it carries into the kept bits when the rounding bit is set and the rest is
+     * nonzero or the kept bits are odd (ties to even). */
+    uint32_t eb = (uint32_t)(be - 1);
+    uint64_t lo = m + ((uint64_t)eb << 63);
+    uint32_t hi = (eb >> 1) + (lo < m ? 1u : 0u);
+    for (; s > 0u; s--) {
+        sticky |= (uint32_t)lo & 1u;
+        lo = (lo >> 1) | ((uint64_t)hi << 63);
+        hi >>= 1;
+    }
+    return (lo + ((sticky | (uint32_t)(lo >> 1)) & 1u)) >> 1;
 }
 
 double tg8a_ext_to_double(const tg8a_ext_t *a)
