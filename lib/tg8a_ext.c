@@ -13,13 +13,14 @@ typedef union {
     uint32_t u;
 } ext_fbits_t;
 
-/* r = (hi 2^64 + lo) 2^(r->e) with the sign r->neg (both set by the caller, after its last read
- * of an operand that r may be), rounded to odd at 64 bits. Normalised a word at a time (moves
- * only on a 32-bit core), then a place at a time: the compact form, which costs a read-out at
- * most 31 short steps per operation. Exponent and sign travel in r rather than as arguments:
- * fewer stacked arguments at each of the many calls. */
-static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo)
+/* r = (hi 2^64 + lo) 2^(r->e) with the sign r->neg, where lo is r->m: the caller stores the low
+ * word, the exponent and the sign in r (after its last read of an operand that r may be), so that
+ * r and hi are the only arguments, in registers at each of the many calls. Rounded to odd at 64
+ * bits; normalised a word at a time (moves only on a 32-bit core), then a place at a time: the
+ * compact form, which costs a read-out at most 31 short steps per operation. */
+static void norm(tg8a_ext_t *r, uint64_t hi)
 {
+    uint64_t lo = r->m;
     int32_t e = r->e;
     if ((hi | lo) == 0u) {
         e = -64; /* +0: m = 0, e = 0 */
@@ -43,9 +44,10 @@ static void norm(tg8a_ext_t *r, uint64_t hi, uint64_t lo)
 /* r = (-1)^neg v 2^e: the entry of the conversions */
 static void norm64(tg8a_ext_t *r, uint64_t v, int32_t e, uint32_t neg)
 {
+    r->m = v;
     r->e = e;
     r->neg = neg;
-    norm(r, 0u, v);
+    norm(r, 0u);
 }
 
 void tg8a_ext_u64(tg8a_ext_t *r, uint64_t v)
@@ -77,9 +79,10 @@ void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
             lo = (lo << 32) | w[i];
         }
     }
+    r->m = lo | (sticky != 0u ? 1u : 0u);
     r->e = e;
     r->neg = neg;
-    norm(r, hi, lo | (sticky != 0u ? 1u : 0u));
+    norm(r, hi);
 }
 
 void tg8a_ext_double(tg8a_ext_t *r, double x)
@@ -107,9 +110,10 @@ void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
     uint64_t hi = (uint64_t)a1 * b1 + (t >> 32) + (u >> 32);
     int32_t e = a->e + b->e;
     uint32_t neg = a->neg ^ b->neg;
+    r->m = (u << 32) | (uint32_t)p0;
     r->e = e;
     r->neg = neg;
-    norm(r, hi, (u << 32) | (uint32_t)p0);
+    norm(r, hi);
 }
 
 /* The restoring digit loop of division and square root (one loop, one copy of it): r->m from 65
@@ -118,14 +122,14 @@ void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
  * - sq = 1: the integer square root of 4 R for the radicand R whose first bit pair is rem and
  *   whose next 64 bits are x (65 bits; the 65th digit changes no rounding to odd at 64 bits:
  *   with a zero remainder R is a square and the digit 0, with another the sticky bit is set).
- * r->e and r->neg are the caller's (see norm()). A step subtracts the trial (the divisor, or 4
+ * x is passed in r->m, r->e and r->neg are the caller's (see norm()): arguments in registers. A step subtracts the trial (the divisor, or 4
  * root + 1) where it fits and then moves the next one (divide) or two (root) bits into the
  * remainder. The remainder stays below 2^68 (a root's is at most 2 root before its shift), in a
  * 64-bit word and the bits rh; the trial's top bits th (below 2^3) too, so a borrow out of the
  * difference shows as bit 31; the 65th digit's carry out of q is qh. */
-static void digits(tg8a_ext_t *r, uint64_t rem, uint64_t x, uint32_t sq)
+static void digits(tg8a_ext_t *r, uint32_t sq, uint64_t rem)
 {
-    uint64_t q = 0u;
+    uint64_t x = r->m, q = 0u;
     uint32_t qh = 0u, rh = 0u;
     for (uint32_t i = 0; i < 65u; i++) {
         uint64_t tl = x;
@@ -151,7 +155,8 @@ static void digits(tg8a_ext_t *r, uint64_t rem, uint64_t x, uint32_t sq)
             }
         }
     }
-    norm(r, qh, q | ((rem | rh) != 0u ? 1u : 0u));
+    r->m = q | ((rem | rh) != 0u ? 1u : 0u);
+    norm(r, qh);
 }
 
 void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
@@ -161,9 +166,10 @@ void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
     uint64_t d = b->m, rem = d != 0u ? a->m : 0u;
     int32_t e = a->e - b->e - 64;
     uint32_t neg = a->neg ^ b->neg;
+    r->m = d;
     r->e = e;
     r->neg = neg;
-    digits(r, rem, d, d == 0u ? 1u : 0u);
+    digits(r, d == 0u ? 1u : 0u, rem);
 }
 
 /* r = a + (-1)^flip b */
@@ -195,8 +201,9 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
     }
     uint64_t lo = xl + yl, hi = xh + yh + (lo < xl ? 1u : 0u);
     r->e = x->e - 63;
+    r->m = lo;
     r->neg = xneg;
-    norm(r, hi, lo);
+    norm(r, hi);
 }
 
 void tg8a_ext_add(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
@@ -221,9 +228,11 @@ void tg8a_ext_sqrt(tg8a_ext_t *r, const tg8a_ext_t *a)
     r->e = (e - 64 + odd) / 2 - 1;
     r->neg = 0u;
     if (odd != 0) {
-        digits(r, m >> 63, m << 1, 1u);
+        r->m = m << 1;
+        digits(r, 1u, m >> 63);
     } else {
-        digits(r, m >> 62, m << 2, 1u);
+        r->m = m << 2;
+        digits(r, 1u, m >> 62);
     }
 }
 

@@ -1,6 +1,8 @@
 /* Float to count quantization; see tg8a_quant.h. */
 #include "tg8a_quant.h"
 
+#include "tg8a_opts.h"
+
 /* Rounding is done as truncation plus a test of the exact fractional part: the shortcut
  * trunc(t + 0.5) is wrong for the largest value below 0.5 (the sum rounds up to 1). */
 
@@ -56,6 +58,29 @@ tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *coun
     }
     /* c <= 2^31, and 2^31 only with a negative sign: -(c - 1) - 1 is INT32_MIN then */
     *counts = c == 0u ? 0 : (a.u ^ b.u) >> 31 != 0u ? -(int32_t)(c - 1u) - 1 : (int32_t)c;
+    return TG8A_OK;
+}
+#elif TG8A_OPT_SMALL != 0
+/* Built for size: the same counts in fewer instructions. The range test reads the product's
+ * exponent field (below 158: |t| < 2^31; NaN and infinities have 255) with -2^31 the one value
+ * beyond it that is in range; the rounding adds trunc(2 f), which is 1 for f >= 1/2, -1 for
+ * f <= -1/2 and 0 between (2 f is exact). No float compares and no float constants. */
+tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *counts)
+{
+    if (counts == NULL) {
+        return TG8A_E_NULL;
+    }
+    union {
+        float f;
+        uint32_t u;
+    } t; /* union punning: C99's way to read a float's bits */
+    t.f = value * inv_resolution;
+    if (((t.u >> 23) & 0xFFu) >= 158u && t.u != 0xCF000000u) {
+        return TG8A_REJECTED;
+    }
+    int32_t i = (int32_t)t.f;
+    float f = t.f - (float)i; /* exact: i and t differ by less than 1 */
+    *counts = i + (int32_t)(f + f);
     return TG8A_OK;
 }
 #else

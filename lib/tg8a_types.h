@@ -100,6 +100,20 @@ TG8A_WIDE_LINK bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
     uint32_t lo = (uint32_t)magnitude;
     uint32_t hi = (uint32_t)(magnitude >> 32);
     uint32_t s0, s1, s2;
+#if defined(__OPTIMIZE_SIZE__)
+    /* built for size (the one shared copy): no separate path for a magnitude below 2^32, and the
+     * carry out of the top word is the only overflow test (hi >= 2^16 already makes hi^2 carry) */
+    uint64_t p0 = (uint64_t)lo * lo;
+    uint64_t p1 = (uint64_t)hi * lo;
+    uint64_t t = (p0 >> 32) + (p1 << 1); /* p1 < 2^48 */
+    s0 = (uint32_t)p0;
+    s1 = (uint32_t)t;
+    t = (t >> 32) + (uint64_t)hi * hi;
+    if ((t >> 32) != 0u) {
+        return false;
+    }
+    s2 = (uint32_t)t;
+#else
     if (hi == 0u) {
         uint64_t sq = (uint64_t)lo * lo;
         s0 = (uint32_t)sq;
@@ -121,6 +135,7 @@ TG8A_WIDE_LINK bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
         }
         s2 = (uint32_t)t;
     }
+#endif
     uint64_t c = (uint64_t)acc->w[0] + s0;
     uint32_t r0 = (uint32_t)c;
     c = (c >> 32) + acc->w[1] + s1;
