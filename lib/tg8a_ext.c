@@ -176,12 +176,11 @@ void tg8a_ext_div(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
 static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, uint32_t flip)
 {
     const tg8a_ext_t *x = a, *y = b; /* x: the larger magnitude (a zero is never larger) */
-    uint32_t xneg = a->neg, yneg = b->neg ^ flip;
+    uint32_t xneg = a->neg, sub = a->neg ^ b->neg ^ flip;
     if (a->m == 0u || (b->m != 0u && (b->e > a->e || (b->e == a->e && b->m > a->m)))) {
         x = b;
         y = a;
-        xneg = yneg;
-        yneg = a->neg;
+        xneg = b->neg ^ flip;
     }
     /* Both mantissas in 128 bits one place below the top (room for the carry of a sum), y's
      * shifted right by d more, the bits shifted out kept as a sticky bit 0 (a value strictly
@@ -189,13 +188,13 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
      * the exact one would: a sum keeps bits from 63 up, a difference with d >= 2 from 62 up, and
      * one with d <= 1 loses nothing). Beyond 129 places only the sticky bit is left either way;
      * a zero y (any exponent) stays zero. One place per step: a read-out's few additions. */
-    uint32_t d = (uint32_t)(x->e - y->e);
-    uint64_t xh = x->m >> 1, xl = x->m << 63, yh = y->m >> 1, yl = y->m << 63;
-    for (d = d > 129u ? 129u : d; d > 0u; d--) {
+    uint32_t d = (uint32_t)(x->e - y->e) + 1u;
+    uint64_t xh = x->m >> 1, xl = x->m << 63, yh = y->m, yl = 0u;
+    for (d = d > 130u ? 130u : d; d > 0u; d--) {
         yl = (yl >> 1) | (yh << 63) | (yl & 1u);
         yh >>= 1;
     }
-    if (xneg != yneg) { /* a difference: the sum with y's two's complement (x >= y) */
+    if (sub != 0u) { /* a difference: the sum with y's two's complement (x >= y) */
         yh = ~yh + (yl == 0u ? 1u : 0u);
         yl = 0u - yl;
     }
