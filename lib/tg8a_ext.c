@@ -70,21 +70,20 @@ void tg8a_ext_i64(tg8a_ext_t *r, int64_t v)
 void tg8a_ext_words(tg8a_ext_t *r, const uint32_t *w, uint32_t n, uint32_t neg)
 {
     /* the top four words from the highest nonzero one in 128 bits (leading zero words shift in
-     * as zeros); what lies below them can only set the sticky bit 0, which the top word's
-     * nonzero bits keep below the 64 bits norm() keeps */
+     * as zeros); what lies below them is or-ed into the lowest word, which the top word's
+     * nonzero bits keep below the 64 bits norm() keeps: it can only set the sticky bit */
     uint64_t hi = 0u, lo = 0u;
-    uint32_t sticky = 0u;
     int32_t e = 0;
     for (uint32_t i = n; i-- > 0u;) {
         if ((hi >> 32) != 0u) {
-            sticky |= w[i];
+            lo |= w[i];
             e += 32;
         } else {
             hi = (hi << 32) | (lo >> 32);
             lo = (lo << 32) | w[i];
         }
     }
-    r->m = lo | (sticky != 0u ? 1u : 0u);
+    r->m = lo;
     r->e = e;
     r->neg = neg;
     norm(r, hi);
