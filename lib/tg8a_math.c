@@ -19,7 +19,7 @@ int tg8a_is_zero(double x)
 {
     tg8a_bits_t b;
     b.d = x;
-    return (b.u << 1) == 0u;
+    return (((uint32_t)(b.u >> 32) << 1) | (uint32_t)b.u) == 0u; /* 32-bit words, as below */
 }
 
 int tg8a_finite_positive(double x)
@@ -34,10 +34,11 @@ int tg8a_cfg_positive(double *dst, double v)
 {
     tg8a_bits_t b;
     b.d = v;
-    if ((b.u << 1) == 0u) {
+    uint32_t hi = (uint32_t)(b.u >> 32); /* the tests on 32-bit words: shorter on the MCU */
+    if (((hi << 1) | (uint32_t)b.u) == 0u) {
         return 1; /* +-0: the default */
     }
-    if (b.u >= 0x7FF0000000000000u) {
+    if (hi >= 0x7FF00000u) {
         return 0; /* the sign bit set, an infinity or NaN (tg8a_finite_positive's test) */
     }
     *dst = v;
@@ -48,12 +49,10 @@ int tg8a_in_range(double x, int nonzero)
 {
     tg8a_bits_t b;
     b.d = x;
-    uint32_t e = (uint32_t)(b.u >> 52) & 0x7FFu;
-    if (e == 0x7FFu) {
-        return 0; /* infinite (or NaN) */
-    }
-    /* e == 0: zero or subnormal; only an underflow when the exact value is nonzero */
-    return e != 0u || nonzero == 0;
+    /* the exponent field plus 1, modulo 2^11: 0 for an infinity or NaN, 1 for a zero or
+     * subnormal (only an underflow when the exact value is nonzero), 2 and up for the rest */
+    uint32_t e = ((uint32_t)(b.u >> 52) + 1u) & 0x7FFu;
+    return e > (nonzero != 0 ? 1u : 0u);
 }
 
 double tg8a_nan(void)
