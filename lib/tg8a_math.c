@@ -55,13 +55,6 @@ int tg8a_in_range(double x, int nonzero)
     return e > (nonzero != 0 ? 1u : 0u);
 }
 
-double tg8a_nan(void)
-{
-    tg8a_bits_t b;
-    b.u = 0x7FF8000000000000u;
-    return b.d;
-}
-
 double tg8a_sqrt(double x)
 {
     tg8a_bits_t b;

@@ -60,8 +60,17 @@ int tg8a_finite_positive(double x);
  */
 int tg8a_in_range(double x, int nonzero);
 
-/** \brief A quiet NaN, built from its bit pattern (no libm, no division by zero). */
-double tg8a_nan(void);
+/** \brief A quiet NaN, built from its bit pattern (no libm, no division by zero; inline: a
+ *         call costs more flash than the constant). */
+static inline double tg8a_nan(void)
+{
+    union {
+        double d;
+        uint64_t u;
+    } b; /* union punning (see tg8a_math.c) */
+    b.u = 0x7FF8000000000000u;
+    return b.d;
+}
 
 /** \brief Positive infinity, built from its bit pattern (no division by zero). */
 double tg8a_inf(void);
