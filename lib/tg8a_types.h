@@ -99,21 +99,29 @@ TG8A_WIDE_LINK bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
 {
     uint32_t lo = (uint32_t)magnitude;
     uint32_t hi = (uint32_t)(magnitude >> 32);
-    uint32_t s0, s1, s2;
 #if defined(__OPTIMIZE_SIZE__)
-    /* built for size (the one shared copy): no separate path for a magnitude below 2^32, and the
-     * carry out of the top word is the only overflow test (hi >= 2^16 already makes hi^2 carry) */
+    /* built for size (the one shared copy): no separate path for a magnitude below 2^32, the
+     * low 64 bits added at once, and the carry out of the top word the overflow test (hi < 2^16
+     * keeps every partial sum below 2^64) */
+    if ((hi >> 16) != 0u) {
+        return false;
+    }
     uint64_t p0 = (uint64_t)lo * lo;
     uint64_t p1 = (uint64_t)hi * lo;
-    uint64_t t = (p0 >> 32) + (p1 << 1); /* p1 < 2^48 */
-    s0 = (uint32_t)p0;
-    s1 = (uint32_t)t;
-    t = (t >> 32) + (uint64_t)hi * hi;
+    uint64_t t = (p0 >> 32) + (p1 << 1);
+    uint64_t low = (t << 32) | (uint32_t)p0;
+    uint64_t a = ((uint64_t)acc->w[1] << 32) | acc->w[0];
+    a += low;
+    t = (t >> 32) + (uint64_t)hi * hi + acc->w[2] + (a < low ? 1u : 0u);
     if ((t >> 32) != 0u) {
         return false;
     }
-    s2 = (uint32_t)t;
+    acc->w[0] = (uint32_t)a;
+    acc->w[1] = (uint32_t)(a >> 32);
+    acc->w[2] = (uint32_t)t;
+    return true;
 #else
+    uint32_t s0, s1, s2;
     if (hi == 0u) {
         uint64_t sq = (uint64_t)lo * lo;
         s0 = (uint32_t)sq;
@@ -135,7 +143,6 @@ TG8A_WIDE_LINK bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
         }
         s2 = (uint32_t)t;
     }
-#endif
     uint64_t c = (uint64_t)acc->w[0] + s0;
     uint32_t r0 = (uint32_t)c;
     c = (c >> 32) + acc->w[1] + s1;
@@ -148,6 +155,7 @@ TG8A_WIDE_LINK bool tg8a_u96_add_square(tg8a_u96_t *acc, uint64_t magnitude)
     acc->w[1] = r1;
     acc->w[2] = (uint32_t)c;
     return true;
+#endif
 }
 #undef TG8A_WIDE_LINK
 #endif
