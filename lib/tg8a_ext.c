@@ -150,14 +150,15 @@ static void digits(tg8a_ext_t *r, uint32_t sq, uint64_t rem)
             rem -= tl;
             q |= 1u;
         }
-        for (uint32_t k = 0; k <= sq; k++) {
+        uint32_t k = sq;
+        do {
             rh = (rh << 1) | (uint32_t)(rem >> 63);
             rem <<= 1;
             if (sq != 0u) {
                 rem |= x >> 63;
                 x <<= 1;
             }
-        }
+        } while (k-- != 0u);
     }
     r->m = q | ((rem | rh) != 0u ? 1u : 0u);
     norm(r, qh);

@@ -97,7 +97,10 @@
  * step through one table-driven checked add, find the bin by a linear scan and share one entry
  * check. 1 keeps their 64-bit partial sums (a new partial for every sample outside the open one);
  * 2 keeps none, every sample goes into the wide sums checked: 1.3 KB less flash for about twice
- * the instructions per sample. 0: every fast path. The sums are exact in every build, so every
+ * the instructions per sample. 1 and 2 also quantize floats on an FPU core by the product's
+ * exponent field and trunc(2 f) (tg8a_quant.c) and normalise the read-outs' extended values one
+ * place per step (tg8a_ext.c; -Os alone, __OPTIMIZE_SIZE__, gives tg8a_u96_add_square its compact
+ * copy): the same counts and bits in less flash. 0: every fast path. The sums are exact in every build, so every
  * read-out is bit for bit the same, the state structs have the same layout, and the worst sample
  * is bounded as before (the deferred queue is kept).
  * Default: 2 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
