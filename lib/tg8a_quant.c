@@ -6,6 +6,11 @@
 /* Rounding is done as truncation plus a test of the exact fractional part: the shortcut
  * trunc(t + 0.5) is wrong for the largest value below 0.5 (the sum rounds up to 1). */
 
+typedef union {
+    float f;
+    uint32_t u;
+} quant_fbits_t; /* union punning: C99's way to read a float's bits */
+
 #if defined(TG8A_QUANT_INT) || (defined(__arm__) && !defined(__ARM_FP))
 /* Without a floating-point unit (Cortex-M0+, M3) the float product and its rounding are done in
  * integer code, bit for bit what the float code below computes (its product is one IEEE-754
@@ -17,10 +22,7 @@ tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *coun
     if (counts == NULL) {
         return TG8A_E_NULL;
     }
-    union {
-        float f;
-        uint32_t u;
-    } a, b; /* union punning: C99's way to read a float's bits */
+    quant_fbits_t a, b;
     a.f = value;
     b.f = inv_resolution;
     uint32_t ea = (a.u >> 23) & 0xFFu, eb = (b.u >> 23) & 0xFFu;
@@ -70,10 +72,7 @@ tg8a_status_t tg8a_quantize_f32(float value, float inv_resolution, int32_t *coun
     if (counts == NULL) {
         return TG8A_E_NULL;
     }
-    union {
-        float f;
-        uint32_t u;
-    } t; /* union punning: C99's way to read a float's bits */
+    quant_fbits_t t;
     t.f = value * inv_resolution;
     if (((t.u >> 23) & 0xFFu) >= 158u && t.u != 0xCF000000u) {
         return TG8A_REJECTED;
