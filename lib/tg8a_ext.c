@@ -126,11 +126,12 @@ void tg8a_ext_mul(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b)
  * - sq = 1: the integer square root of 4 R for the radicand R whose first bit pair is rem and
  *   whose next 64 bits are x (65 bits; the 65th digit changes no rounding to odd at 64 bits:
  *   with a zero remainder R is a square and the digit 0, with another the sticky bit is set).
- * x is passed in r->m, r->e and r->neg are the caller's (see norm()): arguments in registers. A step subtracts the trial (the divisor, or 4
- * root + 1) where it fits and then moves the next one (divide) or two (root) bits into the
- * remainder. The remainder stays below 2^68 (a root's is at most 2 root before its shift), in a
- * 64-bit word and the bits rh; the trial's top bits th (below 2^3) too, so a borrow out of the
- * difference shows as bit 31; the 65th digit's carry out of q is qh. */
+ * x is passed in r->m, r->e and r->neg are the caller's (see norm()): arguments in registers. A
+ * step subtracts the trial (the divisor, or 4 root + 1) where it fits and then moves the next one
+ * (divide) or two (root) bits into the remainder. The remainder stays below 2^68 (a root's is at
+ * most 2 root before its shift), in a 64-bit word and the bits rh; the trial's top bits th (below
+ * 2^3) too, so a borrow out of the difference shows as bit 31; the 65th digit's carry out of q
+ * is qh. */
 static void digits(tg8a_ext_t *r, uint32_t sq, uint64_t rem)
 {
     uint64_t x = r->m, q = 0u;
@@ -187,12 +188,13 @@ static void add_signed(tg8a_ext_t *r, const tg8a_ext_t *a, const tg8a_ext_t *b, 
         y = a;
         xneg = b->neg ^ flip;
     }
-    /* Both mantissas in 128 bits one place below the top (room for the carry of a sum), y's
-     * shifted right by d more, the bits shifted out kept as a sticky bit 0 (a value strictly
-     * between two even integers stays between them, so the result rounds to odd at 64 bits as
-     * the exact one would: a sum keeps bits from 63 up, a difference with d >= 2 from 62 up, and
-     * one with d <= 1 loses nothing). Beyond 129 places only the sticky bit is left either way;
-     * a zero y (any exponent) stays zero. One place per step: a read-out's few additions. */
+    /* Both mantissas in 128 bits one place below the top (room for the carry of a sum; the loop
+     * makes y's place too), y's shifted right by d more, the bits shifted out kept as a sticky
+     * bit 0 (a value strictly between two even integers stays between them, so the result
+     * rounds to odd at 64 bits as the exact one would: a sum keeps bits from 63 up, a difference
+     * with d >= 2 from 62 up, and one with d <= 1 loses nothing). Beyond 129 places only the
+     * sticky bit is left either way; a zero y (any exponent) stays zero. One place per step: a
+     * read-out's few additions. */
     uint32_t d = (uint32_t)(x->e - y->e) + 1u;
     uint64_t xh = x->m >> 1, xl = x->m << 63, yh = y->m, yl = 0u;
     for (d = d > 130u ? 130u : d; d > 0u; d--) {
@@ -251,8 +253,8 @@ static uint64_t pack(const tg8a_ext_t *a, uint32_t p, int32_t bias)
     if (m == 0u) {
         return 0u;
     }
-    if (be >= emax) { /* an infinity: all-ones exponent, no significand bits */
-        be = emax;
+    if (be >= emax) { /* an infinity: all-ones exponent, no significand bits (m's leading bit */
+        be = emax;    /* alone makes the field emax below) */
         m = (uint64_t)1u << 63;
     } else if (be <= 0) {
         uint32_t extra = (uint32_t)(1 - be);

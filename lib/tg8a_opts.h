@@ -100,9 +100,9 @@
  * the instructions per sample. 1 and 2 also quantize floats on an FPU core by the product's
  * exponent field and trunc(2 f) (tg8a_quant.c) and normalise the read-outs' extended values one
  * place per step (tg8a_ext.c; -Os alone, __OPTIMIZE_SIZE__, gives tg8a_u96_add_square its compact
- * copy): the same counts and bits in less flash. 0: every fast path. The sums are exact in every build, so every
- * read-out is bit for bit the same, the state structs have the same layout, and the worst sample
- * is bounded as before (the deferred queue is kept).
+ * copy): the same counts and bits in less flash. 0: every fast path. The sums are exact in every
+ * build, so every read-out is bit for bit the same, the state structs have the same layout, and
+ * the worst sample is bounded as before (the deferred queue is kept).
  * Default: 2 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
  * Cost, octave + runstats at the defaults, -Os (target/report.txt; P = 1 / 4): flash 8380 / 8672
  * B on the Cortex-M4F with 2, 9708 / 10000 with 1, 11528 / 12132 with 0; on the Cortex-M0+ 9384

@@ -177,6 +177,63 @@ static void integers_round_once(void **state)
     assert_true(tg8a_ext_to_double(&x) == 0.0 && !signbit(tg8a_ext_to_double(&x)));
 }
 
+__extension__ typedef unsigned __int128 ext_u128_t; /* the exact references below */
+
+/* Quotients and roots of full 64-bit mantissas (not only doubles): the 64-bit result must be the
+ * exact value rounded to odd, computed here in 128-bit integers. Divisors of few significant
+ * bits leave a remainder of exactly 2^63 in the last digit step often (e.g. 0xe3eb76a9dc4ca1a9 /
+ * 0x9000000000000000); a division that lost its sticky bit there gave an even mantissa. */
+static void div_sqrt_round_to_odd(void **state)
+{
+    (void)state;
+    rng_t g;
+    rng_seed(&g, 13);
+    for (int i = 0; i < 200000; i++) {
+        tg8a_ext_t a, b, r;
+        a.m = rng_next(&g) | (uint64_t)1u << 63;
+        b.m = rng_next(&g) | (uint64_t)1u << 63;
+        if (rng_next(&g) & 1u) {
+            b.m &= ~(uint64_t)0 << (52u + rng_next(&g) % 12u); /* few significant bits */
+        }
+        a.e = (int32_t)(rng_next(&g) % 200u) - 100;
+        b.e = (int32_t)(rng_next(&g) % 200u) - 100;
+        a.neg = 0u;
+        b.neg = 0u;
+        tg8a_ext_div(&r, &a, &b);
+        /* a.m 2^64 / b.m has 64 or 65 bits: the top 64, the rest and the remainder sticky */
+        ext_u128_t q = ((ext_u128_t)a.m << 64) / b.m, rem = ((ext_u128_t)a.m << 64) % b.m;
+        uint32_t wide = (q >> 64) != 0u ? 1u : 0u;
+        uint64_t want = (uint64_t)(q >> wide) | (uint64_t)(((q & (ext_u128_t)wide) | rem) != 0u);
+        int32_t we = a.e - b.e - 64 + (int32_t)wide; /* the value is q 2^(a.e - b.e - 64) */
+        if (r.m != want || r.e != we) {
+            print_error("div 0x%016llx / 0x%016llx: 0x%016llx 2^%d, exact to odd 0x%016llx 2^%d\n",
+                        (unsigned long long)a.m, (unsigned long long)b.m,
+                        (unsigned long long)r.m, (int)r.e, (unsigned long long)want, (int)we);
+            fail();
+        }
+        /* sqrt(m 2^e): the radicand m 2^64 (even e) or m 2^63 (odd e) has a 64-bit root */
+        int odd = a.e & 1;
+        ext_u128_t rad = (ext_u128_t)a.m << (odd != 0 ? 63u : 64u), root = 0u;
+        for (int k = 63; k >= 0; k--) { /* the integer root, bit by bit */
+            ext_u128_t t = root | (ext_u128_t)1u << k;
+            if (t * t <= rad) {
+                root = t;
+            }
+        }
+        tg8a_ext_sqrt(&r, &a);
+        want = (uint64_t)root | (uint64_t)(root * root != rad);
+        if (r.m != want || r.e != (a.e - 64 + odd) / 2) {
+            print_error("sqrt 0x%016llx 2^%d: 0x%016llx 2^%d, exact to odd 0x%016llx\n",
+                        (unsigned long long)a.m, (int)a.e, (unsigned long long)r.m, (int)r.e,
+                        (unsigned long long)want);
+            fail();
+        }
+    }
+    tg8a_ext_t a = {0xe3eb76a9dc4ca1a9u, 0, 0u}, b = {0x9000000000000000u, 0, 0u}, r;
+    tg8a_ext_div(&r, &a, &b);
+    assert_true(r.m == 0xca98697a8aeec897u); /* Python: (a << 65) // b >> 2, remainder 2^63 */
+}
+
 /* Rounding to float: the C conversion of the double is the reference (a double holds every
  * value here exactly, so the conversion is a single rounding too). */
 static void to_float_matches_conversion(void **state)
@@ -211,6 +268,7 @@ int main(void)
         cmocka_unit_test(ops_match_hardware),
         cmocka_unit_test(integers_round_once),
         cmocka_unit_test(to_float_matches_conversion),
+        cmocka_unit_test(div_sqrt_round_to_odd),
     };
     return cmocka_run_group_tests_name("ext_" TG8A_VARIANT, tests, NULL, NULL);
 }
