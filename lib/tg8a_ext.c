@@ -3,8 +3,6 @@
  * hands it to norm(), which rounds to odd at 64 bits. */
 #include "tg8a_ext.h"
 
-#include "tg8a_opts.h"
-
 typedef union {
     double d;
     uint64_t u;
@@ -18,9 +16,8 @@ typedef union {
 /* r = (hi 2^64 + lo) 2^(r->e) with the sign r->neg, where lo is r->m: the caller stores the low
  * word, the exponent and the sign in r (after its last read of an operand that r may be), so that
  * r and hi are the only arguments, in registers at each of the many calls. Rounded to odd at 64
- * bits; normalised a word at a time (moves only on a 32-bit core), then a place at a time, which
- * costs a read-out at most 31 short steps per operation. Built for size (TG8A_OPT_SMALL) only a
- * place at a time: 18 B less on the M4F, up to 127 steps (the conversion of a small integer). */
+ * bits; normalised a word at a time (moves only on a 32-bit core), then a place at a time: the
+ * compact form, which costs a read-out at most 31 short steps per operation. */
 static void norm(tg8a_ext_t *r, uint64_t hi)
 {
     uint64_t lo = r->m;
@@ -29,13 +26,11 @@ static void norm(tg8a_ext_t *r, uint64_t hi)
         e = -64; /* +0: m = 0, e = 0 */
         r->neg = 0u;
     } else {
-#if TG8A_OPT_SMALL == 0
         while ((hi >> 32) == 0u) {
             hi = (hi << 32) | (lo >> 32);
             lo <<= 32;
             e -= 32;
         }
-#endif
         while ((hi >> 63) == 0u) {
             hi = (hi << 1) | (lo >> 63);
             lo <<= 1;
