@@ -34,7 +34,7 @@ lib/*.c files: every one is measured without being listed anywhere. For each cor
   insn_*        octave rows: target/cost/cost.c under QEMU -icount, the instructions executed
                 inside each library call (exact; see cost.c for the calibration):
                 insn_per_sample_avg over 2^20 white-noise-like samples, one tg8a_oct_add call each;
-                insn_per_sample_block the same through tg8a_oct_add_block (256 per call);
+                insn_per_sample_block the same through tg8a_oct_add_block (128 per call);
                 insn_max_in_run the most expensive of those 2^20 calls (sample 2^20, which closes
                 blocks at levels 0..19); insn_per_sample_max, with --worst, the sample at position
                 3 * 2^23 of a segment, where all 24 levels complete every term (the worst case);
@@ -704,7 +704,7 @@ def table(rows):
              "rows one tg8a_oct_add, octave+runstats",
              "  rows one tg8a_oct_add + one tg8a_rs_add (with a temperature), selftest rows one "
              "tg8a_selftest_add while measuring;",
-             "  'avg in blocks' through the _add_block forms (256 per call, combined rows 128); "
+             "  'avg in blocks' through the _add_block forms (128 per call); "
              "'avg combined/32' through",
              "  tg8a_sample_add_block (both modules, one pass, 32 samples per call); "
              "'worst sample': position 3*2^23",

@@ -52,13 +52,15 @@
 #ifndef COST_SAMPLES
 #define COST_SAMPLES (1u << 20)
 #endif
+/* Samples per call of the block measurements (the cascade's alone and the combined one): one call
+ * must stay inside the 2^24-tick window of the SysTick counter (about 0.96 M instructions), or
+ * its count wraps. The slowest configuration, the M0+ at -Os with P = 16 (TG8A_OPT_SMALL=2), takes
+ * about 4.5 k instructions per sample of octave plus running statistics: 128 samples are about
+ * 0.6 M, 256 were beyond the window. */
 #ifndef COST_BLOCK
-#define COST_BLOCK 256u
+#define COST_BLOCK 128u
 #endif
-/* Samples per call of the combined block measurement: half a block, so that one call stays
- * inside the 2^24-tick window on the slowest configuration (M0+ at P = 16: 256 samples of octave
- * plus running statistics are about 1.1 M instructions, the window about 0.96 M). */
-#define COST_COMBO_BLOCK (COST_BLOCK / 2u)
+#define COST_COMBO_BLOCK COST_BLOCK
 /* Samples per call of the combined block entry: a DMA buffer of 32 samples, what a sensor at a
  * few kHz delivers per millisecond (the issue-12 figure is for this size). */
 #define COST_FEED_BLOCK 32u
