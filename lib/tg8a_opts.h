@@ -106,13 +106,12 @@
  * structs have the same layout, and the worst sample is bounded as before (the deferred queue is
  * kept).
  * Default: 2 when the compiler optimises for size (-Os, __OPTIMIZE_SIZE__), else 0.
- * Cost, octave + runstats at the defaults, -Os (the probe of target/report.py; P = 1 / 4): flash
- * 7932 / 8144 B on the Cortex-M4F with 2, 9572 / 9848 with 1, 11352 / 11948 with 0; on the
- * Cortex-M0+ 8884 / 9120, 10736 / 11052, 13000 / 13612. Instructions per sample at P = 4
- * (tg8a_oct_add and tg8a_rs_add, QEMU -icount): M4F 1704 with 2, 749 with 1 (231 at -O2); M0+
- * 3447 with 2, 1322 with 1 (678 at -O2; the figures of 1 and -O2 from target/report.txt of 10:45,
- * whose octave code for them is unchanged). Sample-path stack at 2: 168 B on the M4F, 208 B on
- * the M0+ (P = 1 and 4). RAM: none.
+ * Cost, octave + runstats at the defaults, -Os (target/report.txt and the same probe with the
+ * option set; P = 1 / 4): flash 7556 / 7768 B on the Cortex-M4F with 2, 9292 / 9564 with 1,
+ * 11144 / 11740 with 0; on the Cortex-M0+ 8608 / 8844, 10584 / 10900, 12856 / 13468.
+ * Instructions per sample at P = 4 (tg8a_oct_add and tg8a_rs_add, QEMU -icount): M4F 1684 with
+ * 2, 749 with 1 (231 at -O2); M0+ 4337 with 2, 1322 with 1 (678 at -O2). Sample-path stack: 168 B
+ * on the M4F and 208 B on the M0+ with 2, 236 and 288 B with 1 (P = 4). RAM: none.
  */
 #if defined(__OPTIMIZE_SIZE__)
 #define TG8A__OPTIMIZE_SIZE 1 /* (library-internal: the compiler optimises for size) */
