@@ -866,6 +866,11 @@ def check(rows, baseline_path):
             parts.append("%s %s (committed %s)" % (fig, fmt(mv), fmt(bv)))
             if mv > bv * (1.0 + REGRESSION):
                 worse.append("%s %s > committed %s + 10 %%" % (fig, fmt(mv), fmt(bv)))
+        # a budget the committed report meets is kept as well (10 % may cross it)
+        for fig, limit in budget_of(r, rows).items():
+            mv, bv = r.get(fig), b.get(fig)
+            if mv is not None and bv is not None and bv <= limit < mv:
+                worse.append("%s %s over its budget %s" % (fig, fmt(mv), fmt(limit)))
         if worse:
             fails += 1
             print("not ok %d - %s: %s" % (n, name, "; ".join(worse)))
