@@ -738,6 +738,21 @@ static NO_INLINE void fast_arm(tg8a_oct_t *s)
 }
 #endif
 
+/* A valid sample's segment position, counted on (a new segment counted at its first sample).
+ * Past 2^31 samples the low 31 bits count on (the schedule needs the low TG8A_OCT_LEVELS + 1 bits
+ * only) and the top bit stays set, so c >> k, the blocks of level k so far, stays >= 2^(31 - k):
+ * the same decisions (< 2, >= 3) as the exact count. */
+static HOT_INLINE uint32_t seg_advance(tg8a_oct_t *s)
+{
+    uint32_t c = s->seg_pos;
+    if (c == 0u && s->n_segments != UINT32_MAX) {
+        s->n_segments++;
+    }
+    c = (c + 1u) | (c & 0x80000000u);
+    s->seg_pos = c;
+    return c;
+}
+
 #if !OCT_TINY
 /* The checked levels from k0 up for sample c, whose block sum at level k0 is b (all k0 > log2
  * P). Level k > log2(P) has a point every 2^(k - log2 P) samples: the loop stops at the first
@@ -769,15 +784,7 @@ static NO_INLINE void upper_levels(tg8a_oct_t *s, uint32_t c, int64_t b, uint32_
  * one, which keeps the sample path's stack), else 0. */
 static CHECKED_INLINE int add_checked(tg8a_oct_t *s, int32_t v, int64_t *bp)
 {
-    /* The segment position. Past 2^31 samples the low 31 bits count on (the schedule needs the
-     * low TG8A_OCT_LEVELS + 1 bits only) and the top bit stays set, so c >> k, the blocks of
-     * level k so far, stays >= 2^(31 - k): the same decisions (< 2, >= 3) as the exact count. */
-    uint32_t c = s->seg_pos;
-    if (c == 0u && s->n_segments != UINT32_MAX) {
-        s->n_segments++;
-    }
-    c = (c + 1u) | (c & 0x80000000u);
-    s->seg_pos = c;
+    uint32_t c = seg_advance(s);
     /* Before any term count can reach 2^32 - 1 every level goes to the checked path. */
     if ((uint32_t)(++s->n_valid) == UINT32_MAX) {
         s->careful = UINT32_MAX;
@@ -963,12 +970,7 @@ static NO_INLINE tg8a_status_t add_sample(tg8a_oct_t *s, int32_t v)
     if (s->cfg.sat_low < s->cfg.sat_high && (v <= s->cfg.sat_low || v >= s->cfg.sat_high)) {
         st = reject(s);
     } else {
-        uint32_t c = s->seg_pos; /* (add_checked's position rule) */
-        if (c == 0u && s->n_segments != UINT32_MAX) {
-            s->n_segments++;
-        }
-        c = (c + 1u) | (c & 0x80000000u);
-        s->seg_pos = c;
+        uint32_t c = seg_advance(s);
         s->n_valid++;
         levels(s, c, v, 0u);
     }
